@@ -1,0 +1,1168 @@
+//! Polyhedral blocks: the part's own triangle mesh, its convex hull (for resting and contact),
+//! the hull merged into planar polygonal facets, and the mass properties of the solid.
+//!
+//! Frames: the object frame is the input's own coordinates, in metres.
+//!
+//! Mass properties come from the closed mesh itself (parry3d's `MassProperties::from_trimesh`,
+//! uniform density), not from its hull: for a non-convex part (a bracket, an L) the two differ.
+//! A mesh that is not closed falls back to its hull, with a warning.
+//!
+//! Facets: hull triangles are merged by region growing. Seeds are taken largest first; a
+//! neighbouring triangle joins a facet only when all three of its vertices lie within the
+//! facet tolerance of the plane fitted to the facet so far (area-weighted normal through the
+//! area-weighted centroid). Because the test is against the fitted plane of the whole facet,
+//! not against the neighbour's plane, a curved surface cannot chain into one facet: its facets
+//! have a sag of at most the tolerance. The tolerance is `facet_tolerance` (relative) times the
+//! diagonal of the block's bounding box; the default relative value is [`DEFAULT_FACET_TOLERANCE`].
+//!
+//! Facet ids are sorted by outward normal (z, then y, then x, each rounded to 1e-6, then by
+//! plane offset), so they do not depend on the input's vertex or triangle order.
+
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
+use parry3d_f64::mass_properties::MassProperties as ParryMass;
+use parry3d_f64::query::{Ray, RayCast};
+use parry3d_f64::shape::{ConvexPolyhedron, FeatureId, TriMesh};
+use serde::Serialize;
+use thiserror::Error;
+
+use super::{Matrix3, Point3, Real, Vector3};
+
+/// Default facet tolerance, relative to the bounding-box diagonal (1e-3: 0.09 mm on the
+/// built-in rectangular block).
+pub const DEFAULT_FACET_TOLERANCE: Real = 1e-3;
+
+/// Errors raised while building a block. Each names the problem and the offending value.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum BlockError {
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {index} has a non-finite coordinate ({x}, {y}, {z})")]
+    NonFinite {
+        /// Index of the vertex in the input.
+        index: usize,
+        /// x coordinate as given.
+        x: Real,
+        /// y coordinate as given.
+        y: Real,
+        /// z coordinate as given.
+        z: Real,
+    },
+    /// Fewer than four distinct points, or all points on one plane or line.
+    #[error("the input has no volume: {reason}")]
+    Degenerate {
+        /// What was found (point count, flatness).
+        reason: String,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    #[error("triangle {triangle} refers to vertex {vertex}, but there are only {count} vertices")]
+    BadIndex {
+        /// Index of the triangle.
+        triangle: usize,
+        /// The out-of-range vertex index.
+        vertex: u32,
+        /// Number of vertices.
+        count: usize,
+    },
+    /// Mass or density is zero, negative or not finite.
+    #[error("{what} must be a positive finite number, got {value}")]
+    BadMass {
+        /// "mass" or "density".
+        what: &'static str,
+        /// The value given.
+        value: Real,
+    },
+    /// The facet tolerance is not a positive number below 0.1.
+    #[error("facet tolerance must be in (0, 0.1] (relative to the block size), got {0}")]
+    BadTolerance(Real),
+    /// A user-given centre of mass is not strictly inside the convex hull.
+    #[error(
+        "centre of mass ({:.6}, {:.6}, {:.6}) m is not strictly inside the convex hull \
+         (it is {:.6} m outside hull facet plane {facet_plane})",
+        com.x, com.y, com.z, outside_by
+    )]
+    ComOutsideHull {
+        /// The centre of mass given.
+        com: Point3,
+        /// How far beyond the worst hull plane (m); >= 0.
+        outside_by: Real,
+        /// Index of the worst hull triangle.
+        facet_plane: usize,
+    },
+    /// parry3d's hull failed on this input.
+    #[error("convex hull failed: {0}")]
+    Hull(String),
+}
+
+/// How the mass is given: a uniform density (kg/m^3) or a total mass (kg).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassSpec {
+    /// Uniform density in kg/m^3.
+    Density(Real),
+    /// Total mass in kg, spread uniformly.
+    Mass(Real),
+}
+
+/// Options for building a [`Block`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockOptions {
+    /// Mass or density.
+    pub mass: MassSpec,
+    /// A user-given centre of mass in the object frame (m); must lie strictly inside the hull.
+    pub com: Option<Point3>,
+    /// Facet merge tolerance relative to the bounding-box diagonal.
+    pub facet_tolerance: Real,
+}
+
+impl Default for BlockOptions {
+    fn default() -> Self {
+        Self {
+            // Hardwood (beech, maple) is 650-750 kg/m^3.
+            mass: MassSpec::Density(700.0),
+            com: None,
+            facet_tolerance: DEFAULT_FACET_TOLERANCE,
+        }
+    }
+}
+
+/// Where the mass properties came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MassSource {
+    /// The closed mesh itself (the solid).
+    Solid,
+    /// The convex hull (the mesh was not closed, or only points were given).
+    Hull,
+}
+
+/// Mass properties of the block (object frame, SI units).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MassProperties {
+    /// Total mass (kg).
+    pub mass: Real,
+    /// Volume of the solid the mass was computed from (m^3).
+    pub volume: Real,
+    /// Density (kg/m^3).
+    pub density: Real,
+    /// Centre of mass (m, object frame). A user-given COM replaces the computed one.
+    pub com: Point3,
+    /// Inertia tensor about the COM, object frame (kg m^2). With a user-given COM this is the
+    /// uniform solid's inertia about its own centroid, kept as the best estimate.
+    pub inertia: Matrix3,
+    /// Where the figures came from.
+    pub source: MassSource,
+    /// Whether the COM was given by the user.
+    pub user_com: bool,
+}
+
+/// A triangle mesh: vertices (m) and counter-clockwise (outward) triangles.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub vertices: Vec<Point3>,
+    /// Triangles as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// Axis-aligned bounding box (min, max).
+    pub fn bounds(&self) -> (Point3, Point3) {
+        bounds(&self.vertices)
+    }
+}
+
+/// The convex hull: outward triangles with their planes and adjacency.
+#[derive(Debug, Clone)]
+pub struct Hull {
+    /// Hull vertices (m, object frame).
+    pub vertices: Vec<Point3>,
+    /// Outward (counter-clockwise seen from outside) triangles.
+    pub triangles: Vec<[u32; 3]>,
+    /// Unit outward normal of each triangle.
+    pub normals: Vec<Vector3>,
+    /// Plane offset of each triangle: `normal . x = offset` on the plane.
+    pub offsets: Vec<Real>,
+    /// For triangle t and edge i (from vertex i to vertex i+1), the triangle across it.
+    pub adjacent: Vec<[u32; 3]>,
+    /// Which facet each triangle belongs to.
+    pub facet_of: Vec<usize>,
+}
+
+impl Hull {
+    /// Signed distance of `p` to the plane of triangle `t` (positive outside).
+    pub fn plane_distance(&self, t: usize, p: &Point3) -> Real {
+        self.normals[t].dot(&p.coords) - self.offsets[t]
+    }
+
+    /// The hull triangle through which the ray from `origin` (inside the hull) along `dir`
+    /// leaves the hull: the plane with the smallest positive exit parameter. Returns the
+    /// triangle and the distance along the (unit) direction.
+    pub fn exit_triangle(&self, origin: &Point3, dir: &Vector3) -> (usize, Real) {
+        let d = dir.normalize();
+        let mut best = (0usize, Real::INFINITY);
+        for t in 0..self.triangles.len() {
+            let nd = self.normals[t].dot(&d);
+            if nd > 1e-15 {
+                let s = (self.offsets[t] - self.normals[t].dot(&origin.coords)) / nd;
+                if s < best.1 {
+                    best = (t, s);
+                }
+            }
+        }
+        best
+    }
+}
+
+/// One edge of a facet polygon: from `Facet::vertices[i]` to `Facet::vertices[i+1]`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FacetEdge {
+    /// The facet across this edge.
+    pub neighbor: usize,
+    /// Edge length (m).
+    pub length: Real,
+}
+
+/// A planar polygonal facet of the convex hull.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Facet {
+    /// Deterministic facet id (index into `Block::facets`).
+    pub id: usize,
+    /// Unit outward normal (object frame).
+    pub normal: Vector3,
+    /// Plane offset: `normal . x = offset`.
+    pub offset: Real,
+    /// Area (m^2), the sum of its hull triangles.
+    pub area: Real,
+    /// Area-weighted centroid (m, object frame).
+    pub centroid: Point3,
+    /// Polygon corners, counter-clockwise seen from outside, projected onto the facet plane.
+    pub vertices: Vec<Point3>,
+    /// Edge i runs from `vertices[i]` to `vertices[(i+1) % n]`.
+    pub edges: Vec<FacetEdge>,
+    /// The full boundary loop as hull vertex indices (counter-clockwise from outside). Its central
+    /// projection is exactly the facet's spherical polygon.
+    #[serde(skip)]
+    pub boundary: Vec<u32>,
+    /// Hull triangles making up the facet.
+    #[serde(skip)]
+    pub triangles: Vec<u32>,
+    /// Largest distance of one of the facet's hull vertices from the facet plane (m).
+    pub flatness: Real,
+}
+
+impl Facet {
+    /// In-plane orthonormal basis (u, v) with u x v = normal.
+    pub fn basis(&self) -> (Vector3, Vector3) {
+        plane_basis(&self.normal)
+    }
+
+    /// Signed distance from a point on (or projected onto) the facet plane to the polygon
+    /// boundary: positive inside, negative outside (m).
+    pub fn signed_boundary_distance(&self, p: &Point3) -> Real {
+        let (d, _, _) = self.nearest_boundary(p);
+        d
+    }
+
+    /// Signed distance to the boundary (positive inside), the index of the nearest edge, and
+    /// the parameter (0..1) of the nearest point along that edge.
+    pub fn nearest_boundary(&self, p: &Point3) -> (Real, usize, Real) {
+        let n = self.vertices.len();
+        let mut best = (Real::INFINITY, 0usize, 0.0);
+        let mut inside = true;
+        for i in 0..n {
+            let a = self.vertices[i];
+            let b = self.vertices[(i + 1) % n];
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            let s = if len2 > 0.0 {
+                ((p - a).dot(&ab) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let q = a + ab * s;
+            let dist = (p - q).norm();
+            // Outward in-plane normal of the edge (counter-clockwise loop seen from outside).
+            let out = ab.cross(&self.normal);
+            if out.dot(&(p - a)) > 0.0 {
+                inside = false;
+            }
+            if dist < best.0 {
+                best = (dist, i, s);
+            }
+        }
+        if inside {
+            best
+        } else {
+            (-best.0, best.1, best.2)
+        }
+    }
+
+    /// Outward in-plane unit normal of edge `i`.
+    pub fn edge_outward(&self, i: usize) -> Vector3 {
+        let n = self.vertices.len();
+        let ab = self.vertices[(i + 1) % n] - self.vertices[i];
+        ab.cross(&self.normal).normalize()
+    }
+
+    /// Projects a point onto the facet plane along the normal.
+    pub fn project(&self, p: &Point3) -> Point3 {
+        p - self.normal * (self.normal.dot(&p.coords) - self.offset)
+    }
+}
+
+/// A polyhedral part ready for analysis.
+#[derive(Debug, Clone)]
+pub struct Block {
+    /// A display name (built-in name or file name).
+    pub name: String,
+    /// The part's own surface: welded, degenerate triangles dropped, oriented outward when closed.
+    /// For a point set this is the hull.
+    pub mesh: Mesh,
+    /// Whether `mesh` is closed (watertight and consistently oriented).
+    pub closed: bool,
+    /// The convex hull.
+    pub hull: Hull,
+    /// The hull merged into planar facets, sorted by normal.
+    pub facets: Vec<Facet>,
+    /// Mass properties.
+    pub mass: MassProperties,
+    /// Bounding-box diagonal (m).
+    pub size: Real,
+    /// Absolute facet tolerance used (m).
+    pub facet_tolerance: Real,
+    /// Warnings about the input (unit mistakes, open mesh).
+    pub warnings: Vec<String>,
+    /// parry3d mesh of the part's surface, for ray casts against the real surface.
+    surface: TriMesh,
+    patches: OnceLock<MeshPatches>,
+    hull_shape: OnceLock<Option<ConvexPolyhedron>>,
+}
+
+/// Planar patches of the part's own surface (the mesh, not the hull), grown like the facets.
+/// Fingertip contacts lie on these; the slip check measures the distance to their edges.
+#[derive(Debug, Clone)]
+pub struct MeshPatches {
+    /// Patch of each mesh triangle.
+    pub patch_of: Vec<usize>,
+    /// Unit outward normal of each patch.
+    pub normals: Vec<Vector3>,
+    /// Boundary segments of each patch (endpoints, m).
+    pub boundaries: Vec<Vec<(Point3, Point3)>>,
+}
+
+impl MeshPatches {
+    fn new(mesh: &Mesh, tol: Real) -> MeshPatches {
+        let v = &mesh.vertices;
+        let tris = &mesh.triangles;
+        let raw: Vec<Vector3> = tris.iter().map(|t| triangle_normal(v, t)).collect();
+        let areas: Vec<Real> = raw.iter().map(|n| n.norm() / 2.0).collect();
+        let normals: Vec<Vector3> = raw.iter().map(|n| n.normalize()).collect();
+        let mut edge_of: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+        for (ti, t) in tris.iter().enumerate() {
+            for i in 0..3 {
+                let (a, b) = (t[i], t[(i + 1) % 3]);
+                edge_of.entry((a.min(b), a.max(b))).or_default().push(ti as u32);
+            }
+        }
+        let adjacent: Vec<[u32; 3]> = tris
+            .iter()
+            .enumerate()
+            .map(|(ti, t)| {
+                let mut out = [u32::MAX; 3];
+                for i in 0..3 {
+                    let (a, b) = (t[i], t[(i + 1) % 3]);
+                    if let Some(list) = edge_of.get(&(a.min(b), a.max(b))) {
+                        if let Some(&o) = list.iter().find(|&&o| o != ti as u32) {
+                            out[i] = o;
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        let (owner, groups) = grow_regions(v, tris, &normals, &areas, &adjacent, tol);
+        let mut pnormals = Vec::with_capacity(groups.len());
+        let mut boundaries = Vec::with_capacity(groups.len());
+        for (g, members) in groups.iter().enumerate() {
+            let mut nsum = Vector3::zeros();
+            let mut segs = Vec::new();
+            for &t in members {
+                let t = t as usize;
+                nsum += normals[t] * areas[t];
+                for i in 0..3 {
+                    let o = adjacent[t][i];
+                    if o == u32::MAX || owner[o as usize] != g {
+                        let tri = tris[t];
+                        segs.push((v[tri[i] as usize], v[tri[(i + 1) % 3] as usize]));
+                    }
+                }
+            }
+            pnormals.push(nsum.normalize());
+            boundaries.push(segs);
+        }
+        MeshPatches {
+            patch_of: owner,
+            normals: pnormals,
+            boundaries,
+        }
+    }
+
+    /// Distance (m) from a point on patch `patch` to the patch's boundary.
+    pub fn edge_distance(&self, patch: usize, p: &Point3) -> Real {
+        self.boundaries[patch]
+            .iter()
+            .map(|(a, b)| {
+                let ab = b - a;
+                let s = ((p - a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
+                (p - (a + ab * s)).norm()
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+}
+
+impl Block {
+    /// Builds a block from a point set: the hull is both the surface and the solid.
+    pub fn from_points(
+        name: &str,
+        points: &[Point3],
+        options: &BlockOptions,
+    ) -> Result<Block, BlockError> {
+        check_finite(points)?;
+        let (hv, ht) = hull_of(points)?;
+        let mesh = Mesh {
+            vertices: hv,
+            triangles: ht,
+        };
+        Self::build(name, mesh, true, false, options)
+    }
+
+    /// Builds a block from a triangle mesh. A closed mesh gives the solid's own mass
+    /// properties; an open one falls back to its hull with a warning.
+    pub fn from_mesh(name: &str, mesh: &Mesh, options: &BlockOptions) -> Result<Block, BlockError> {
+        check_finite(&mesh.vertices)?;
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            for &v in tri {
+                if v as usize >= mesh.vertices.len() {
+                    return Err(BlockError::BadIndex {
+                        triangle: t,
+                        vertex: v,
+                        count: mesh.vertices.len(),
+                    });
+                }
+            }
+        }
+        let (lo, hi) = bounds(&mesh.vertices);
+        let size = (hi - lo).norm();
+        let cleaned = weld(mesh, size * 1e-9);
+        let (oriented, closed) = orient_closed(&cleaned);
+        Self::build(name, oriented, closed, true, options)
+    }
+
+    fn build(
+        name: &str,
+        mesh: Mesh,
+        closed: bool,
+        warn_open: bool,
+        options: &BlockOptions,
+    ) -> Result<Block, BlockError> {
+        if !(options.facet_tolerance > 0.0 && options.facet_tolerance <= 0.1) {
+            return Err(BlockError::BadTolerance(options.facet_tolerance));
+        }
+        let mut warnings = Vec::new();
+        let (lo, hi) = mesh.bounds();
+        let extent = hi - lo;
+        let size = extent.norm();
+        let longest = extent.max();
+        if longest < 1e-3 {
+            warnings.push(format!(
+                "the block is only {:.3} mm across: is the unit right (try --unit mm)?",
+                longest * 1e3
+            ));
+        } else if longest > 5.0 {
+            warnings.push(format!(
+                "the block is {longest:.1} m across: is the unit right (a millimetre file needs --unit mm)?"
+            ));
+        }
+        let (hv, ht) = hull_of(&mesh.vertices)?;
+        let hull = build_hull(hv, ht);
+        let hull_volume = signed_volume(&hull.vertices, &hull.triangles);
+        if !(hull_volume > 0.0) {
+            return Err(BlockError::Degenerate {
+                reason: "the convex hull has no volume".into(),
+            });
+        }
+
+        let solid_volume = if closed {
+            signed_volume(&mesh.vertices, &mesh.triangles)
+        } else {
+            0.0
+        };
+        let use_solid = closed && solid_volume > hull_volume * 1e-9;
+        if !use_solid && warn_open {
+            warnings.push(
+                "the mesh is not closed (watertight): mass properties come from its convex hull"
+                    .to_string(),
+            );
+        }
+        let (mv, mt, source) = if use_solid {
+            (&mesh.vertices, &mesh.triangles, MassSource::Solid)
+        } else {
+            (&hull.vertices, &hull.triangles, MassSource::Hull)
+        };
+        let unit = ParryMass::from_trimesh(1.0, mv, mt);
+        let volume = unit.mass();
+        let (mass, density) = match options.mass {
+            MassSpec::Density(d) => {
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(BlockError::BadMass {
+                        what: "density",
+                        value: d,
+                    });
+                }
+                (d * volume, d)
+            }
+            MassSpec::Mass(m) => {
+                if !(m.is_finite() && m > 0.0) {
+                    return Err(BlockError::BadMass {
+                        what: "mass",
+                        value: m,
+                    });
+                }
+                (m, m / volume)
+            }
+        };
+        let inertia = unit.reconstruct_inertia_matrix() * density;
+        let mut com = unit.local_com;
+        let user_com = options.com.is_some();
+        if let Some(c) = options.com {
+            check_finite(&[c])?;
+            com = c;
+        }
+        // The COM must lie strictly inside the hull (also guards a solid COM in a thin shell).
+        let eps = size * 1e-9;
+        let (worst, wd) = (0..hull.triangles.len())
+            .map(|t| (t, hull.plane_distance(t, &com)))
+            .fold((0, Real::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+        if wd > -eps {
+            return Err(BlockError::ComOutsideHull {
+                com,
+                outside_by: wd.max(0.0),
+                facet_plane: worst,
+            });
+        }
+
+        let tol = options.facet_tolerance * size;
+        let mut hull = hull;
+        let facets = merge_facets(&mut hull, tol);
+        let surface = TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone()).map_err(|e| {
+            BlockError::Degenerate {
+                reason: format!("the surface mesh is unusable: {e}"),
+            }
+        })?;
+        Ok(Block {
+            name: name.to_string(),
+            mesh,
+            closed,
+            hull,
+            facets,
+            mass: MassProperties {
+                mass,
+                volume,
+                density,
+                com,
+                inertia,
+                source,
+                user_com,
+            },
+            size,
+            facet_tolerance: tol,
+            warnings,
+            surface,
+            patches: OnceLock::new(),
+            hull_shape: OnceLock::new(),
+        })
+    }
+
+    /// Planar patches of the part's real surface (computed on first use).
+    pub fn patches(&self) -> &MeshPatches {
+        self.patches
+            .get_or_init(|| MeshPatches::new(&self.mesh, self.facet_tolerance))
+    }
+
+    /// The hull as a parry3d convex polyhedron (computed on first use), for distance queries.
+    pub fn hull_shape(&self) -> Option<&ConvexPolyhedron> {
+        self.hull_shape
+            .get_or_init(|| ConvexPolyhedron::from_convex_hull(&self.hull.vertices))
+            .as_ref()
+    }
+
+    /// The centre of mass (object frame).
+    pub fn com(&self) -> Point3 {
+        self.mass.com
+    }
+
+    /// The facet through which the ray from the COM along `dir` leaves the hull.
+    pub fn facet_in_direction(&self, dir: &Vector3) -> usize {
+        let (t, _) = self.hull.exit_triangle(&self.mass.com, dir);
+        self.hull.facet_of[t]
+    }
+
+    /// Casts a ray against the part's real surface (the mesh, not the hull). Returns the hit
+    /// point, the distance along the unit direction and the hit triangle's outward normal.
+    pub fn cast_surface(
+        &self,
+        origin: &Point3,
+        dir: &Vector3,
+        max: Real,
+    ) -> Option<(Point3, Real, Vector3, usize)> {
+        let d = dir.normalize();
+        let ray = Ray::new(*origin, d);
+        let hit = self.surface.cast_local_ray_and_get_normal(&ray, max, false)?;
+        let n_tri = self.mesh.triangles.len() as u32;
+        let tri = match hit.feature {
+            FeatureId::Face(f) => (f % n_tri.max(1)) as usize,
+            _ => 0,
+        };
+        let [a, b, c] = self.mesh.triangles[tri].map(|i| self.mesh.vertices[i as usize]);
+        let normal = (b - a).cross(&(c - a)).normalize();
+        Some((ray.point_at(hit.time_of_impact), hit.time_of_impact, normal, tri))
+    }
+
+    /// Facets sorted by how close their outward normal is to `dir` (most aligned first).
+    pub fn facet_nearest_normal(&self, dir: &Vector3) -> usize {
+        let d = dir.normalize();
+        let mut best = (0usize, Real::NEG_INFINITY);
+        for f in &self.facets {
+            let c = f.normal.dot(&d);
+            if c > best.1 {
+                best = (f.id, c);
+            }
+        }
+        best.0
+    }
+}
+
+/// Orthonormal (u, v) with u x v = n.
+pub fn plane_basis(n: &Vector3) -> (Vector3, Vector3) {
+    let helper = if n.x.abs() < 0.6 {
+        Vector3::x()
+    } else if n.y.abs() < 0.6 {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let u = helper.cross(n).normalize();
+    let v = n.cross(&u);
+    (u, v)
+}
+
+fn bounds(points: &[Point3]) -> (Point3, Point3) {
+    let mut lo = Point3::new(Real::INFINITY, Real::INFINITY, Real::INFINITY);
+    let mut hi = -lo;
+    for p in points {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    (lo, hi)
+}
+
+fn check_finite(points: &[Point3]) -> Result<(), BlockError> {
+    for (index, p) in points.iter().enumerate() {
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(BlockError::NonFinite {
+                index,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Convex hull through parry3d, after checking that the points span a volume (parry would
+/// otherwise return a flat hull or fail deep inside).
+fn hull_of(points: &[Point3]) -> Result<(Vec<Point3>, Vec<[u32; 3]>), BlockError> {
+    if points.len() < 4 {
+        return Err(BlockError::Degenerate {
+            reason: format!("{} points given, at least 4 non-coplanar needed", points.len()),
+        });
+    }
+    let (lo, hi) = bounds(points);
+    let size = (hi - lo).norm();
+    if !(size > 0.0) {
+        return Err(BlockError::Degenerate {
+            reason: "all points coincide".into(),
+        });
+    }
+    // Farthest pair from the first point, then the farthest from their line, then from the plane.
+    let a = points[0];
+    let b = *points
+        .iter()
+        .max_by(|p, q| (*p - a).norm().total_cmp(&(*q - a).norm()))
+        .unwrap_or(&a);
+    let ab = b - a;
+    if ab.norm() < size * 1e-9 {
+        return Err(BlockError::Degenerate {
+            reason: "all points coincide".into(),
+        });
+    }
+    let c = *points
+        .iter()
+        .max_by(|p, q| ab.cross(&(*p - a)).norm().total_cmp(&ab.cross(&(*q - a)).norm()))
+        .unwrap_or(&a);
+    let n = ab.cross(&(c - a));
+    if n.norm() < size * size * 1e-9 {
+        return Err(BlockError::Degenerate {
+            reason: "all points lie on one line".into(),
+        });
+    }
+    let n = n.normalize();
+    let flat = points
+        .iter()
+        .map(|p| n.dot(&(p - a)).abs())
+        .fold(0.0, Real::max);
+    if flat < size * 1e-7 {
+        return Err(BlockError::Degenerate {
+            reason: format!(
+                "all points lie on one plane (within {:.3e} m of it)",
+                flat
+            ),
+        });
+    }
+    let pts = points.to_vec();
+    let result = std::panic::catch_unwind(move || parry3d_f64::transformation::try_convex_hull(&pts));
+    match result {
+        Ok(Ok(h)) => Ok(h),
+        Ok(Err(e)) => Err(BlockError::Hull(format!("{e:?}"))),
+        Err(_) => Err(BlockError::Hull("parry3d's hull panicked on this input".into())),
+    }
+}
+
+fn triangle_normal(v: &[Point3], t: &[u32; 3]) -> Vector3 {
+    let [a, b, c] = t.map(|i| v[i as usize]);
+    (b - a).cross(&(c - a))
+}
+
+fn signed_volume(v: &[Point3], tris: &[[u32; 3]]) -> Real {
+    tris.iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| v[i as usize].coords);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
+}
+
+fn build_hull(vertices: Vec<Point3>, mut triangles: Vec<[u32; 3]>) -> Hull {
+    // Orient every triangle outward with respect to the hull's interior point.
+    let inside = vertices.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / vertices.len() as Real;
+    for t in &mut triangles {
+        let n = triangle_normal(&vertices, t);
+        if n.dot(&(vertices[t[0] as usize].coords - inside)) < 0.0 {
+            t.swap(1, 2);
+        }
+    }
+    let normals: Vec<Vector3> = triangles
+        .iter()
+        .map(|t| triangle_normal(&vertices, t).normalize())
+        .collect();
+    let offsets: Vec<Real> = triangles
+        .iter()
+        .zip(&normals)
+        .map(|(t, n)| n.dot(&vertices[t[0] as usize].coords))
+        .collect();
+    let mut edge_of: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
+    for (ti, t) in triangles.iter().enumerate() {
+        for i in 0..3 {
+            edge_of.insert((t[i], t[(i + 1) % 3]), ti as u32);
+        }
+    }
+    let adjacent = triangles
+        .iter()
+        .enumerate()
+        .map(|(ti, t)| {
+            let mut a = [ti as u32; 3];
+            for i in 0..3 {
+                if let Some(&o) = edge_of.get(&(t[(i + 1) % 3], t[i])) {
+                    a[i] = o;
+                }
+            }
+            a
+        })
+        .collect();
+    let n = triangles.len();
+    Hull {
+        vertices,
+        triangles,
+        normals,
+        offsets,
+        adjacent,
+        facet_of: vec![0; n],
+    }
+}
+
+/// Region growing over triangles (see the module docs): returns the region of every triangle
+/// and the triangles of every region. `adjacent[t][i]` is the triangle across edge i, or
+/// `u32::MAX` for none.
+fn grow_regions(
+    vertices: &[Point3],
+    triangles: &[[u32; 3]],
+    normals: &[Vector3],
+    areas: &[Real],
+    adjacent: &[[u32; 3]],
+    tol: Real,
+) -> (Vec<usize>, Vec<Vec<u32>>) {
+    let nt = triangles.len();
+    let centroid = |t: usize| {
+        let [a, b, c] = triangles[t].map(|i| vertices[i as usize].coords);
+        (a + b + c) / 3.0
+    };
+    let mut order: Vec<usize> = (0..nt).collect();
+    order.sort_by(|&a, &b| areas[b].total_cmp(&areas[a]).then(a.cmp(&b)));
+    const NONE: usize = usize::MAX;
+    let mut owner = vec![NONE; nt];
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    let mut stack: Vec<usize> = Vec::new();
+    let push_adjacent = |stack: &mut Vec<usize>, t: usize| {
+        stack.extend(
+            adjacent[t]
+                .iter()
+                .filter(|&&x| x != u32::MAX)
+                .map(|&x| x as usize),
+        )
+    };
+    for &seed in &order {
+        if owner[seed] != NONE {
+            continue;
+        }
+        let g = groups.len();
+        let mut members = vec![seed as u32];
+        owner[seed] = g;
+        let mut nsum = normals[seed] * areas[seed];
+        let mut csum = centroid(seed) * areas[seed];
+        let mut asum = areas[seed];
+        stack.clear();
+        push_adjacent(&mut stack, seed);
+        while let Some(t) = stack.pop() {
+            if owner[t] != NONE {
+                continue;
+            }
+            let n = nsum.normalize();
+            let c = csum / asum;
+            if normals[t].dot(&n) <= 0.0 {
+                continue;
+            }
+            let fits = triangles[t]
+                .iter()
+                .all(|&v| n.dot(&(vertices[v as usize].coords - c)).abs() <= tol);
+            if !fits {
+                continue;
+            }
+            owner[t] = g;
+            members.push(t as u32);
+            nsum += normals[t] * areas[t];
+            csum += centroid(t) * areas[t];
+            asum += areas[t];
+            push_adjacent(&mut stack, t);
+        }
+        groups.push(members);
+    }
+    (owner, groups)
+}
+
+/// Region-growing merge of hull triangles into planar facets (see the module docs).
+fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
+    let nt = hull.triangles.len();
+    let areas: Vec<Real> = hull
+        .triangles
+        .iter()
+        .map(|t| triangle_normal(&hull.vertices, t).norm() / 2.0)
+        .collect();
+    let (owner, groups) = grow_regions(
+        &hull.vertices,
+        &hull.triangles,
+        &hull.normals,
+        &areas,
+        &hull.adjacent,
+        tol,
+    );
+
+    // Facet geometry in provisional numbering.
+    struct Raw {
+        normal: Vector3,
+        offset: Real,
+        area: Real,
+        centroid: Point3,
+        flatness: Real,
+        triangles: Vec<u32>,
+    }
+    let raws: Vec<Raw> = groups
+        .into_iter()
+        .map(|tris| {
+            let mut nsum = Vector3::zeros();
+            let mut csum = Vector3::zeros();
+            let mut asum = 0.0;
+            for &t in &tris {
+                let t = t as usize;
+                nsum += hull.normals[t] * areas[t];
+                csum += tri_centroid(hull, t) * areas[t];
+                asum += areas[t];
+            }
+            let normal = nsum.normalize();
+            let centroid = Point3::from(csum / asum);
+            let offset = normal.dot(&centroid.coords);
+            let flatness = tris
+                .iter()
+                .flat_map(|&t| hull.triangles[t as usize])
+                .map(|v| (normal.dot(&hull.vertices[v as usize].coords) - offset).abs())
+                .fold(0.0, Real::max);
+            Raw {
+                normal,
+                offset,
+                area: asum,
+                centroid,
+                flatness,
+                triangles: tris,
+            }
+        })
+        .collect();
+
+    // Canonical ids: sort by rounded normal (z, y, x), then offset.
+    let key = |r: &Raw| {
+        let q = |x: Real| (x * 1e6).round() as i64;
+        (q(r.normal.z), q(r.normal.y), q(r.normal.x), q(r.offset * 1e3))
+    };
+    let mut idx: Vec<usize> = (0..raws.len()).collect();
+    idx.sort_by_key(|&i| key(&raws[i]));
+    let mut new_id = vec![0usize; raws.len()];
+    for (new, &old) in idx.iter().enumerate() {
+        new_id[old] = new;
+    }
+    for t in 0..nt {
+        hull.facet_of[t] = new_id[owner[t]];
+    }
+
+    idx.iter()
+        .enumerate()
+        .map(|(id, &old)| {
+            let r = &raws[old];
+            let (boundary, corners, neighbors) = facet_boundary(hull, &r.triangles, id);
+            let project =
+                |p: &Point3| -> Point3 { p - r.normal * (r.normal.dot(&p.coords) - r.offset) };
+            let vertices: Vec<Point3> = corners
+                .iter()
+                .map(|&v| project(&hull.vertices[v as usize]))
+                .collect();
+            let k = vertices.len();
+            let edges = (0..k)
+                .map(|i| FacetEdge {
+                    neighbor: neighbors[i],
+                    length: (vertices[(i + 1) % k] - vertices[i]).norm(),
+                })
+                .collect();
+            Facet {
+                id,
+                normal: r.normal,
+                offset: r.offset,
+                area: r.area,
+                centroid: r.centroid,
+                vertices,
+                edges,
+                boundary,
+                triangles: r.triangles.clone(),
+                flatness: r.flatness,
+            }
+        })
+        .collect()
+}
+
+fn tri_centroid(hull: &Hull, t: usize) -> Vector3 {
+    let [a, b, c] = hull.triangles[t].map(|i| hull.vertices[i as usize].coords);
+    (a + b + c) / 3.0
+}
+
+/// The boundary loop of a set of hull triangles belonging to facet `id` (the longest loop if
+/// there are several), its corners (vertices where the neighbouring facet changes) and the
+/// neighbour facet along each corner-to-corner edge.
+fn facet_boundary(hull: &Hull, tris: &[u32], id: usize) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
+    let loops = boundary_loops(hull, tris, |t| hull.facet_of[t] == id);
+    let lp = loops
+        .into_iter()
+        .max_by_key(|l| l.len())
+        .unwrap_or_default();
+    let verts: Vec<u32> = lp.iter().map(|e| e.0).collect();
+    let n = lp.len();
+    // Corner = vertex whose incoming and outgoing edges border different facets.
+    let mut corners = Vec::new();
+    let mut neighbors = Vec::new();
+    for i in 0..n {
+        let prev = lp[(i + n - 1) % n].1;
+        let next = lp[i].1;
+        if prev != next {
+            corners.push(i);
+            neighbors.push(next);
+        }
+    }
+    if corners.len() < 3 {
+        // A facet bordered by fewer than three facets along its loop: keep every vertex.
+        return (
+            verts.clone(),
+            verts,
+            lp.iter().map(|e| e.1).collect(),
+        );
+    }
+    let corner_vertices = corners.iter().map(|&i| verts[i]).collect();
+    (verts, corner_vertices, neighbors)
+}
+
+/// Boundary loops of the region of hull triangles `tris` (for which `member` is true): a list
+/// of loops, each a list of (start vertex, facet across the edge), counter-clockwise from
+/// outside. Deterministic: loops start at their smallest vertex index.
+pub(crate) fn boundary_loops(
+    hull: &Hull,
+    tris: &[u32],
+    member: impl Fn(usize) -> bool,
+) -> Vec<Vec<(u32, usize)>> {
+    let mut next: HashMap<u32, Vec<(u32, usize)>> = HashMap::new();
+    for &t in tris {
+        let t = t as usize;
+        let tri = hull.triangles[t];
+        for i in 0..3 {
+            let o = hull.adjacent[t][i] as usize;
+            if !member(o) {
+                next.entry(tri[i])
+                    .or_default()
+                    .push((tri[(i + 1) % 3], hull.facet_of[o]));
+            }
+        }
+    }
+    for v in next.values_mut() {
+        v.sort();
+    }
+    let mut starts: Vec<u32> = next.keys().copied().collect();
+    starts.sort_unstable();
+    let mut loops = Vec::new();
+    for s in starts {
+        while next.get(&s).is_some_and(|v| !v.is_empty()) {
+            let mut lp = Vec::new();
+            let mut cur = s;
+            loop {
+                let Some(outs) = next.get_mut(&cur) else { break };
+                let Some((to, nb)) = outs.pop() else { break };
+                lp.push((cur, nb));
+                cur = to;
+                if cur == s || lp.len() > 4 * hull.triangles.len() + 8 {
+                    break;
+                }
+            }
+            loops.push(lp);
+        }
+    }
+    loops
+}
+
+/// Merges vertices closer than `tol` (grid hashing), drops degenerate triangles and
+/// duplicate triangles.
+fn weld(mesh: &Mesh, tol: Real) -> Mesh {
+    let tol = tol.max(Real::MIN_POSITIVE);
+    let mut map: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.vertices.len());
+    let mut vertices = Vec::new();
+    let mut remap = Vec::with_capacity(mesh.vertices.len());
+    for p in &mesh.vertices {
+        let key = [
+            (p.x / tol).round() as i64,
+            (p.y / tol).round() as i64,
+            (p.z / tol).round() as i64,
+        ];
+        let id = *map.entry(key).or_insert_with(|| {
+            vertices.push(*p);
+            (vertices.len() - 1) as u32
+        });
+        remap.push(id);
+    }
+    let mut seen = std::collections::HashSet::new();
+    let mut triangles = Vec::with_capacity(mesh.triangles.len());
+    for t in &mesh.triangles {
+        let t = t.map(|i| remap[i as usize]);
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            continue;
+        }
+        if triangle_normal(&vertices, &t).norm() == 0.0 {
+            continue;
+        }
+        let mut k = t;
+        k.sort_unstable();
+        if seen.insert(k) {
+            triangles.push(t);
+        }
+    }
+    Mesh {
+        vertices,
+        triangles,
+    }
+}
+
+/// Makes orientation consistent across each connected piece (flood fill over shared edges),
+/// then turns the whole mesh outward (positive volume). Returns the mesh and whether it is
+/// closed: every edge shared by exactly two triangles running it in opposite directions.
+fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
+    let mut tris = mesh.triangles.clone();
+    let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
+    for (ti, t) in tris.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            edge_tris.entry((a.min(b), a.max(b))).or_default().push(ti);
+        }
+    }
+    let manifold = edge_tris.values().all(|v| v.len() == 2);
+    let mut visited = vec![false; tris.len()];
+    let mut stack = Vec::new();
+    for start in 0..tris.len() {
+        if visited[start] {
+            continue;
+        }
+        visited[start] = true;
+        stack.push(start);
+        while let Some(t) = stack.pop() {
+            let tri = tris[t];
+            for i in 0..3 {
+                let (a, b) = (tri[i], tri[(i + 1) % 3]);
+                let Some(others) = edge_tris.get(&(a.min(b), a.max(b))) else { continue };
+                if others.len() != 2 {
+                    continue;
+                }
+                for &o in others {
+                    if o == t || visited[o] {
+                        continue;
+                    }
+                    // Consistent neighbours run the shared edge the other way (b -> a).
+                    let ot = tris[o];
+                    let same_dir = (0..3).any(|j| ot[j] == a && ot[(j + 1) % 3] == b);
+                    if same_dir {
+                        tris[o].swap(1, 2);
+                    }
+                    visited[o] = true;
+                    stack.push(o);
+                }
+            }
+        }
+    }
+    let mut out = Mesh {
+        vertices: mesh.vertices.clone(),
+        triangles: tris,
+    };
+    if signed_volume(&out.vertices, &out.triangles) < 0.0 {
+        for t in &mut out.triangles {
+            t.swap(1, 2);
+        }
+    }
+    let closed = manifold && {
+        let mut directed = std::collections::HashSet::new();
+        out.triangles.iter().all(|t| {
+            (0..3).all(|i| directed.insert((t[i], t[(i + 1) % 3])))
+        })
+    };
+    (out, closed)
+}

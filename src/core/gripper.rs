@@ -1,0 +1,162 @@
+//! The two-finger gripper model. Defaults: the paper's Robotiq 2F-85 with acorn-nut fingertips
+//! (figures from the product data in `shared/reference/hardware.md`, the rest chosen and stated).
+//!
+//! Gripper frame (used by the feasibility checks): the grasp axis `n` runs from finger 1 to
+//! finger 2; the approach axis `a` points from the fingertips to the palm (world up at the start
+//! pose: the hand comes down from above); the lateral axis `s = a x n` completes the frame.
+//! Each finger is a box outboard of its contact: it starts `tip_protrusion` beyond the contact
+//! (the acorn nut stands that far proud of the finger pad), is `finger_thickness` thick along
+//! `n`, `finger_width` wide along `s`, and runs from `finger_tip_extent` below the tip centre up
+//! to the palm. The palm is a box `finger_depth` above the contacts, spanning both fingers.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::Real;
+
+/// Every dimension of the gripper (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gripper {
+    /// Model name.
+    pub name: String,
+    /// Maximum opening between the finger pads (m). Robotiq 2F-85: 85 mm.
+    pub stroke: Real,
+    /// Fingertip (acorn nut) radius, modelled as a sphere (m). An M6 acorn nut is ~10 mm across.
+    pub tip_radius: Real,
+    /// How far the contact point stands proud of the finger pad (m); the usable opening is
+    /// `stroke - 2 tip_protrusion`. Chosen: 6 mm.
+    pub tip_protrusion: Real,
+    /// Finger width, lateral (m). Chosen: 22 mm.
+    pub finger_width: Real,
+    /// Finger thickness along the grasp axis (m). Chosen: 8 mm.
+    pub finger_thickness: Real,
+    /// Distance from the fingertip contacts to the palm (m). Chosen: 60 mm.
+    pub finger_depth: Real,
+    /// How far the finger extends below the tip centre, away from the palm (m). Chosen: 6 mm.
+    pub finger_tip_extent: Real,
+    /// Palm size along the lateral axis (m). Chosen: 75 mm.
+    pub palm_width: Real,
+    /// Palm height along the approach axis (m), for drawing and collision. Chosen: 60 mm.
+    pub palm_height: Real,
+    /// Minimum grip force (N). Robotiq 2F-85: 20 N.
+    pub grip_force_min: Real,
+    /// Maximum grip force (N). Robotiq 2F-85: 235 N.
+    pub grip_force_max: Real,
+    /// Coulomb friction between the steel tips and the part. Chosen: 0.4 (steel on wood).
+    pub tip_friction: Real,
+    /// Time to open and then close over the full stroke (s). Measured in the paper: 4.84 s.
+    pub full_cycle_time: Real,
+    /// Closing speed range (m/s). Robotiq 2F-85: 20-150 mm/s.
+    pub closing_speed_min: Real,
+    /// See `closing_speed_min`.
+    pub closing_speed_max: Real,
+    /// Gripper mass (kg). Robotiq 2F-85: about 0.9 kg.
+    pub mass: Real,
+}
+
+impl Default for Gripper {
+    fn default() -> Self {
+        Self {
+            name: "Robotiq 2F-85 with acorn-nut tips".into(),
+            stroke: 0.085,
+            tip_radius: 0.005,
+            tip_protrusion: 0.006,
+            finger_width: 0.022,
+            finger_thickness: 0.008,
+            finger_depth: 0.060,
+            finger_tip_extent: 0.006,
+            palm_width: 0.075,
+            palm_height: 0.060,
+            grip_force_min: 20.0,
+            grip_force_max: 235.0,
+            tip_friction: 0.4,
+            full_cycle_time: 4.84,
+            closing_speed_min: 0.020,
+            closing_speed_max: 0.150,
+            mass: 0.9,
+        }
+    }
+}
+
+/// A gripper parameter that makes no physical sense.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("gripper parameter `{name}` = {value} is invalid: {why}")]
+pub struct GripperError {
+    /// Field name.
+    pub name: &'static str,
+    /// Value given.
+    pub value: Real,
+    /// What is required.
+    pub why: &'static str,
+}
+
+impl Gripper {
+    /// Largest part width the fingertips can close on (m).
+    pub fn max_opening(&self) -> Real {
+        self.stroke - 2.0 * self.tip_protrusion
+    }
+
+    /// Checks every dimension.
+    pub fn validate(&self) -> Result<(), GripperError> {
+        let positive: [(&'static str, Real); 13] = [
+            ("stroke", self.stroke),
+            ("tip_radius", self.tip_radius),
+            ("finger_width", self.finger_width),
+            ("finger_thickness", self.finger_thickness),
+            ("finger_depth", self.finger_depth),
+            ("palm_width", self.palm_width),
+            ("palm_height", self.palm_height),
+            ("grip_force_min", self.grip_force_min),
+            ("grip_force_max", self.grip_force_max),
+            ("tip_friction", self.tip_friction),
+            ("full_cycle_time", self.full_cycle_time),
+            ("closing_speed_min", self.closing_speed_min),
+            ("closing_speed_max", self.closing_speed_max),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(GripperError {
+                    name,
+                    value,
+                    why: "must be a positive finite number",
+                });
+            }
+        }
+        for (name, value) in [
+            ("tip_protrusion", self.tip_protrusion),
+            ("finger_tip_extent", self.finger_tip_extent),
+            ("mass", self.mass),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(GripperError {
+                    name,
+                    value,
+                    why: "must be a finite number >= 0",
+                });
+            }
+        }
+        if self.max_opening() <= 0.0 {
+            return Err(GripperError {
+                name: "tip_protrusion",
+                value: self.tip_protrusion,
+                why: "two protrusions must be less than the stroke",
+            });
+        }
+        if self.finger_depth <= self.tip_radius {
+            return Err(GripperError {
+                name: "finger_depth",
+                value: self.finger_depth,
+                why: "must exceed the tip radius",
+            });
+        }
+        if self.grip_force_max < self.grip_force_min {
+            return Err(GripperError {
+                name: "grip_force_max",
+                value: self.grip_force_max,
+                why: "must be at least grip_force_min",
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,285 @@
+//! Stable poses, the toppling graph and capture regions (paper section III).
+//!
+//! - A facet is *stable* when the centre of mass, projected along the facet normal onto the facet
+//!   plane, lies strictly inside the facet polygon. The *margin* is the signed distance from that
+//!   projection to the polygon boundary (positive inside, m). "Strictly" means a margin above
+//!   1e-9 of the block size, so a COM exactly over an edge counts as unstable.
+//! - An unstable facet *topples* about the polygon feature nearest to the projected COM.
+//!   If that is the interior of an edge, the block rolls across that edge onto the neighbouring
+//!   facet. If it is a vertex (the projection lies in the vertex's outer wedge), it rolls across
+//!   whichever of the two edges at that vertex has the outward normal most aligned with the
+//!   direction from the vertex to the projection; a tie goes to the lower facet id. Either way the
+//!   COM lies beyond the chosen edge's line, so each roll strictly lowers the COM and the graph
+//!   has no cycles; the walk is still capped at the number of facets, and should it ever be
+//!   reached the facet is assigned to the stable facet whose normal is nearest to its own.
+//! - The *capture region* of a stable pose is the central projection from the COM of its facet
+//!   and of every facet that topples into it. The drop probability is its solid angle over 4 pi.
+//! - The *rest transform* of a pose maps the object frame to the world: world z up, the pose's
+//!   facet on the table top z = 0, the COM straight above the world origin. Its rotation is the
+//!   smallest one taking the facet normal to -z (a half turn about x when the normal is +z).
+
+use serde::Serialize;
+
+use super::block::Block;
+use super::sphere::{triangle_solid_angle, SphericalPolygon};
+use super::{Isometry3, Point3, Real, Vector3};
+
+/// Stability of one facet.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FacetStability {
+    /// Facet id.
+    pub facet: usize,
+    /// COM projected onto the facet plane (m, object frame).
+    pub com_projection: Point3,
+    /// Signed distance from the projection to the polygon boundary (m, negative outside).
+    pub margin: Real,
+    /// Height of the COM above the table when resting on this facet (m).
+    pub com_height: Real,
+    /// Whether the facet is a stable pose.
+    pub stable: bool,
+    /// For an unstable facet: the facet it rolls onto next, and the edge it rolls across.
+    pub topples_to: Option<usize>,
+    /// Index of the polygon edge crossed when toppling.
+    pub toppling_edge: Option<usize>,
+    /// The stable facet it finally settles on (itself when stable).
+    pub settles_on: usize,
+    /// Solid angle of the facet's own central projection (sr).
+    pub solid_angle: Real,
+}
+
+/// A stable pose: a stable facet with its capture region.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StablePose {
+    /// The stable facet (poses are named by facet id everywhere).
+    pub facet: usize,
+    /// Facet outward normal (object frame); the down direction in this pose.
+    pub normal: Vector3,
+    /// Stability margin (m).
+    pub margin: Real,
+    /// COM height above the table (m).
+    pub com_height: Real,
+    /// Facets whose projections make up the capture region (the pose's own facet first).
+    pub capture_facets: Vec<usize>,
+    /// The capture region on the unit sphere.
+    pub region: SphericalPolygon,
+    /// Solid angle / 4 pi.
+    pub probability: Real,
+    /// Object frame to world frame when resting in this pose.
+    #[serde(skip)]
+    pub rest: Isometry3,
+}
+
+/// The stable-pose analysis of a block.
+#[derive(Debug, Clone)]
+pub struct Stability {
+    /// One entry per facet, by facet id.
+    pub facets: Vec<FacetStability>,
+    /// Stable poses, sorted by facet id.
+    pub poses: Vec<StablePose>,
+    pose_of_facet: Vec<usize>,
+}
+
+impl Stability {
+    /// Analyses a block: stability of every facet, toppling, capture regions, rest transforms.
+    pub fn new(block: &Block) -> Stability {
+        let com = block.com();
+        let eps = block.size * 1e-9;
+        let hull = &block.hull;
+        let mut facets: Vec<FacetStability> = block
+            .facets
+            .iter()
+            .map(|f| {
+                let proj = f.project(&com);
+                let margin = f.signed_boundary_distance(&proj);
+                let solid_angle = f
+                    .triangles
+                    .iter()
+                    .map(|&t| {
+                        let [a, b, c] = hull.triangles[t as usize].map(|i| hull.vertices[i as usize]);
+                        triangle_solid_angle(&com, &a, &b, &c)
+                    })
+                    .sum();
+                FacetStability {
+                    facet: f.id,
+                    com_projection: proj,
+                    margin,
+                    com_height: f.offset - f.normal.dot(&com.coords),
+                    stable: margin > eps,
+                    topples_to: None,
+                    toppling_edge: None,
+                    settles_on: f.id,
+                    solid_angle,
+                }
+            })
+            .collect();
+
+        // One toppling step for every unstable facet.
+        for f in &block.facets {
+            if facets[f.id].stable {
+                continue;
+            }
+            let p = facets[f.id].com_projection;
+            let (_, edge, s) = f.nearest_boundary(&p);
+            let n = f.vertices.len();
+            let chosen = if s > 1e-12 && s < 1.0 - 1e-12 {
+                edge
+            } else {
+                // Vertex case: the two edges meeting at the vertex.
+                let (e1, e2, v) = if s <= 1e-12 {
+                    ((edge + n - 1) % n, edge, f.vertices[edge])
+                } else {
+                    (edge, (edge + 1) % n, f.vertices[(edge + 1) % n])
+                };
+                let dir = p - v;
+                let d1 = f.edge_outward(e1).dot(&dir);
+                let d2 = f.edge_outward(e2).dot(&dir);
+                let tol = 1e-12 * dir.norm().max(1e-300);
+                if (d1 - d2).abs() <= tol {
+                    if f.edges[e1].neighbor <= f.edges[e2].neighbor {
+                        e1
+                    } else {
+                        e2
+                    }
+                } else if d1 > d2 {
+                    e1
+                } else {
+                    e2
+                }
+            };
+            facets[f.id].toppling_edge = Some(chosen);
+            facets[f.id].topples_to = Some(f.edges[chosen].neighbor);
+        }
+
+        // Follow the graph to a stable facet; capped, never loops.
+        let nf = facets.len();
+        for start in 0..nf {
+            if facets[start].stable {
+                continue;
+            }
+            let mut cur = start;
+            let mut steps = 0;
+            while !facets[cur].stable && steps <= nf {
+                cur = facets[cur].topples_to.unwrap_or(cur);
+                steps += 1;
+            }
+            if !facets[cur].stable {
+                let n0 = block.facets[start].normal;
+                cur = (0..nf)
+                    .filter(|&g| facets[g].stable)
+                    .max_by(|&a, &b| {
+                        block.facets[a]
+                            .normal
+                            .dot(&n0)
+                            .total_cmp(&block.facets[b].normal.dot(&n0))
+                    })
+                    .unwrap_or(start);
+            }
+            facets[start].settles_on = cur;
+        }
+
+        let mut pose_of_facet = vec![usize::MAX; nf];
+        let mut poses = Vec::new();
+        for f in 0..nf {
+            if !facets[f].stable {
+                continue;
+            }
+            let mut members: Vec<usize> = vec![f];
+            members.extend((0..nf).filter(|&g| g != f && facets[g].settles_on == f));
+            let solid_angle: Real = members.iter().map(|&g| facets[g].solid_angle).sum();
+            let region = region_polygon(block, &members, f, solid_angle, &facets);
+            let facet = &block.facets[f];
+            pose_of_facet[f] = poses.len();
+            poses.push(StablePose {
+                facet: f,
+                normal: facet.normal,
+                margin: facets[f].margin,
+                com_height: facets[f].com_height,
+                capture_facets: members,
+                region,
+                probability: solid_angle / (4.0 * std::f64::consts::PI),
+                rest: rest_transform(&facet.normal, &com, facets[f].com_height),
+            });
+        }
+        for f in 0..nf {
+            pose_of_facet[f] = pose_of_facet[facets[f].settles_on];
+        }
+        Stability {
+            facets,
+            poses,
+            pose_of_facet,
+        }
+    }
+
+    /// The stable pose a facet settles into (index into `poses`).
+    pub fn pose_of_facet(&self, facet: usize) -> usize {
+        self.pose_of_facet[facet]
+    }
+
+    /// The stable pose whose facet is `facet`, if that facet is stable.
+    pub fn pose_by_facet(&self, facet: usize) -> Option<&StablePose> {
+        self.poses.iter().find(|p| p.facet == facet)
+    }
+
+    /// Which capture region contains the object-frame direction `d` (from the COM): the pose
+    /// (index into `poses`) the block settles in when `d` points down and it is set free.
+    pub fn pose_containing(&self, block: &Block, d: &Vector3) -> usize {
+        self.pose_of_facet(block.facet_in_direction(d))
+    }
+
+    /// Signed angular distance (rad) from direction `d` to the boundary of pose `pose`'s capture
+    /// region: positive inside, negative outside.
+    pub fn region_margin(&self, block: &Block, pose: usize, d: &Vector3) -> Real {
+        let dist = self.poses[pose].region.boundary_distance(d);
+        if self.pose_containing(block, d) == pose {
+            dist
+        } else {
+            -dist
+        }
+    }
+
+    /// Sum of all drop probabilities (1 up to rounding).
+    pub fn total_probability(&self) -> Real {
+        self.poses.iter().map(|p| p.probability).sum()
+    }
+}
+
+/// The rigid transform resting a block on a facet with outward normal `n`: rotation taking n to
+/// -z, then the COM moved to (0, 0, height).
+pub fn rest_transform(n: &Vector3, com: &Point3, height: Real) -> Isometry3 {
+    let down = -Vector3::z();
+    let rot = nalgebra::UnitQuaternion::rotation_between(n, &down).unwrap_or_else(|| {
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    });
+    let c = rot * com.coords;
+    let t = Vector3::new(-c.x, -c.y, height - c.z);
+    Isometry3::from_parts(nalgebra::Translation3::from(t), rot)
+}
+
+/// The spherical polygon of a union of facets (the members of a capture region).
+fn region_polygon(
+    block: &Block,
+    members: &[usize],
+    own: usize,
+    solid_angle: Real,
+    facets: &[FacetStability],
+) -> SphericalPolygon {
+    let hull = &block.hull;
+    let com = block.com();
+    let tris: Vec<u32> = members
+        .iter()
+        .flat_map(|&f| block.facets[f].triangles.iter().copied())
+        .collect();
+    let in_region = |t: usize| {
+        let f = hull.facet_of[t];
+        facets[f].settles_on == own
+    };
+    let loops = super::block::boundary_loops(hull, &tris, in_region)
+        .into_iter()
+        .map(|lp| {
+            lp.into_iter()
+                .map(|(v, _)| (hull.vertices[v as usize] - com).normalize())
+                .collect()
+        })
+        .collect();
+    SphericalPolygon { loops, solid_angle }
+}

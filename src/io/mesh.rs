@@ -1,0 +1,161 @@
+//! Mesh import: STL (binary and ASCII, via stl_io) and Wavefront OBJ (via tobj).
+
+use std::path::Path;
+
+use thiserror::Error;
+
+use crate::core::block::Mesh;
+use crate::core::Point3;
+
+/// Length unit of a mesh file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Unit {
+    /// Metres.
+    #[default]
+    M,
+    /// Millimetres.
+    Mm,
+}
+
+impl Unit {
+    /// Metres per file unit.
+    pub fn scale(self) -> f64 {
+        match self {
+            Unit::M => 1.0,
+            Unit::Mm => 1e-3,
+        }
+    }
+}
+
+/// Errors importing a mesh.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum MeshError {
+    /// The file could not be read.
+    #[error("cannot read mesh file `{path}`: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// The file is not a mesh of a supported kind.
+    #[error("`{path}` is not a readable {kind} mesh: {message}")]
+    Parse {
+        /// The path.
+        path: String,
+        /// "STL" or "OBJ".
+        kind: &'static str,
+        /// Parser message.
+        message: String,
+    },
+    /// Unknown file extension.
+    #[error("`{path}`: unsupported mesh format (use .stl or .obj)")]
+    Format {
+        /// The path.
+        path: String,
+    },
+    /// The file parsed but holds no triangles.
+    #[error("`{path}` contains no triangles")]
+    Empty {
+        /// The path.
+        path: String,
+    },
+}
+
+/// Loads an STL or OBJ file, scaling coordinates to metres.
+pub fn load_mesh(path: &Path, unit: Unit) -> Result<Mesh, MeshError> {
+    let name = path.display().to_string();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let mut mesh = match ext.as_str() {
+        "stl" => load_stl(path, &name)?,
+        "obj" => load_obj(path, &name)?,
+        _ => return Err(MeshError::Format { path: name }),
+    };
+    if mesh.triangles.is_empty() {
+        return Err(MeshError::Empty { path: name });
+    }
+    let s = unit.scale();
+    for v in &mut mesh.vertices {
+        *v = Point3::from(v.coords * s);
+    }
+    Ok(mesh)
+}
+
+fn load_stl(path: &Path, name: &str) -> Result<Mesh, MeshError> {
+    let mut file = std::fs::File::open(path).map_err(|source| MeshError::Io {
+        path: name.to_string(),
+        source,
+    })?;
+    let parsed = stl_io::read_stl(&mut file).map_err(|e| MeshError::Parse {
+        path: name.to_string(),
+        kind: "STL",
+        message: e.to_string(),
+    })?;
+    let vertices = parsed
+        .vertices
+        .iter()
+        .map(|v| Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
+        .collect::<Vec<_>>();
+    let mut triangles = Vec::with_capacity(parsed.faces.len());
+    for f in &parsed.faces {
+        if f.vertices.iter().any(|&i| i >= vertices.len()) {
+            return Err(MeshError::Parse {
+                path: name.to_string(),
+                kind: "STL",
+                message: "a triangle refers to a missing vertex".into(),
+            });
+        }
+        triangles.push(f.vertices.map(|i| i as u32));
+    }
+    Ok(Mesh {
+        vertices,
+        triangles,
+    })
+}
+
+fn load_obj(path: &Path, name: &str) -> Result<Mesh, MeshError> {
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: false,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let (models, _) = tobj::load_obj(path, &options).map_err(|e| match e {
+        tobj::LoadError::OpenFileFailed => MeshError::Io {
+            path: name.to_string(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "cannot open the file"),
+        },
+        other => MeshError::Parse {
+            path: name.to_string(),
+            kind: "OBJ",
+            message: other.to_string(),
+        },
+    })?;
+    let mut mesh = Mesh::default();
+    for m in models {
+        let base = mesh.vertices.len() as u32;
+        let p = &m.mesh.positions;
+        for c in p.chunks_exact(3) {
+            mesh.vertices
+                .push(Point3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])));
+        }
+        let nv = (p.len() / 3) as u32;
+        for t in m.mesh.indices.chunks_exact(3) {
+            if t.iter().any(|&i| i >= nv) {
+                return Err(MeshError::Parse {
+                    path: name.to_string(),
+                    kind: "OBJ",
+                    message: "a face refers to a missing vertex".into(),
+                });
+            }
+            mesh.triangles.push([base + t[0], base + t[1], base + t[2]]);
+        }
+    }
+    Ok(mesh)
+}

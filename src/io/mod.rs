@@ -1,0 +1,6 @@
+//! Adapters that only convert between files and the core's types: built-in block files, mesh
+//! import (STL, OBJ) and the analysis report (JSON).
+
+pub mod blocks;
+pub mod mesh;
+pub mod report;

@@ -1,0 +1,17 @@
+//! Pivot Planner: plans open-loop pivoting regrasps for a two-finger gripper, after
+//! Holladay, Paolini and Mason, "A General Framework for Open-loop Pivoting".
+//!
+//! Module map (dependencies point one way: `io -> core`, the CLI on top of both):
+//!
+//! - [`core`]: the paper, pure Rust with no graphics imports.
+//!   - [`core::block`]: polyhedral blocks: convex hull, planar facets, mass properties of the solid.
+//!   - [`core::sphere`]: spherical polygons (central projections of facets onto the unit sphere).
+//!   - [`core::stable`]: stable poses, toppling graph, capture regions, drop probabilities, rest poses.
+//!   - [`core::gripper`]: the two-finger gripper model (Robotiq 2F-85 with acorn-nut tips by default).
+//!   - [`core::grasp`]: pivot grasps (paper section IV) and the four feasibility checks.
+//! - [`io`]: adapters that only convert: built-in block files, STL/OBJ import, the analysis JSON.
+//!
+//! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
+
+pub mod core;
+pub mod io;

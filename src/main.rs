@@ -1,0 +1,305 @@
+//! `pivot`: the command-line face of Pivot Planner. Thin: parse, load, call the core, print.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+
+use pivot::core::block::{Block, MassSpec};
+use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
+use pivot::core::gripper::Gripper;
+use pivot::core::stable::Stability;
+use pivot::core::Point3;
+use pivot::io::blocks::{BlockFile, Overrides};
+use pivot::io::mesh::{load_mesh, Unit};
+use pivot::io::report::analysis_report;
+
+#[derive(Parser)]
+#[command(name = "pivot", version, about = "Plans open-loop pivoting regrasps for a two-finger gripper")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Facets, stable poses with drop probabilities, and the pivot matrix of a block.
+    Analyze(AnalyzeArgs),
+}
+
+/// Which block to load (shared by every command that takes a block).
+#[derive(Args, Debug)]
+struct BlockArgs {
+    /// A built-in block: tri, square or rect (default rect).
+    #[arg(long, conflicts_with = "mesh")]
+    block: Option<String>,
+    /// An STL (binary or ASCII) or OBJ mesh file.
+    #[arg(long)]
+    mesh: Option<PathBuf>,
+    /// Unit of the mesh file's coordinates (and of --com).
+    #[arg(long, value_enum, default_value = "m")]
+    unit: Unit,
+    /// Centre of mass X,Y,Z in the object frame, in the mesh's unit (metres for built-ins).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    com: Option<String>,
+    /// Uniform density in kg/m^3 (default: the block file's, 700 for meshes).
+    #[arg(long, conflicts_with = "mass")]
+    density: Option<f64>,
+    /// Total mass in kg (spread uniformly).
+    #[arg(long)]
+    mass: Option<f64>,
+    /// Facet merge tolerance relative to the bounding-box diagonal.
+    #[arg(long, default_value_t = pivot::core::block::DEFAULT_FACET_TOLERANCE)]
+    facet_tol: f64,
+    /// A gripper TOML file (fields of the Gripper model; missing ones take the Robotiq defaults).
+    #[arg(long)]
+    gripper: Option<PathBuf>,
+}
+
+#[derive(Args, Debug)]
+struct AnalyzeArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// Write the analysis as JSON (format pivot-analysis/1) to stdout.
+    #[arg(long)]
+    json: bool,
+    /// Include candidate grasps around each pivot's grasp in the JSON.
+    #[arg(long)]
+    candidates: bool,
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Analyze(a) => analyze(&a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn parse_vec3(text: &str, what: &str) -> Result<[f64; 3]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{what} `{text}` must be three comma-separated numbers X,Y,Z");
+    }
+    let mut out = [0.0; 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        let v: f64 = p
+            .parse()
+            .with_context(|| format!("{what} `{text}`: `{p}` is not a number"))?;
+        if !v.is_finite() {
+            bail!("{what} `{text}`: `{p}` is not finite");
+        }
+        *o = v;
+    }
+    Ok(out)
+}
+
+fn load_block(args: &BlockArgs) -> Result<Block> {
+    let scale = if args.mesh.is_some() { args.unit.scale() } else { 1.0 };
+    let com = match &args.com {
+        Some(text) => {
+            let c = parse_vec3(text, "--com")?;
+            Some(Point3::new(c[0] * scale, c[1] * scale, c[2] * scale))
+        }
+        None => None,
+    };
+    let mass = match (args.density, args.mass) {
+        (Some(d), _) => Some(MassSpec::Density(d)),
+        (None, Some(m)) => Some(MassSpec::Mass(m)),
+        _ => None,
+    };
+    let overrides = Overrides {
+        mass,
+        com,
+        facet_tolerance: Some(args.facet_tol),
+    };
+    let block = if let Some(path) = &args.mesh {
+        let mesh = load_mesh(path, args.unit)?;
+        let options = pivot::core::block::BlockOptions {
+            mass: overrides.mass.unwrap_or(MassSpec::Density(700.0)),
+            com: overrides.com,
+            facet_tolerance: args.facet_tol,
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| path.display().to_string());
+        Block::from_mesh(&name, &mesh, &options)
+            .with_context(|| format!("mesh `{}`", path.display()))?
+    } else {
+        let name = args.block.as_deref().unwrap_or("rect");
+        BlockFile::builtin(name)?.build(&overrides)?
+    };
+    for w in &block.warnings {
+        eprintln!("warning: {}: {w}", block.name);
+    }
+    Ok(block)
+}
+
+fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
+    let g = match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read gripper file `{}`", p.display()))?;
+            toml::from_str::<Gripper>(&text)
+                .with_context(|| format!("gripper file `{}` is not valid", p.display()))?
+        }
+        None => Gripper::default(),
+    };
+    g.validate()?;
+    Ok(g)
+}
+
+fn mm(p: &Point3) -> String {
+    format!("({:.1}, {:.1}, {:.1})", p.x * 1e3, p.y * 1e3, p.z * 1e3)
+}
+
+fn analyze(args: &AnalyzeArgs) -> Result<()> {
+    let block = load_block(&args.block)?;
+    let gripper = load_gripper(&args.block.gripper)?;
+    let stability = Stability::new(&block);
+    let options = GraspOptions::default();
+    let pivots = grasp::pivot_matrix(&block, &stability, &gripper, &options);
+    if args.json {
+        let candidates = args.candidates.then(|| {
+            let planner = GraspPlanner::new(&block, &stability, &gripper, options.clone());
+            pivots
+                .iter()
+                .map(|p| {
+                    let report = p.best_option().or(p.options.first());
+                    report.map_or_else(Vec::new, |r| planner.candidates(p.start, p.goal, r))
+                })
+                .collect()
+        });
+        let report = analysis_report(&block, &stability, &pivots, candidates, &gripper, &options);
+        let text = serde_json::to_string_pretty(&report)?;
+        println!("{text}");
+        return Ok(());
+    }
+    print_analysis(&block, &stability, &pivots);
+    Ok(())
+}
+
+fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]) {
+    let m = &block.mass;
+    let (lo, hi) = block.mesh.bounds();
+    let ext = hi - lo;
+    println!(
+        "Block {}: {:.1} x {:.1} x {:.1} mm, mass {:.1} g, density {:.0} kg/m^3 ({}{})",
+        block.name,
+        ext.x * 1e3,
+        ext.y * 1e3,
+        ext.z * 1e3,
+        m.mass * 1e3,
+        m.density,
+        match m.source {
+            pivot::core::block::MassSource::Solid => "from the closed mesh",
+            pivot::core::block::MassSource::Hull => "from the convex hull",
+        },
+        if m.user_com { ", COM given" } else { "" }
+    );
+    println!("  centre of mass {} mm", mm(&m.com));
+    println!(
+        "\nFacets: {} (merge tolerance {:.3} mm)",
+        block.facets.len(),
+        block.facet_tolerance * 1e3
+    );
+    println!("  id  normal                    area mm^2  stable  margin mm  settles on");
+    for f in &block.facets {
+        let s = &stability.facets[f.id];
+        println!(
+            "  {:>2}  ({:>6.3}, {:>6.3}, {:>6.3})  {:>10.1}  {:>6}  {:>9.2}  {}",
+            f.id,
+            f.normal.x,
+            f.normal.y,
+            f.normal.z,
+            f.area * 1e6,
+            if s.stable { "yes" } else { "no" },
+            s.margin * 1e3,
+            s.settles_on
+        );
+    }
+    println!(
+        "\nStable poses: {} (probabilities sum to {:.12})",
+        stability.poses.len(),
+        stability.total_probability()
+    );
+    println!("  facet  probability  solid angle sr  margin mm  COM height mm  capture facets");
+    for p in &stability.poses {
+        println!(
+            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:?}",
+            p.facet,
+            p.probability,
+            p.region.solid_angle,
+            p.margin * 1e3,
+            p.com_height * 1e3,
+            p.capture_facets
+        );
+    }
+    println!("\nPivot matrix (from -> to, by facet id):");
+    for p in pivots {
+        let head = format!(
+            "  {:>2} -> {:<2} {:>5.1} deg",
+            p.start,
+            p.goal,
+            p.angle.to_degrees()
+        );
+        match p.best_option() {
+            Some(o) => {
+                let g = o.grasp.as_ref().expect("feasible grasps have contacts");
+                let how = match o.strategy {
+                    Strategy::Direct => "quasi-static".to_string(),
+                    Strategy::ViaIntermediate { via } => format!("dynamic, via facet {via}"),
+                    Strategy::BelowCom { side } => format!("axis below COM, falls {side:+}"),
+                };
+                let moved: Vec<String> = o
+                    .adjustments
+                    .iter()
+                    .map(|a| format!("{} {:.1} mm", a.check.name(), a.moved * 1e3))
+                    .collect();
+                println!(
+                    "{head}  feasible  {how}; p1 {} p2 {} mm, arm {:.1} mm, capture margin {:.1} deg{}",
+                    mm(&g.p1),
+                    mm(&g.p2),
+                    g.moment_arm * 1e3,
+                    g.capture_margin.to_degrees(),
+                    if moved.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; adjusted: {}", moved.join(", "))
+                    }
+                );
+            }
+            None => {
+                let mut reasons: Vec<String> = Vec::new();
+                for o in &p.options {
+                    for c in o.checks.iter().filter(|c| !c.passed) {
+                        let r = format!("{}: {}", c.check.name(), c.detail);
+                        if !reasons.contains(&r) {
+                            reasons.push(r);
+                        }
+                    }
+                }
+                println!("{head}  infeasible: {}", reasons.join("; "));
+            }
+        }
+    }
+}
