@@ -44,13 +44,13 @@ struct BlockArgs {
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     com: Option<String>,
     /// Uniform density in kg/m^3 (default: the block file's, 700 for meshes).
-    #[arg(long, conflicts_with = "mass")]
+    #[arg(long, conflicts_with = "mass", allow_negative_numbers = true)]
     density: Option<f64>,
     /// Total mass in kg (spread uniformly).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass: Option<f64>,
     /// Facet merge tolerance relative to the bounding-box diagonal.
-    #[arg(long, default_value_t = pivot::core::block::DEFAULT_FACET_TOLERANCE)]
+    #[arg(long, default_value_t = pivot::core::block::DEFAULT_FACET_TOLERANCE, allow_negative_numbers = true)]
     facet_tol: f64,
     /// A gripper TOML file (fields of the Gripper model; missing ones take the Robotiq defaults).
     #[arg(long)]
@@ -291,7 +291,8 @@ fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]
             None => {
                 let mut reasons: Vec<String> = Vec::new();
                 for o in &p.options {
-                    for c in o.checks.iter().filter(|c| !c.passed) {
+                    let failing = o.checks.iter().filter(|c| !c.passed && !c.detail.starts_with("not evaluated"));
+                    for c in failing {
                         let r = format!("{}: {}", c.check.name(), c.detail);
                         if !reasons.contains(&r) {
                             reasons.push(r);

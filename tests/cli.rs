@@ -1,0 +1,90 @@
+//! The `pivot analyze` command as a user runs it: text output, JSON, units, meshes.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_pivot")).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn analyze_default_block_prints_poses_and_pivot_matrix() {
+    let (code, out, err) = run(&["analyze"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Block rect"));
+    assert!(out.contains("Stable poses: 6"));
+    assert!(out.contains("Pivot matrix"));
+    // 6 poses: 30 ordered pairs.
+    assert_eq!(out.lines().filter(|l| l.contains(" -> ") && l.contains(" deg ")).count(), 30);
+}
+
+#[test]
+fn analyze_json_is_versioned_and_complete() {
+    let (code, out, err) = run(&["analyze", "--block", "tri", "--json", "--candidates"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["format"], "pivot-analysis/1");
+    let poses = v["stable_poses"].as_array().unwrap();
+    assert_eq!(poses.len(), 5);
+    let total: f64 = poses.iter().map(|p| p["probability"].as_f64().unwrap()).sum();
+    assert!((total - 1.0).abs() < 1e-9);
+    assert_eq!(v["pivots"].as_array().unwrap().len(), 20);
+    assert_eq!(v["candidates"].as_array().unwrap().len(), 20);
+    let q = poses[0]["quaternion"].as_array().unwrap();
+    let norm: f64 = q.iter().map(|x| x.as_f64().unwrap().powi(2)).sum();
+    assert!((norm - 1.0).abs() < 1e-12);
+    assert!(v["block"]["mass"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["block"]["mass_source"], "solid");
+}
+
+#[test]
+fn millimetre_stl_with_unit_option_matches_metres() {
+    // An ASCII STL of a 40 mm cube in millimetres, and a binary STL of the same cube in metres.
+    let dir = std::env::temp_dir().join(format!("pivot-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let m = pivot::io::blocks::box_mesh(40.0, 40.0, 40.0);
+    let mut ascii = String::from("solid cube\n");
+    for t in &m.triangles {
+        ascii.push_str("facet normal 0 0 0\nouter loop\n");
+        for &i in t {
+            let p = m.vertices[i as usize];
+            ascii.push_str(&format!("vertex {} {} {}\n", p.x, p.y, p.z));
+        }
+        ascii.push_str("endloop\nendfacet\n");
+    }
+    ascii.push_str("endsolid cube\n");
+    let mm = dir.join("cube_mm.stl");
+    std::fs::write(&mm, ascii).unwrap();
+    let mut bin = vec![0u8; 80];
+    bin.extend_from_slice(&(m.triangles.len() as u32).to_le_bytes());
+    for t in &m.triangles {
+        bin.extend_from_slice(&[0u8; 12]);
+        for &i in t {
+            let p = m.vertices[i as usize];
+            for c in [p.x, p.y, p.z] {
+                bin.extend_from_slice(&((c * 1e-3) as f32).to_le_bytes());
+            }
+        }
+        bin.extend_from_slice(&[0u8; 2]);
+    }
+    let metres = dir.join("cube_m.stl");
+    std::fs::write(&metres, bin).unwrap();
+
+    let (c1, o1, e1) = run(&["analyze", "--mesh", mm.to_str().unwrap(), "--unit", "mm", "--json"]);
+    let (c2, o2, e2) = run(&["analyze", "--mesh", metres.to_str().unwrap(), "--json"]);
+    assert_eq!((c1, c2), (0, 0), "{e1} {e2}");
+    let (v1, v2): (serde_json::Value, serde_json::Value) =
+        (serde_json::from_str(&o1).unwrap(), serde_json::from_str(&o2).unwrap());
+    let vol1 = v1["block"]["volume"].as_f64().unwrap();
+    let vol2 = v2["block"]["volume"].as_f64().unwrap();
+    assert!((vol1 - 6.4e-5).abs() < 1e-12 && (vol2 - 6.4e-5).abs() < 1e-9, "{vol1} {vol2}");
+    assert_eq!(v1["stable_poses"].as_array().unwrap().len(), 6);
+    // Without --unit mm the same file is a 40 m cube: warned as a likely unit mistake.
+    let (c3, _, e3) = run(&["analyze", "--mesh", mm.to_str().unwrap()]);
+    assert_eq!(c3, 0);
+    assert!(e3.contains("unit"), "{e3}");
+}
