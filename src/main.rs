@@ -16,7 +16,11 @@ use pivot::io::mesh::{load_mesh, Unit};
 use pivot::io::report::analysis_report;
 
 #[derive(Parser)]
-#[command(name = "pivot", version, about = "Plans open-loop pivoting regrasps for a two-finger gripper")]
+#[command(
+    name = "pivot",
+    version,
+    about = "Plans open-loop pivoting regrasps for a two-finger gripper"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -113,7 +117,11 @@ fn parse_vec3(text: &str, what: &str) -> Result<[f64; 3]> {
 }
 
 fn load_block(args: &BlockArgs) -> Result<Block> {
-    let scale = if args.mesh.is_some() { args.unit.scale() } else { 1.0 };
+    let scale = if args.mesh.is_some() {
+        args.unit.scale()
+    } else {
+        1.0
+    };
     let com = match &args.com {
         Some(text) => {
             let c = parse_vec3(text, "--com")?;
@@ -168,8 +176,17 @@ fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
     Ok(g)
 }
 
+/// A point in millimetres, one decimal, without "-0.0".
 fn mm(p: &Point3) -> String {
-    format!("({:.1}, {:.1}, {:.1})", p.x * 1e3, p.y * 1e3, p.z * 1e3)
+    let c = |x: f64| {
+        let v = x * 1e3;
+        if v.abs() < 0.05 {
+            0.0
+        } else {
+            v
+        }
+    };
+    format!("({:.1}, {:.1}, {:.1})", c(p.x), c(p.y), c(p.z))
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<()> {
@@ -268,7 +285,9 @@ fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]
                 let how = match o.strategy {
                     Strategy::Direct => "quasi-static".to_string(),
                     Strategy::ViaIntermediate { via } => format!("dynamic, via facet {via}"),
-                    Strategy::BelowCom { side } => format!("axis below COM, falls {side:+}"),
+                    Strategy::BelowCom { side } => {
+                        format!("axis below COM, falls over by gravity (side {side:+})")
+                    }
                 };
                 let moved: Vec<String> = o
                     .adjustments
@@ -291,7 +310,10 @@ fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]
             None => {
                 let mut reasons: Vec<String> = Vec::new();
                 for o in &p.options {
-                    let failing = o.checks.iter().filter(|c| !c.passed && !c.detail.starts_with("not evaluated"));
+                    let failing = o
+                        .checks
+                        .iter()
+                        .filter(|c| !c.passed && !c.detail.starts_with("not evaluated"));
                     for c in failing {
                         let r = format!("{}: {}", c.check.name(), c.detail);
                         if !reasons.contains(&r) {

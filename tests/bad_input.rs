@@ -29,19 +29,29 @@ fn fails(args: &[&str]) -> String {
     err
 }
 
-const TETRA_OBJ: &str = "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
+const TETRA_OBJ: &str =
+    "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n";
 
 #[test]
 fn unknown_block_name() {
     let e = fails(&["--block", "dodecahedron"]);
-    assert!(e.contains("unknown block `dodecahedron`") && e.contains("rect"), "{e}");
+    assert!(
+        e.contains("unknown block `dodecahedron`") && e.contains("rect"),
+        "{e}"
+    );
 }
 
 #[test]
 fn unreadable_and_non_mesh_files() {
     let e = fails(&["--mesh", "/nonexistent/part.stl"]);
-    assert!(e.contains("cannot read mesh file") && e.contains("/nonexistent/part.stl"), "{e}");
-    let junk = tmp("junk.stl", b"this is not an STL file at all, just some words\n");
+    assert!(
+        e.contains("cannot read mesh file") && e.contains("/nonexistent/part.stl"),
+        "{e}"
+    );
+    let junk = tmp(
+        "junk.stl",
+        b"this is not an STL file at all, just some words\n",
+    );
     let e = fails(&["--mesh", junk.to_str().unwrap()]);
     assert!(e.contains("junk.stl") && e.contains("STL"), "{e}");
     let junk = tmp("junk.obj", b"v 1 2\nf 1 2 3 4 5\nsome nonsense\n");
@@ -54,13 +64,19 @@ fn unreadable_and_non_mesh_files() {
 
 #[test]
 fn nan_and_degenerate_meshes() {
-    let nan = tmp("nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n");
+    let nan = tmp(
+        "nan.obj",
+        b"v 0 0 0\nv nan 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n",
+    );
     let e = fails(&["--mesh", nan.to_str().unwrap()]);
     assert!(e.contains("non-finite") && e.contains("nan.obj"), "{e}");
     let tri = tmp("one_triangle.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     let e = fails(&["--mesh", tri.to_str().unwrap()]);
     assert!(e.contains("no volume") && e.contains("3 points"), "{e}");
-    let flat = tmp("flat.obj", b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n");
+    let flat = tmp(
+        "flat.obj",
+        b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
+    );
     let e = fails(&["--mesh", flat.to_str().unwrap()]);
     assert!(e.contains("one plane"), "{e}");
 }
@@ -83,7 +99,14 @@ fn bad_mass_density_and_com() {
     assert!(e.contains("not finite"), "{e}");
     // --com takes the mesh's unit: 60 mm is outside a 50 mm tetrahedron given in mm.
     let t = tmp("tetra_mm.obj", TETRA_OBJ.replace("0.05", "50").as_bytes());
-    let e = fails(&["--mesh", t.to_str().unwrap(), "--unit", "mm", "--com", "60,1,1"]);
+    let e = fails(&[
+        "--mesh",
+        t.to_str().unwrap(),
+        "--unit",
+        "mm",
+        "--com",
+        "60,1,1",
+    ]);
     assert!(e.contains("not strictly inside"), "{e}");
     let e = fails(&["--facet-tol", "0"]);
     assert!(e.contains("facet tolerance"), "{e}");
@@ -102,8 +125,15 @@ fn bad_gripper_file() {
 #[test]
 fn library_errors_name_the_problem() {
     let o = BlockOptions::default();
-    let three = [Point3::origin(), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0)];
-    assert!(matches!(Block::from_points("t", &three, &o), Err(BlockError::Degenerate { .. })));
+    let three = [
+        Point3::origin(),
+        Point3::new(1.0, 0.0, 0.0),
+        Point3::new(0.0, 1.0, 0.0),
+    ];
+    assert!(matches!(
+        Block::from_points("t", &three, &o),
+        Err(BlockError::Degenerate { .. })
+    ));
     let line: Vec<Point3> = (0..10).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
     let e = Block::from_points("t", &line, &o).unwrap_err();
     assert!(e.to_string().contains("line"), "{e}");

@@ -3,7 +3,10 @@
 use std::process::Command;
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_pivot")).args(args).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .output()
+        .unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -19,7 +22,12 @@ fn analyze_default_block_prints_poses_and_pivot_matrix() {
     assert!(out.contains("Stable poses: 6"));
     assert!(out.contains("Pivot matrix"));
     // 6 poses: 30 ordered pairs.
-    assert_eq!(out.lines().filter(|l| l.contains(" -> ") && l.contains(" deg ")).count(), 30);
+    assert_eq!(
+        out.lines()
+            .filter(|l| l.contains(" -> ") && l.contains(" deg "))
+            .count(),
+        30
+    );
 }
 
 #[test]
@@ -30,7 +38,10 @@ fn analyze_json_is_versioned_and_complete() {
     assert_eq!(v["format"], "pivot-analysis/1");
     let poses = v["stable_poses"].as_array().unwrap();
     assert_eq!(poses.len(), 5);
-    let total: f64 = poses.iter().map(|p| p["probability"].as_f64().unwrap()).sum();
+    let total: f64 = poses
+        .iter()
+        .map(|p| p["probability"].as_f64().unwrap())
+        .sum();
     assert!((total - 1.0).abs() < 1e-9);
     assert_eq!(v["pivots"].as_array().unwrap().len(), 20);
     assert_eq!(v["candidates"].as_array().unwrap().len(), 20);
@@ -74,14 +85,26 @@ fn millimetre_stl_with_unit_option_matches_metres() {
     let metres = dir.join("cube_m.stl");
     std::fs::write(&metres, bin).unwrap();
 
-    let (c1, o1, e1) = run(&["analyze", "--mesh", mm.to_str().unwrap(), "--unit", "mm", "--json"]);
+    let (c1, o1, e1) = run(&[
+        "analyze",
+        "--mesh",
+        mm.to_str().unwrap(),
+        "--unit",
+        "mm",
+        "--json",
+    ]);
     let (c2, o2, e2) = run(&["analyze", "--mesh", metres.to_str().unwrap(), "--json"]);
     assert_eq!((c1, c2), (0, 0), "{e1} {e2}");
-    let (v1, v2): (serde_json::Value, serde_json::Value) =
-        (serde_json::from_str(&o1).unwrap(), serde_json::from_str(&o2).unwrap());
+    let (v1, v2): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_str(&o1).unwrap(),
+        serde_json::from_str(&o2).unwrap(),
+    );
     let vol1 = v1["block"]["volume"].as_f64().unwrap();
     let vol2 = v2["block"]["volume"].as_f64().unwrap();
-    assert!((vol1 - 6.4e-5).abs() < 1e-12 && (vol2 - 6.4e-5).abs() < 1e-9, "{vol1} {vol2}");
+    assert!(
+        (vol1 - 6.4e-5).abs() < 1e-12 && (vol2 - 6.4e-5).abs() < 1e-9,
+        "{vol1} {vol2}"
+    );
     assert_eq!(v1["stable_poses"].as_array().unwrap().len(), 6);
     // Without --unit mm the same file is a 40 m cube: warned as a likely unit mistake.
     let (c3, _, e3) = run(&["analyze", "--mesh", mm.to_str().unwrap()]);

@@ -72,10 +72,18 @@ fn capture_region_queries_on_a_cube() {
     );
     // A direction 30 degrees off the bottom toward +x is 15 degrees from the boundary.
     let d = Vector3::new(30f64.to_radians().sin(), 0.0, -30f64.to_radians().cos());
-    assert_relative_eq!(s.region_margin(&b, bottom, &d), 15f64.to_radians(), epsilon = 1e-12);
+    assert_relative_eq!(
+        s.region_margin(&b, bottom, &d),
+        15f64.to_radians(),
+        epsilon = 1e-12
+    );
     // The same direction is outside the +x pose's region by 15 degrees.
     let px = s.pose_containing(&b, &Vector3::x());
-    assert_relative_eq!(s.region_margin(&b, px, &d), -15f64.to_radians(), epsilon = 1e-12);
+    assert_relative_eq!(
+        s.region_margin(&b, px, &d),
+        -15f64.to_radians(),
+        epsilon = 1e-12
+    );
     // Region boundaries are the four face corners, seen from the COM.
     assert_eq!(s.poses[bottom].region.loops.len(), 1);
     assert_eq!(s.poses[bottom].region.vertex_count(), 4);
@@ -84,7 +92,10 @@ fn capture_region_queries_on_a_cube() {
 #[test]
 fn rest_transform_puts_facet_on_table_com_above_origin() {
     for name in ["tri", "square", "rect"] {
-        let b = BlockFile::builtin(name).unwrap().build(&Default::default()).unwrap();
+        let b = BlockFile::builtin(name)
+            .unwrap()
+            .build(&Default::default())
+            .unwrap();
         let s = Stability::new(&b);
         for p in &s.poses {
             let min_z = b
@@ -93,9 +104,16 @@ fn rest_transform_puts_facet_on_table_com_above_origin() {
                 .iter()
                 .map(|v| (p.rest * v).z)
                 .fold(f64::INFINITY, f64::min);
-            assert!(min_z.abs() < 1e-12, "{name} pose {}: lowest point at {min_z}", p.facet);
+            assert!(
+                min_z.abs() < 1e-12,
+                "{name} pose {}: lowest point at {min_z}",
+                p.facet
+            );
             let c = p.rest * b.com();
-            assert!(c.x.abs() < 1e-12 && c.y.abs() < 1e-12, "{name}: COM not above origin");
+            assert!(
+                c.x.abs() < 1e-12 && c.y.abs() < 1e-12,
+                "{name}: COM not above origin"
+            );
             assert_relative_eq!(c.z, p.com_height, epsilon = 1e-12);
             let n = p.rest.rotation * p.normal;
             assert_relative_eq!(n.z, -1.0, epsilon = 1e-12);
@@ -105,7 +123,10 @@ fn rest_transform_puts_facet_on_table_com_above_origin() {
 
 #[test]
 fn right_triangular_prism() {
-    let b = BlockFile::builtin("tri").unwrap().build(&Default::default()).unwrap();
+    let b = BlockFile::builtin("tri")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
     let s = Stability::new(&b);
     // Two legs, the hypotenuse and two triangular ends: all stable.
     assert_eq!(b.facets.len(), 5);
@@ -118,7 +139,9 @@ fn right_triangular_prism() {
     assert_relative_eq!(p(-Vector3::x()), p(-Vector3::z()), max_relative = 1e-12);
     assert_relative_eq!(p(Vector3::y()), p(-Vector3::y()), max_relative = 1e-12);
     // The leg's margin is the COM's distance to the right-angle edge: 20 mm.
-    let leg = s.pose_by_facet(b.facet_nearest_normal(&-Vector3::z())).unwrap();
+    let leg = s
+        .pose_by_facet(b.facet_nearest_normal(&-Vector3::z()))
+        .unwrap();
     assert_relative_eq!(leg.margin, 0.02, epsilon = 1e-12);
     assert!((s.total_probability() - 1.0).abs() < 1e-9);
 }
@@ -132,7 +155,10 @@ fn obtuse_prism_unstable_face_gives_its_share_to_its_neighbour() {
     let short = b.facet_nearest_normal(&Vector3::new(-0.03, 0.0, -0.06));
     let bottom = b.facet_nearest_normal(&-Vector3::z());
     let fs = &s.facets[short];
-    assert!(!fs.stable && fs.margin < 0.0, "short side must be unstable: {fs:?}");
+    assert!(
+        !fs.stable && fs.margin < 0.0,
+        "short side must be unstable: {fs:?}"
+    );
     assert_eq!(fs.topples_to, Some(bottom));
     assert_eq!(fs.settles_on, bottom);
     let pose = s.pose_by_facet(bottom).unwrap();
@@ -210,7 +236,10 @@ fn invariant_under_rotation_and_translation() {
     for (a, b) in m0.iter().zip(&m1) {
         assert_relative_eq!(a, b, epsilon = 1e-12);
     }
-    assert!(s1.poses.iter().all(|p| b1.facets[p.facet].normal.norm() > 0.99));
+    assert!(s1
+        .poses
+        .iter()
+        .all(|p| b1.facets[p.facet].normal.norm() > 0.99));
 }
 
 #[test]
@@ -256,7 +285,12 @@ fn jittered_subdivided_box_keeps_six_poses() {
         assert!((s.total_probability() - 1.0).abs() < 1e-9);
         // Facets keep four corners despite thousands of hull triangles.
         for f in &b.facets {
-            assert!(f.vertices.len() >= 4, "facet {} has {} corners", f.id, f.vertices.len());
+            assert!(
+                f.vertices.len() >= 4,
+                "facet {} has {} corners",
+                f.id,
+                f.vertices.len()
+            );
             assert!(f.flatness <= b.facet_tolerance);
         }
     }
@@ -308,7 +342,9 @@ fn l_shaped_part_uses_the_solid_not_the_hull() {
     // Stable poses follow the solid: resting on the foot, the margin is the distance from the
     // solid's COM to the upright's outer edge (x = 0).
     let s = Stability::new(&b);
-    let foot = s.pose_by_facet(b.facet_nearest_normal(&-Vector3::z())).unwrap();
+    let foot = s
+        .pose_by_facet(b.facet_nearest_normal(&-Vector3::z()))
+        .unwrap();
     assert_relative_eq!(foot.margin, cx, epsilon = 1e-12);
     // With the hull's mass properties the same pose would report a different margin.
     let sh = Stability::new(&hull);

@@ -31,13 +31,19 @@ fn check(r: &GraspReport, c: Check) -> &pivot::core::grasp::CheckResult {
 
 #[test]
 fn rotation_axis_and_angle() {
-    let (b, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &Gripper::default(), -Vector3::z(), Vector3::x());
+    let (b, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &Gripper::default(),
+        -Vector3::z(),
+        Vector3::x(),
+    );
     assert!(!a.opposite);
     assert_relative_eq!(a.angle, std::f64::consts::FRAC_PI_2, epsilon = 1e-12);
     let r = &a.options[0].rotation;
     // n = n_goal x n_start = x cross -z = +y; turning +90 deg about +y takes +x to -z.
     assert_relative_eq!(r.axis, Vector3::y(), epsilon = 1e-12);
-    let rot = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(r.axis), r.angle);
+    let rot =
+        nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(r.axis), r.angle);
     assert_relative_eq!((rot * Vector3::x()).z, -1.0, epsilon = 1e-12);
     assert_relative_eq!(r.world_axis.z, 0.0, epsilon = 1e-12);
     let _ = b;
@@ -45,7 +51,12 @@ fn rotation_axis_and_angle() {
 
 #[test]
 fn ideal_grasp_points_the_moment_arm_at_the_goal() {
-    let (b, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &Gripper::default(), -Vector3::z(), Vector3::x());
+    let (b, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &Gripper::default(),
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     // The ray from the +x centroid through the COM leaves at the -x face centre.
     assert_relative_eq!(r.ideal_line_point.x, -0.035, epsilon = 1e-6);
@@ -65,7 +76,12 @@ fn ideal_grasp_points_the_moment_arm_at_the_goal() {
 fn slip_is_fixed_by_moving_toward_the_com() {
     // Every ideal grasp sits on an edge; the adjustment moves it tip radius + margin inward.
     let gr = Gripper::default();
-    let (_, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &gr, -Vector3::z(), Vector3::x());
+    let (_, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &gr,
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     let adj = adjustment(r, Check::Slip).expect("slip adjustment");
     assert!(!adj.gave_up);
@@ -78,7 +94,12 @@ fn slip_is_fixed_by_moving_toward_the_com() {
 #[test]
 fn slip_is_rejected_on_a_thin_plate() {
     // 8 mm thick: no contact on the 8 mm end faces can be 7 mm from both edges.
-    let (_, a) = pivot(&box_mesh(0.06, 0.04, 0.008), &Gripper::default(), -Vector3::z(), Vector3::x());
+    let (_, a) = pivot(
+        &box_mesh(0.06, 0.04, 0.008),
+        &Gripper::default(),
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     assert!(!r.feasible);
     let adj = adjustment(r, Check::Slip).expect("slip tried");
@@ -91,7 +112,10 @@ fn slip_is_rejected_on_a_thin_plate() {
 fn table_collision_is_fixed_by_moving_up() {
     // Leg to hypotenuse of the triangular prism: the grasp lands 7 mm above the table, the
     // finger ends 6 mm below the tips: moved up until 2 mm clear.
-    let b = pivot::io::blocks::BlockFile::builtin("tri").unwrap().build(&Default::default()).unwrap();
+    let b = pivot::io::blocks::BlockFile::builtin("tri")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
     let s = Stability::new(&b);
     let gr = Gripper::default();
     let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
@@ -116,7 +140,12 @@ fn table_collision_rejected_when_moving_up_loses_the_goal() {
         finger_tip_extent: 0.03,
         ..Gripper::default()
     };
-    let (_, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &gr, -Vector3::z(), Vector3::x());
+    let (_, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &gr,
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     assert!(!r.feasible);
     let adj = adjustment(r, Check::Table).expect("table adjustment tried");
@@ -131,7 +160,12 @@ fn rotation_collision_is_fixed_by_moving_toward_the_worst_point() {
         finger_depth: 0.018,
         ..Gripper::default()
     };
-    let (_, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &gr, -Vector3::z(), Vector3::x());
+    let (_, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &gr,
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     let adj = adjustment(r, Check::Rotation).expect("rotation adjustment");
     assert!(!adj.gave_up && adj.moved > 0.0, "{adj:?}");
@@ -150,10 +184,19 @@ fn rotation_collision_rejected_with_a_shallow_hand() {
         finger_depth: 0.008,
         ..Gripper::default()
     };
-    let (_, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &gr, -Vector3::z(), Vector3::x());
+    let (_, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &gr,
+        -Vector3::z(),
+        Vector3::x(),
+    );
     let r = &a.options[0];
     assert!(!r.feasible);
-    assert!(adjustment(r, Check::Rotation).is_some(), "{:?}", r.adjustments);
+    assert!(
+        adjustment(r, Check::Rotation).is_some(),
+        "{:?}",
+        r.adjustments
+    );
     assert!(r.adjustments.last().unwrap().gave_up);
     assert!(a.best.is_none());
 }
@@ -161,7 +204,12 @@ fn rotation_collision_rejected_with_a_shallow_hand() {
 #[test]
 fn too_wide_is_rejected_without_adjustment() {
     // Pivoting about the 100 mm axis: wider than the 73 mm opening.
-    let (_, a) = pivot(&box_mesh(0.1, 0.05, 0.03), &Gripper::default(), -Vector3::z(), -Vector3::y());
+    let (_, a) = pivot(
+        &box_mesh(0.1, 0.05, 0.03),
+        &Gripper::default(),
+        -Vector3::z(),
+        -Vector3::y(),
+    );
     let r = &a.options[0];
     let d = check(r, Check::Dimensions);
     assert!(!d.passed);
@@ -173,11 +221,17 @@ fn too_wide_is_rejected_without_adjustment() {
 #[test]
 fn no_parallel_faces_is_rejected() {
     // Leg to triangular end of the right prism: the axis runs from the -x leg to the hypotenuse.
-    let b = pivot::io::blocks::BlockFile::builtin("tri").unwrap().build(&Default::default()).unwrap();
+    let b = pivot::io::blocks::BlockFile::builtin("tri")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
     let s = Stability::new(&b);
     let gr = Gripper::default();
     let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
-    let a = planner.analyze(b.facet_nearest_normal(&-Vector3::z()), b.facet_nearest_normal(&-Vector3::y()));
+    let a = planner.analyze(
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&-Vector3::y()),
+    );
     let r = &a.options[0];
     let d = check(r, Check::Dimensions);
     assert!(!d.passed && d.detail.contains("parallel"), "{}", d.detail);
@@ -187,7 +241,12 @@ fn no_parallel_faces_is_rejected() {
 
 #[test]
 fn opposite_faces_list_intermediates_and_below_com_options() {
-    let (b, a) = pivot(&box_mesh(0.07, 0.045, 0.03), &Gripper::default(), -Vector3::z(), Vector3::z());
+    let (b, a) = pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        &Gripper::default(),
+        -Vector3::z(),
+        Vector3::z(),
+    );
     assert!(a.opposite && a.needs_dynamics);
     let vias: Vec<usize> = a
         .options
@@ -228,7 +287,10 @@ fn opposite_faces_list_intermediates_and_below_com_options() {
 #[test]
 fn adjusted_grasps_keep_the_hanging_direction_in_the_goal_region() {
     for name in ["tri", "square", "rect"] {
-        let b = pivot::io::blocks::BlockFile::builtin(name).unwrap().build(&Default::default()).unwrap();
+        let b = pivot::io::blocks::BlockFile::builtin(name)
+            .unwrap()
+            .build(&Default::default())
+            .unwrap();
         let s = Stability::new(&b);
         let gr = Gripper::default();
         for p in pivot::core::grasp::pivot_matrix(&b, &s, &gr, &GraspOptions::default()) {
@@ -256,7 +318,10 @@ fn candidates_carry_each_failure_kind() {
     let s = Stability::new(&b);
     let gr = Gripper::default();
     let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
-    let (f, g) = (b.facet_nearest_normal(&-Vector3::z()), b.facet_nearest_normal(&Vector3::x()));
+    let (f, g) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
     let a = planner.analyze(f, g);
     let c = planner.candidates(f, g, &a.options[0]);
     assert!(c.len() >= 50, "{} candidates", c.len());
@@ -268,4 +333,33 @@ fn candidates_carry_each_failure_kind() {
     for cand in c.iter().filter(|c| c.feasible()) {
         assert!(cand.line_point.x < 0.0);
     }
+}
+
+#[test]
+fn contacts_lie_on_the_real_surface_of_a_non_convex_part() {
+    // The L prism (foot 100 x 20 mm, upright 20 x 60 mm, 100 mm deep along y): its caps are
+    // L-shaped faces; the hull's caps are pentagons spanning the notch.
+    let profile = [
+        [0.0, 0.0],
+        [0.1, 0.0],
+        [0.1, 0.02],
+        [0.02, 0.02],
+        [0.02, 0.08],
+        [0.0, 0.08],
+    ];
+    let b = block(&prism_mesh(&profile, 0.1));
+    let s = Stability::new(&b);
+    let gr = Gripper::default();
+    let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
+    // In the foot, 5 mm below the notch: the contacts are on the caps, and 5 mm from the L's
+    // inner edge (the hull's pentagon would put them 15+ mm from any edge).
+    let q = pivot::core::Point3::new(0.06, 0.0, 0.015);
+    let [c1, c2] = planner.contacts_at(&Vector3::y(), &q).unwrap();
+    assert_relative_eq!(c1.point.y, -0.05, epsilon = 1e-12);
+    assert_relative_eq!(c2.point.y, 0.05, epsilon = 1e-12);
+    assert_relative_eq!(c1.edge_distance, 0.005, epsilon = 1e-12);
+    assert_relative_eq!(c2.edge_distance, 0.005, epsilon = 1e-12);
+    // In the notch (inside the hull, outside the solid) the fingers close on nothing.
+    let notch = pivot::core::Point3::new(0.06, 0.0, 0.05);
+    assert!(planner.contacts_at(&Vector3::y(), &notch).is_err());
 }

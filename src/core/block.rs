@@ -334,8 +334,8 @@ pub struct Block {
     pub facet_tolerance: Real,
     /// Warnings about the input (unit mistakes, open mesh).
     pub warnings: Vec<String>,
-    /// parry3d mesh of the part's surface, for ray casts against the real surface.
-    surface: TriMesh,
+    /// parry3d mesh of the part's surface, for ray casts against the real surface (on first use).
+    surface: OnceLock<Option<TriMesh>>,
     patches: OnceLock<MeshPatches>,
     hull_shape: OnceLock<Option<ConvexPolyhedron>>,
 }
@@ -359,29 +359,7 @@ impl MeshPatches {
         let raw: Vec<Vector3> = tris.iter().map(|t| triangle_normal(v, t)).collect();
         let areas: Vec<Real> = raw.iter().map(|n| n.norm() / 2.0).collect();
         let normals: Vec<Vector3> = raw.iter().map(|n| n.normalize()).collect();
-        let mut edge_of: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
-        for (ti, t) in tris.iter().enumerate() {
-            for i in 0..3 {
-                let (a, b) = (t[i], t[(i + 1) % 3]);
-                edge_of.entry((a.min(b), a.max(b))).or_default().push(ti as u32);
-            }
-        }
-        let adjacent: Vec<[u32; 3]> = tris
-            .iter()
-            .enumerate()
-            .map(|(ti, t)| {
-                let mut out = [u32::MAX; 3];
-                for i in 0..3 {
-                    let (a, b) = (t[i], t[(i + 1) % 3]);
-                    if let Some(list) = edge_of.get(&(a.min(b), a.max(b))) {
-                        if let Some(&o) = list.iter().find(|&&o| o != ti as u32) {
-                            out[i] = o;
-                        }
-                    }
-                }
-                out
-            })
-            .collect();
+        let (adjacent, _) = edge_adjacency(tris);
         let (owner, groups) = grow_regions(v, tris, &normals, &areas, &adjacent, tol);
         let mut pnormals = Vec::with_capacity(groups.len());
         let mut boundaries = Vec::with_capacity(groups.len());
@@ -415,7 +393,8 @@ impl MeshPatches {
             .iter()
             .map(|(a, b)| {
                 let ab = b - a;
-                let s = ((p - a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
+                let s =
+                    ((p - a).dot(&ab) / ab.norm_squared().max(Real::MIN_POSITIVE)).clamp(0.0, 1.0);
                 (p - (a + ab * s)).norm()
             })
             .fold(Real::INFINITY, Real::min)
@@ -488,7 +467,7 @@ impl Block {
         let (hv, ht) = hull_of(&mesh.vertices)?;
         let hull = build_hull(hv, ht);
         let hull_volume = signed_volume(&hull.vertices, &hull.triangles);
-        if !(hull_volume > 0.0) {
+        if hull_volume.is_nan() || hull_volume <= 0.0 {
             return Err(BlockError::Degenerate {
                 reason: "the convex hull has no volume".into(),
             });
@@ -544,7 +523,10 @@ impl Block {
         let eps = size * 1e-9;
         let (worst, wd) = (0..hull.triangles.len())
             .map(|t| (t, hull.plane_distance(t, &com)))
-            .fold((0, Real::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            .fold(
+                (0, Real::NEG_INFINITY),
+                |a, b| if b.1 > a.1 { b } else { a },
+            );
         if wd > -eps {
             return Err(BlockError::ComOutsideHull {
                 com,
@@ -556,11 +538,6 @@ impl Block {
         let tol = options.facet_tolerance * size;
         let mut hull = hull;
         let facets = merge_facets(&mut hull, tol);
-        let surface = TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone()).map_err(|e| {
-            BlockError::Degenerate {
-                reason: format!("the surface mesh is unusable: {e}"),
-            }
-        })?;
         Ok(Block {
             name: name.to_string(),
             mesh,
@@ -579,7 +556,7 @@ impl Block {
             size,
             facet_tolerance: tol,
             warnings,
-            surface,
+            surface: OnceLock::new(),
             patches: OnceLock::new(),
             hull_shape: OnceLock::new(),
         })
@@ -619,7 +596,13 @@ impl Block {
     ) -> Option<(Point3, Real, Vector3, usize)> {
         let d = dir.normalize();
         let ray = Ray::new(*origin, d);
-        let hit = self.surface.cast_local_ray_and_get_normal(&ray, max, false)?;
+        let surface = self
+            .surface
+            .get_or_init(|| {
+                TriMesh::new(self.mesh.vertices.clone(), self.mesh.triangles.clone()).ok()
+            })
+            .as_ref()?;
+        let hit = surface.cast_local_ray_and_get_normal(&ray, max, false)?;
         let n_tri = self.mesh.triangles.len() as u32;
         let tri = match hit.feature {
             FeatureId::Face(f) => (f % n_tri.max(1)) as usize,
@@ -627,7 +610,12 @@ impl Block {
         };
         let [a, b, c] = self.mesh.triangles[tri].map(|i| self.mesh.vertices[i as usize]);
         let normal = (b - a).cross(&(c - a)).normalize();
-        Some((ray.point_at(hit.time_of_impact), hit.time_of_impact, normal, tri))
+        Some((
+            ray.point_at(hit.time_of_impact),
+            hit.time_of_impact,
+            normal,
+            tri,
+        ))
     }
 
     /// Facets sorted by how close their outward normal is to `dir` (most aligned first).
@@ -687,12 +675,15 @@ fn check_finite(points: &[Point3]) -> Result<(), BlockError> {
 fn hull_of(points: &[Point3]) -> Result<(Vec<Point3>, Vec<[u32; 3]>), BlockError> {
     if points.len() < 4 {
         return Err(BlockError::Degenerate {
-            reason: format!("{} points given, at least 4 non-coplanar needed", points.len()),
+            reason: format!(
+                "{} points given, at least 4 non-coplanar needed",
+                points.len()
+            ),
         });
     }
     let (lo, hi) = bounds(points);
     let size = (hi - lo).norm();
-    if !(size > 0.0) {
+    if size.is_nan() || size <= 0.0 {
         return Err(BlockError::Degenerate {
             reason: "all points coincide".into(),
         });
@@ -711,7 +702,11 @@ fn hull_of(points: &[Point3]) -> Result<(Vec<Point3>, Vec<[u32; 3]>), BlockError
     }
     let c = *points
         .iter()
-        .max_by(|p, q| ab.cross(&(*p - a)).norm().total_cmp(&ab.cross(&(*q - a)).norm()))
+        .max_by(|p, q| {
+            ab.cross(&(*p - a))
+                .norm()
+                .total_cmp(&ab.cross(&(*q - a)).norm())
+        })
         .unwrap_or(&a);
     let n = ab.cross(&(c - a));
     if n.norm() < size * size * 1e-9 {
@@ -726,18 +721,18 @@ fn hull_of(points: &[Point3]) -> Result<(Vec<Point3>, Vec<[u32; 3]>), BlockError
         .fold(0.0, Real::max);
     if flat < size * 1e-7 {
         return Err(BlockError::Degenerate {
-            reason: format!(
-                "all points lie on one plane (within {:.3e} m of it)",
-                flat
-            ),
+            reason: format!("all points lie on one plane (within {:.3e} m of it)", flat),
         });
     }
     let pts = points.to_vec();
-    let result = std::panic::catch_unwind(move || parry3d_f64::transformation::try_convex_hull(&pts));
+    let result =
+        std::panic::catch_unwind(move || parry3d_f64::transformation::try_convex_hull(&pts));
     match result {
         Ok(Ok(h)) => Ok(h),
         Ok(Err(e)) => Err(BlockError::Hull(format!("{e:?}"))),
-        Err(_) => Err(BlockError::Hull("parry3d's hull panicked on this input".into())),
+        Err(_) => Err(BlockError::Hull(
+            "parry3d's hull panicked on this input".into(),
+        )),
     }
 }
 
@@ -757,7 +752,8 @@ fn signed_volume(v: &[Point3], tris: &[[u32; 3]]) -> Real {
 
 fn build_hull(vertices: Vec<Point3>, mut triangles: Vec<[u32; 3]>) -> Hull {
     // Orient every triangle outward with respect to the hull's interior point.
-    let inside = vertices.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / vertices.len() as Real;
+    let inside =
+        vertices.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / vertices.len() as Real;
     for t in &mut triangles {
         let n = triangle_normal(&vertices, t);
         if n.dot(&(vertices[t[0] as usize].coords - inside)) < 0.0 {
@@ -773,25 +769,14 @@ fn build_hull(vertices: Vec<Point3>, mut triangles: Vec<[u32; 3]>) -> Hull {
         .zip(&normals)
         .map(|(t, n)| n.dot(&vertices[t[0] as usize].coords))
         .collect();
-    let mut edge_of: HashMap<(u32, u32), u32> = HashMap::with_capacity(triangles.len() * 3);
-    for (ti, t) in triangles.iter().enumerate() {
-        for i in 0..3 {
-            edge_of.insert((t[i], t[(i + 1) % 3]), ti as u32);
+    let (mut adjacent, _) = edge_adjacency(&triangles);
+    // A hull is a closed manifold; should parry ever leave an edge unpaired, point it at the
+    // triangle itself so region walks treat it as interior.
+    for (ti, a) in adjacent.iter_mut().enumerate() {
+        for x in a.iter_mut().filter(|x| **x == u32::MAX) {
+            *x = ti as u32;
         }
     }
-    let adjacent = triangles
-        .iter()
-        .enumerate()
-        .map(|(ti, t)| {
-            let mut a = [ti as u32; 3];
-            for i in 0..3 {
-                if let Some(&o) = edge_of.get(&(t[(i + 1) % 3], t[i])) {
-                    a[i] = o;
-                }
-            }
-            a
-        })
-        .collect();
     let n = triangles.len();
     Hull {
         vertices,
@@ -932,7 +917,12 @@ fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
     // Canonical ids: sort by rounded normal (z, y, x), then offset.
     let key = |r: &Raw| {
         let q = |x: Real| (x * 1e6).round() as i64;
-        (q(r.normal.z), q(r.normal.y), q(r.normal.x), q(r.offset * 1e3))
+        (
+            q(r.normal.z),
+            q(r.normal.y),
+            q(r.normal.x),
+            q(r.offset * 1e3),
+        )
     };
     let mut idx: Vec<usize> = (0..raws.len()).collect();
     idx.sort_by_key(|&i| key(&raws[i]));
@@ -1007,11 +997,7 @@ fn facet_boundary(hull: &Hull, tris: &[u32], id: usize) -> (Vec<u32>, Vec<u32>, 
     }
     if corners.len() < 3 {
         // A facet bordered by fewer than three facets along its loop: keep every vertex.
-        return (
-            verts.clone(),
-            verts,
-            lp.iter().map(|e| e.1).collect(),
-        );
+        return (verts.clone(), verts, lp.iter().map(|e| e.1).collect());
     }
     let corner_vertices = corners.iter().map(|&i| verts[i]).collect();
     (verts, corner_vertices, neighbors)
@@ -1048,9 +1034,7 @@ pub(crate) fn boundary_loops(
         while next.get(&s).is_some_and(|v| !v.is_empty()) {
             let mut lp = Vec::new();
             let mut cur = s;
-            loop {
-                let Some(outs) = next.get_mut(&cur) else { break };
-                let Some((to, nb)) = outs.pop() else { break };
+            while let Some((to, nb)) = next.get_mut(&cur).and_then(Vec::pop) {
                 lp.push((cur, nb));
                 cur = to;
                 if cur == s || lp.len() > 4 * hull.triangles.len() + 8 {
@@ -1104,19 +1088,49 @@ fn weld(mesh: &Mesh, tol: Real) -> Mesh {
     }
 }
 
+/// Undirected edge adjacency of a triangle list: for triangle t and edge i (vertex i to i+1),
+/// the other triangle sharing that edge, or `u32::MAX` when the edge is a border or is shared by
+/// more than two triangles (non-manifold). Also returns whether every edge has exactly two
+/// triangles. Sort-based: linear-ish and allocation-light on large meshes.
+fn edge_adjacency(triangles: &[[u32; 3]]) -> (Vec<[u32; 3]>, bool) {
+    let mut edges: Vec<(u64, u32)> = Vec::with_capacity(triangles.len() * 3);
+    for (ti, t) in triangles.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            edges.push((key, (ti as u32) * 3 + i as u32));
+        }
+    }
+    edges.sort_unstable();
+    let mut adjacent = vec![[u32::MAX; 3]; triangles.len()];
+    let mut manifold = true;
+    let mut i = 0;
+    while i < edges.len() {
+        let mut j = i + 1;
+        while j < edges.len() && edges[j].0 == edges[i].0 {
+            j += 1;
+        }
+        if j - i == 2 {
+            let (e1, e2) = (edges[i].1, edges[i + 1].1);
+            adjacent[(e1 / 3) as usize][(e1 % 3) as usize] = e2 / 3;
+            adjacent[(e2 / 3) as usize][(e2 % 3) as usize] = e1 / 3;
+        } else {
+            manifold = false;
+        }
+        i = j;
+    }
+    (adjacent, manifold)
+}
+
 /// Makes orientation consistent across each connected piece (flood fill over shared edges),
 /// then turns the whole mesh outward (positive volume). Returns the mesh and whether it is
 /// closed: every edge shared by exactly two triangles running it in opposite directions.
 fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
     let mut tris = mesh.triangles.clone();
-    let mut edge_tris: HashMap<(u32, u32), Vec<usize>> = HashMap::new();
-    for (ti, t) in tris.iter().enumerate() {
-        for i in 0..3 {
-            let (a, b) = (t[i], t[(i + 1) % 3]);
-            edge_tris.entry((a.min(b), a.max(b))).or_default().push(ti);
-        }
-    }
-    let manifold = edge_tris.values().all(|v| v.len() == 2);
+    let (adjacent, manifold) = edge_adjacency(&tris);
+    // Does triangle `o` run the edge (a, b) in the same direction?
+    let same_dir =
+        |ot: &[u32; 3], a: u32, b: u32| (0..3).any(|j| ot[j] == a && ot[(j + 1) % 3] == b);
     let mut visited = vec![false; tris.len()];
     let mut stack = Vec::new();
     for start in 0..tris.len() {
@@ -1128,41 +1142,39 @@ fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
         while let Some(t) = stack.pop() {
             let tri = tris[t];
             for i in 0..3 {
-                let (a, b) = (tri[i], tri[(i + 1) % 3]);
-                let Some(others) = edge_tris.get(&(a.min(b), a.max(b))) else { continue };
-                if others.len() != 2 {
+                let o = adjacent[t][i];
+                if o == u32::MAX || visited[o as usize] {
                     continue;
                 }
-                for &o in others {
-                    if o == t || visited[o] {
-                        continue;
-                    }
-                    // Consistent neighbours run the shared edge the other way (b -> a).
-                    let ot = tris[o];
-                    let same_dir = (0..3).any(|j| ot[j] == a && ot[(j + 1) % 3] == b);
-                    if same_dir {
-                        tris[o].swap(1, 2);
-                    }
-                    visited[o] = true;
-                    stack.push(o);
+                let o = o as usize;
+                // Consistent neighbours run the shared edge the other way (b -> a).
+                if same_dir(&tris[o], tri[i], tri[(i + 1) % 3]) {
+                    tris[o].swap(1, 2);
                 }
+                visited[o] = true;
+                stack.push(o);
             }
         }
     }
-    let mut out = Mesh {
-        vertices: mesh.vertices.clone(),
-        triangles: tris,
-    };
-    if signed_volume(&out.vertices, &out.triangles) < 0.0 {
-        for t in &mut out.triangles {
+    if signed_volume(&mesh.vertices, &tris) < 0.0 {
+        for t in &mut tris {
             t.swap(1, 2);
         }
     }
-    let closed = manifold && {
-        let mut directed = std::collections::HashSet::new();
-        out.triangles.iter().all(|t| {
-            (0..3).all(|i| directed.insert((t[i], t[(i + 1) % 3])))
-        })
-    };
-    (out, closed)
+    // Closed: manifold, and every shared edge run in opposite directions (a Moebius-like
+    // piece cannot be made consistent).
+    let closed = manifold
+        && (0..tris.len()).all(|t| {
+            (0..3).all(|i| {
+                let o = adjacent[t][i] as usize;
+                !same_dir(&tris[o], tris[t][i], tris[t][(i + 1) % 3])
+            })
+        });
+    (
+        Mesh {
+            vertices: mesh.vertices.clone(),
+            triangles: tris,
+        },
+        closed,
+    )
 }

@@ -45,6 +45,10 @@ use super::sphere::angle_between;
 use super::stable::Stability;
 use super::{Point3, Real, Vector3};
 
+/// A quasi-static option is preferred over a dynamic one when its capture margin is at least
+/// this (rad, 10 degrees); otherwise the larger margin wins.
+pub const QUASI_STATIC_PREFERENCE: Real = 0.174_532_925_199_432_95;
+
 /// Tolerances and margins of the grasp checks (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GraspOptions {
@@ -296,7 +300,8 @@ pub struct PivotAnalysis {
     /// Every grasp option considered (one for a direct pivot; one per intermediate facet and the
     /// below-COM options for a 180-degree pivot).
     pub options: Vec<GraspReport>,
-    /// Index of the best feasible option (largest capture margin), if any.
+    /// Index of the best feasible option, if any: a quasi-static option whose capture margin is at
+    /// least [`QUASI_STATIC_PREFERENCE`], else the largest capture margin.
     pub best: Option<usize>,
 }
 
@@ -390,7 +395,9 @@ impl<'a> GraspPlanner<'a> {
                 .iter()
                 .map(|p| p.facet)
                 .filter(|&f| f != start && f != goal)
-                .filter(|&f| self.block.facets[f].normal.cross(&ns).norm() >= 1f64.to_radians().sin())
+                .filter(|&f| {
+                    self.block.facets[f].normal.cross(&ns).norm() >= 1f64.to_radians().sin()
+                })
                 .collect();
             via.sort_by(|&a, &b| {
                 let da = self.block.facets[a].normal.dot(&ns).abs();
@@ -399,13 +406,23 @@ impl<'a> GraspPlanner<'a> {
             });
             let mut axes: Vec<Vector3> = Vec::new();
             for &m in &via {
-                let rot = self.rotation(start, m).expect("non-parallel by construction");
+                let rot = self
+                    .rotation(start, m)
+                    .expect("non-parallel by construction");
                 let full = PivotRotation {
                     angle: std::f64::consts::PI,
                     ..rot.clone()
                 };
-                options.push(self.evaluate(start, goal, Strategy::ViaIntermediate { via: m }, &full));
-                if !axes.iter().any(|a| a.dot(&rot.axis).abs() > 1f64.to_radians().cos()) {
+                options.push(self.evaluate(
+                    start,
+                    goal,
+                    Strategy::ViaIntermediate { via: m },
+                    &full,
+                ));
+                if !axes
+                    .iter()
+                    .any(|a| a.dot(&rot.axis).abs() > 1f64.to_radians().cos())
+                {
                     axes.push(rot.axis);
                 }
             }
@@ -426,11 +443,19 @@ impl<'a> GraspPlanner<'a> {
             .enumerate()
             .filter(|(_, o)| o.feasible)
             .max_by(|(_, a), (_, b)| {
-                let ma = a.grasp.as_ref().map_or(Real::NEG_INFINITY, |g| g.capture_margin);
-                let mb = b.grasp.as_ref().map_or(Real::NEG_INFINITY, |g| g.capture_margin);
-                // Prefer quasi-static options, then the larger capture margin.
-                (!a.needs_dynamics, ma)
-                    .partial_cmp(&(!b.needs_dynamics, mb))
+                let ma = a
+                    .grasp
+                    .as_ref()
+                    .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
+                let mb = b
+                    .grasp
+                    .as_ref()
+                    .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
+                // Prefer quasi-static options with a comfortable margin, then the larger margin.
+                let easy =
+                    |o: &GraspReport, m: Real| !o.needs_dynamics && m >= QUASI_STATIC_PREFERENCE;
+                (easy(a, ma), ma)
+                    .partial_cmp(&(easy(b, mb), mb))
                     .unwrap_or(std::cmp::Ordering::Equal)
             })
             .map(|(i, _)| i);
@@ -478,9 +503,7 @@ impl<'a> GraspPlanner<'a> {
                     .stability
                     .facets
                     .iter()
-                    .find(|f| {
-                        self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9
-                    })
+                    .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
                     .map(|f| f.com_height)
                     .unwrap_or_else(|| self.block.hull.exit_triangle(&c, &fr.e1).1);
                 c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * 0.25 * h)
@@ -538,15 +561,22 @@ impl<'a> GraspPlanner<'a> {
         self.stability.pose_of_facet(facet)
     }
 
-    /// Contacts for a grasp line through `q` along `n`: Ok, or the reason there are none.
     fn contacts(&self, fr: &Frame, q: &Point3) -> Result<[Contact; 2], String> {
+        self.contacts_at(&fr.n, q)
+    }
+
+    /// Finger contacts for a grasp line through `q` along the unit `axis`: where fingers
+    /// closing along the line first touch the part's real surface (the mesh), `-axis` side
+    /// first. Err names why there are none (the line misses the solid).
+    pub fn contacts_at(&self, axis: &Vector3, q: &Point3) -> Result<[Contact; 2], String> {
         let reach = self.block.size * 2.0 + 1.0;
         let patches = self.block.patches();
         let mut out = Vec::with_capacity(2);
         for sign in [-1.0, 1.0] {
-            let side = fr.n * sign;
+            let side = axis * sign;
             let origin = q + side * reach;
-            let Some((p, _, _, tri)) = self.block.cast_surface(&origin, &(-side), 2.0 * reach) else {
+            let Some((p, _, _, tri)) = self.block.cast_surface(&origin, &(-side), 2.0 * reach)
+            else {
                 return Err("the grasp line misses the part".into());
             };
             let patch = patches.patch_of[tri];
@@ -608,7 +638,11 @@ impl<'a> GraspPlanner<'a> {
                         passed: true,
                         value: width,
                         limit,
-                        detail: format!("width {:.1} mm <= opening {:.1} mm", width * 1e3, limit * 1e3),
+                        detail: format!(
+                            "width {:.1} mm <= opening {:.1} mm",
+                            width * 1e3,
+                            limit * 1e3
+                        ),
                     }
                 }
             }
@@ -635,10 +669,7 @@ impl<'a> GraspPlanner<'a> {
     /// Tip sphere centres of the two fingers (object frame).
     fn tip_centres(&self, fr: &Frame, contacts: &[Contact; 2]) -> [Point3; 2] {
         let r = self.gripper.tip_radius;
-        [
-            contacts[0].point - fr.n * r,
-            contacts[1].point + fr.n * r,
-        ]
+        [contacts[0].point - fr.n * r, contacts[1].point + fr.n * r]
     }
 
     fn table(&self, fr: &Frame, contacts: &[Contact; 2]) -> CheckResult {
@@ -681,7 +712,11 @@ impl<'a> GraspPlanner<'a> {
         let inner2 = c2 + g.tip_protrusion;
         let half_n = 0.5 * (inner2 - inner1) + g.finger_thickness;
         let mid_n = 0.5 * (inner1 + inner2);
-        let palm = Cuboid::new(Vector3::new(half_n, 0.5 * g.palm_width, 0.5 * g.palm_height));
+        let palm = Cuboid::new(Vector3::new(
+            half_n,
+            0.5 * g.palm_width,
+            0.5 * g.palm_height,
+        ));
         let palm_pos = Vector3::new(mid_n, 0.0, g.finger_depth + 0.5 * g.palm_height);
         let finger_len = g.finger_depth + g.finger_tip_extent;
         let finger = Cuboid::new(Vector3::new(
@@ -709,7 +744,10 @@ impl<'a> GraspPlanner<'a> {
             .map(|v| (v.y * v.y + v.z * v.z).sqrt())
             .fold(0.0, Real::max);
         let n_min = local.iter().map(|v| v.x).fold(Real::INFINITY, Real::min);
-        let n_max = local.iter().map(|v| v.x).fold(Real::NEG_INFINITY, Real::max);
+        let n_max = local
+            .iter()
+            .map(|v| v.x)
+            .fold(Real::NEG_INFINITY, Real::max);
         // Rotation about n preserves n-coordinates: the fingers (outboard slabs) are checked once.
         let finger_gap = (n_min - inner1).min(inner2 - n_max);
         let steps = (fr.sweep.abs() / self.options.sweep_step).ceil().max(1.0) as usize;
@@ -735,7 +773,8 @@ impl<'a> GraspPlanner<'a> {
                 if finger_gap < limit + slack {
                     for f in &fingers {
                         let fi = Iso::translation(f.x, f.y, f.z);
-                        let df = query::distance(&iso, shape, &fi, &finger).unwrap_or(Real::INFINITY);
+                        let df =
+                            query::distance(&iso, shape, &fi, &finger).unwrap_or(Real::INFINITY);
                         d = d.min(df);
                     }
                 }
@@ -848,22 +887,23 @@ impl<'a> GraspPlanner<'a> {
         let mut q = ideal;
         let mut adjustments: Vec<Adjustment> = Vec::new();
         let c = self.block.com();
-        let record = |adj: &mut Vec<Adjustment>, check: Check, moved: Real, gave_up: bool, note: String| {
-            if let Some(last) = adj.last_mut() {
-                if last.check == check && !last.gave_up {
-                    last.moved += moved;
-                    last.gave_up = gave_up;
-                    last.note = note;
-                    return;
+        let record =
+            |adj: &mut Vec<Adjustment>, check: Check, moved: Real, gave_up: bool, note: String| {
+                if let Some(last) = adj.last_mut() {
+                    if last.check == check && !last.gave_up {
+                        last.moved += moved;
+                        last.gave_up = gave_up;
+                        last.note = note;
+                        return;
+                    }
                 }
-            }
-            adj.push(Adjustment {
-                check,
-                moved,
-                gave_up,
-                note,
-            });
-        };
+                adj.push(Adjustment {
+                    check,
+                    moved,
+                    gave_up,
+                    note,
+                });
+            };
         let mut given_up = false;
         for _ in 0..self.options.max_adjustments {
             let contacts = self.contacts(&fr, &q);
@@ -871,7 +911,10 @@ impl<'a> GraspPlanner<'a> {
             if !dims.passed {
                 if let Some(last) = adjustments.last_mut() {
                     last.gave_up = true;
-                    last.note = format!("{}; the adjusted grasp loses its contacts: {}", last.note, dims.detail);
+                    last.note = format!(
+                        "{}; the adjusted grasp loses its contacts: {}",
+                        last.note, dims.detail
+                    );
                 }
                 given_up = true;
                 break;
@@ -883,10 +926,25 @@ impl<'a> GraspPlanner<'a> {
                 match self.slip_adjust(&fr, &q) {
                     Some(nq) => {
                         q = nq;
-                        record(&mut adjustments, Check::Slip, (q - start_q).norm(), false, "moved toward the COM".into());
+                        record(
+                            &mut adjustments,
+                            Check::Slip,
+                            (q - start_q).norm(),
+                            false,
+                            "moved toward the COM".into(),
+                        );
                     }
                     None => {
-                        record(&mut adjustments, Check::Slip, 0.0, true, format!("{}; no point toward the COM keeps the tips on the faces", slip.detail));
+                        record(
+                            &mut adjustments,
+                            Check::Slip,
+                            0.0,
+                            true,
+                            format!(
+                                "{}; no point toward the COM keeps the tips on the faces",
+                                slip.detail
+                            ),
+                        );
                         given_up = true;
                         break;
                     }
@@ -905,7 +963,17 @@ impl<'a> GraspPlanner<'a> {
                 let dz = table.limit - table.value + 1e-5;
                 q += up * dz;
                 let ok = self.capture(&fr, &q).0.passed;
-                record(&mut adjustments, Check::Table, dz, !ok, if ok { "moved up".into() } else { "moving up turned the moment arm out of the target capture region".into() });
+                record(
+                    &mut adjustments,
+                    Check::Table,
+                    dz,
+                    !ok,
+                    if ok {
+                        "moved up".into()
+                    } else {
+                        "moving up turned the moment arm out of the target capture region".into()
+                    },
+                );
                 if !ok {
                     given_up = true;
                     break;
@@ -919,13 +987,29 @@ impl<'a> GraspPlanner<'a> {
                 let dist = towards.norm();
                 let step = (rotc.limit - rotc.value).max(5e-4).min(dist);
                 if dist < 1e-6 {
-                    record(&mut adjustments, Check::Rotation, 0.0, true, rotc.detail.clone());
+                    record(
+                        &mut adjustments,
+                        Check::Rotation,
+                        0.0,
+                        true,
+                        rotc.detail.clone(),
+                    );
                     given_up = true;
                     break;
                 }
                 q += towards / dist * step;
                 let ok = self.capture(&fr, &q).0.passed;
-                record(&mut adjustments, Check::Rotation, step, !ok, if ok { "moved toward the worst point".into() } else { "moving toward the worst point turned the moment arm out of the target capture region".into() });
+                record(
+                    &mut adjustments,
+                    Check::Rotation,
+                    step,
+                    !ok,
+                    if ok {
+                        "moved toward the worst point".into()
+                    } else {
+                        "moving toward the worst point turned the moment arm out of the target capture region".into()
+                    },
+                );
                 if !ok {
                     given_up = true;
                     break;
@@ -949,7 +1033,13 @@ impl<'a> GraspPlanner<'a> {
                 };
                 let _ = cs;
                 (
-                    vec![na(Check::Table), na(Check::Rotation), na(Check::Slip), dims, cap],
+                    vec![
+                        na(Check::Table),
+                        na(Check::Rotation),
+                        na(Check::Slip),
+                        dims,
+                        cap,
+                    ],
                     None,
                 )
             }
@@ -983,7 +1073,13 @@ impl<'a> GraspPlanner<'a> {
                     detail: "not evaluated: no contacts".into(),
                 };
                 (
-                    vec![na(Check::Table), na(Check::Rotation), na(Check::Slip), dims, cap],
+                    vec![
+                        na(Check::Table),
+                        na(Check::Rotation),
+                        na(Check::Slip),
+                        dims,
+                        cap,
+                    ],
                     None,
                 )
             }
@@ -1055,7 +1151,12 @@ impl<'a> GraspPlanner<'a> {
     pub fn candidates(&self, start: usize, goal: usize, report: &GraspReport) -> Vec<Candidate> {
         let fr = self.frame(start, goal, report.strategy, &report.rotation);
         let c = self.block.com();
-        let (mut lo1, mut hi1, mut lo2, mut hi2) = (Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY, Real::NEG_INFINITY);
+        let (mut lo1, mut hi1, mut lo2, mut hi2) = (
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+        );
         for p in &self.block.hull.vertices {
             let d = p - c;
             lo1 = lo1.min(d.dot(&fr.e1));

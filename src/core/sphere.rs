@@ -96,9 +96,17 @@ mod tests {
         let b = Vector3::y();
         let d = Vector3::new(1.0, 1.0, 1.0).normalize();
         // Distance to the equator arc is the latitude.
-        assert_relative_eq!(arc_distance(&d, &a, &b), (1.0f64 / 3f64.sqrt()).asin(), epsilon = 1e-12);
+        assert_relative_eq!(
+            arc_distance(&d, &a, &b),
+            (1.0f64 / 3f64.sqrt()).asin(),
+            epsilon = 1e-12
+        );
         // Beyond the endpoint: distance to the endpoint.
         let e = Vector3::new(1.0, -1.0, 0.0).normalize();
-        assert_relative_eq!(arc_distance(&e, &a, &b), std::f64::consts::FRAC_PI_4, epsilon = 1e-12);
+        assert_relative_eq!(
+            arc_distance(&e, &a, &b),
+            std::f64::consts::FRAC_PI_4,
+            epsilon = 1e-12
+        );
     }
 }

@@ -95,7 +95,8 @@ impl Stability {
                     .triangles
                     .iter()
                     .map(|&t| {
-                        let [a, b, c] = hull.triangles[t as usize].map(|i| hull.vertices[i as usize]);
+                        let [a, b, c] =
+                            hull.triangles[t as usize].map(|i| hull.vertices[i as usize]);
                         triangle_solid_angle(&com, &a, &b, &c)
                     })
                     .sum();

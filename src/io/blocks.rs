@@ -144,10 +144,14 @@ impl BlockFile {
 
     /// The block's surface mesh (or, for `vertices`, its points as a degenerate mesh).
     pub fn shape(&self) -> Result<Shape, BlockFileError> {
-        let given = [self.cuboid.is_some(), self.prism.is_some(), self.vertices.is_some()]
-            .iter()
-            .filter(|&&b| b)
-            .count();
+        let given = [
+            self.cuboid.is_some(),
+            self.prism.is_some(),
+            self.vertices.is_some(),
+        ]
+        .iter()
+        .filter(|&&b| b)
+        .count();
         if given != 1 {
             return Err(self.shape_err("give exactly one of [box], [prism] or vertices"));
         }
@@ -160,12 +164,16 @@ impl BlockFile {
         }
         if let Some(p) = &self.prism {
             if !(p.length.is_finite() && p.length > 0.0) || p.profile.len() < 3 {
-                return Err(self.shape_err("a prism needs a profile of 3 or more points and a positive length"));
+                return Err(self.shape_err(
+                    "a prism needs a profile of 3 or more points and a positive length",
+                ));
             }
             return Ok(Shape::Mesh(prism_mesh(&p.profile, p.length)));
         }
         let v = self.vertices.as_ref().expect("one shape given");
-        Ok(Shape::Points(v.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect()))
+        Ok(Shape::Points(
+            v.iter().map(|p| Point3::new(p[0], p[1], p[2])).collect(),
+        ))
     }
 
     /// Builds the block with the file's mass and COM, overridden by `options` where set.
@@ -269,5 +277,86 @@ pub fn prism_mesh(profile: &[[f64; 2]], length: f64) -> Mesh {
     Mesh {
         vertices,
         triangles,
+    }
+}
+
+/// An icosphere subdivided `levels` times (20 * 4^levels triangles) on the unit sphere, scaled
+/// per axis (m): the benchmark's curved convex part.
+pub fn icosphere_mesh(levels: usize, scale: [f64; 3]) -> Mesh {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut v: Vec<[f64; 3]> = vec![
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ];
+    let mut f: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    let norm = |p: [f64; 3]| {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    };
+    for p in &mut v {
+        *p = norm(*p);
+    }
+    for _ in 0..levels {
+        let mut mid = std::collections::HashMap::new();
+        let mut nf = Vec::with_capacity(f.len() * 4);
+        let mut midpoint = |a: u32, b: u32, v: &mut Vec<[f64; 3]>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let (p, q) = (v[a as usize], v[b as usize]);
+                v.push(norm([
+                    (p[0] + q[0]) / 2.0,
+                    (p[1] + q[1]) / 2.0,
+                    (p[2] + q[2]) / 2.0,
+                ]));
+                (v.len() - 1) as u32
+            })
+        };
+        for t in &f {
+            let a = midpoint(t[0], t[1], &mut v);
+            let b = midpoint(t[1], t[2], &mut v);
+            let c = midpoint(t[2], t[0], &mut v);
+            nf.push([t[0], a, c]);
+            nf.push([t[1], b, a]);
+            nf.push([t[2], c, b]);
+            nf.push([a, b, c]);
+        }
+        f = nf;
+    }
+    Mesh {
+        vertices: v
+            .iter()
+            .map(|p| Point3::new(p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]))
+            .collect(),
+        triangles: f,
     }
 }

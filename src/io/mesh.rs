@@ -124,7 +124,6 @@ fn load_obj(path: &Path, name: &str) -> Result<Mesh, MeshError> {
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let (models, _) = tobj::load_obj(path, &options).map_err(|e| match e {
         tobj::LoadError::OpenFileFailed => MeshError::Io {
@@ -142,8 +141,11 @@ fn load_obj(path: &Path, name: &str) -> Result<Mesh, MeshError> {
         let base = mesh.vertices.len() as u32;
         let p = &m.mesh.positions;
         for c in p.chunks_exact(3) {
-            mesh.vertices
-                .push(Point3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])));
+            mesh.vertices.push(Point3::new(
+                f64::from(c[0]),
+                f64::from(c[1]),
+                f64::from(c[2]),
+            ));
         }
         let nv = (p.len() / 3) as u32;
         for t in m.mesh.indices.chunks_exact(3) {

@@ -6,7 +6,7 @@ use pivot::core::Point3;
 use rand::{Rng, SeedableRng};
 
 #[allow(unused_imports)]
-pub use pivot::io::blocks::{box_mesh, prism_mesh};
+pub use pivot::io::blocks::{box_mesh, icosphere_mesh, prism_mesh};
 
 /// A deterministic RNG for a test.
 pub fn rng(seed: u64) -> rand::rngs::StdRng {
@@ -40,7 +40,8 @@ pub fn jittered_box(size: [f64; 3], n: usize, jitter: f64, seed: u64) -> Mesh {
                     *id = *index.entry(key).or_insert_with(|| {
                         let mut p = [0.0; 3];
                         for k in 0..3 {
-                            p[k] = -h[k] + size[k] * key[k] as f64 / n as f64
+                            p[k] = -h[k]
+                                + size[k] * key[k] as f64 / n as f64
                                 + r.random_range(-jitter..=jitter);
                         }
                         vertices.push(Point3::new(p[0], p[1], p[2]));
@@ -60,56 +61,5 @@ pub fn jittered_box(size: [f64; 3], n: usize, jitter: f64, seed: u64) -> Mesh {
     Mesh {
         vertices,
         triangles,
-    }
-}
-
-/// An icosphere subdivided `levels` times (20 * 4^levels triangles), scaled per axis.
-pub fn icosphere(levels: usize, scale: [f64; 3]) -> Mesh {
-    let t = (1.0 + 5f64.sqrt()) / 2.0;
-    let mut v: Vec<[f64; 3]> = vec![
-        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
-    ];
-    let mut f: Vec<[u32; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11],
-        [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-        [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
-    ];
-    let norm = |p: [f64; 3]| {
-        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        [p[0] / l, p[1] / l, p[2] / l]
-    };
-    for p in &mut v {
-        *p = norm(*p);
-    }
-    for _ in 0..levels {
-        let mut mid = std::collections::HashMap::new();
-        let mut nf = Vec::with_capacity(f.len() * 4);
-        let mut midpoint = |a: u32, b: u32, v: &mut Vec<[f64; 3]>| -> u32 {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                let (p, q) = (v[a as usize], v[b as usize]);
-                v.push(norm([(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0]));
-                (v.len() - 1) as u32
-            })
-        };
-        for t in &f {
-            let a = midpoint(t[0], t[1], &mut v);
-            let b = midpoint(t[1], t[2], &mut v);
-            let c = midpoint(t[2], t[0], &mut v);
-            nf.push([t[0], a, c]);
-            nf.push([t[1], b, a]);
-            nf.push([t[2], c, b]);
-            nf.push([a, b, c]);
-        }
-        f = nf;
-    }
-    Mesh {
-        vertices: v
-            .iter()
-            .map(|p| Point3::new(p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]))
-            .collect(),
-        triangles: f,
     }
 }
