@@ -207,15 +207,30 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
                 .collect()
         });
         let report = analysis_report(&block, &stability, &pivots, candidates, &gripper, &options);
-        let text = serde_json::to_string_pretty(&report)?;
-        println!("{text}");
-        return Ok(());
+        let mut text = serde_json::to_string_pretty(&report)?;
+        text.push('\n');
+        return emit(&text);
     }
-    print_analysis(&block, &stability, &pivots);
-    Ok(())
+    emit(&format_analysis(&block, &stability, &pivots))
 }
 
-fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]) {
+/// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => other.context("cannot write to stdout"),
+    }
+}
+
+fn format_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    // Writing to a String cannot fail.
+    macro_rules! println {
+        ($($arg:tt)*) => { let _ = writeln!(o, $($arg)*); };
+    }
     let m = &block.mass;
     let (lo, hi) = block.mesh.bounds();
     let ext = hi - lo;
@@ -325,4 +340,5 @@ fn print_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]
             }
         }
     }
+    o
 }

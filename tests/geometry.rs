@@ -399,3 +399,31 @@ fn user_com_moves_the_stable_poses() {
     assert!(px > nx * 2.0, "+x {px} vs -x {nx}");
     assert!((s.total_probability() - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn fast_exit_triangle_matches_the_exact_scan() {
+    // The facet-accelerated lookup must give the same triangle as scanning every hull plane.
+    let mut r = rng(11);
+    for mesh in [
+        jittered_box([0.1, 0.08, 0.06], 8, 10e-6, 3),
+        icosphere_mesh(3, [0.05, 0.04, 0.03]),
+    ] {
+        let b = block(&mesh);
+        for _ in 0..2000 {
+            let d = Vector3::new(
+                r.random_range(-1.0..1.0),
+                r.random_range(-1.0..1.0),
+                r.random_range(-1.0..1.0),
+            );
+            if d.norm() < 1e-3 {
+                continue;
+            }
+            let (t_fast, s_fast) = b.exit_triangle(&b.com(), &d);
+            let (t_slow, s_slow) = b.hull.exit_triangle(&b.com(), &d);
+            assert!(
+                t_fast == t_slow || (s_fast - s_slow).abs() < 1e-15,
+                "direction {d:?}: {t_fast} vs {t_slow}"
+            );
+        }
+    }
+}

@@ -582,8 +582,49 @@ impl Block {
 
     /// The facet through which the ray from the COM along `dir` leaves the hull.
     pub fn facet_in_direction(&self, dir: &Vector3) -> usize {
-        let (t, _) = self.hull.exit_triangle(&self.mass.com, dir);
+        let (t, _) = self.exit_triangle(&self.mass.com, dir);
         self.hull.facet_of[t]
+    }
+
+    /// Same answer as [`Hull::exit_triangle`], faster on large hulls: the facet planes pick a
+    /// candidate facet, then the hull triangles of that facet and of its neighbours are tested
+    /// exactly (a fitted plane is within the facet tolerance of its triangles, so the true exit
+    /// triangle can only be in a neighbouring facet when the exit point is that near an edge).
+    pub fn exit_triangle(&self, origin: &Point3, dir: &Vector3) -> (usize, Real) {
+        let d = dir.normalize();
+        let mut best_f = (usize::MAX, Real::INFINITY);
+        for f in &self.facets {
+            let nd = f.normal.dot(&d);
+            if nd > 1e-15 {
+                let s = (f.offset - f.normal.dot(&origin.coords)) / nd;
+                if s < best_f.1 {
+                    best_f = (f.id, s);
+                }
+            }
+        }
+        if best_f.0 == usize::MAX {
+            return self.hull.exit_triangle(origin, dir);
+        }
+        let facet = &self.facets[best_f.0];
+        let mut best = (usize::MAX, Real::INFINITY);
+        let near = std::iter::once(facet.id).chain(facet.edges.iter().map(|e| e.neighbor));
+        for f in near {
+            for &t in &self.facets[f].triangles {
+                let t = t as usize;
+                let nd = self.hull.normals[t].dot(&d);
+                if nd > 1e-15 {
+                    let s = (self.hull.offsets[t] - self.hull.normals[t].dot(&origin.coords)) / nd;
+                    if s < best.1 {
+                        best = (t, s);
+                    }
+                }
+            }
+        }
+        if best.0 == usize::MAX {
+            self.hull.exit_triangle(origin, dir)
+        } else {
+            best
+        }
     }
 
     /// Casts a ray against the part's real surface (the mesh, not the hull). Returns the hit

@@ -146,8 +146,10 @@ pub struct CheckResult {
 pub struct Adjustment {
     /// The check that asked for it.
     pub check: Check,
-    /// How far the grasp line moved (m), summed over consecutive steps for the same check.
+    /// How far the grasp line moved (m), summed over every step this check asked for.
     pub moved: Real,
+    /// How many adjustment steps this check asked for.
+    pub steps: usize,
     /// Whether the adjustment could not satisfy the check (the grasp is then infeasible).
     pub gave_up: bool,
     /// What happened.
@@ -505,12 +507,12 @@ impl<'a> GraspPlanner<'a> {
                     .iter()
                     .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
                     .map(|f| f.com_height)
-                    .unwrap_or_else(|| self.block.hull.exit_triangle(&c, &fr.e1).1);
+                    .unwrap_or_else(|| self.block.exit_triangle(&c, &fr.e1).1);
                 c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * 0.25 * h)
             }
             _ => {
                 let aim = self.aim_direction(fr);
-                let (_, t) = self.block.hull.exit_triangle(&c, &(-aim));
+                let (_, t) = self.block.exit_triangle(&c, &(-aim));
                 // On the hull boundary by construction; a hair inside so the line meets the part.
                 c - aim * (t - 1e-6 * self.block.size)
             }
@@ -577,7 +579,10 @@ impl<'a> GraspPlanner<'a> {
             let origin = q + side * reach;
             let Some((p, _, _, tri)) = self.block.cast_surface(&origin, &(-side), 2.0 * reach)
             else {
-                return Err("the grasp line misses the part".into());
+                return Err(
+                    "the grasp line misses the solid (it runs through empty space of the part)"
+                        .into(),
+                );
             };
             let patch = patches.patch_of[tri];
             let normal = patches.normals[patch];
@@ -809,12 +814,21 @@ impl<'a> GraspPlanner<'a> {
                 passed: value >= limit,
                 value,
                 limit,
-                detail: format!(
-                    "closest approach of the swept block to the palm or fingers {:.1} mm at {:.0} deg (need {:.1})",
-                    value * 1e3,
-                    worst.1.to_degrees(),
-                    limit * 1e3
-                ),
+                detail: if value >= 0.0 {
+                    format!(
+                        "the swept block keeps {:.1} mm from the palm and fingers, closest at {:.0} deg (need {:.1})",
+                        value * 1e3,
+                        worst.1.to_degrees(),
+                        limit * 1e3
+                    )
+                } else {
+                    format!(
+                        "the swept hull reaches {:.1} mm into the palm or fingers, worst at {:.0} deg (need {:.1} clear)",
+                        -value * 1e3,
+                        worst.1.to_degrees(),
+                        limit * 1e3
+                    )
+                },
             },
             wp,
         )
@@ -887,33 +901,40 @@ impl<'a> GraspPlanner<'a> {
         let mut q = ideal;
         let mut adjustments: Vec<Adjustment> = Vec::new();
         let c = self.block.com();
+        // One entry per check, in order of first use; `last` is the entry touched most recently.
+        let last: std::cell::Cell<Option<usize>> = std::cell::Cell::new(None);
         let record =
             |adj: &mut Vec<Adjustment>, check: Check, moved: Real, gave_up: bool, note: String| {
-                if let Some(last) = adj.last_mut() {
-                    if last.check == check && !last.gave_up {
-                        last.moved += moved;
-                        last.gave_up = gave_up;
-                        last.note = note;
-                        return;
+                let i = match adj.iter().position(|a| a.check == check) {
+                    Some(i) => i,
+                    None => {
+                        adj.push(Adjustment {
+                            check,
+                            moved: 0.0,
+                            steps: 0,
+                            gave_up: false,
+                            note: String::new(),
+                        });
+                        adj.len() - 1
                     }
-                }
-                adj.push(Adjustment {
-                    check,
-                    moved,
-                    gave_up,
-                    note,
-                });
+                };
+                let a = &mut adj[i];
+                a.moved += moved;
+                a.steps += 1;
+                a.gave_up |= gave_up;
+                a.note = note;
+                last.set(Some(i));
             };
         let mut given_up = false;
         for _ in 0..self.options.max_adjustments {
             let contacts = self.contacts(&fr, &q);
             let dims = self.dimensions(&fr, &contacts);
             if !dims.passed {
-                if let Some(last) = adjustments.last_mut() {
-                    last.gave_up = true;
-                    last.note = format!(
+                if let Some(a) = last.get().map(|i| &mut adjustments[i]) {
+                    a.gave_up = true;
+                    a.note = format!(
                         "{}; the adjusted grasp loses its contacts: {}",
-                        last.note, dims.detail
+                        a.note, dims.detail
                     );
                 }
                 given_up = true;
@@ -1087,9 +1108,9 @@ impl<'a> GraspPlanner<'a> {
         let all_passed = checks.iter().all(|c| c.passed);
         if !all_passed && !given_up {
             // Ran out of adjustment budget.
-            if let Some(last) = adjustments.last_mut() {
-                last.gave_up = true;
-                last.note = format!("{}; adjustment budget exhausted", last.note);
+            if let Some(a) = last.get().map(|i| &mut adjustments[i]) {
+                a.gave_up = true;
+                a.note = format!("{}; adjustment budget exhausted", a.note);
             }
         }
         GraspReport {
@@ -1204,22 +1225,29 @@ impl<'a> GraspPlanner<'a> {
     }
 }
 
-/// Analyses every ordered pair of distinct stable poses (the pivot matrix), by facet id.
+/// Analyses every ordered pair of distinct stable poses (the pivot matrix), ordered by start
+/// facet then goal facet, in parallel (rayon).
 pub fn pivot_matrix(
     block: &Block,
     stability: &Stability,
     gripper: &Gripper,
     options: &GraspOptions,
 ) -> Vec<PivotAnalysis> {
+    use rayon::prelude::*;
     let planner = GraspPlanner::new(block, stability, gripper, options.clone());
     let facets: Vec<usize> = stability.poses.iter().map(|p| p.facet).collect();
-    let mut out = Vec::new();
-    for &s in &facets {
-        for &g in &facets {
-            if s != g {
-                out.push(planner.analyze(s, g));
-            }
-        }
-    }
-    out
+    let pairs: Vec<(usize, usize)> = facets
+        .iter()
+        .flat_map(|&s| {
+            facets
+                .iter()
+                .filter(move |&&g| g != s)
+                .map(move |&g| (s, g))
+        })
+        .collect();
+    // Pairs are independent; rayon keeps the output in pair order.
+    pairs
+        .par_iter()
+        .map(|&(s, g)| planner.analyze(s, g))
+        .collect()
 }
