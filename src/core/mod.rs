@@ -1,10 +1,13 @@
 //! The planning core: geometry and mechanics of pivoting. No graphics, no I/O formats.
 
 pub mod block;
+pub mod dynamics;
 pub mod grasp;
 pub mod gripper;
+pub mod robot;
 pub mod sphere;
 pub mod stable;
+pub mod trajectory;
 
 /// Scalar type used throughout the core: geometry and physics are both in f64.
 pub type Real = f64;

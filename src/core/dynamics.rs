@@ -1,0 +1,658 @@
+//! Pivot dynamics in the rotation plane (paper section V), as a hybrid system: the *swaying*
+//! mode (the hull touches the table) and the *pendulous* (free) mode.
+//!
+//! Conventions:
+//! - Plane coordinates `(x, z)`: `x` along `e_x = z x n` (n the grasp axis in the world, so
+//!   `(e_x, z, n)` is right-handed), `z` up, the table top at `z = 0`.
+//! - The grasp axis is position-controlled along `u(t) = (u_x, u_z)`; the arm supplies whatever
+//!   force it takes.
+//! - `phi` is the block's angle about `n`, counter-clockwise seen from `+n`, measured so that the
+//!   COM sits at `u + l (sin phi, -cos phi)`: `phi = 0` hangs straight down. Body coordinates are
+//!   those at `phi = 0`; a body point `v` is at `u + R(phi) v` with `R` the plane rotation.
+//! - Free mode (rigid body; the paper's eq. 6 is the point-mass case `I_n = 0`, gravity with the
+//!   restoring sign):
+//!   `(I_n + m l^2) phi'' + m l (u_x'' cos phi + u_z'' sin phi) + m g l sin phi
+//!      = -b phi' - tau_c sign(phi')`.
+//!   Coulomb friction at the fingertips sticks when the other torques are within `tau_c`.
+//! - Contact mode: one hull vertex `k` stays on the table (`u_z + r_z(phi) = 0`, `r = R(phi) v_k`)
+//!   and slides with Coulomb friction `mu` (smoothed over 0.1 mm/s; `None` = frictionless). The
+//!   constraint gives `phi'' = (r_z phi'^2 - u_z'') / r_x`; the dynamics then give the normal force
+//!   `N = (M phi'' - f) / (r_x + mu s r_z)` (`f` the free-mode torques, `s` the sliding sign). The
+//!   mode ends when `N` would turn negative (lift-off, located by bisection), or when the contact
+//!   passes under the axis (`|r_x| < 1e-5 m`, where the constraint is singular and the contact
+//!   cannot hold the block: it swings free from there). Position drift is projected out after
+//!   every step.
+//! - A vertex reaching the table (free mode) or a second vertex reaching it (contact mode) is an
+//!   inelastic impact: the new contact's vertical velocity drops to zero
+//!   (`phi'+ = -u_z' / r_x`). If the old contact would then be pushed into the table too, the
+//!   block is *jammed* (lying flat against a position-controlled arm) and the simulation stops.
+//! - Integrator: classical RK4 with a fixed step (default 0.5 ms), stepping exactly onto the
+//!   time law's breakpoints and the sample instants, with events located to 1e-12 s (so costs
+//!   built on simulations are smooth enough to differentiate numerically).
+
+use serde::{Deserialize, Serialize};
+
+use super::trajectory::{Executed, Kinematics, P2};
+use super::Real;
+
+/// Standard gravity (m/s^2).
+pub const G: Real = 9.81;
+
+/// The block as seen in the rotation plane.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanarBody {
+    /// Mass (kg).
+    pub mass: Real,
+    /// Inertia about the axis through the COM parallel to the grasp axis (kg m^2); 0 for the
+    /// paper's point mass.
+    pub inertia: Real,
+    /// Distance from the grasp axis to the COM (m).
+    pub arm: Real,
+    /// Hull outline in body coordinates (m, relative to the axis, `phi = 0`).
+    pub outline: Vec<P2>,
+}
+
+impl PlanarBody {
+    /// Moment of inertia about the grasp axis, `I_n + m l^2`.
+    pub fn axis_inertia(&self) -> Real {
+        self.inertia + self.mass * self.arm * self.arm
+    }
+
+    /// Small-amplitude period of the free pendulum, `2 pi sqrt((I_n + m l^2) / (m g l))`.
+    pub fn period(&self) -> Real {
+        2.0 * std::f64::consts::PI * (self.axis_inertia() / (self.mass * G * self.arm)).sqrt()
+    }
+}
+
+/// Model parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DynamicsParams {
+    /// Viscous fingertip damping b (N m s/rad).
+    pub damping: Real,
+    /// Coulomb fingertip torque tau_c (N m).
+    pub coulomb: Real,
+    /// Table friction coefficient; None = frictionless.
+    pub table_friction: Option<Real>,
+    /// Integration step (s).
+    pub step: Real,
+}
+
+impl Default for DynamicsParams {
+    fn default() -> Self {
+        Self {
+            // Steel acorn nuts pinching wood: light viscous damping (chosen; robust plans
+            // sample it +-50%).
+            damping: 2e-4,
+            coulomb: 0.0,
+            table_friction: Some(0.5),
+            step: 5e-4,
+        }
+    }
+}
+
+/// Which mode the block is in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Pendulous: hanging free from the grasp axis.
+    Free,
+    /// Swaying: a hull vertex on the table.
+    Contact,
+}
+
+/// One recorded instant.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time (s).
+    pub t: Real,
+    /// Angle (rad).
+    pub phi: Real,
+    /// Angular rate (rad/s).
+    pub omega: Real,
+    /// Mode.
+    pub mode: Mode,
+    /// Table normal force (N), 0 in free mode.
+    pub normal_force: Real,
+    /// Grasp axis position (m).
+    pub u: P2,
+}
+
+/// A mode switch or impact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Time (s).
+    pub t: Real,
+    /// What happened.
+    pub kind: EventKind,
+}
+
+/// Kinds of events.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum EventKind {
+    /// Normal force reached zero.
+    LiftOff,
+    /// The contact passed under the grasp axis.
+    Singular,
+    /// A vertex hit the table (kinetic energy lost, J).
+    Impact {
+        /// Outline vertex index.
+        vertex: usize,
+        /// Energy lost (J).
+        energy_lost: Real,
+    },
+    /// The block lay flat against the arm's motion; the simulation stopped.
+    Jammed,
+}
+
+/// The arm's motion as the dynamics sees it.
+pub trait ArmMotion {
+    /// Position, velocity, acceleration of the grasp axis at `t`.
+    fn at(&self, t: Real) -> Kinematics;
+    /// Instants where the acceleration may jump.
+    fn breakpoints(&self) -> Vec<Real>;
+}
+
+impl ArmMotion for Executed {
+    fn at(&self, t: Real) -> Kinematics {
+        Executed::at(self, t)
+    }
+    fn breakpoints(&self) -> Vec<Real> {
+        Executed::breakpoints(self)
+    }
+}
+
+/// The arm holding still at a point.
+#[derive(Debug, Clone, Copy)]
+pub struct Hold(pub P2);
+
+impl ArmMotion for Hold {
+    fn at(&self, _t: Real) -> Kinematics {
+        Kinematics {
+            p: self.0,
+            v: [0.0; 2],
+            a: [0.0; 2],
+        }
+    }
+    fn breakpoints(&self) -> Vec<Real> {
+        Vec::new()
+    }
+}
+
+/// The state of the block.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State {
+    /// Time (s).
+    pub t: Real,
+    /// Angle (rad).
+    pub phi: Real,
+    /// Rate (rad/s).
+    pub omega: Real,
+    /// Contact vertex when swaying.
+    pub contact: Option<usize>,
+}
+
+/// A simulation's record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulation {
+    /// Samples at the requested interval (and the final instant).
+    pub samples: Vec<Sample>,
+    /// Mode switches and impacts.
+    pub events: Vec<Event>,
+    /// State at the end.
+    pub last: State,
+    /// Whether it stopped jammed.
+    pub jammed: bool,
+    /// Largest fingertip friction force needed (N), see [`Simulator::grip_demand`].
+    pub peak_grip_demand: Real,
+}
+
+/// Integrates the hybrid model for one body.
+pub struct Simulator<'a> {
+    body: &'a PlanarBody,
+    params: &'a DynamicsParams,
+}
+
+const SINGULAR_RX: Real = 1e-5;
+const SLIDE_SMOOTHING: Real = 1e-4;
+// Tight, so that costs built on simulations are smooth enough for finite differences.
+const EVENT_TIME_TOL: Real = 1e-12;
+
+fn rot(phi: Real, v: P2) -> P2 {
+    let (s, c) = phi.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+impl<'a> Simulator<'a> {
+    /// A simulator for a body with model parameters.
+    pub fn new(body: &'a PlanarBody, params: &'a DynamicsParams) -> Self {
+        Self { body, params }
+    }
+
+    /// Free-mode torques other than the contact: `f` in the module docs, Coulomb as kinetic.
+    fn free_torque(&self, phi: Real, omega: Real, k: &Kinematics) -> (Real, Real) {
+        let b = self.body;
+        let (s, c) = phi.sin_cos();
+        let drive = -b.mass * b.arm * (k.a[0] * c + k.a[1] * s)
+            - b.mass * G * b.arm * s
+            - self.params.damping * omega;
+        (drive, self.params.coulomb)
+    }
+
+    /// Angular acceleration in free mode, with Coulomb sticking when at rest.
+    fn free_accel(&self, phi: Real, omega: Real, k: &Kinematics) -> Real {
+        let (drive, tc) = self.free_torque(phi, omega, k);
+        let m = self.body.axis_inertia();
+        if m <= 0.0 {
+            return 0.0;
+        }
+        if omega == 0.0 {
+            if drive.abs() <= tc {
+                0.0
+            } else {
+                (drive - tc * drive.signum()) / m
+            }
+        } else {
+            (drive - tc * omega.signum()) / m
+        }
+    }
+
+    /// Contact mode: angular acceleration and normal force with vertex `v` on the table.
+    /// None when singular.
+    fn contact_accel(
+        &self,
+        phi: Real,
+        omega: Real,
+        v: usize,
+        k: &Kinematics,
+    ) -> Option<(Real, Real)> {
+        let r = rot(phi, self.body.outline[v]);
+        if r[0].abs() < SINGULAR_RX {
+            return None;
+        }
+        let acc = (r[1] * omega * omega - k.a[1]) / r[0];
+        let (drive, tc) = self.free_torque(phi, omega, k);
+        let f = if omega == 0.0 {
+            drive
+        } else {
+            drive - tc * omega.signum()
+        };
+        let sigma = match self.params.table_friction {
+            Some(mu) => {
+                let slide = k.v[0] - r[1] * omega;
+                mu * (slide / SLIDE_SMOOTHING).tanh()
+            }
+            None => 0.0,
+        };
+        let lever = r[0] + sigma * r[1];
+        let n = if lever.abs() < 1e-12 {
+            0.0
+        } else {
+            (self.body.axis_inertia() * acc - f) / lever
+        };
+        Some((acc, n))
+    }
+
+    fn accel(&self, phi: Real, omega: Real, contact: Option<usize>, k: &Kinematics) -> Real {
+        match contact {
+            Some(v) => self
+                .contact_accel(phi, omega, v, k)
+                .map_or_else(|| self.free_accel(phi, omega, k), |(a, _)| a),
+            None => self.free_accel(phi, omega, k),
+        }
+    }
+
+    fn rk4(&self, arm: &dyn ArmMotion, s: &State, h: Real) -> State {
+        let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at(t));
+        let t = s.t;
+        let (p, w) = (s.phi, s.omega);
+        let k1p = w;
+        let k1w = f(t, p, w);
+        let k2p = w + 0.5 * h * k1w;
+        let k2w = f(t + 0.5 * h, p + 0.5 * h * k1p, k2p);
+        let k3p = w + 0.5 * h * k2w;
+        let k3w = f(t + 0.5 * h, p + 0.5 * h * k2p, k3p);
+        let k4p = w + h * k3w;
+        let k4w = f(t + h, p + h * k3p, k4p);
+        let mut out = State {
+            t: t + h,
+            phi: p + h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p),
+            omega: w + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
+            contact: s.contact,
+        };
+        // Coulomb: a rate that changes sign within a step stops there and sticks.
+        if self.params.coulomb > 0.0 && s.contact.is_none() && w != 0.0 && out.omega * w < 0.0 {
+            out.omega = 0.0;
+        }
+        if let Some(v) = s.contact {
+            self.project(arm, &mut out, v);
+        }
+        out
+    }
+
+    /// Projects a contact state back onto the constraint `u_z + r_z = 0` (Newton) and its rate.
+    fn project(&self, arm: &dyn ArmMotion, s: &mut State, v: usize) {
+        let k = arm.at(s.t);
+        for _ in 0..3 {
+            let r = rot(s.phi, self.body.outline[v]);
+            if r[0].abs() < SINGULAR_RX {
+                return;
+            }
+            s.phi -= (k.p[1] + r[1]) / r[0];
+        }
+        let r = rot(s.phi, self.body.outline[v]);
+        if r[0].abs() >= SINGULAR_RX {
+            s.omega = -k.v[1] / r[0];
+        }
+    }
+
+    /// Height of every outline vertex above the table.
+    fn heights(&self, phi: Real, u: &P2) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let u = *u;
+        self.body
+            .outline
+            .iter()
+            .enumerate()
+            .map(move |(i, v)| (i, u[1] + rot(phi, *v)[1]))
+    }
+
+    /// The lowest outline vertex and its height.
+    pub fn lowest(&self, phi: Real, u: &P2) -> (usize, Real) {
+        self.heights(phi, u)
+            .fold((0, Real::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+    }
+
+    /// Normal force in a state (0 when free).
+    pub fn normal_force(&self, arm: &dyn ArmMotion, s: &State) -> Real {
+        match s.contact {
+            Some(v) => self
+                .contact_accel(s.phi, s.omega, v, &arm.at(s.t))
+                .map_or(0.0, |(_, n)| n),
+            None => 0.0,
+        }
+    }
+
+    /// Friction force the fingertips must transmit to carry the block (N): the force the grasp
+    /// exerts on the block, `m (a_com - g) - table force`, resolved per contact (two tips share it).
+    pub fn grip_demand(&self, arm: &dyn ArmMotion, s: &State) -> Real {
+        let b = self.body;
+        let k = arm.at(s.t);
+        let a = self.accel(s.phi, s.omega, s.contact, &k);
+        let (sn, cs) = s.phi.sin_cos();
+        // COM = u + l (sin, -cos): acceleration u'' + l phi'' (cos, sin) + l phi'^2 (-sin, cos).
+        let ax = k.a[0] + b.arm * (a * cs - s.omega * s.omega * sn);
+        let az = k.a[1] + b.arm * (a * sn + s.omega * s.omega * cs);
+        let n = self.normal_force(arm, s);
+        let fx = b.mass * ax;
+        let fz = b.mass * (az + G) - n;
+        0.5 * fx.hypot(fz)
+    }
+
+    /// The mode the block starts in when resting on the table at `t0` with angle `phi0` (at
+    /// rest): see [`Simulator::select_contact`].
+    pub fn initial_contact(&self, arm: &dyn ArmMotion, t0: Real, phi0: Real) -> Option<usize> {
+        let s = State {
+            t: t0,
+            phi: phi0,
+            omega: 0.0,
+            contact: None,
+        };
+        match self.select_contact(arm, &s, 1e-6) {
+            Selection::Contact(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Chooses the mode when one or more outline vertices touch the table: among the touching
+    /// vertices, the one whose contact keeps a non-negative normal force while no other touching
+    /// vertex is driven into the table (largest force wins); else free if free motion drives
+    /// none into the table; else jammed. `probe` looks that far ahead for the arm's acceleration
+    /// (its acceleration jumps at breakpoints).
+    fn select_contact(&self, arm: &dyn ArmMotion, s: &State, probe: Real) -> Selection {
+        let k = arm.at(s.t + probe);
+        let tol = 1e-7 * (1.0 + self.body.arm.abs() * 100.0);
+        let support: Vec<usize> = self
+            .heights(s.phi, &arm.at(s.t).p)
+            .filter(|&(_, z)| z <= tol)
+            .map(|(i, _)| i)
+            .collect();
+        if support.is_empty() {
+            return Selection::Free;
+        }
+        // Vertical velocity and acceleration of outline vertex j for a given phi''.
+        let vertical = |j: usize, acc: Real| {
+            let r = rot(s.phi, self.body.outline[j]);
+            (
+                k.v[1] + r[0] * s.omega,
+                k.a[1] + r[0] * acc - r[1] * s.omega * s.omega,
+            )
+        };
+        let fine = |j: usize, acc: Real| {
+            let (v, a) = vertical(j, acc);
+            v > 1e-6 || (v >= -1e-6 && a >= -1e-6)
+        };
+        let mut best: Option<(usize, Real)> = None;
+        for &c in &support {
+            let Some((acc, n)) = self.contact_accel(s.phi, s.omega, c, &k) else {
+                continue;
+            };
+            let others = support.iter().all(|&j| j == c || fine(j, acc));
+            if others && n >= 0.0 && best.is_none_or(|(_, bn)| n > bn) {
+                best = Some((c, n));
+            }
+        }
+        if let Some((c, _)) = best {
+            return Selection::Contact(c);
+        }
+        let acc = self.free_accel(s.phi, s.omega, &k);
+        if support.iter().all(|&j| fine(j, acc)) {
+            Selection::Free
+        } else {
+            Selection::Jammed
+        }
+    }
+
+    /// Simulates from `start` until `t_end`, recording a sample every `sample_dt`.
+    pub fn run(
+        &self,
+        arm: &dyn ArmMotion,
+        start: State,
+        t_end: Real,
+        sample_dt: Real,
+    ) -> Simulation {
+        let mut s = start;
+        let mut samples = Vec::new();
+        let mut events = Vec::new();
+        let mut jammed = false;
+        let mut peak_grip: Real = 0.0;
+        let mut breaks: Vec<Real> = arm
+            .breakpoints()
+            .into_iter()
+            .filter(|&b| b > s.t && b < t_end)
+            .collect();
+        breaks.push(t_end);
+        breaks.sort_by(Real::total_cmp);
+        let mut bi = 0;
+        let mut next_sample = s.t;
+        let record = |s: &State, samples: &mut Vec<Sample>| {
+            let k = arm.at(s.t);
+            samples.push(Sample {
+                t: s.t,
+                phi: s.phi,
+                omega: s.omega,
+                mode: if s.contact.is_some() {
+                    Mode::Contact
+                } else {
+                    Mode::Free
+                },
+                normal_force: self.normal_force(arm, s),
+                u: k.p,
+            });
+        };
+        let h0 = self.params.step;
+        while s.t < t_end - 1e-12 {
+            if s.t >= next_sample - 1e-12 {
+                record(&s, &mut samples);
+                peak_grip = peak_grip.max(self.grip_demand(arm, &s));
+                next_sample += sample_dt;
+            }
+            while bi < breaks.len() && breaks[bi] <= s.t + 1e-12 {
+                bi += 1;
+            }
+            let limit = breaks.get(bi).copied().unwrap_or(t_end).min(next_sample);
+            let h = h0.min(limit - s.t).max(1e-9);
+            let next = self.rk4(arm, &s, h);
+            match self.detect(arm, &s, &next) {
+                None => s = next,
+                Some(_) => {
+                    // Bisect the step for the earliest event.
+                    let (mut lo, mut hi) = (0.0, h);
+                    while hi - lo > EVENT_TIME_TOL {
+                        let mid = 0.5 * (lo + hi);
+                        if self.detect(arm, &s, &self.rk4(arm, &s, mid)).is_some() {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    let at = self.rk4(arm, &s, hi);
+                    let kind = self.detect(arm, &s, &at).expect("event inside the bracket");
+                    s = self.transition(arm, at, kind, &mut events);
+                    if matches!(events.last(), Some(e) if e.kind == EventKind::Jammed) {
+                        jammed = true;
+                        break;
+                    }
+                    // Chattering (events piling up within microseconds) means the block is
+                    // pinned between the table and the arm: report it as jammed.
+                    if events.len() >= 64 && s.t - events[events.len() - 64].t < 1e-4 {
+                        events.push(Event {
+                            t: s.t,
+                            kind: EventKind::Jammed,
+                        });
+                        jammed = true;
+                        break;
+                    }
+                }
+            }
+        }
+        record(&s, &mut samples);
+        Simulation {
+            samples,
+            events,
+            last: s,
+            jammed,
+            peak_grip_demand: peak_grip,
+        }
+    }
+
+    /// Which event, if any, happened between `a` and `b` (same mode).
+    fn detect(&self, arm: &dyn ArmMotion, a: &State, b: &State) -> Option<Pending> {
+        let kb = arm.at(b.t);
+        match a.contact {
+            Some(v) => {
+                let r = rot(b.phi, self.body.outline[v]);
+                // The contact passes under the axis, or the axis rises beyond its reach.
+                let reach = self.body.outline[v][0].hypot(self.body.outline[v][1]);
+                if r[0].abs() < SINGULAR_RX * 10.0
+                    || r[0] * rot(a.phi, self.body.outline[v])[0] < 0.0
+                    || kb.p[1] > reach
+                {
+                    return Some(Pending::Singular);
+                }
+                if let Some((_, n)) = self.contact_accel(b.phi, b.omega, v, &kb) {
+                    if n < 0.0 {
+                        return Some(Pending::LiftOff);
+                    }
+                }
+                let tol = 1e-9;
+                self.heights(b.phi, &kb.p)
+                    .filter(|&(i, z)| i != v && z < -tol)
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .map(|(i, _)| Pending::Touch(i))
+            }
+            None => {
+                let (i, z) = self.lowest(b.phi, &kb.p);
+                (z < -1e-9).then_some(Pending::Touch(i))
+            }
+        }
+    }
+
+    fn transition(
+        &self,
+        arm: &dyn ArmMotion,
+        mut s: State,
+        p: Pending,
+        events: &mut Vec<Event>,
+    ) -> State {
+        let k = arm.at(s.t);
+        match p {
+            Pending::LiftOff => {
+                s.contact = None;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::LiftOff,
+                });
+            }
+            Pending::Singular => {
+                s.contact = None;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::Singular,
+                });
+            }
+            Pending::Touch(j) => {
+                let r = rot(s.phi, self.body.outline[j]);
+                let vz = k.v[1] + r[0] * s.omega;
+                let m = self.body.axis_inertia();
+                let before = 0.5 * m * s.omega * s.omega;
+                // Inelastic impact: the new contact's vertical velocity drops to zero.
+                if r[0].abs() >= SINGULAR_RX && vz < 0.0 {
+                    s.omega = -k.v[1] / r[0];
+                }
+                let after = 0.5 * m * s.omega * s.omega;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::Impact {
+                        vertex: j,
+                        energy_lost: (before - after).max(0.0),
+                    },
+                });
+                match self.select_contact(arm, &s, 1e-9) {
+                    Selection::Contact(c) => {
+                        s.contact = Some(c);
+                        self.project(arm, &mut s, c);
+                    }
+                    Selection::Free => s.contact = None,
+                    Selection::Jammed => {
+                        s.contact = None;
+                        events.push(Event {
+                            t: s.t,
+                            kind: EventKind::Jammed,
+                        });
+                    }
+                }
+            }
+        }
+        s
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Selection {
+    Contact(usize),
+    Free,
+    Jammed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pending {
+    LiftOff,
+    Singular,
+    Touch(usize),
+}
+
+/// Mechanical energy of the block in free mode with the arm at rest (J): kinetic energy of the
+/// rotation about the axis plus potential energy relative to the axis height.
+pub fn pendulum_energy(body: &PlanarBody, phi: Real, omega: Real) -> Real {
+    0.5 * body.axis_inertia() * omega * omega - body.mass * G * body.arm * phi.cos()
+}

@@ -1,0 +1,264 @@
+//! The hybrid pivot model against closed forms and invariants. Tolerances: period 0.2% (the
+//! issue's figure), energy 1e-6 relative over 10 s, damped envelope 1%, quasi-static angle 1e-6
+//! rad, contact force >= -1e-9 N.
+
+use std::f64::consts::PI;
+
+use approx::assert_relative_eq;
+use pivot::core::dynamics::{
+    pendulum_energy, DynamicsParams, EventKind, Hold, Mode, PlanarBody, Simulator, State,
+};
+use pivot::core::trajectory::{Executed, TimeLaw};
+
+/// A 60 x 30 mm box (in the plane) held on an axis at (ax, az) from its centre, COM at the
+/// centre; mass 0.05 kg, its own planar inertia.
+fn box_body(ax: f64, az: f64) -> (PlanarBody, f64) {
+    let (w, h, m) = (0.06, 0.03, 0.05);
+    let inertia = m * (w * w + h * h) / 12.0;
+    // COM relative to the axis, world coordinates.
+    let c = [-ax, -az];
+    let l = c[0].hypot(c[1]);
+    let phi0 = c[0].atan2(-c[1]);
+    let corners = [
+        [-w / 2.0, -h / 2.0],
+        [w / 2.0, -h / 2.0],
+        [w / 2.0, h / 2.0],
+        [-w / 2.0, h / 2.0],
+    ];
+    // Body coordinates: rotate the start-pose offsets by -phi0.
+    let (s, co) = (-phi0).sin_cos();
+    let outline = corners
+        .iter()
+        .map(|p| {
+            let d = [p[0] - ax, p[1] - az];
+            [co * d[0] - s * d[1], s * d[0] + co * d[1]]
+        })
+        .collect();
+    (
+        PlanarBody {
+            mass: m,
+            inertia,
+            arm: l,
+            outline,
+        },
+        phi0,
+    )
+}
+
+fn free(phi: f64) -> State {
+    State {
+        t: 0.0,
+        phi,
+        omega: 0.0,
+        contact: None,
+    }
+}
+
+fn periods(samples: &[pivot::core::dynamics::Sample]) -> Vec<f64> {
+    // Upward zero crossings, linearly interpolated.
+    let mut ups = Vec::new();
+    for w in samples.windows(2) {
+        if w[0].phi < 0.0 && w[1].phi >= 0.0 {
+            let f = -w[0].phi / (w[1].phi - w[0].phi);
+            ups.push(w[0].t + f * (w[1].t - w[0].t));
+        }
+    }
+    ups.windows(2).map(|w| w[1] - w[0]).collect()
+}
+
+#[test]
+fn small_amplitude_period_matches_closed_form() {
+    let params = DynamicsParams {
+        damping: 0.0,
+        ..Default::default()
+    };
+    for point_mass in [false, true] {
+        let (mut body, _) = box_body(0.0, 0.02);
+        if point_mass {
+            body.inertia = 0.0;
+        }
+        let sim = Simulator::new(&body, &params);
+        let run = sim.run(&Hold([0.0, 1.0]), free(0.005), 10.0 * body.period(), 1e-4);
+        let p = periods(&run.samples);
+        assert!(p.len() >= 8);
+        let mean = p.iter().sum::<f64>() / p.len() as f64;
+        let expected = 2.0 * PI * (body.axis_inertia() / (body.mass * 9.81 * body.arm)).sqrt();
+        assert!(
+            (mean / expected - 1.0).abs() < 2e-3,
+            "point mass {point_mass}: {mean} vs {expected}"
+        );
+    }
+}
+
+#[test]
+fn free_energy_is_conserved_without_damping() {
+    let params = DynamicsParams {
+        damping: 0.0,
+        ..Default::default()
+    };
+    let (body, _) = box_body(0.01, 0.02);
+    let sim = Simulator::new(&body, &params);
+    let run = sim.run(&Hold([0.0, 1.0]), free(1.2), 10.0, 1e-3);
+    let e0 = pendulum_energy(&body, 1.2, 0.0);
+    let worst = run
+        .samples
+        .iter()
+        .map(|s| ((pendulum_energy(&body, s.phi, s.omega) - e0) / e0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6, "relative energy drift {worst}");
+    assert!(run.samples.iter().all(|s| s.mode == Mode::Free));
+}
+
+#[test]
+fn damped_amplitude_follows_the_exponential_envelope() {
+    let b = 2e-4;
+    let params = DynamicsParams {
+        damping: b,
+        ..Default::default()
+    };
+    let (body, _) = box_body(0.0, 0.02);
+    let sim = Simulator::new(&body, &params);
+    let t_end = 6.0;
+    let run = sim.run(&Hold([0.0, 1.0]), free(0.01), t_end, 1e-4);
+    // Peaks of phi against phi0 exp(-b t / (2 M)).
+    let m = body.axis_inertia();
+    let mut checked = 0;
+    for w in run.samples.windows(3) {
+        if w[1].phi > w[0].phi && w[1].phi >= w[2].phi && w[1].phi > 0.0 {
+            let expected = 0.01 * (-b * w[1].t / (2.0 * m)).exp();
+            assert!(
+                (w[1].phi / expected - 1.0).abs() < 0.01,
+                "t {}: {} vs {}",
+                w[1].t,
+                w[1].phi,
+                expected
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked > 10);
+    // It decays substantially over the run (the test would pass trivially otherwise).
+    assert!((-b * t_end / (2.0 * m)).exp() < 0.8);
+}
+
+#[test]
+fn hanging_equilibrium_puts_the_com_under_the_grasp() {
+    let params = DynamicsParams {
+        damping: 2e-3,
+        ..Default::default()
+    };
+    let (body, _) = box_body(0.01, 0.0);
+    let sim = Simulator::new(&body, &params);
+    let run = sim.run(&Hold([0.0, 1.0]), free(0.8), 20.0, 1e-2);
+    let last = run.last;
+    assert!(last.phi.abs() < 1e-4 && last.omega.abs() < 1e-3, "{last:?}");
+    // COM = u + l (sin phi, -cos phi): straight below.
+    assert!((body.arm * last.phi.sin()).abs() < 1e-6);
+}
+
+#[test]
+fn slow_lift_at_a_corner_follows_the_quasi_static_angle() {
+    // Held on the bottom-left edge of the support face; the far bottom corner stays on the
+    // table while the corner rises: the face makes theta = acos(u_z / L) with the vertical.
+    let params = DynamicsParams::default();
+    let (body, phi0) = box_body(-0.03, -0.015);
+    let sim = Simulator::new(&body, &params);
+    let lift = Executed::new(
+        &[[0.0, 0.0], [0.0, 0.08]],
+        &[0.005],
+        2.5,
+        0.5,
+        TimeLaw::Trapezoid,
+        0.0,
+    )
+    .unwrap();
+    let contact = sim
+        .initial_contact(&lift, 0.0, phi0)
+        .expect("starts on the table");
+    // The far corner (body outline index 1, the bottom right corner) is the pivot.
+    assert_eq!(contact, 1);
+    let start = State {
+        t: 0.0,
+        phi: phi0,
+        omega: 0.0,
+        contact: Some(contact),
+    };
+    let run = sim.run(&lift, start, lift.end_time(), 1e-2);
+    let l = 0.06;
+    let mut in_contact = 0;
+    let end = run
+        .events
+        .iter()
+        .find(|e| matches!(e.kind, EventKind::Singular | EventKind::LiftOff))
+        .expect("contact ends")
+        .t;
+    for s in run
+        .samples
+        .iter()
+        .filter(|s| s.mode == Mode::Contact && s.t > 0.0 && s.t < end)
+    {
+        let uz = s.u[1];
+        // The vector from the axis to the contact, from phi alone.
+        let v = body.outline[1];
+        let (sn, c) = s.phi.sin_cos();
+        let r = [c * v[0] - sn * v[1], sn * v[0] + c * v[1]];
+        let theta = (-r[1] / r[0].hypot(r[1])).acos();
+        assert_relative_eq!(theta, (uz / l).acos(), epsilon = 1e-6);
+        assert!(s.normal_force >= -1e-9);
+        in_contact += 1;
+    }
+    assert!(in_contact > 100);
+    // Contact ends as the corner passes under the axis (u_z -> L), not before.
+    let uz = lift.at(end).p[1];
+    assert!(
+        uz > 0.95 * l && uz <= l + 1e-6,
+        "contact ended at u_z = {uz}"
+    );
+}
+
+#[test]
+fn contact_force_is_never_negative_and_nothing_tunnels() {
+    let params = DynamicsParams::default();
+    let (body, phi0) = box_body(-0.025, 0.0);
+    let sim = Simulator::new(&body, &params);
+    // Fast lifts, a jerk sideways, and a lowering that swings the block into the table.
+    // The axis starts at mid-height: 15 mm above the table.
+    let paths: Vec<(Vec<[f64; 2]>, Vec<f64>)> = vec![
+        (vec![[0.0, 0.015], [0.0, 0.1]], vec![2.0]),
+        (
+            vec![[0.0, 0.015], [0.0, 0.075], [-0.05, 0.055], [0.0, 0.035]],
+            vec![1.5, 2.0, 1.0],
+        ),
+        (
+            vec![[0.0, 0.015], [0.02, 0.065], [0.0, 0.03]],
+            vec![0.5, 1.0],
+        ),
+    ];
+    // Lowering a hanging block onto its end face pins it against the arm: reported as jammed.
+    let expect_jam = [false, true, true];
+    for ((pts, speeds), jam) in paths.into_iter().zip(expect_jam) {
+        let arm = Executed::new(&pts, &speeds, 2.5, 20.0, TimeLaw::Trapezoid, 0.0).unwrap();
+        let c = sim.initial_contact(&arm, 0.0, phi0);
+        let start = State {
+            t: 0.0,
+            phi: phi0,
+            omega: 0.0,
+            contact: c,
+        };
+        let run = sim.run(&arm, start, arm.end_time() + 0.5, 1e-3);
+        for s in &run.samples {
+            if s.mode == Mode::Contact {
+                assert!(s.normal_force >= -1e-9, "t {}: N = {}", s.t, s.normal_force);
+            }
+            let (_, z) = sim.lowest(s.phi, &s.u);
+            assert!(
+                z > -1e-6,
+                "t {}: vertex {} m below the table ({:?})",
+                s.t,
+                -z,
+                s
+            );
+        }
+        assert_eq!(run.jammed, jam, "{:?}", run.events);
+    }
+}
