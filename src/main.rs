@@ -6,13 +6,18 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
+use pivot::core::baseline::{pick_and_place, BaselineOptions};
 use pivot::core::block::{Block, MassSpec};
 use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
 use pivot::core::gripper::Gripper;
+use pivot::core::plan::{plan_pivot, PlanOptions, RobustMode};
+use pivot::core::robot::Robot;
+use pivot::core::stable::PoseSpec;
 use pivot::core::stable::Stability;
 use pivot::core::Point3;
 use pivot::io::blocks::{BlockFile, Overrides};
 use pivot::io::mesh::{load_mesh, Unit};
+use pivot::io::plan::PlanFile;
 use pivot::io::report::analysis_report;
 
 #[derive(Parser)]
@@ -30,6 +35,34 @@ struct Cli {
 enum Command {
     /// Facets, stable poses with drop probabilities, and the pivot matrix of a block.
     Analyze(AnalyzeArgs),
+    /// Plan a pivot from one stable pose to another: grasp, optimised arm path, prediction.
+    Plan(PlanArgs),
+}
+
+#[derive(Args, Debug)]
+struct PlanArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// Start pose: a facet id, or an object-frame direction (-z, +x, 0.57,0.82,0) meaning the
+    /// stable facet whose outward normal is nearest.
+    #[arg(long, allow_hyphen_values = true)]
+    from: String,
+    /// Goal pose, as --from.
+    #[arg(long, allow_hyphen_values = true)]
+    to: String,
+    /// Always optimise the robust objective (by default it runs when it fits the simulation
+    /// budget).
+    #[arg(long, conflicts_with = "nominal")]
+    robust: bool,
+    /// Optimise the nominal objective only.
+    #[arg(long)]
+    nominal: bool,
+    /// Waypoints of the pivot path, the start included.
+    #[arg(long, default_value_t = 5)]
+    waypoints: usize,
+    /// Write the plan (pivot-plan/1 JSON) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Which block to load (shared by every command that takes a block).
@@ -88,6 +121,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Analyze(a) => analyze(&a),
+        Command::Plan(a) => plan(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -212,6 +246,133 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
         return emit(&text);
     }
     emit(&format_analysis(&block, &stability, &pivots))
+}
+
+fn plan(args: &PlanArgs) -> Result<()> {
+    let block = load_block(&args.block)?;
+    let gripper = load_gripper(&args.block.gripper)?;
+    let robot = Robot::default();
+    let stability = Stability::new(&block);
+    let pose = |text: &str, what: &str| -> Result<usize> {
+        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
+        stability
+            .resolve(&block, &spec)
+            .with_context(|| format!("--{what} {text}"))
+    };
+    let (from, to) = (pose(&args.from, "from")?, pose(&args.to, "to")?);
+    if !(2..=12).contains(&args.waypoints) {
+        bail!("--waypoints {} must be between 2 and 12", args.waypoints);
+    }
+    let mut options = PlanOptions {
+        waypoints: args.waypoints,
+        ..PlanOptions::default()
+    };
+    if args.robust {
+        options.robust = RobustMode::Always;
+    } else if args.nominal {
+        options.robust = RobustMode::Never;
+    }
+    let p = plan_pivot(&block, &stability, &gripper, &robot, from, to, &options)?;
+    let file = PlanFile::from_plan(&p, &block, &gripper, &robot);
+    let g = p.grasp.grasp.as_ref().expect("plans have grasps");
+    let o = &p.run.outcome;
+    let feasible = o.success
+        && p.run.grip_holds
+        && !p.run.jammed
+        && p.run.hand_min_height >= options.action.hand_clearance - 1e-9;
+    let base = pick_and_place(
+        p.grasp.rotation.angle,
+        g.width,
+        &gripper,
+        &robot,
+        &BaselineOptions::default(),
+    );
+    let mut text = String::new();
+    use std::fmt::Write;
+    let _ = writeln!(
+        text,
+        "Plan {}: facet {} -> facet {} ({:.1} deg), {}",
+        block.name,
+        from,
+        to,
+        p.grasp.rotation.angle.to_degrees(),
+        match p.grasp.strategy {
+            Strategy::Direct => "quasi-static grasp".to_string(),
+            Strategy::ViaIntermediate { via } => format!("dynamic grasp via facet {via}"),
+            Strategy::BelowCom { .. } => "grasp below the COM (falls over by gravity)".to_string(),
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  grasp: p1 {} p2 {} mm, moment arm {:.1} mm",
+        mm(&g.p1),
+        mm(&g.p2),
+        g.moment_arm * 1e3
+    );
+    let _ = writeln!(
+        text,
+        "  feasible: {}; predicted final facet {}{}",
+        if feasible { "yes" } else { "no" },
+        o.facet,
+        if o.facet == to {
+            " (the goal)"
+        } else {
+            " (NOT the goal)"
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  margin: {:.1} deg inside the goal's capture region; landing energy {:.2e} J against {:.2e} J to tip over",
+        o.angle_margin.to_degrees(),
+        o.kinetic_energy,
+        o.tip_energy
+    );
+    if !p.run.grip_holds {
+        let _ = writeln!(
+            text,
+            "  slip: the tips must carry {:.1} N each, friction allows {:.1} N",
+            p.run.grip_demand,
+            gripper.tip_friction * options.action.grip_force
+        );
+    }
+    if p.run.jammed {
+        let _ = writeln!(
+            text,
+            "  jammed: the block is pressed flat against the table by the arm"
+        );
+    }
+    let _ = writeln!(
+        text,
+        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg)",
+        p.robust.success_fraction * 100.0,
+        p.robust.samples,
+        p.robust.worst_angle_margin.to_degrees()
+    );
+    let _ = writeln!(
+        text,
+        "  time: pivot {:.2} s (closing to release), whole action {:.2} s (approach to retreat); pick-and-place baseline {:.2} s ({}x)",
+        p.run.timeline.pivot_time(),
+        p.run.timeline.total(),
+        base.total,
+        base.pick_places
+    );
+    let _ = writeln!(
+        text,
+        "  optimiser: {} starts, best {} after {} iterations, {} simulations{}, stopped: {:?}; cost {:.4} -> {:.4}",
+        p.optim.starts,
+        p.optim.best_start,
+        p.optim.iterations,
+        p.optim.simulations,
+        if p.optim.robust_stage { " (robust stage ran)" } else { "" },
+        p.optim.stop,
+        p.optim.initial_cost,
+        p.cost.total
+    );
+    if let Some(path) = &args.out {
+        file.save(path)?;
+        let _ = writeln!(text, "  wrote {}", path.display());
+    }
+    emit(&text)
 }
 
 /// Writes the whole output at once; a closed pipe (`| head`) ends quietly.

@@ -50,7 +50,8 @@ use super::{Point3, Real, Vector3};
 pub const QUASI_STATIC_PREFERENCE: Real = 0.174_532_925_199_432_95;
 
 /// Tolerances and margins of the grasp checks (SI units).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct GraspOptions {
     /// Required gap between the gripper and the table at the start pose (m). Default 2 mm.
     pub table_clearance: Real,
@@ -208,7 +209,7 @@ pub struct PivotRotation {
 }
 
 /// How a grasp option reaches the goal.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", tag = "kind")]
 pub enum Strategy {
     /// Quasi-static: the moment arm points at the goal; lifting rotates the block into it.

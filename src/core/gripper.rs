@@ -92,6 +92,17 @@ pub struct GripperError {
 }
 
 impl Gripper {
+    /// Finger travel speed implied by the measured cycle (m/s, each finger pair): the full
+    /// stroke one way takes half of `full_cycle_time` (85 mm in 2.42 s: 35 mm/s).
+    pub fn travel_speed(&self) -> Real {
+        self.stroke / (0.5 * self.full_cycle_time)
+    }
+
+    /// Time to change the opening by `stroke_used` (m): gripper time scales with the stroke used.
+    pub fn travel_time(&self, stroke_used: Real) -> Real {
+        stroke_used.abs() / self.travel_speed()
+    }
+
     /// Largest part width the fingertips can close on (m).
     pub fn max_opening(&self) -> Real {
         self.stroke - 2.0 * self.tip_protrusion

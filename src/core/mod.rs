@@ -1,9 +1,13 @@
 //! The planning core: geometry and mechanics of pivoting. No graphics, no I/O formats.
 
+pub mod action;
+pub mod baseline;
 pub mod block;
 pub mod dynamics;
 pub mod grasp;
 pub mod gripper;
+pub mod optimize;
+pub mod plan;
 pub mod robot;
 pub mod sphere;
 pub mod stable;

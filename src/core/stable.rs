@@ -284,3 +284,130 @@ fn region_polygon(
         .collect();
     SphericalPolygon { loops, solid_angle }
 }
+
+/// A way to name a stable pose: by facet id, or by an object-frame direction meaning the stable
+/// facet whose outward normal is nearest to it. Parses `3`, `-z`, `+x`, `y`, `0.57,0.82,0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoseSpec {
+    /// A facet id.
+    Facet(usize),
+    /// A direction (not necessarily unit).
+    Direction(Vector3),
+}
+
+/// A pose name that does not resolve.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PoseError {
+    /// Unparseable text.
+    #[error("`{0}` is neither a facet id nor a direction (use e.g. 3, -z, +x or 0.57,0.82,0)")]
+    Syntax(String),
+    /// No such facet.
+    #[error("there is no facet {id}; the block has facets 0 to {last}")]
+    NoFacet {
+        /// Requested id.
+        id: usize,
+        /// Highest id.
+        last: usize,
+    },
+    /// The facet is not a stable pose.
+    #[error("facet {facet} is not a stable pose: a block put down on it topples onto facet {settles_on}")]
+    Unstable {
+        /// Requested facet.
+        facet: usize,
+        /// Where it ends up.
+        settles_on: usize,
+    },
+    /// Two stable facets are equally near the direction.
+    #[error("direction ({:.3}, {:.3}, {:.3}) is equally near facets {a} and {b}: name one by id", dir.x, dir.y, dir.z)]
+    Ambiguous {
+        /// The direction.
+        dir: Vector3,
+        /// One candidate.
+        a: usize,
+        /// The other.
+        b: usize,
+    },
+}
+
+impl std::str::FromStr for PoseSpec {
+    type Err = PoseError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let t = s.trim();
+        if let Ok(id) = t.parse::<usize>() {
+            return Ok(PoseSpec::Facet(id));
+        }
+        let axis = |c: char| match c {
+            'x' | 'X' => Some(Vector3::x()),
+            'y' | 'Y' => Some(Vector3::y()),
+            'z' | 'Z' => Some(Vector3::z()),
+            _ => None,
+        };
+        let chars: Vec<char> = t.chars().collect();
+        match chars.as_slice() {
+            [c] => {
+                if let Some(v) = axis(*c) {
+                    return Ok(PoseSpec::Direction(v));
+                }
+            }
+            [sign @ ('+' | '-'), c] => {
+                if let Some(v) = axis(*c) {
+                    return Ok(PoseSpec::Direction(if *sign == '-' { -v } else { v }));
+                }
+            }
+            _ => {}
+        }
+        let parts: Vec<&str> = t.split(',').map(str::trim).collect();
+        if parts.len() == 3 {
+            let v: Result<Vec<Real>, _> = parts.iter().map(|p| p.parse::<Real>()).collect();
+            if let Ok(v) = v {
+                let d = Vector3::new(v[0], v[1], v[2]);
+                if d.iter().all(|x| x.is_finite()) && d.norm() > 1e-12 {
+                    return Ok(PoseSpec::Direction(d));
+                }
+            }
+        }
+        Err(PoseError::Syntax(s.to_string()))
+    }
+}
+
+impl Stability {
+    /// Resolves a pose name to a stable facet id.
+    pub fn resolve(&self, block: &Block, spec: &PoseSpec) -> Result<usize, PoseError> {
+        match *spec {
+            PoseSpec::Facet(id) => {
+                if id >= block.facets.len() {
+                    return Err(PoseError::NoFacet {
+                        id,
+                        last: block.facets.len().saturating_sub(1),
+                    });
+                }
+                if !self.facets[id].stable {
+                    return Err(PoseError::Unstable {
+                        facet: id,
+                        settles_on: self.facets[id].settles_on,
+                    });
+                }
+                Ok(id)
+            }
+            PoseSpec::Direction(d) => {
+                let d = d.normalize();
+                let mut ranked: Vec<(usize, Real)> = self
+                    .poses
+                    .iter()
+                    .map(|p| (p.facet, p.normal.dot(&d)))
+                    .collect();
+                ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
+                match ranked.as_slice() {
+                    [] => Err(PoseError::Syntax("the block has no stable pose".into())),
+                    [(a, da), (b, db), ..] if (da - db).abs() < 1e-9 => Err(PoseError::Ambiguous {
+                        dir: d,
+                        a: *a.min(b),
+                        b: *a.max(b),
+                    }),
+                    [(a, _), ..] => Ok(*a),
+                }
+            }
+        }
+    }
+}

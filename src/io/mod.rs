@@ -3,4 +3,5 @@
 
 pub mod blocks;
 pub mod mesh;
+pub mod plan;
 pub mod report;

@@ -1,0 +1,646 @@
+//! One pivot action end to end: the grasp turned into a planar model, the arm path executed by
+//! the controller's time law, the dynamics through the pivot and the set-down, the release, the
+//! free fall and the predicted outcome.
+//!
+//! Time origin: `t = 0` when the gripper has closed on the block at rest. The pivot path runs
+//! from there; the set-down then lowers the grasp until the hanging block's lowest point is
+//! `clearance` above the table; the gripper opens and the block is free `release_delay` after
+//! the arm stops; it falls, lands, and rolls into the capture region that holds the down
+//! direction at touchdown, unless it lands with more kinetic energy than tipping over that
+//! region's edge takes (the paper's over-rotation failure).
+
+use nalgebra::{Unit, UnitQuaternion};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::block::Block;
+use super::dynamics::{DynamicsParams, PlanarBody, Sample, Simulator, State, G};
+use super::grasp::{GraspReport, Strategy};
+use super::gripper::Gripper;
+use super::robot::Robot;
+use super::stable::Stability;
+use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
+use super::{Isometry3, Point3, Real, Vector3};
+
+/// Errors setting up or running an action.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ActionError {
+    /// The grasp option has no grasp (it failed its checks).
+    #[error("the grasp option has no contacts: {0}")]
+    NoGrasp(String),
+    /// The trajectory's numbers are unusable.
+    #[error(transparent)]
+    Trajectory(#[from] TrajectoryError),
+}
+
+/// Options of the action (SI units).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ActionOptions {
+    /// Height of the block's lowest point above the table at release (m). Default 3 mm.
+    pub clearance: Real,
+    /// Set-down speed (m/s). Default 0.1.
+    pub set_down_speed: Real,
+    /// Opening (m, both fingers together) at which the block is free: the tips must clear the
+    /// faces. Default 2 mm; the release instant is the gripper's travel time for it after the
+    /// arm stops (57 ms for the Robotiq).
+    pub release_opening: Real,
+    /// Fraction of the arm's maximum acceleration commanded (AccSet). Default 1.
+    pub accel_fraction: Real,
+    /// Time law used to execute the path.
+    pub law: TimeLaw,
+    /// Grip force (N). Default 60 N (the Robotiq range is 20-235 N).
+    pub grip_force: Real,
+    /// Required gap between the fingers and the table along the whole path (m). Default 2 mm.
+    pub hand_clearance: Real,
+    /// Sample interval of the recorded trajectory (s). Default 5 ms.
+    pub sample_dt: Real,
+    /// Opening margin each side when approaching (m). Default 10 mm.
+    pub approach_margin: Real,
+    /// Approach and retreat height above the grasp (m). Default 50 mm, at 0.5 m/s.
+    pub approach_height: Real,
+    /// See `approach_height`.
+    pub approach_speed: Real,
+}
+
+impl Default for ActionOptions {
+    fn default() -> Self {
+        Self {
+            clearance: 0.003,
+            set_down_speed: 0.1,
+            release_opening: 0.002,
+            accel_fraction: 1.0,
+            law: TimeLaw::Trapezoid,
+            grip_force: 60.0,
+            hand_clearance: 0.002,
+            sample_dt: 0.005,
+            approach_margin: 0.010,
+            approach_height: 0.05,
+            approach_speed: 0.5,
+        }
+    }
+}
+
+/// The grasp seen in the rotation plane, with the frames that map it back to 3D.
+#[derive(Debug, Clone)]
+pub struct PivotSetup {
+    /// The planar body.
+    pub body: PlanarBody,
+    /// Angle at the start pose.
+    pub phi0: Real,
+    /// Grasp axis position at the start (plane coordinates, m): x along `e_x`, z up.
+    pub u0: P2,
+    /// The target angle: the down direction the plan must end with.
+    pub phi_target: Real,
+    /// Grasp axis, object frame.
+    pub axis: Vector3,
+    /// Grasp axis in the world.
+    pub world_axis: Vector3,
+    /// In-plane horizontal axis `z x world_axis`.
+    pub e_x: Vector3,
+    /// Start rest transform (object to world).
+    pub rest: Isometry3,
+    /// Start facet normal (object frame).
+    pub start_normal: Vector3,
+    /// The grasp line point (object frame).
+    pub line_point: Point3,
+    /// Finger contacts (object frame).
+    pub contacts: [Point3; 2],
+    /// Goal stable facet.
+    pub goal: usize,
+    /// Start stable facet.
+    pub start: usize,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// Lowest point of the fingers below the grasp axis (m).
+    pub finger_drop: Real,
+}
+
+/// The predicted outcome of an action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Outcome {
+    /// Time of touchdown after release (s, action clock).
+    pub touchdown_time: Real,
+    /// Block angle at touchdown (rad, plane convention of the dynamics).
+    pub touchdown_phi: Real,
+    /// Angular rate at touchdown (rad/s).
+    pub touchdown_omega: Real,
+    /// Down direction at touchdown (object frame).
+    pub down_direction: Vector3,
+    /// The stable facet whose capture region holds it.
+    pub facet: usize,
+    /// Signed angular margin inside the goal's capture region (rad; negative outside).
+    pub angle_margin: Real,
+    /// Rotational plus horizontal kinetic energy at touchdown (J).
+    pub kinetic_energy: Real,
+    /// Energy to tip over the landing facet's edge in the rolling direction (J).
+    pub tip_energy: Real,
+    /// `tip_energy - kinetic_energy` (J).
+    pub energy_margin: Real,
+    /// Whether the block ends on the goal facet.
+    pub success: bool,
+}
+
+/// A timed event of the action.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ActionEvent {
+    /// Time (s).
+    pub t: Real,
+    /// What.
+    pub name: String,
+}
+
+/// One simulated action.
+#[derive(Debug, Clone)]
+pub struct ActionRun {
+    /// The executed pivot path followed by the set-down.
+    pub pivot: Executed,
+    /// The set-down segment.
+    pub set_down: Executed,
+    /// Samples through pivot and set-down (and until release).
+    pub samples: Vec<Sample>,
+    /// Release instant (s).
+    pub release_at: Real,
+    /// State at release.
+    pub at_release: State,
+    /// Outcome.
+    pub outcome: Outcome,
+    /// Peak friction force each fingertip must transmit (N).
+    pub grip_demand: Real,
+    /// Whether the grip holds: demand below tip friction times grip force.
+    pub grip_holds: bool,
+    /// Lowest finger height above the table along the path (m).
+    pub hand_min_height: Real,
+    /// Whether the simulation ended jammed against the table.
+    pub jammed: bool,
+    /// Events: dynamics mode switches and the action's phases.
+    pub events: Vec<ActionEvent>,
+    /// Path length of the pivot path (m).
+    pub path_length: Real,
+    /// Phases of the whole action (approach, close, pivot, set-down, open, retreat).
+    pub timeline: Timeline,
+}
+
+/// The whole action's phases on the action clock (`t = 0`: the gripper has closed on the block
+/// at rest; approach and closing come before, at negative times).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timeline {
+    /// The arm starts down from `approach_height` above the grasp, gripper open.
+    pub approach_start: Real,
+    /// The gripper starts closing.
+    pub close_start: Real,
+    /// The pivot path starts (0).
+    pub pivot_start: Real,
+    /// The set-down starts.
+    pub set_down_start: Real,
+    /// The set-down ends and the gripper starts opening.
+    pub open_start: Real,
+    /// The block is free.
+    pub release: Real,
+    /// The gripper is open by the approach margin.
+    pub open_end: Real,
+    /// The arm has retreated `approach_height` up.
+    pub retreat_end: Real,
+}
+
+impl Timeline {
+    /// Total time of the action, approach to retreat (s).
+    pub fn total(&self) -> Real {
+        self.retreat_end - self.approach_start
+    }
+
+    /// Time of the pivot itself: closing, pivot path, set-down and release (s).
+    pub fn pivot_time(&self) -> Real {
+        self.release - self.close_start
+    }
+}
+
+fn wrap(a: Real) -> Real {
+    let t = std::f64::consts::TAU;
+    let mut x = a % t;
+    if x > std::f64::consts::PI {
+        x -= t;
+    } else if x <= -std::f64::consts::PI {
+        x += t;
+    }
+    x
+}
+
+fn rot2(phi: Real, v: P2) -> P2 {
+    let (s, c) = phi.sin_cos();
+    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+}
+
+impl PivotSetup {
+    /// Builds the planar model of a grasp option.
+    pub fn new(
+        block: &Block,
+        stability: &Stability,
+        report: &GraspReport,
+        start: usize,
+        goal: usize,
+        gripper: &Gripper,
+    ) -> Result<PivotSetup, ActionError> {
+        let g = report.grasp.as_ref().ok_or_else(|| {
+            ActionError::NoGrasp(
+                report
+                    .checks
+                    .iter()
+                    .filter(|c| !c.passed)
+                    .map(|c| c.detail.clone())
+                    .collect::<Vec<_>>()
+                    .join("; "),
+            )
+        })?;
+        let rest = stability
+            .pose_by_facet(start)
+            .map(|p| p.rest)
+            .ok_or_else(|| ActionError::NoGrasp(format!("facet {start} is not a stable pose")))?;
+        let n = g.axis;
+        let w = rest.rotation * n;
+        let e_x = Vector3::z().cross(&w).normalize();
+        let plane = |v: &Vector3| -> P2 { [v.dot(&e_x), v.z] };
+        let q_world = rest * g.line_point;
+        let u0 = plane(&q_world.coords);
+        let com_rel = rest.rotation * (block.com() - g.line_point);
+        let c = plane(&com_rel);
+        let l = c[0].hypot(c[1]);
+        let phi0 = c[0].atan2(-c[1]);
+        let outline = block
+            .hull
+            .vertices
+            .iter()
+            .map(|v| rot2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
+            .collect();
+        let inertia = (n.transpose() * block.mass.inertia * n)[(0, 0)];
+        let ns = block.facets[start].normal;
+        let target_down = match report.strategy {
+            Strategy::ViaIntermediate { .. } => block.facets[goal].normal,
+            _ => g.hanging_direction,
+        };
+        // Down direction at phi is Rot(n, -(phi - phi0)) n_s: solve for the target.
+        let beta = -(n.dot(&ns.cross(&target_down))).atan2(ns.dot(&target_down));
+        let phi_target = phi0 + beta;
+        Ok(PivotSetup {
+            body: PlanarBody {
+                mass: block.mass.mass,
+                inertia,
+                arm: l,
+                outline,
+            },
+            phi0,
+            u0,
+            phi_target,
+            axis: n,
+            world_axis: w,
+            e_x,
+            rest,
+            start_normal: ns,
+            line_point: g.line_point,
+            contacts: [g.p1, g.p2],
+            goal,
+            start,
+            strategy: report.strategy,
+            finger_drop: gripper.tip_radius.max(gripper.finger_tip_extent),
+        })
+    }
+
+    /// Down direction (object frame) when the block is at angle `phi`.
+    pub fn down_direction(&self, phi: Real) -> Vector3 {
+        let r =
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.axis), -(phi - self.phi0));
+        r * self.start_normal
+    }
+
+    /// Object-to-world transform with the block at angle `phi` and the grasp axis at `u`
+    /// (plane coordinates; the axis keeps its start position along itself).
+    pub fn object_pose(&self, phi: Real, u: &P2) -> Isometry3 {
+        let turn =
+            UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.world_axis), phi - self.phi0);
+        let rot = turn * self.rest.rotation;
+        let q0 = self.rest * self.line_point;
+        let along = q0.coords.dot(&self.world_axis);
+        let q = self.e_x * u[0] + Vector3::z() * u[1] + self.world_axis * along;
+        // x_world = rot * (x - line_point) + q
+        let t = q - rot * self.line_point.coords;
+        Isometry3::from_parts(nalgebra::Translation3::from(t), rot)
+    }
+
+    /// Plane coordinates to world (the grasp axis point at `u`).
+    pub fn world_point(&self, u: &P2) -> Point3 {
+        let q0 = self.rest * self.line_point;
+        let along = q0.coords.dot(&self.world_axis);
+        Point3::from(self.e_x * u[0] + Vector3::z() * u[1] + self.world_axis * along)
+    }
+
+    /// Height (relative to the axis) of the lowest hull point at angle `phi`.
+    pub fn lowest_below_axis(&self, phi: Real) -> Real {
+        self.body
+            .outline
+            .iter()
+            .map(|v| rot2(phi, *v)[1])
+            .fold(Real::INFINITY, Real::min)
+    }
+
+    /// Largest distance of a hull point from the axis (m).
+    pub fn reach(&self) -> Real {
+        self.body
+            .outline
+            .iter()
+            .map(|v| v[0].hypot(v[1]))
+            .fold(0.0, Real::max)
+    }
+}
+
+/// Model errors applied to one simulation (robustness sampling).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Perturbation {
+    /// COM shift in the plane (m), body coordinates at the start pose: (along e_x, up).
+    pub com_shift: P2,
+    /// Grasp placement error in the plane (m).
+    pub grasp_shift: P2,
+    /// Release instant error (s).
+    pub release_shift: Real,
+    /// Relative controller acceleration error (0.3 = 30% more).
+    pub accel_scale: Real,
+}
+
+/// The trajectory decision variables: waypoint offsets from the start grasp point (m) and one
+/// commanded speed per segment (m/s). The first waypoint is the start itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PathParams {
+    /// Offsets of waypoints 1..n from the start (m).
+    pub offsets: Vec<P2>,
+    /// Segment speeds (m/s), one per offset.
+    pub speeds: Vec<Real>,
+}
+
+impl PathParams {
+    /// The paper's initial trajectory: a straight vertical lift to `height` through `n - 1`
+    /// evenly spaced waypoints at `speed`.
+    pub fn straight_lift(n: usize, height: Real, speed: Real) -> PathParams {
+        let k = n.max(2) - 1;
+        PathParams {
+            offsets: (1..=k)
+                .map(|i| [0.0, height * i as Real / k as Real])
+                .collect(),
+            speeds: vec![speed; k],
+        }
+    }
+
+    /// Waypoints in plane coordinates, the start first.
+    pub fn points(&self, u0: &P2) -> Vec<P2> {
+        std::iter::once(*u0)
+            .chain(self.offsets.iter().map(|o| [u0[0] + o[0], u0[1] + o[1]]))
+            .collect()
+    }
+}
+
+/// Simulates an action: pivot path, set-down, release, fall, outcome.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate(
+    setup: &PivotSetup,
+    block: &Block,
+    stability: &Stability,
+    robot: &Robot,
+    gripper: &Gripper,
+    dynamics: &DynamicsParams,
+    options: &ActionOptions,
+    path: &PathParams,
+    error: &Perturbation,
+) -> Result<ActionRun, ActionError> {
+    // Apply model errors to a copy of the planar body: a COM or grasp shift moves the axis
+    // relative to the body.
+    let mut body = setup.body.clone();
+    let mut phi0 = setup.phi0;
+    if error.com_shift != [0.0; 2] || error.grasp_shift != [0.0; 2] {
+        // Start-pose offsets relative to the nominal axis.
+        let d = [
+            error.com_shift[0] - error.grasp_shift[0],
+            error.com_shift[1] - error.grasp_shift[1],
+        ];
+        let com_nominal = rot2(setup.phi0, [0.0, -body.arm]);
+        let com = [com_nominal[0] + d[0], com_nominal[1] + d[1]];
+        let new_phi0 = com[0].atan2(-com[1]);
+        body.arm = com[0].hypot(com[1]);
+        body.outline = body
+            .outline
+            .iter()
+            .map(|v| {
+                let world = rot2(setup.phi0, *v);
+                let shifted = [
+                    world[0] - error.grasp_shift[0],
+                    world[1] - error.grasp_shift[1],
+                ];
+                rot2(-new_phi0, shifted)
+            })
+            .collect();
+        phi0 = new_phi0;
+    }
+    let mut u0 = setup.u0;
+    u0[0] += error.grasp_shift[0];
+    u0[1] += error.grasp_shift[1];
+    let accel = robot.max_tcp_accel * options.accel_fraction * (1.0 + error.accel_scale);
+    let pivot = Executed::new(
+        &path.points(&u0),
+        &path.speeds,
+        robot.max_tcp_speed,
+        accel,
+        options.law,
+        0.0,
+    )?;
+    let sim = Simulator::new(&body, dynamics);
+    let start = State {
+        t: 0.0,
+        phi: phi0,
+        omega: 0.0,
+        contact: sim.initial_contact(&pivot, 0.0, phi0),
+    };
+    let first = sim.run(&pivot, start, pivot.end_time(), options.sample_dt);
+    let end_u = pivot.at(pivot.end_time()).p;
+    // Set-down: lower until the block's lowest point (at its current angle) is `clearance` up.
+    let low = body
+        .outline
+        .iter()
+        .map(|v| rot2(first.last.phi, *v)[1])
+        .fold(Real::INFINITY, Real::min);
+    let z_release = (options.clearance - low).max(setup.finger_drop + options.hand_clearance);
+    let set_down_pts = [end_u, [end_u[0], z_release]];
+    let set_down = Executed::new(
+        &set_down_pts,
+        &[options.set_down_speed],
+        robot.max_tcp_speed,
+        accel,
+        options.law,
+        pivot.end_time(),
+    )?;
+    let release_delay = gripper.travel_time(options.release_opening);
+    let release_at =
+        (set_down.end_time() + release_delay + error.release_shift).max(set_down.start_time());
+    let second = if first.jammed {
+        first.clone()
+    } else {
+        sim.run(&set_down, first.last, release_at, options.sample_dt)
+    };
+    let mut samples = first.samples.clone();
+    samples.pop();
+    samples.extend(second.samples.iter().copied());
+    let jammed = first.jammed || second.jammed;
+    let at_release = second.last;
+    let events: Vec<ActionEvent> = first
+        .events
+        .iter()
+        .chain(if first.jammed {
+            [].iter()
+        } else {
+            second.events.iter()
+        })
+        .map(|e| ActionEvent {
+            t: e.t,
+            name: format!("{:?}", e.kind),
+        })
+        .collect();
+    let outcome = fall(setup, &body, block, stability, &set_down, &at_release);
+    let grip_demand = first.peak_grip_demand.max(second.peak_grip_demand);
+    // Approach and retreat: vertical moves of approach_height on the same time law.
+    let vertical = Executed::new(
+        &[[0.0, 0.0], [0.0, options.approach_height]],
+        &[options.approach_speed],
+        robot.max_tcp_speed,
+        accel,
+        options.law,
+        0.0,
+    )?
+    .end_time();
+    let close = gripper.travel_time(2.0 * options.approach_margin);
+    let open_end = set_down.end_time() + close;
+    let timeline = Timeline {
+        approach_start: -(close + vertical),
+        close_start: -close,
+        pivot_start: 0.0,
+        set_down_start: pivot.end_time(),
+        open_start: set_down.end_time(),
+        release: release_at,
+        open_end,
+        retreat_end: open_end + vertical,
+    };
+    let hand_min_height = samples
+        .iter()
+        .map(|s| s.u[1] - setup.finger_drop)
+        .fold(Real::INFINITY, Real::min);
+    Ok(ActionRun {
+        path_length: pivot.length(),
+        pivot,
+        set_down,
+        samples,
+        release_at,
+        at_release,
+        outcome,
+        grip_demand,
+        grip_holds: grip_demand <= gripper.tip_friction * options.grip_force,
+        hand_min_height,
+        jammed,
+        events,
+        timeline,
+    })
+}
+
+/// Free fall after release until a hull point touches the table, and the outcome.
+fn fall(
+    setup: &PivotSetup,
+    body: &PlanarBody,
+    block: &Block,
+    stability: &Stability,
+    arm: &Executed,
+    s: &State,
+) -> Outcome {
+    let k = arm.at(s.t);
+    let (sn, cs) = s.phi.sin_cos();
+    let c0 = [k.p[0] + body.arm * sn, k.p[1] - body.arm * cs];
+    let v0 = [
+        k.v[0] + body.arm * s.omega * cs,
+        k.v[1] + body.arm * s.omega * sn,
+    ];
+    // A hull point's height at time tau after release.
+    let lowest = |tau: Real| -> Real {
+        let phi = s.phi + s.omega * tau;
+        let cz = c0[1] + v0[1] * tau - 0.5 * G * tau * tau;
+        body.outline
+            .iter()
+            .map(|v| {
+                let r = rot2(phi, *v);
+                let rc = rot2(phi, [0.0, -body.arm]);
+                cz + (r[1] - rc[1])
+            })
+            .fold(Real::INFINITY, Real::min)
+    };
+    let mut tau = 0.0;
+    let dt = 1e-4;
+    if lowest(0.0) > 0.0 {
+        while lowest(tau + dt) > 0.0 && tau < 5.0 {
+            tau += dt;
+        }
+        let (mut lo, mut hi) = (tau, tau + dt);
+        for _ in 0..50 {
+            let mid = 0.5 * (lo + hi);
+            if lowest(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        tau = hi;
+    }
+    let phi = s.phi + s.omega * tau;
+    let down = setup.down_direction(phi);
+    let pose = stability.pose_containing(block, &down);
+    let facet = stability.poses[pose].facet;
+    let goal_pose = stability.pose_of_facet(setup.goal);
+    let angle_margin = stability.region_margin(block, goal_pose, &down);
+    let vx = v0[0];
+    let ke = 0.5 * body.inertia * s.omega * s.omega + 0.5 * body.mass * vx * vx;
+    // Tipping energy over the landing facet's edge in the rolling direction.
+    let f = &block.facets[facet];
+    let st = &stability.facets[facet];
+    let h = st.com_height;
+    let roll = -(s.omega) * setup.axis.cross(&down);
+    let proj = st.com_projection;
+    let mut best = (Real::NEG_INFINITY, Real::INFINITY);
+    let mut min_tip = Real::INFINITY;
+    for i in 0..f.vertices.len() {
+        let a = f.vertices[i];
+        let b = f.vertices[(i + 1) % f.vertices.len()];
+        let ab = (b - a).normalize();
+        let to_p = proj - a;
+        let d = (to_p - ab * to_p.dot(&ab)).norm();
+        let tip = block.mass.mass * G * ((h * h + d * d).sqrt() - h);
+        min_tip = min_tip.min(tip);
+        let align = f.edge_outward(i).dot(&roll);
+        if align > best.0 {
+            best = (align, tip);
+        }
+    }
+    let tip_energy = if s.omega.abs() < 1e-6 {
+        min_tip
+    } else {
+        best.1
+    };
+    Outcome {
+        touchdown_time: s.t + tau,
+        touchdown_phi: phi,
+        touchdown_omega: s.omega,
+        down_direction: down,
+        facet,
+        angle_margin,
+        kinetic_energy: ke,
+        tip_energy,
+        energy_margin: tip_energy - ke,
+        success: pose == goal_pose && ke < tip_energy,
+    }
+}
+
+/// Wraps an angle difference into (-pi, pi].
+pub fn angle_diff(a: Real, b: Real) -> Real {
+    wrap(a - b)
+}

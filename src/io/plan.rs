@@ -1,0 +1,454 @@
+//! Plan files, format `pivot-plan/1`: the interface other tools (physics replays, the RAPID
+//! exporter, the app) read. SI units, object frame unless stated. Writing goes through a
+//! temporary file renamed into place, so a failed write never leaves half a file; loading
+//! validates format, finite numbers, unit quaternion and monotonic times.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::core::action::{Outcome, Timeline};
+use crate::core::block::Block;
+use crate::core::dynamics::{DynamicsParams, Mode};
+use crate::core::gripper::Gripper;
+use crate::core::plan::{CostTerms, OptimReport, PivotPlan, RobustReport};
+use crate::core::robot::Robot;
+use crate::core::trajectory::TimeLaw;
+
+/// Version tag of plan files.
+pub const PLAN_FORMAT: &str = "pivot-plan/1";
+
+/// Errors reading or writing a plan file.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum PlanFileError {
+    /// I/O failure.
+    #[error("plan file `{path}`: {source}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// Not JSON, or fields missing or mistyped.
+    #[error("plan file `{path}` is not a valid plan: {message}")]
+    Parse {
+        /// The path.
+        path: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// Parsed, but the contents are inconsistent.
+    #[error("plan file `{path}`: {message}")]
+    Invalid {
+        /// The path.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The part (convex hull vertices and mass properties; the mesh for non-convex parts).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectSection {
+    /// Convex hull vertices (m).
+    pub vertices: Vec<[f64; 3]>,
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass (m).
+    pub com: [f64; 3],
+    /// Inertia about the COM (kg m^2), rows.
+    pub inertia: [[f64; 3]; 3],
+    /// The part's triangles when it is not convex.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<MeshSection>,
+}
+
+/// A triangle mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshSection {
+    /// Vertices (m).
+    pub vertices: Vec<[f64; 3]>,
+    /// Triangles (vertex indices, outward).
+    pub triangles: Vec<[u32; 3]>,
+}
+
+/// A rigid pose: object frame to world.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PoseSection {
+    /// Translation (m).
+    pub position: [f64; 3],
+    /// Unit quaternion [w, x, y, z].
+    pub quaternion: [f64; 4],
+}
+
+/// Finger contacts (object frame).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GraspSection {
+    /// Contact on the -axis side (m).
+    pub p1: [f64; 3],
+    /// Contact on the +axis side (m).
+    pub p2: [f64; 3],
+}
+
+/// One trajectory sample: the grasp midpoint's world position.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectorySample {
+    /// Time (s, action clock: 0 when the gripper has closed).
+    pub t: f64,
+    /// World position (m).
+    pub p: [f64; 3],
+}
+
+/// Predicted motion of the block, sampled with the trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// Angle about the grasp axis (rad), per trajectory sample.
+    pub phi: Vec<f64>,
+    /// Rate (rad/s).
+    pub omega: Vec<f64>,
+    /// Mode ("free" or "contact").
+    pub mode: Vec<Mode>,
+    /// Predicted outcome.
+    pub outcome: Outcome,
+}
+
+/// The whole plan file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanFile {
+    /// Always [`PLAN_FORMAT`].
+    pub format: String,
+    /// The part.
+    pub object: ObjectSection,
+    /// Start pose, object frame to world (z up, table top z = 0).
+    pub start_pose: PoseSection,
+    /// Finger contacts.
+    pub grasp: GraspSection,
+    /// Viscous fingertip damping b (N m s/rad).
+    pub fingertip_damping: f64,
+    /// Grasp midpoint in the world, every 5 ms, from the start pose's grasp point to release.
+    pub trajectory: Vec<TrajectorySample>,
+    /// Release instant (s, same clock).
+    pub release_at: f64,
+    /// Goal facet's outward normal (object frame).
+    pub goal_face_normal: [f64; 3],
+    /// Start and goal facet ids.
+    pub start_facet: usize,
+    /// See `start_facet`.
+    pub goal_facet: usize,
+    /// How the grasp reaches the goal.
+    pub strategy: crate::core::grasp::Strategy,
+    /// Grasp axis direction in the world (unit).
+    pub grasp_axis_world: [f64; 3],
+    /// Commanded waypoints of the pivot path then the set-down (world, grasp midpoint, m).
+    pub waypoints: Vec<[f64; 3]>,
+    /// Commanded speed of each segment (m/s).
+    pub segment_speeds: Vec<f64>,
+    /// Commanded TCP acceleration (m/s^2).
+    pub acceleration: f64,
+    /// Time law assumed for the controller.
+    pub time_law: TimeLaw,
+    /// Predicted phi(t), omega(t), mode(t) and outcome.
+    pub predicted: Prediction,
+    /// Cost terms.
+    pub cost: CostTerms,
+    /// Optimiser report.
+    pub optimizer: OptimReport,
+    /// Robustness report.
+    pub robust: RobustReport,
+    /// Model parameters.
+    pub model: DynamicsParams,
+    /// Gripper used.
+    pub gripper: Gripper,
+    /// Robot used.
+    pub robot: Robot,
+    /// The action's phases.
+    pub events: Timeline,
+    /// Mode switches and impacts of the dynamics.
+    pub dynamics_events: Vec<crate::core::action::ActionEvent>,
+    /// Peak friction force per fingertip (N) and whether the grip holds.
+    pub grip_demand: f64,
+    /// See `grip_demand`.
+    pub grip_holds: bool,
+    /// Pivot time (closing to release) and the whole action (approach to retreat), s.
+    pub pivot_time: f64,
+    /// See `pivot_time`.
+    pub total_time: f64,
+    /// Whether an engineer approved this plan for export.
+    pub approved: bool,
+}
+
+fn a3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn p3(p: &nalgebra::Point3<f64>) -> [f64; 3] {
+    [p.x, p.y, p.z]
+}
+
+impl PlanFile {
+    /// Converts a plan.
+    pub fn from_plan(
+        plan: &PivotPlan,
+        block: &Block,
+        gripper: &Gripper,
+        robot: &Robot,
+    ) -> PlanFile {
+        let setup = &plan.setup;
+        let m = &block.mass;
+        let convex = m.source == crate::core::block::MassSource::Hull
+            || (block.mass.volume
+                - parry3d_f64::mass_properties::MassProperties::from_trimesh(
+                    1.0,
+                    &block.hull.vertices,
+                    &block.hull.triangles,
+                )
+                .mass())
+            .abs()
+                <= 1e-9 * block.mass.volume;
+        // The grasp midpoint sits on the axis, offset from the line point along it.
+        let g = plan.grasp.grasp.as_ref().expect("a plan has a grasp");
+        let along = (g.pg - g.line_point).dot(&setup.axis);
+        let midpoint = |u: &[f64; 2]| setup.world_point(u) + setup.world_axis * along;
+        let trajectory = plan
+            .run
+            .samples
+            .iter()
+            .map(|s| TrajectorySample {
+                t: s.t,
+                p: p3(&midpoint(&s.u)),
+            })
+            .collect();
+        let mut waypoints: Vec<[f64; 3]> = plan
+            .path
+            .points(&setup.u0)
+            .iter()
+            .map(|u| p3(&midpoint(u)))
+            .collect();
+        let sd = plan.run.set_down.at(plan.run.set_down.end_time()).p;
+        waypoints.push(p3(&midpoint(&sd)));
+        let mut segment_speeds = plan.path.speeds.clone();
+        segment_speeds.push(plan.options.action.set_down_speed);
+        let q = setup.rest.rotation;
+        let t = setup.rest.translation.vector;
+        PlanFile {
+            format: PLAN_FORMAT.into(),
+            object: ObjectSection {
+                vertices: block.hull.vertices.iter().map(p3).collect(),
+                mass: m.mass,
+                com: p3(&m.com),
+                inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
+                mesh: (!convex).then(|| MeshSection {
+                    vertices: block.mesh.vertices.iter().map(p3).collect(),
+                    triangles: block.mesh.triangles.clone(),
+                }),
+            },
+            start_pose: PoseSection {
+                position: [t.x, t.y, t.z],
+                quaternion: [q.w, q.i, q.j, q.k],
+            },
+            grasp: GraspSection {
+                p1: p3(&g.p1),
+                p2: p3(&g.p2),
+            },
+            fingertip_damping: plan.options.dynamics.damping,
+            trajectory,
+            release_at: plan.run.release_at,
+            goal_face_normal: a3(&block.facets[plan.goal].normal),
+            start_facet: plan.start,
+            goal_facet: plan.goal,
+            strategy: plan.grasp.strategy,
+            grasp_axis_world: a3(&setup.world_axis),
+            waypoints,
+            segment_speeds,
+            acceleration: robot.max_tcp_accel * plan.options.action.accel_fraction,
+            time_law: plan.options.action.law,
+            predicted: Prediction {
+                phi: plan.run.samples.iter().map(|s| s.phi).collect(),
+                omega: plan.run.samples.iter().map(|s| s.omega).collect(),
+                mode: plan.run.samples.iter().map(|s| s.mode).collect(),
+                outcome: plan.run.outcome.clone(),
+            },
+            cost: plan.cost.clone(),
+            optimizer: plan.optim.clone(),
+            robust: plan.robust.clone(),
+            model: plan.options.dynamics.clone(),
+            gripper: gripper.clone(),
+            robot: robot.clone(),
+            events: plan.run.timeline.clone(),
+            dynamics_events: plan.run.events.clone(),
+            grip_demand: plan.run.grip_demand,
+            grip_holds: plan.run.grip_holds,
+            pivot_time: plan.run.timeline.pivot_time(),
+            total_time: plan.run.timeline.total(),
+            approved: false,
+        }
+    }
+
+    /// Checks the contents; `path` names the file in errors.
+    pub fn validate(&self, path: &str) -> Result<(), PlanFileError> {
+        let bad = |message: String| PlanFileError::Invalid {
+            path: path.to_string(),
+            message,
+        };
+        if self.format != PLAN_FORMAT {
+            return Err(bad(format!(
+                "format is `{}`, expected `{PLAN_FORMAT}`",
+                self.format
+            )));
+        }
+        let mut numbers: Vec<(&str, f64)> = vec![
+            ("object.mass", self.object.mass),
+            ("fingertip_damping", self.fingertip_damping),
+            ("release_at", self.release_at),
+        ];
+        numbers.extend(self.object.com.iter().map(|&v| ("object.com", v)));
+        numbers.extend(
+            self.object
+                .inertia
+                .iter()
+                .flatten()
+                .map(|&v| ("object.inertia", v)),
+        );
+        numbers.extend(
+            self.object
+                .vertices
+                .iter()
+                .flatten()
+                .map(|&v| ("object.vertices", v)),
+        );
+        numbers.extend(
+            self.start_pose
+                .position
+                .iter()
+                .map(|&v| ("start_pose.position", v)),
+        );
+        numbers.extend(
+            self.start_pose
+                .quaternion
+                .iter()
+                .map(|&v| ("start_pose.quaternion", v)),
+        );
+        numbers.extend(
+            self.grasp
+                .p1
+                .iter()
+                .chain(&self.grasp.p2)
+                .map(|&v| ("grasp", v)),
+        );
+        numbers.extend(
+            self.goal_face_normal
+                .iter()
+                .map(|&v| ("goal_face_normal", v)),
+        );
+        for s in &self.trajectory {
+            numbers.push(("trajectory.t", s.t));
+            numbers.extend(s.p.iter().map(|&v| ("trajectory.p", v)));
+        }
+        if let Some((name, v)) = numbers.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(bad(format!("{name} holds a non-finite number ({v})")));
+        }
+        if self.object.vertices.len() < 4 {
+            return Err(bad(format!(
+                "object.vertices has {} points; a solid needs at least 4",
+                self.object.vertices.len()
+            )));
+        }
+        if self.object.mass <= 0.0 {
+            return Err(bad(format!(
+                "object.mass must be positive, got {}",
+                self.object.mass
+            )));
+        }
+        let qn = self
+            .start_pose
+            .quaternion
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
+        if (qn - 1.0).abs() > 1e-6 {
+            return Err(bad(format!(
+                "start_pose.quaternion has norm {qn}, not a unit quaternion"
+            )));
+        }
+        if self.trajectory.len() < 2 {
+            return Err(bad("trajectory needs at least two samples".into()));
+        }
+        for w in self.trajectory.windows(2) {
+            if w[1].t <= w[0].t {
+                return Err(bad(format!(
+                    "trajectory times are not increasing ({} then {})",
+                    w[0].t, w[1].t
+                )));
+            }
+            if w[1].t - w[0].t > 0.005 + 1e-9 {
+                return Err(bad(format!(
+                    "trajectory samples {} s apart at t = {} (at most 5 ms)",
+                    w[1].t - w[0].t,
+                    w[0].t
+                )));
+            }
+        }
+        let (t0, t1) = (
+            self.trajectory[0].t,
+            self.trajectory[self.trajectory.len() - 1].t,
+        );
+        if self.release_at < t0 || self.release_at > t1 + 1e-9 {
+            return Err(bad(format!(
+                "release_at {} lies outside the trajectory ({t0} to {t1})",
+                self.release_at
+            )));
+        }
+        let n = self.trajectory.len();
+        if self.predicted.phi.len() != n
+            || self.predicted.omega.len() != n
+            || self.predicted.mode.len() != n
+        {
+            return Err(bad(
+                "predicted phi/omega/mode do not match the trajectory samples".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Writes the plan atomically (temporary file, then rename).
+    pub fn save(&self, path: &Path) -> Result<(), PlanFileError> {
+        let name = path.display().to_string();
+        let io = |source| PlanFileError::Io {
+            path: name.clone(),
+            source,
+        };
+        let text = serde_json::to_string_pretty(self).map_err(|e| PlanFileError::Parse {
+            path: name.clone(),
+            message: e.to_string(),
+        })?;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(&tmp, text + "\n").map_err(io)?;
+        std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            io(e)
+        })
+    }
+
+    /// Reads and validates a plan file.
+    pub fn load(path: &Path) -> Result<PlanFile, PlanFileError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| PlanFileError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        Self::parse(&text, &name)
+    }
+
+    /// Parses and validates plan JSON; `name` names it in errors.
+    pub fn parse(text: &str, name: &str) -> Result<PlanFile, PlanFileError> {
+        let plan: PlanFile = serde_json::from_str(text).map_err(|e| PlanFileError::Parse {
+            path: name.to_string(),
+            message: e.to_string(),
+        })?;
+        plan.validate(name)?;
+        Ok(plan)
+    }
+}
