@@ -188,19 +188,37 @@ pub fn minimize(
             }
             t *= 0.5;
         }
-        let Some((xn, fn_)) = accepted else {
+        let Some((mut xn, mut fn_)) = accepted else {
             stop = StopReason::LineSearch;
             break;
         };
+        // A full step that worked may be too short (stale curvature): extrapolate while it helps.
+        if t == 1.0 {
+            for _ in 0..10 {
+                t *= 2.0;
+                let mut xt: Vec<Real> = (0..n).map(|i| x[i] + t * d[i]).collect();
+                project(&mut xt, lo, hi);
+                let ft = eval(f, &xt, &mut evals);
+                if ft < fn_ {
+                    xn = xt;
+                    fn_ = ft;
+                } else {
+                    break;
+                }
+            }
+        }
         let gn = gradient(f, &xn, fn_, opts.fd_step, hi);
         evals += n;
         let s: Vec<Real> = (0..n).map(|i| xn[i] - x[i]).collect();
         let y: Vec<Real> = (0..n).map(|i| gn[i] - g[i]).collect();
-        if dot(&s, &y) > 1e-12 {
+        if dot(&s, &y) > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt() {
             mem.push((s, y));
             if mem.len() > 6 {
                 mem.remove(0);
             }
+        } else {
+            // Negative curvature along the step: the stored pairs no longer describe the cost.
+            mem.clear();
         }
         let progress = (fx - fn_).abs() <= opts.cost_tol * fx.abs().max(1.0);
         x = xn;

@@ -501,29 +501,36 @@ pub fn plan_pivot(
             });
         }
     }
-    let mut f = |x: &[Real]| problem.cost(x);
-    let initial_cost = f(&problem.encode(&starts[0]));
+    let initial_cost = problem.cost(&problem.encode(&starts[0]));
+    // Starts are independent: optimise them in parallel; the cheapest wins (ties to the first,
+    // so the result does not depend on scheduling).
+    use rayon::prelude::*;
+    let results: Vec<Minimum> = starts
+        .par_iter()
+        .map(|s| {
+            let mut f = |x: &[Real]| problem.cost(x);
+            let m = minimize(
+                &mut f,
+                &problem.encode(s),
+                &problem.lo,
+                &problem.hi,
+                &options.optim,
+            );
+            // Steps in scaled units: 5 mm of waypoint, 0.05 m/s of speed, down to a twentieth.
+            compass(
+                &mut f,
+                m,
+                &problem.lo,
+                &problem.hi,
+                0.5,
+                0.025,
+                options.optim.polish_budget,
+            )
+        })
+        .collect();
+    let evaluations = 1 + results.iter().map(|m| m.evaluations).sum::<usize>();
     let mut best: Option<(usize, Minimum)> = None;
-    let mut evaluations = 1;
-    for (i, s) in starts.iter().enumerate() {
-        let m = minimize(
-            &mut f,
-            &problem.encode(s),
-            &problem.lo,
-            &problem.hi,
-            &options.optim,
-        );
-        // Steps in scaled units: 5 mm of waypoint, 0.05 m/s of speed, down to a twentieth.
-        let m = compass(
-            &mut f,
-            m,
-            &problem.lo,
-            &problem.hi,
-            0.5,
-            0.025,
-            options.optim.polish_budget,
-        );
-        evaluations += m.evaluations;
+    for (i, m) in results.into_iter().enumerate() {
         if best.as_ref().is_none_or(|(_, b)| m.cost < b.cost) {
             best = Some((i, m));
         }
@@ -601,26 +608,25 @@ pub fn plan_pivot(
 }
 
 fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
-    let mut ok = 0usize;
-    let mut worst = Real::INFINITY;
-    let mut sum = 0.0;
+    use rayon::prelude::*;
     let n = n.min(problem.perturbations.len());
-    for (e, d, law) in &problem.perturbations[..n] {
-        match problem.simulate(path, e, d, *law) {
-            Some(r) => {
-                if r.outcome.success && !r.jammed {
-                    ok += 1;
-                }
-                worst = worst.min(r.outcome.angle_margin);
-                sum += r.outcome.angle_margin;
-            }
-            None => worst = worst.min(-std::f64::consts::PI),
-        }
-    }
+    // Samples are independent; rayon keeps their order, so the figures are deterministic.
+    let margins: Vec<(bool, Real)> = problem.perturbations[..n]
+        .par_iter()
+        .map(|(e, d, law)| match problem.simulate(path, e, d, *law) {
+            Some(r) => (r.outcome.success && !r.jammed, r.outcome.angle_margin),
+            None => (false, -std::f64::consts::PI),
+        })
+        .collect();
+    let ok = margins.iter().filter(|m| m.0).count();
     RobustReport {
         samples: n,
         success_fraction: if n > 0 { ok as Real / n as Real } else { 0.0 },
-        worst_angle_margin: worst,
-        mean_angle_margin: if n > 0 { sum / n as Real } else { 0.0 },
+        worst_angle_margin: margins.iter().map(|m| m.1).fold(Real::INFINITY, Real::min),
+        mean_angle_margin: if n > 0 {
+            margins.iter().map(|m| m.1).sum::<Real>() / n as Real
+        } else {
+            0.0
+        },
     }
 }

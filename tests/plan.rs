@@ -1,0 +1,260 @@
+//! Planning pivots end to end, and plan files: what they hold, and that bad ones are refused.
+
+use std::process::Command;
+
+use pivot::core::block::Block;
+use pivot::core::gripper::Gripper;
+use pivot::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
+use pivot::core::robot::Robot;
+use pivot::core::stable::{PoseError, PoseSpec, Stability};
+use pivot::core::Vector3;
+use pivot::io::blocks::BlockFile;
+use pivot::io::plan::{PlanFile, PLAN_FORMAT};
+
+fn builtin(name: &str) -> (Block, Stability) {
+    let b = BlockFile::builtin(name)
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let s = Stability::new(&b);
+    (b, s)
+}
+
+fn plan(name: &str, from: Vector3, to: Vector3) -> (Block, Stability, PivotPlan) {
+    let (b, s) = builtin(name);
+    let (f, g) = (b.facet_nearest_normal(&from), b.facet_nearest_normal(&to));
+    let p = plan_pivot(
+        &b,
+        &s,
+        &Gripper::default(),
+        &Robot::default(),
+        f,
+        g,
+        &PlanOptions::default(),
+    )
+    .unwrap();
+    (b, s, p)
+}
+
+#[test]
+fn quasi_static_pivots_land_on_the_goal_robustly() {
+    for (name, to) in [
+        ("rect", -Vector3::y()),
+        ("square", -Vector3::x()),
+        ("tri", -Vector3::x()),
+    ] {
+        let (b, _, p) = plan(name, -Vector3::z(), to);
+        let o = &p.run.outcome;
+        assert_eq!(
+            o.facet,
+            b.facet_nearest_normal(&to),
+            "{name}: landed on facet {}",
+            o.facet
+        );
+        assert!(
+            o.success && o.angle_margin > 0.0 && o.energy_margin > 0.0,
+            "{name}: {o:?}"
+        );
+        assert!(p.run.grip_holds && !p.run.jammed, "{name}");
+        // The fingers stay clear of the table along the whole path.
+        assert!(
+            p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9,
+            "{name}"
+        );
+        assert!(
+            p.robust.success_fraction >= 0.9,
+            "{name}: robust {:?}",
+            p.robust
+        );
+        // The optimiser improved on the paper's straight lift.
+        assert!(p.cost.total <= p.optim.initial_cost, "{name}");
+        // Timeline: approach and closing before t = 0, then pivot, set-down, release, retreat.
+        let t = &p.run.timeline;
+        assert!(t.approach_start < t.close_start && t.close_start < 0.0 && t.pivot_start == 0.0);
+        assert!(
+            t.set_down_start < t.open_start
+                && t.open_start <= t.release
+                && t.release < t.retreat_end
+        );
+    }
+}
+
+#[test]
+fn plan_file_holds_the_interface_fields_and_round_trips() {
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let file = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    assert_eq!(file.format, PLAN_FORMAT);
+    assert!(!file.approved);
+    file.validate("memory").unwrap();
+    // The trajectory starts at the grasp midpoint of the start pose, every 5 ms or finer.
+    let rest = s.pose_by_facet(p.start).unwrap().rest;
+    let g = p.grasp.grasp.as_ref().unwrap();
+    let start = rest * g.pg;
+    let p0 = file.trajectory[0].p;
+    assert!(
+        (start.x - p0[0]).abs() < 1e-9
+            && (start.y - p0[1]).abs() < 1e-9
+            && (start.z - p0[2]).abs() < 1e-9
+    );
+    assert_eq!(file.trajectory[0].t, 0.0);
+    assert!(file
+        .trajectory
+        .windows(2)
+        .all(|w| w[1].t > w[0].t && w[1].t - w[0].t <= 0.005 + 1e-9));
+    assert!(file.release_at > 0.0 && file.release_at <= file.trajectory.last().unwrap().t + 1e-9);
+    // Goal normal in the object frame; the start pose rests the start facet on the table.
+    let n = b.facets[p.goal].normal;
+    assert!((Vector3::from(file.goal_face_normal) - n).norm() < 1e-12);
+    let q = file.start_pose.quaternion;
+    assert!((q.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-12);
+    // Round trip through disk.
+    let dir = std::env::temp_dir().join(format!("pivot-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.json");
+    file.save(&path).unwrap();
+    assert!(!dir.join("plan.json.tmp").exists());
+    let back = PlanFile::load(&path).unwrap();
+    assert!(back == file, "the plan changed on its way through the file");
+    // The JSON keys other tools read.
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for key in [
+        "format",
+        "object",
+        "start_pose",
+        "grasp",
+        "fingertip_damping",
+        "trajectory",
+        "release_at",
+        "goal_face_normal",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    for key in ["vertices", "mass", "com", "inertia"] {
+        assert!(v["object"].get(key).is_some(), "missing object.{key}");
+    }
+    assert!(v["trajectory"][0].get("t").is_some() && v["trajectory"][0].get("p").is_some());
+}
+
+#[test]
+fn corrupt_plan_files_are_refused_with_the_reason() {
+    let (b, _, p) = plan("tri", -Vector3::z(), -Vector3::x());
+    let good = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    let text = serde_json::to_string(&good).unwrap();
+    let err = |t: &str| PlanFile::parse(t, "bad.json").unwrap_err().to_string();
+    assert!(err(&text[..text.len() / 2]).contains("not a valid plan"));
+    assert!(err("[1, 2, 3]").contains("not a valid plan"));
+    let mut f = good.clone();
+    f.format = "pivot-plan/0".into();
+    assert!(err(&serde_json::to_string(&f).unwrap()).contains("format"));
+    let mut f = good.clone();
+    f.start_pose.quaternion = [1.0, 0.1, 0.0, 0.0];
+    assert!(err(&serde_json::to_string(&f).unwrap()).contains("unit quaternion"));
+    let mut f = good.clone();
+    f.trajectory[4].t = f.trajectory[3].t;
+    assert!(err(&serde_json::to_string(&f).unwrap()).contains("not increasing"));
+    let mut f = good.clone();
+    f.release_at = 1e9;
+    assert!(err(&serde_json::to_string(&f).unwrap()).contains("release_at"));
+    let big = text.replacen("\"mass\":", "\"mass\":1e999,\"x\":", 1);
+    assert!(err(&big).contains("bad.json"));
+    // A failed save leaves nothing behind.
+    let e = good
+        .save(std::path::Path::new("/nonexistent-dir/plan.json"))
+        .unwrap_err();
+    assert!(e.to_string().contains("/nonexistent-dir/plan.json"));
+}
+
+#[test]
+fn pose_names_resolve_or_fail_clearly() {
+    let (b, s) = builtin("rect");
+    let r = |t: &str| t.parse::<PoseSpec>().and_then(|p| s.resolve(&b, &p));
+    assert_eq!(r("-z").unwrap(), b.facet_nearest_normal(&-Vector3::z()));
+    assert_eq!(r("+x").unwrap(), b.facet_nearest_normal(&Vector3::x()));
+    assert_eq!(
+        r("0.1,0.99,0").unwrap(),
+        b.facet_nearest_normal(&Vector3::y())
+    );
+    assert_eq!(r("3").unwrap(), 3);
+    assert!(matches!(r("1,0,-1"), Err(PoseError::Ambiguous { .. })));
+    assert!(matches!(r("42"), Err(PoseError::NoFacet { id: 42, .. })));
+    assert!(matches!(r("up"), Err(PoseError::Syntax(_))));
+    // An unstable facet: the obtuse prism's short side.
+    let m = pivot::io::blocks::prism_mesh(&[[0.0, 0.0], [0.1, 0.0], [-0.06, 0.03]], 0.04);
+    let ob = Block::from_mesh("obtuse", &m, &Default::default()).unwrap();
+    let os = Stability::new(&ob);
+    let short = ob.facet_nearest_normal(&Vector3::new(-0.03, 0.0, -0.06));
+    assert!(matches!(
+        os.resolve(&ob, &PoseSpec::Facet(short)),
+        Err(PoseError::Unstable { .. })
+    ));
+    // Planning between a pose and itself, or with no grasp, is an error that says why.
+    let g = Gripper::default();
+    let e = plan_pivot(&b, &s, &g, &Robot::default(), 0, 0, &PlanOptions::default()).unwrap_err();
+    assert!(matches!(e, PlanError::SamePose(0)));
+    let (tb, ts) = builtin("tri");
+    let (f, t) = (
+        tb.facet_nearest_normal(&-Vector3::z()),
+        tb.facet_nearest_normal(&-Vector3::y()),
+    );
+    let e = plan_pivot(
+        &tb,
+        &ts,
+        &g,
+        &Robot::default(),
+        f,
+        t,
+        &PlanOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("parallel faces"), "{e}");
+}
+
+#[test]
+fn plan_command_writes_a_plan_and_reports_bad_poses() {
+    let dir = std::env::temp_dir().join(format!("pivot-plan-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("p.json");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_pivot"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let o = run(&[
+        "plan",
+        "--block",
+        "tri",
+        "--from",
+        "-z",
+        "--to",
+        "-x",
+        "--nominal",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for word in [
+        "feasible: yes",
+        "predicted final facet",
+        "margin",
+        "robust",
+        "pivot",
+        "baseline",
+    ] {
+        assert!(stdout.contains(word), "missing {word}: {stdout}");
+    }
+    PlanFile::load(&out).unwrap();
+    let o = run(&["plan", "--from", "-z", "--to", "99"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no facet 99"));
+    let o = run(&["plan", "--from", "-z", "--to", "1,0,-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("equally near"));
+}
