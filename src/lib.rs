@@ -9,9 +9,19 @@
 //!   - [`core::stable`]: stable poses, toppling graph, capture regions, drop probabilities, rest poses.
 //!   - [`core::gripper`]: the two-finger gripper model (Robotiq 2F-85 with acorn-nut tips by default).
 //!   - [`core::grasp`]: pivot grasps (paper section IV) and the four feasibility checks.
-//! - [`io`]: adapters that only convert: built-in block files, STL/OBJ import, the analysis JSON.
+//!   - [`core::robot`]: the arm's limits (ABB IRB 140).
+//!   - [`core::trajectory`]: the controller's time law (fine-zone moves, trapezoid or jerk-limited).
+//!   - [`core::dynamics`]: the swaying/pendulous hybrid model (paper section V) and its integrator.
+//!   - [`core::action`]: one pivot action end to end: pivot path, set-down, release, outcome.
+//!   - [`core::optimize`]: projected L-BFGS and a compass polish.
+//!   - [`core::plan`]: planning (paper section VI): cost, starts, robust stage, matrix, sequences.
+//!   - [`core::baseline`]: the pick-and-place baseline.
+//! - [`io`]: adapters that only convert: built-in block files, STL/OBJ import, the analysis JSON,
+//!   plan files.
+//! - [`table`]: the paper's Table I reproduced with our planner and baseline.
 //!
 //! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
 
 pub mod core;
 pub mod io;
+pub mod table;

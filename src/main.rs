@@ -10,7 +10,7 @@ use pivot::core::baseline::{pick_and_place, BaselineOptions};
 use pivot::core::block::{Block, MassSpec};
 use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
 use pivot::core::gripper::Gripper;
-use pivot::core::plan::{plan_pivot, PlanOptions, RobustMode};
+use pivot::core::plan::{plan_matrix, plan_pivot, plan_sequence, usable, PlanOptions, RobustMode};
 use pivot::core::robot::Robot;
 use pivot::core::stable::PoseSpec;
 use pivot::core::stable::Stability;
@@ -37,6 +37,9 @@ enum Command {
     Analyze(AnalyzeArgs),
     /// Plan a pivot from one stable pose to another: grasp, optimised arm path, prediction.
     Plan(PlanArgs),
+    /// The paper's Table I: our planned pivots and pick-and-place baseline beside the paper's
+    /// measured times.
+    Table,
 }
 
 #[derive(Args, Debug)]
@@ -45,11 +48,14 @@ struct PlanArgs {
     block: BlockArgs,
     /// Start pose: a facet id, or an object-frame direction (-z, +x, 0.57,0.82,0) meaning the
     /// stable facet whose outward normal is nearest.
-    #[arg(long, allow_hyphen_values = true)]
-    from: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "all")]
+    from: Option<String>,
     /// Goal pose, as --from.
-    #[arg(long, allow_hyphen_values = true)]
-    to: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "all")]
+    to: Option<String>,
+    /// Plan every ordered pair of stable poses (the plan matrix) and print a summary.
+    #[arg(long, conflicts_with_all = ["from", "to", "out"])]
+    all: bool,
     /// Always optimise the robust objective (by default it runs when it fits the simulation
     /// budget).
     #[arg(long, conflicts_with = "nominal")]
@@ -122,6 +128,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(a) => analyze(&a),
         Command::Plan(a) => plan(&a),
+        Command::Table => table(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -253,13 +260,6 @@ fn plan(args: &PlanArgs) -> Result<()> {
     let gripper = load_gripper(&args.block.gripper)?;
     let robot = Robot::default();
     let stability = Stability::new(&block);
-    let pose = |text: &str, what: &str| -> Result<usize> {
-        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
-        stability
-            .resolve(&block, &spec)
-            .with_context(|| format!("--{what} {text}"))
-    };
-    let (from, to) = (pose(&args.from, "from")?, pose(&args.to, "to")?);
     if !(2..=12).contains(&args.waypoints) {
         bail!("--waypoints {} must be between 2 and 12", args.waypoints);
     }
@@ -272,19 +272,78 @@ fn plan(args: &PlanArgs) -> Result<()> {
     } else if args.nominal {
         options.robust = RobustMode::Never;
     }
-    let p = plan_pivot(&block, &stability, &gripper, &robot, from, to, &options)?;
-    let file = PlanFile::from_plan(&p, &block, &gripper, &robot);
+    if args.all {
+        let matrix = plan_matrix(&block, &stability, &gripper, &robot, &options);
+        return emit(&format_matrix(&block, &matrix));
+    }
+    let pose = |text: &str, what: &str| -> Result<usize> {
+        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
+        stability
+            .resolve(&block, &spec)
+            .with_context(|| format!("--{what} {text}"))
+    };
+    let (from, to) = (
+        pose(args.from.as_deref().unwrap_or_default(), "from")?,
+        pose(args.to.as_deref().unwrap_or_default(), "to")?,
+    );
+    let direct = plan_pivot(&block, &stability, &gripper, &robot, from, to, &options);
+    let plans = match direct {
+        Ok(p) if usable(&p) => vec![p],
+        other => {
+            // No usable direct pivot: the fastest sequence through intermediate poses.
+            let why = match &other {
+                Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
+                Err(e) => e.to_string(),
+            };
+            let matrix = plan_matrix(&block, &stability, &gripper, &robot, &options);
+            match plan_sequence(matrix, from, to) {
+                Some((facets, plans)) if !plans.is_empty() => {
+                    let mut text = format!(
+                        "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
+                        facets.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(" -> "),
+                        plans.len(),
+                        plans.iter().map(|p| p.run.timeline.total()).sum::<f64>()
+                    );
+                    for (i, p) in plans.iter().enumerate() {
+                        let out = args
+                            .out
+                            .as_ref()
+                            .map(|o| o.with_extension(format!("{}.json", i + 1)));
+                        text.push_str(&describe_plan(&block, &gripper, &robot, p, out.as_deref())?);
+                    }
+                    return emit(&text);
+                }
+                _ => match other {
+                    Err(e) => return Err(e.into()),
+                    Ok(p) => vec![p],
+                },
+            }
+        }
+    };
+    emit(&describe_plan(
+        &block,
+        &gripper,
+        &robot,
+        &plans[0],
+        args.out.as_deref(),
+    )?)
+}
+
+fn describe_plan(
+    block: &Block,
+    gripper: &Gripper,
+    robot: &Robot,
+    p: &pivot::core::plan::PivotPlan,
+    out: Option<&std::path::Path>,
+) -> Result<String> {
+    let file = PlanFile::from_plan(p, block, gripper, robot);
     let g = p.grasp.grasp.as_ref().expect("plans have grasps");
     let o = &p.run.outcome;
-    let feasible = o.success
-        && p.run.grip_holds
-        && !p.run.jammed
-        && p.run.hand_min_height >= options.action.hand_clearance - 1e-9;
     let base = pick_and_place(
         p.grasp.rotation.angle,
         g.width,
-        &gripper,
-        &robot,
+        gripper,
+        robot,
         &BaselineOptions::default(),
     );
     let mut text = String::new();
@@ -293,14 +352,10 @@ fn plan(args: &PlanArgs) -> Result<()> {
         text,
         "Plan {}: facet {} -> facet {} ({:.1} deg), {}",
         block.name,
-        from,
-        to,
+        p.start,
+        p.goal,
         p.grasp.rotation.angle.to_degrees(),
-        match p.grasp.strategy {
-            Strategy::Direct => "quasi-static grasp".to_string(),
-            Strategy::ViaIntermediate { via } => format!("dynamic grasp via facet {via}"),
-            Strategy::BelowCom { .. } => "grasp below the COM (falls over by gravity)".to_string(),
-        }
+        strategy_name(&p.grasp.strategy)
     );
     let _ = writeln!(
         text,
@@ -312,9 +367,9 @@ fn plan(args: &PlanArgs) -> Result<()> {
     let _ = writeln!(
         text,
         "  feasible: {}; predicted final facet {}{}",
-        if feasible { "yes" } else { "no" },
+        if usable(p) { "yes" } else { "no" },
         o.facet,
-        if o.facet == to {
+        if o.facet == p.goal {
             " (the goal)"
         } else {
             " (NOT the goal)"
@@ -332,7 +387,7 @@ fn plan(args: &PlanArgs) -> Result<()> {
             text,
             "  slip: the tips must carry {:.1} N each, friction allows {:.1} N",
             p.run.grip_demand,
-            gripper.tip_friction * options.action.grip_force
+            gripper.tip_friction * p.options.action.grip_force
         );
     }
     if p.run.jammed {
@@ -368,14 +423,102 @@ fn plan(args: &PlanArgs) -> Result<()> {
         p.optim.initial_cost,
         p.cost.total
     );
-    if let Some(path) = &args.out {
+    if let Some(path) = out {
         file.save(path)?;
         let _ = writeln!(text, "  wrote {}", path.display());
     }
-    emit(&text)
+    Ok(text)
 }
 
-/// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
+fn strategy_name(s: &Strategy) -> String {
+    match s {
+        Strategy::Direct => "quasi-static grasp".to_string(),
+        Strategy::ViaIntermediate { via } => format!("dynamic grasp via facet {via}"),
+        Strategy::BelowCom { .. } => "grasp below the COM (falls over by gravity)".to_string(),
+    }
+}
+
+fn format_matrix(block: &Block, matrix: &[pivot::core::plan::MatrixEntry]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Plan matrix of {} ({} ordered pairs of stable poses):",
+        block.name,
+        matrix.len()
+    );
+    let _ = writeln!(
+        o,
+        "  from -> to  result      margin deg  robust  pivot s  action s  strategy"
+    );
+    for e in matrix {
+        match &e.plan {
+            Ok(p) => {
+                let _ = writeln!(
+                    o,
+                    "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>5.0}%  {:>7.2}  {:>8.2}  {}",
+                    e.start,
+                    e.goal,
+                    if usable(p) { "ok" } else { "unreliable" },
+                    p.run.outcome.angle_margin.to_degrees(),
+                    p.robust.success_fraction * 100.0,
+                    p.run.timeline.pivot_time(),
+                    p.run.timeline.total(),
+                    strategy_name(&p.grasp.strategy)
+                );
+            }
+            Err(err) => {
+                let _ = writeln!(o, "  {:>4} -> {:<3} none: {err}", e.start, e.goal);
+            }
+        }
+    }
+    o
+}
+
+fn table() -> Result<()> {
+    use std::fmt::Write;
+    let gripper = Gripper::default();
+    let robot = Robot::default();
+    let mut o = String::new();
+    let _ = writeln!(o, "Table I: execution times (s). Ours: the pivot from closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline; paper: measured means.");
+    let _ = writeln!(
+        o,
+        "  {:<11} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
+        "rotation", "pivot", "action", "baseline", "paper p&p", "paper pivot"
+    );
+    for row in pivot::table::table_one(&gripper, &robot)? {
+        let c = &row.case;
+        match &row.plan {
+            Ok(p) => {
+                let _ = writeln!(
+                    o,
+                    "  {:<11} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%)",
+                    c.label,
+                    p.run.timeline.pivot_time(),
+                    p.run.timeline.total(),
+                    row.baseline.as_ref().map_or(f64::NAN, |b| b.total),
+                    c.paper_pick_place,
+                    c.paper_pivot,
+                    c.note,
+                    strategy_name(&p.grasp.strategy),
+                    if usable(p) { "lands on the goal" } else { "UNRELIABLE" },
+                    p.robust.success_fraction * 100.0
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    o,
+                    "  {:<11} {:>9} {:>9} {:>9} {:>12.2} {:>11.2}  {}: no plan ({e})",
+                    c.label, "-", "-", "-", c.paper_pick_place, c.paper_pivot, c.note
+                );
+            }
+        }
+    }
+    o.push_str(pivot::table::TABLE_NOTES);
+    emit(&o)
+}
+
+/// Writes the whole output at once; a closed pipe (`| head`) ends quietly./// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
 fn emit(text: &str) -> Result<()> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();

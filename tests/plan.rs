@@ -258,3 +258,83 @@ fn plan_command_writes_a_plan_and_reports_bad_poses() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("equally near"));
 }
+
+#[test]
+fn sequences_route_around_a_pivot_that_does_not_work() {
+    use pivot::core::plan::{plan_matrix, plan_sequence, usable, RobustMode};
+    // The rectangular block on its end face: the dynamic 180-degree pivot to the other end is
+    // not found reliably, so the fastest route goes through a side face.
+    let (b, s) = builtin("rect");
+    let options = PlanOptions {
+        robust: RobustMode::Never,
+        ..PlanOptions::default()
+    };
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::x()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let matrix = plan_matrix(&b, &s, &Gripper::default(), &Robot::default(), &options);
+    assert_eq!(matrix.len(), 30);
+    let direct = matrix
+        .iter()
+        .find(|e| e.start == from && e.goal == to)
+        .unwrap();
+    let direct_ok = direct.plan.as_ref().is_ok_and(usable);
+    let (facets, plans) = plan_sequence(matrix, from, to).expect("a route exists");
+    assert_eq!(facets.first(), Some(&from));
+    assert_eq!(facets.last(), Some(&to));
+    assert!(plans.iter().all(usable));
+    if !direct_ok {
+        assert!(plans.len() >= 2, "{facets:?}");
+    }
+    // Consecutive plans chain: each starts where the last one ended.
+    for (w, p) in facets.windows(2).zip(&plans) {
+        assert_eq!((p.start, p.goal), (w[0], w[1]));
+    }
+}
+
+#[test]
+fn baseline_matches_its_closed_form() {
+    use pivot::core::baseline::{pick_and_place, BaselineOptions};
+    let g = Gripper::default();
+    let r = Robot::default();
+    let o = BaselineOptions::default();
+    let one = pick_and_place(std::f64::consts::FRAC_PI_2, 0.045, &g, &r, &o);
+    // Gripper: open and close over 85 - 45 mm at 85 mm per 2.42 s.
+    let grip = 2.0 * 0.040 / (0.085 / 2.42);
+    assert!((one.gripper - grip).abs() < 1e-9, "{one:?}");
+    // Wrist: 90 deg at 360 deg/s with 20 rad/s^2 ramps: a triangle, 2 sqrt(theta / a).
+    assert!((one.wrist - 2.0 * (std::f64::consts::FRAC_PI_2 / 20.0).sqrt()).abs() < 1e-9);
+    assert_eq!(one.pick_places, 1);
+    let two = pick_and_place(std::f64::consts::PI, 0.045, &g, &r, &o);
+    assert_eq!(two.pick_places, 2);
+    assert!((two.total - 2.0 * one.total).abs() < 1e-9);
+}
+
+#[test]
+fn table_one_plans_every_case() {
+    let rows = pivot::table::table_one(&Gripper::default(), &Robot::default()).unwrap();
+    assert_eq!(rows.len(), 7);
+    for row in &rows {
+        let p = row
+            .plan
+            .as_ref()
+            .unwrap_or_else(|e| panic!("{}: {e}", row.case.label));
+        assert!(pivot::core::plan::usable(p), "{}", row.case.label);
+        let base = row.baseline.as_ref().unwrap();
+        // Pivoting beats pick-and-place on the 180-degree rows, which need two pick-and-places.
+        if row.case.label.contains("180") {
+            assert_eq!(base.pick_places, 2);
+            assert!(p.run.timeline.total() < base.total, "{}", row.case.label);
+        }
+    }
+    // The two rectangular 180-degree rows use the long and the short axis.
+    let axes: Vec<Vector3> = rows[5..7]
+        .iter()
+        .map(|r| r.plan.as_ref().unwrap().grasp.rotation.axis)
+        .collect();
+    assert!(
+        axes[0].x.abs() > 0.999 && axes[1].y.abs() > 0.999,
+        "{axes:?}"
+    );
+}

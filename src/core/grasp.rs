@@ -441,27 +441,7 @@ impl<'a> GraspPlanner<'a> {
                 }
             }
         }
-        let best = options
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| o.feasible)
-            .max_by(|(_, a), (_, b)| {
-                let ma = a
-                    .grasp
-                    .as_ref()
-                    .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
-                let mb = b
-                    .grasp
-                    .as_ref()
-                    .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
-                // Prefer quasi-static options with a comfortable margin, then the larger margin.
-                let easy =
-                    |o: &GraspReport, m: Real| !o.needs_dynamics && m >= QUASI_STATIC_PREFERENCE;
-                (easy(a, ma), ma)
-                    .partial_cmp(&(easy(b, mb), mb))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-            })
-            .map(|(i, _)| i);
+        let best = best_option_index(&options);
         PivotAnalysis {
             start,
             goal,
@@ -1224,6 +1204,30 @@ impl<'a> GraspPlanner<'a> {
         }
         out
     }
+}
+
+/// The best feasible option: a quasi-static one whose capture margin is at least
+/// [`QUASI_STATIC_PREFERENCE`], else the largest capture margin.
+pub fn best_option_index(options: &[GraspReport]) -> Option<usize> {
+    options
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.feasible)
+        .max_by(|(_, a), (_, b)| {
+            let ma = a
+                .grasp
+                .as_ref()
+                .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
+            let mb = b
+                .grasp
+                .as_ref()
+                .map_or(Real::NEG_INFINITY, |g| g.capture_margin);
+            let easy = |o: &GraspReport, m: Real| !o.needs_dynamics && m >= QUASI_STATIC_PREFERENCE;
+            (easy(a, ma), ma)
+                .partial_cmp(&(easy(b, mb), mb))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .map(|(i, _)| i)
 }
 
 /// Analyses every ordered pair of distinct stable poses (the pivot matrix), ordered by start

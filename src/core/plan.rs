@@ -131,6 +131,10 @@ pub struct PlanOptions {
     pub simulation_budget: usize,
     /// Largest Coulomb fingertip torque sampled (N m).
     pub max_coulomb: Real,
+    /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
+    /// long or the short axis of a 180-degree pivot.
+    #[serde(skip)]
+    pub axis: Option<super::Vector3>,
 }
 
 impl Default for PlanOptions {
@@ -153,6 +157,7 @@ impl Default for PlanOptions {
             required_margin: 10f64.to_radians(),
             simulation_budget: 4000,
             max_coulomb: 2e-3,
+            axis: None,
         }
     }
 }
@@ -429,7 +434,15 @@ pub fn plan_pivot(
         return Err(PlanError::SamePose(start));
     }
     let planner = GraspPlanner::new(block, stability, gripper, options.grasp.clone());
-    let analysis = planner.analyze(start, goal);
+    let mut analysis = planner.analyze(start, goal);
+    if let Some(axis) = options.axis {
+        // Keep only the options whose grasp axis is the one asked for (within 1 degree).
+        let axis = axis.normalize();
+        analysis
+            .options
+            .retain(|o| o.rotation.axis.dot(&axis).abs() > 1f64.to_radians().cos());
+        analysis.best = super::grasp::best_option_index(&analysis.options);
+    }
     let Some(report) = analysis.best_option().cloned() else {
         let mut reasons: Vec<String> = Vec::new();
         for o in &analysis.options {
@@ -629,4 +642,118 @@ fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustRepor
             0.0
         },
     }
+}
+
+/// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand
+/// keeps its clearance.
+pub fn usable(p: &PivotPlan) -> bool {
+    p.run.outcome.success
+        && p.run.grip_holds
+        && !p.run.jammed
+        && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9
+}
+
+/// One entry of the plan matrix.
+#[derive(Debug, Clone)]
+pub struct MatrixEntry {
+    /// Start facet.
+    pub start: usize,
+    /// Goal facet.
+    pub goal: usize,
+    /// The plan, or why there is none.
+    pub plan: Result<PivotPlan, PlanError>,
+}
+
+/// Plans every ordered pair of distinct stable poses, in parallel (rayon), in pair order.
+pub fn plan_matrix(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    robot: &Robot,
+    options: &PlanOptions,
+) -> Vec<MatrixEntry> {
+    use rayon::prelude::*;
+    let facets: Vec<usize> = stability.poses.iter().map(|p| p.facet).collect();
+    let pairs: Vec<(usize, usize)> = facets
+        .iter()
+        .flat_map(|&s| {
+            facets
+                .iter()
+                .filter(move |&&g| g != s)
+                .map(move |&g| (s, g))
+        })
+        .collect();
+    pairs
+        .par_iter()
+        .map(|&(start, goal)| MatrixEntry {
+            start,
+            goal,
+            plan: plan_pivot(block, stability, gripper, robot, start, goal, options),
+        })
+        .collect()
+}
+
+/// The fastest sequence of usable pivots from `start` to `goal` by total action time
+/// (Dijkstra over the plan matrix), for when no direct pivot works. Returns the facets visited
+/// (start first) and the plans.
+pub fn plan_sequence(
+    matrix: Vec<MatrixEntry>,
+    start: usize,
+    goal: usize,
+) -> Option<(Vec<usize>, Vec<PivotPlan>)> {
+    use std::collections::BTreeMap;
+    let mut edges: BTreeMap<usize, Vec<(usize, Real, PivotPlan)>> = BTreeMap::new();
+    for e in matrix {
+        if let Ok(p) = e.plan {
+            if usable(&p) {
+                let w = p.run.timeline.total();
+                edges.entry(e.start).or_default().push((e.goal, w, p));
+            }
+        }
+    }
+    // Dijkstra on a handful of nodes: a linear scan for the nearest unsettled node suffices.
+    let mut dist: BTreeMap<usize, (Real, Option<(usize, usize)>)> = BTreeMap::new();
+    dist.insert(start, (0.0, None));
+    let mut done: Vec<usize> = Vec::new();
+    loop {
+        let next = dist
+            .iter()
+            .filter(|(n, _)| !done.contains(n))
+            .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0).then(a.0.cmp(b.0)))
+            .map(|(n, d)| (*n, d.0));
+        let Some((node, d)) = next else { break };
+        done.push(node);
+        if node == goal {
+            break;
+        }
+        for (i, (to, w, _)) in edges
+            .get(&node)
+            .map(Vec::as_slice)
+            .unwrap_or(&[])
+            .iter()
+            .enumerate()
+        {
+            let nd = d + w;
+            if dist.get(to).is_none_or(|(old, _)| nd < *old) {
+                dist.insert(*to, (nd, Some((node, i))));
+            }
+        }
+    }
+    dist.get(&goal)?;
+    let mut hops = Vec::new();
+    let mut cur = goal;
+    while let Some(&(_, Some((prev, i)))) = dist.get(&cur) {
+        hops.push((prev, i));
+        cur = prev;
+    }
+    hops.reverse();
+    let mut facets = vec![start];
+    let mut plans = Vec::new();
+    for (from, i) in hops {
+        let list = edges.get_mut(&from)?;
+        let (to, _, p) = list[i].clone();
+        facets.push(to);
+        plans.push(p);
+    }
+    Some((facets, plans))
 }

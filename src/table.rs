@@ -1,0 +1,193 @@
+//! The paper's Table I reproduced: its seven cases planned with our planner beside the modelled
+//! pick-and-place baseline and the paper's measured means (`shared/reference/paper-results.md`).
+//!
+//! Mapping of the paper's rows (the paper gives no block dimensions, see `assets/blocks/`):
+//! Tri 90 = leg to leg (the symmetric sides); Tri 315 = leg to hypotenuse taken the long way
+//! round (225 degrees for the baseline; the pivot itself takes the planner's way); Squ 90 = long
+//! face to the adjacent end face; Squ 180 = long face to the opposite long face; Rect 90 =
+//! largest face to the adjacent smaller side; the two Rect 180 rows = opposite largest faces
+//! about the long axis and about the short axis.
+
+use crate::core::baseline::{pick_and_place, BaselineOptions, BaselineTime};
+use crate::core::gripper::Gripper;
+use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
+use crate::core::robot::Robot;
+use crate::core::stable::Stability;
+use crate::core::{Real, Vector3};
+use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
+
+/// One row of Table I.
+#[derive(Debug, Clone)]
+pub struct TableCase {
+    /// The paper's label.
+    pub label: &'static str,
+    /// Built-in block name.
+    pub block: &'static str,
+    /// Start down direction (object frame).
+    pub from: Vector3,
+    /// Goal down direction.
+    pub to: Vector3,
+    /// Grasp axis restriction (the 180-degree rows of the rectangular prism).
+    pub axis: Option<Vector3>,
+    /// Rotation the baseline performs when it differs from the pivot's (rad).
+    pub baseline_angle: Option<Real>,
+    /// What the row means.
+    pub note: &'static str,
+    /// The paper's pick-and-place mean (s).
+    pub paper_pick_place: Real,
+    /// The paper's pivoting mean (s).
+    pub paper_pivot: Real,
+}
+
+/// A planned row.
+#[derive(Debug)]
+pub struct TableRow {
+    /// The case.
+    pub case: TableCase,
+    /// Our plan.
+    pub plan: Result<PivotPlan, PlanError>,
+    /// Our baseline.
+    pub baseline: Option<BaselineTime>,
+}
+
+/// The seven cases with the paper's figures.
+pub fn cases() -> Vec<TableCase> {
+    let c = |label, block, from, to, axis, baseline_angle, note, paper_pick_place, paper_pivot| {
+        TableCase {
+            label,
+            block,
+            from,
+            to,
+            axis,
+            baseline_angle,
+            note,
+            paper_pick_place,
+            paper_pivot,
+        }
+    };
+    let (x, y, z) = (Vector3::x(), Vector3::y(), Vector3::z());
+    vec![
+        c(
+            "Tri. 90",
+            "tri",
+            -z,
+            -x,
+            None,
+            None,
+            "leg to leg (the symmetric sides)",
+            7.23,
+            5.31,
+        ),
+        c(
+            "Tri. 315",
+            "tri",
+            -z,
+            Vector3::new(1.0, 0.0, 1.0),
+            None,
+            Some(225f64.to_radians()),
+            "leg to hypotenuse; the baseline turns the long way round (225 deg)",
+            12.79,
+            5.46,
+        ),
+        c(
+            "Squ. 90",
+            "square",
+            -z,
+            x,
+            None,
+            None,
+            "long face to the adjacent end face",
+            8.45,
+            5.94,
+        ),
+        c(
+            "Squ. *180",
+            "square",
+            -z,
+            z,
+            None,
+            None,
+            "long face to the opposite long face",
+            17.37,
+            4.50,
+        ),
+        c(
+            "Rect. 90",
+            "rect",
+            -z,
+            -y,
+            None,
+            None,
+            "largest face to the adjacent smaller side",
+            7.75,
+            6.13,
+        ),
+        c(
+            "Rect. *180",
+            "rect",
+            -z,
+            z,
+            Some(x),
+            None,
+            "opposite largest faces about the long axis",
+            14.66,
+            4.43,
+        ),
+        c(
+            "Rect. *180",
+            "rect",
+            -z,
+            z,
+            Some(y),
+            None,
+            "opposite largest faces about the short axis",
+            17.33,
+            5.48,
+        ),
+    ]
+}
+
+/// Plans every case.
+pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, BlockFileError> {
+    let mut rows = Vec::new();
+    for case in cases() {
+        let block = BlockFile::builtin(case.block)?.build(&Overrides::default())?;
+        let stability = Stability::new(&block);
+        let (f, g) = (
+            block.facet_nearest_normal(&case.from),
+            block.facet_nearest_normal(&case.to),
+        );
+        let options = PlanOptions {
+            axis: case.axis,
+            ..PlanOptions::default()
+        };
+        let plan = plan_pivot(&block, &stability, gripper, robot, f, g, &options);
+        let baseline = plan.as_ref().ok().map(|p| {
+            let width = p.grasp.grasp.as_ref().map_or(0.0, |g| g.width);
+            let angle = case.baseline_angle.unwrap_or(p.grasp.rotation.angle);
+            pick_and_place(angle, width, gripper, robot, &BaselineOptions::default())
+        });
+        rows.push(TableRow {
+            case,
+            plan,
+            baseline,
+        });
+    }
+    Ok(rows)
+}
+
+/// Why our figures differ from the paper's.
+pub const TABLE_NOTES: &str = "
+Why the figures differ:
+- Gripper time dominates the paper's measurements (4.84 s for a full open and close of the
+  Robotiq). Our pivots open and close only by the approach margin (10 mm a side), so the
+  gripper takes about 0.6 s each way; the paper's pivots, which take 4.4-6.1 s, evidently
+  opened much wider.
+- Our baseline is a model, not the paper's hand-coded programs: each pick-and-place opens to
+  the full stroke, moves at 0.5 m/s and turns the wrist at its rated 360 deg/s. The paper's
+  arm ran slower and needed care (and, for the triangle's 315 row, a fixture) to keep the wrist
+  off the table, which our model does not charge for.
+- 180-degree rows: the paper swung the block over dynamically; our planner prefers a
+  quasi-static grasp below the COM where one is feasible (the block falls over by gravity), and
+  the baseline needs two pick-and-places, as the paper's did.
+";
