@@ -64,7 +64,7 @@ impl Default for OptimOptions {
             fd_step: 1e-4,
             gradient_tol: 1e-5,
             cost_tol: 1e-6,
-            polish_budget: 80,
+            polish_budget: 150,
         }
     }
 }
