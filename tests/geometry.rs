@@ -317,14 +317,7 @@ fn curved_surface_does_not_chain_into_one_facet() {
 #[test]
 fn l_shaped_part_uses_the_solid_not_the_hull() {
     // L profile in x-z: a 100 x 20 mm foot and a 20 x 60 mm upright, 100 mm deep along y.
-    let profile = [
-        [0.0, 0.0],
-        [0.1, 0.0],
-        [0.1, 0.02],
-        [0.02, 0.02],
-        [0.02, 0.08],
-        [0.0, 0.08],
-    ];
+    let profile = L_PROFILE;
     let m = prism_mesh(&profile, 0.1);
     let b = block(&m);
     assert!(b.closed);

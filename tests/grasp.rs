@@ -21,6 +21,18 @@ fn pivot(mesh: &Mesh, gripper: &Gripper, from: Vector3, to: Vector3) -> (Block, 
     (b, a)
 }
 
+/// The built-in triangular prism's mesh.
+fn tri_mesh() -> Mesh {
+    match pivot::io::blocks::BlockFile::builtin("tri")
+        .unwrap()
+        .shape()
+        .unwrap()
+    {
+        pivot::io::blocks::Shape::Mesh(m) => m,
+        pivot::io::blocks::Shape::Points(_) => unreachable!("the prism is a mesh"),
+    }
+}
+
 fn adjustment(r: &GraspReport, c: Check) -> Option<&pivot::core::grasp::Adjustment> {
     r.adjustments.iter().find(|a| a.check == c)
 }
@@ -112,16 +124,11 @@ fn slip_is_rejected_on_a_thin_plate() {
 fn table_collision_is_fixed_by_moving_up() {
     // Leg to hypotenuse of the triangular prism: the grasp lands 7 mm above the table, the
     // finger ends 6 mm below the tips: moved up until 2 mm clear.
-    let b = pivot::io::blocks::BlockFile::builtin("tri")
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let s = Stability::new(&b);
-    let gr = Gripper::default();
-    let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
-    let a = planner.analyze(
-        b.facet_nearest_normal(&-Vector3::z()),
-        b.facet_nearest_normal(&Vector3::new(1.0, 0.0, 1.0)),
+    let (_, a) = pivot(
+        &tri_mesh(),
+        &Gripper::default(),
+        -Vector3::z(),
+        Vector3::new(1.0, 0.0, 1.0),
     );
     let r = &a.options[0];
     let adj = adjustment(r, Check::Table).expect("table adjustment");
@@ -221,16 +228,11 @@ fn too_wide_is_rejected_without_adjustment() {
 #[test]
 fn no_parallel_faces_is_rejected() {
     // Leg to triangular end of the right prism: the axis runs from the -x leg to the hypotenuse.
-    let b = pivot::io::blocks::BlockFile::builtin("tri")
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let s = Stability::new(&b);
-    let gr = Gripper::default();
-    let planner = GraspPlanner::new(&b, &s, &gr, GraspOptions::default());
-    let a = planner.analyze(
-        b.facet_nearest_normal(&-Vector3::z()),
-        b.facet_nearest_normal(&-Vector3::y()),
+    let (_, a) = pivot(
+        &tri_mesh(),
+        &Gripper::default(),
+        -Vector3::z(),
+        -Vector3::y(),
     );
     let r = &a.options[0];
     let d = check(r, Check::Dimensions);
@@ -339,14 +341,7 @@ fn candidates_carry_each_failure_kind() {
 fn contacts_lie_on_the_real_surface_of_a_non_convex_part() {
     // The L prism (foot 100 x 20 mm, upright 20 x 60 mm, 100 mm deep along y): its caps are
     // L-shaped faces; the hull's caps are pentagons spanning the notch.
-    let profile = [
-        [0.0, 0.0],
-        [0.1, 0.0],
-        [0.1, 0.02],
-        [0.02, 0.02],
-        [0.02, 0.08],
-        [0.0, 0.08],
-    ];
+    let profile = L_PROFILE;
     let b = block(&prism_mesh(&profile, 0.1));
     let s = Stability::new(&b);
     let gr = Gripper::default();

@@ -1240,16 +1240,7 @@ pub fn pivot_matrix(
 ) -> Vec<PivotAnalysis> {
     use rayon::prelude::*;
     let planner = GraspPlanner::new(block, stability, gripper, options.clone());
-    let facets: Vec<usize> = stability.poses.iter().map(|p| p.facet).collect();
-    let pairs: Vec<(usize, usize)> = facets
-        .iter()
-        .flat_map(|&s| {
-            facets
-                .iter()
-                .filter(move |&&g| g != s)
-                .map(move |&g| (s, g))
-        })
-        .collect();
+    let pairs = stability.ordered_pairs();
     // Pairs are independent; rayon keeps the output in pair order.
     pairs
         .par_iter()

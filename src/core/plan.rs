@@ -673,16 +673,7 @@ pub fn plan_matrix(
     options: &PlanOptions,
 ) -> Vec<MatrixEntry> {
     use rayon::prelude::*;
-    let facets: Vec<usize> = stability.poses.iter().map(|p| p.facet).collect();
-    let pairs: Vec<(usize, usize)> = facets
-        .iter()
-        .flat_map(|&s| {
-            facets
-                .iter()
-                .filter(move |&&g| g != s)
-                .map(move |&g| (s, g))
-        })
-        .collect();
+    let pairs = stability.ordered_pairs();
     pairs
         .par_iter()
         .map(|&(start, goal)| MatrixEntry {

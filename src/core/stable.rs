@@ -238,6 +238,21 @@ impl Stability {
         }
     }
 
+    /// Every ordered pair of distinct stable poses (start facet, goal facet), by start then goal:
+    /// the order of the grasp and plan matrices.
+    pub fn ordered_pairs(&self) -> Vec<(usize, usize)> {
+        let facets: Vec<usize> = self.poses.iter().map(|p| p.facet).collect();
+        facets
+            .iter()
+            .flat_map(|&s| {
+                facets
+                    .iter()
+                    .filter(move |&&g| g != s)
+                    .map(move |&g| (s, g))
+            })
+            .collect()
+    }
+
     /// Sum of all drop probabilities (1 up to rounding).
     pub fn total_probability(&self) -> Real {
         self.poses.iter().map(|p| p.probability).sum()

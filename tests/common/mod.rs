@@ -8,6 +8,17 @@ use rand::{Rng, SeedableRng};
 #[allow(unused_imports)]
 pub use pivot::io::blocks::{box_mesh, icosphere_mesh, prism_mesh};
 
+/// The L profile (x-z, m): a 100 x 20 mm foot and a 20 x 60 mm upright; extruded along y it is
+/// the non-convex test part.
+pub const L_PROFILE: [[f64; 2]; 6] = [
+    [0.0, 0.0],
+    [0.1, 0.0],
+    [0.1, 0.02],
+    [0.02, 0.02],
+    [0.02, 0.08],
+    [0.0, 0.08],
+];
+
 /// A deterministic RNG for a test.
 pub fn rng(seed: u64) -> rand::rngs::StdRng {
     rand::rngs::StdRng::seed_from_u64(seed)
