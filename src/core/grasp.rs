@@ -1025,27 +1025,7 @@ impl<'a> GraspPlanner<'a> {
         let dims = self.dimensions(&fr, &contacts);
         let (cap, hang, hang_pose, margin) = self.capture(&fr, &q);
         let (checks, grasp) = match contacts {
-            Ok(cs) if !dims.passed => {
-                let na = |check: Check| CheckResult {
-                    check,
-                    passed: false,
-                    value: Real::NAN,
-                    limit: Real::NAN,
-                    detail: "not evaluated: the contacts are unusable".into(),
-                };
-                let _ = cs;
-                (
-                    vec![
-                        na(Check::Table),
-                        na(Check::Rotation),
-                        na(Check::Slip),
-                        dims,
-                        cap,
-                    ],
-                    None,
-                )
-            }
-            Ok(cs) => {
+            Ok(cs) if dims.passed => {
                 let slip = self.slip(&cs);
                 let table = self.table(&fr, &cs);
                 let (rotc, _) = self.rotation_check(&fr, &cs);
@@ -1066,13 +1046,19 @@ impl<'a> GraspPlanner<'a> {
                 };
                 (vec![table, rotc, slip, dims, cap], Some(grasp))
             }
-            Err(_) => {
+            other => {
+                // Without usable contacts the other checks have nothing to measure.
+                let why = if other.is_ok() {
+                    "not evaluated: the contacts are unusable"
+                } else {
+                    "not evaluated: no contacts"
+                };
                 let na = |check: Check| CheckResult {
                     check,
                     passed: false,
                     value: Real::NAN,
                     limit: Real::NAN,
-                    detail: "not evaluated: no contacts".into(),
+                    detail: why.into(),
                 };
                 (
                     vec![
