@@ -227,6 +227,42 @@ fn wrap(a: Real) -> Real {
     x
 }
 
+/// Convex hull of planar points (Andrew's monotone chain), counter-clockwise, dropping points
+/// within `tol` of a hull edge.
+pub fn convex_hull_2d(points: &[P2], tol: Real) -> Vec<P2> {
+    let mut p: Vec<P2> = points.to_vec();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    p.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) <= tol);
+    if p.len() < 3 {
+        return p;
+    }
+    let cross =
+        |o: &P2, a: &P2, b: &P2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+    let keep = |h: &[P2], q: &P2| {
+        let (a, b) = (h[h.len() - 2], h[h.len() - 1]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(Real::MIN_POSITIVE);
+        cross(&a, &b, q) / len > tol
+    };
+    let mut lower: Vec<P2> = Vec::new();
+    for q in &p {
+        while lower.len() >= 2 && !keep(&lower, q) {
+            lower.pop();
+        }
+        lower.push(*q);
+    }
+    let mut upper: Vec<P2> = Vec::new();
+    for q in p.iter().rev() {
+        while upper.len() >= 2 && !keep(&upper, q) {
+            upper.pop();
+        }
+        upper.push(*q);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
 fn rot2(phi: Real, v: P2) -> P2 {
     let (s, c) = phi.sin_cos();
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
@@ -267,12 +303,14 @@ impl PivotSetup {
         let c = plane(&com_rel);
         let l = c[0].hypot(c[1]);
         let phi0 = c[0].atan2(-c[1]);
-        let outline = block
+        // Only the projection's own hull matters in the plane: fewer points per step.
+        let projected: Vec<P2> = block
             .hull
             .vertices
             .iter()
             .map(|v| rot2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
             .collect();
+        let outline = convex_hull_2d(&projected, 1e-9 * block.size);
         let inertia = (n.transpose() * block.mass.inertia * n)[(0, 0)];
         let ns = block.facets[start].normal;
         let target_down = match report.strategy {
@@ -643,4 +681,27 @@ fn fall(
 /// Wraps an angle difference into (-pi, pi].
 pub fn angle_diff(a: Real, b: Real) -> Real {
     wrap(a - b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::convex_hull_2d;
+
+    #[test]
+    fn planar_hull_keeps_corners_only() {
+        // A box's eight corners project onto four points (twice each), plus an edge midpoint
+        // and an interior point.
+        let pts = [
+            [0.0, 0.0],
+            [0.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 0.0],
+            [2.0, 1.0],
+            [0.0, 1.0],
+            [1.0, 0.0],
+            [1.0, 0.5],
+        ];
+        let h = convex_hull_2d(&pts, 1e-12);
+        assert_eq!(h, vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]);
+    }
 }
