@@ -336,7 +336,6 @@ fn describe_plan(
     p: &pivot::core::plan::PivotPlan,
     out: Option<&std::path::Path>,
 ) -> Result<String> {
-    let file = PlanFile::from_plan(p, block, gripper, robot);
     let g = p.grasp.grasp.as_ref().expect("plans have grasps");
     let o = &p.run.outcome;
     let base = pick_and_place(
@@ -424,7 +423,7 @@ fn describe_plan(
         p.cost.total
     );
     if let Some(path) = out {
-        file.save(path)?;
+        PlanFile::from_plan(p, block, gripper, robot).save(path)?;
         let _ = writeln!(text, "  wrote {}", path.display());
     }
     Ok(text)
