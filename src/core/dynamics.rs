@@ -32,6 +32,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::scalar::Scalar;
 use super::trajectory::{Executed, Kinematics, P2};
 use super::Real;
 
@@ -151,11 +152,20 @@ pub trait ArmMotion {
     fn at(&self, t: Real) -> Kinematics;
     /// Instants where the acceleration may jump.
     fn breakpoints(&self) -> Vec<Real>;
+    /// Kinematics at `t` from the motion phase that holds `anchor` (see
+    /// [`Executed::at_in`]); by default the plain value at `t`.
+    fn at_in(&self, t: Real, anchor: Real) -> Kinematics {
+        let _ = anchor;
+        self.at(t)
+    }
 }
 
 impl ArmMotion for Executed {
     fn at(&self, t: Real) -> Kinematics {
         Executed::at(self, t)
+    }
+    fn at_in(&self, t: Real, anchor: Real) -> Kinematics {
+        Executed::at_in(self, t, anchor)
     }
     fn breakpoints(&self) -> Vec<Real> {
         Executed::breakpoints(self)
@@ -231,30 +241,15 @@ impl<'a> Simulator<'a> {
 
     /// Free-mode torques other than the contact: `f` in the module docs, Coulomb as kinetic.
     fn free_torque(&self, phi: Real, omega: Real, k: &Kinematics) -> (Real, Real) {
-        let b = self.body;
-        let (s, c) = phi.sin_cos();
-        let drive = -b.mass * b.arm * (k.a[0] * c + k.a[1] * s)
-            - b.mass * G * b.arm * s
-            - self.params.damping * omega;
-        (drive, self.params.coulomb)
+        (
+            free_drive(self.body, self.params, phi, omega, k),
+            self.params.coulomb,
+        )
     }
 
     /// Angular acceleration in free mode, with Coulomb sticking when at rest.
     fn free_accel(&self, phi: Real, omega: Real, k: &Kinematics) -> Real {
-        let (drive, tc) = self.free_torque(phi, omega, k);
-        let m = self.body.axis_inertia();
-        if m <= 0.0 {
-            return 0.0;
-        }
-        if omega == 0.0 {
-            if drive.abs() <= tc {
-                0.0
-            } else {
-                (drive - tc * drive.signum()) / m
-            }
-        } else {
-            (drive - tc * omega.signum()) / m
-        }
+        free_acceleration(self.body, self.params, phi, omega, k)
     }
 
     /// Contact mode: angular acceleration and normal force with vertex `v` on the table.
@@ -303,7 +298,10 @@ impl<'a> Simulator<'a> {
     }
 
     fn rk4(&self, arm: &dyn ArmMotion, s: &State, h: Real) -> State {
-        let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at(t));
+        // Every stage uses the acceleration of the phase this step lies in (steps never cross
+        // a breakpoint), so a step ending on one keeps its own phase's acceleration.
+        let mid = s.t + 0.5 * h;
+        let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at_in(t, mid));
         let t = s.t;
         let (p, w) = (s.phi, s.omega);
         let k1p = w;
@@ -649,6 +647,108 @@ enum Pending {
     LiftOff,
     Singular,
     Touch(usize),
+}
+
+/// The free-mode driving torque (N m): inertial forcing by the arm, gravity and viscous damping,
+/// the left of the equation of motion moved right. Generic so that the same arithmetic yields
+/// exact derivatives with [`crate::core::scalar::Dual`].
+pub fn free_drive<S: Scalar>(
+    body: &PlanarBody,
+    params: &DynamicsParams,
+    phi: S,
+    omega: S,
+    k: &Kinematics<S>,
+) -> S {
+    let (s, c) = (phi.sin(), phi.cos());
+    let ml = S::cst(body.mass * body.arm);
+    -ml * (k.a[0] * c + k.a[1] * s)
+        - S::cst(body.mass * G * body.arm) * s
+        - S::cst(params.damping) * omega
+}
+
+/// Free-mode angular acceleration (rad/s^2) with Coulomb fingertip friction, sticking when at
+/// rest and the other torques are within `tau_c`.
+pub fn free_acceleration<S: Scalar>(
+    body: &PlanarBody,
+    params: &DynamicsParams,
+    phi: S,
+    omega: S,
+    k: &Kinematics<S>,
+) -> S {
+    let drive = free_drive(body, params, phi, omega, k);
+    let m = body.axis_inertia();
+    let tc = params.coulomb;
+    if m <= 0.0 {
+        return S::cst(0.0);
+    }
+    let m = S::cst(m);
+    if omega.re() == 0.0 {
+        if drive.re().abs() <= tc {
+            S::cst(0.0)
+        } else {
+            (drive - S::cst(tc * drive.re().signum())) / m
+        }
+    } else {
+        (drive - S::cst(tc * omega.re().signum())) / m
+    }
+}
+
+/// Free-mode simulation over the generic time law: the same step rule as [`Simulator::run`]
+/// (RK4 steps of `params.step`, cut onto the time law's breakpoints, which here carry their
+/// dependence on the path), without Coulomb sticking or table contact. Evaluated with
+/// [`crate::core::scalar::Dual`] it gives exact derivatives of the production simulation of a
+/// hanging block, against which the optimiser's finite differences are checked.
+pub fn free_swing<S: Scalar>(
+    body: &PlanarBody,
+    params: &DynamicsParams,
+    arm: &Executed<S>,
+    phi0: S,
+    t0: Real,
+    t_end: Real,
+) -> (S, S) {
+    let f = |t: S, phi: S, om: S, mid: Real| {
+        free_acceleration(body, params, phi, om, &arm.at_in(t, mid))
+    };
+    let mut breaks: Vec<S> = arm
+        .breakpoints_exact()
+        .into_iter()
+        .filter(|b| b.re() > t0 && b.re() < t_end)
+        .collect();
+    breaks.push(S::cst(t_end));
+    breaks.sort_by(|a, b| a.re().total_cmp(&b.re()));
+    let (mut t, mut p, mut w) = (S::cst(t0), phi0, S::cst(0.0));
+    let mut bi = 0;
+    let half = S::cst(0.5);
+    let sixth = S::cst(1.0 / 6.0);
+    let two = S::cst(2.0);
+    while t.re() < t_end - 1e-12 {
+        while bi < breaks.len() && breaks[bi].re() <= t.re() + 1e-12 {
+            bi += 1;
+        }
+        let limit = breaks.get(bi).copied().unwrap_or(S::cst(t_end));
+        let gap = limit - t;
+        // The last step of an interval ends exactly on the breakpoint, carrying the
+        // breakpoint's dependence on the path (a full step that lands there by rounding would
+        // leave the clock's derivative behind).
+        let h = if gap.re() <= params.step * (1.0 + 1e-9) {
+            gap.max_s(S::cst(1e-9))
+        } else {
+            S::cst(params.step)
+        };
+        let mid = t.re() + 0.5 * h.re();
+        let k1p = w;
+        let k1w = f(t, p, w, mid);
+        let k2p = w + half * h * k1w;
+        let k2w = f(t + half * h, p + half * h * k1p, k2p, mid);
+        let k3p = w + half * h * k2w;
+        let k3w = f(t + half * h, p + half * h * k2p, k3p, mid);
+        let k4p = w + h * k3w;
+        let k4w = f(t + h, p + h * k3p, k4p, mid);
+        p = p + h * sixth * (k1p + two * k2p + two * k3p + k4p);
+        w = w + h * sixth * (k1w + two * k2w + two * k3w + k4w);
+        t = t + h;
+    }
+    (p, w)
 }
 
 /// Mechanical energy of the block in free mode with the arm at rest (J): kinetic energy of the

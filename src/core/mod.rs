@@ -9,6 +9,7 @@ pub mod gripper;
 pub mod optimize;
 pub mod plan;
 pub mod robot;
+pub mod scalar;
 pub mod sphere;
 pub mod stable;
 pub mod trajectory;

@@ -16,6 +16,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::scalar::Scalar;
 use super::Real;
 
 /// The controller's velocity profile per segment.
@@ -57,56 +58,58 @@ pub enum TrajectoryError {
 }
 
 #[derive(Debug, Clone, PartialEq)]
-struct Segment {
-    t0: Real,
-    p0: P2,
-    dir: P2,
-    length: Real,
-    v: Real,
+struct Segment<S> {
+    t0: S,
+    p0: [S; 2],
+    dir: [S; 2],
+    length: S,
+    v: S,
     /// Duration of the speed-up (and of the slow-down) phase.
-    ramp: Real,
-    cruise: Real,
+    ramp: S,
+    cruise: S,
 }
 
-impl Segment {
-    fn duration(&self) -> Real {
-        2.0 * self.ramp + self.cruise
+impl<S: Scalar> Segment<S> {
+    fn duration(&self) -> S {
+        S::cst(2.0) * self.ramp + self.cruise
     }
 }
 
-/// A trajectory as executed: waypoints, per-segment speeds and the time law.
+/// A trajectory as executed: waypoints, per-segment speeds and the time law. Generic over the
+/// scalar so that the same code gives exact derivatives with [`crate::core::scalar::Dual`];
+/// production uses `f64`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Executed {
-    segments: Vec<Segment>,
+pub struct Executed<S = Real> {
+    segments: Vec<Segment<S>>,
     law: TimeLaw,
-    accel: Real,
-    start: P2,
-    end: P2,
-    t_end: Real,
+    accel: S,
+    start: [S; 2],
+    end: [S; 2],
+    t_end: S,
 }
 
 /// Position, velocity and acceleration of the grasp axis at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Kinematics {
+pub struct Kinematics<S = Real> {
     /// Position (m).
-    pub p: P2,
+    pub p: [S; 2],
     /// Velocity (m/s).
-    pub v: P2,
+    pub v: [S; 2],
     /// Acceleration (m/s^2).
-    pub a: P2,
+    pub a: [S; 2],
 }
 
-impl Executed {
+impl<S: Scalar> Executed<S> {
     /// Times a path: `points` (m), one commanded `speed` per segment (m/s, capped at
     /// `max_speed`), acceleration `accel` (m/s^2), starting at time `t0`.
     pub fn new(
-        points: &[P2],
-        speeds: &[Real],
+        points: &[[S; 2]],
+        speeds: &[S],
         max_speed: Real,
-        accel: Real,
+        accel: S,
         law: TimeLaw,
-        t0: Real,
-    ) -> Result<Executed, TrajectoryError> {
+        t0: S,
+    ) -> Result<Executed<S>, TrajectoryError> {
         if points.len() < 2 {
             return Err(TrajectoryError::TooFewWaypoints(points.len()));
         }
@@ -116,50 +119,52 @@ impl Executed {
                 segments: points.len() - 1,
             });
         }
-        for (what, value) in [("acceleration", accel), ("maximum speed", max_speed)] {
+        for (what, value) in [("acceleration", accel.re()), ("maximum speed", max_speed)] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(TrajectoryError::Bad { what, value });
             }
         }
+        let zero = S::cst(0.0);
         let mut t = t0;
         let mut segments = Vec::with_capacity(speeds.len());
         for (i, &speed) in speeds.iter().enumerate() {
-            if !(speed.is_finite() && speed > 0.0) {
+            if !(speed.re().is_finite() && speed.re() > 0.0) {
                 return Err(TrajectoryError::Bad {
                     what: "segment speed",
-                    value: speed,
+                    value: speed.re(),
                 });
             }
             let (p0, p1) = (points[i], points[i + 1]);
-            if !(p0.iter().chain(&p1).all(|c| c.is_finite())) {
+            if !(p0.iter().chain(&p1).all(|c| c.re().is_finite())) {
                 return Err(TrajectoryError::Bad {
                     what: "waypoint coordinate",
                     value: Real::NAN,
                 });
             }
             let d = [p1[0] - p0[0], p1[1] - p0[1]];
-            let length = d[0].hypot(d[1]);
-            let dir = if length > 0.0 {
+            let length = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            let moving = length.re() > 0.0;
+            let dir = if moving {
                 [d[0] / length, d[1] / length]
             } else {
-                [0.0, 0.0]
+                [zero, zero]
             };
-            let vcmd = speed.min(max_speed);
+            let vcmd = speed.min_s(S::cst(max_speed));
             // Distance used by the two ramps at speed v: trapezoid v^2/a, sine-squared 2 v^2/a.
-            let k = match law {
+            let k = S::cst(match law {
                 TimeLaw::Trapezoid => 1.0,
                 TimeLaw::JerkLimited => 2.0,
-            };
-            let v = if length <= 0.0 {
-                0.0
+            });
+            let v = if moving {
+                vcmd.min_s((accel * length / k).sqrt())
             } else {
-                vcmd.min((accel * length / k).sqrt())
+                zero
             };
-            let ramp = if v > 0.0 { k * v / accel } else { 0.0 };
-            let cruise = if v > 0.0 {
-                ((length - k * v * v / accel) / v).max(0.0)
+            let ramp = if v.re() > 0.0 { k * v / accel } else { zero };
+            let cruise = if v.re() > 0.0 {
+                ((length - k * v * v / accel) / v).max_s(zero)
             } else {
-                0.0
+                zero
             };
             let seg = Segment {
                 t0: t,
@@ -170,7 +175,7 @@ impl Executed {
                 ramp,
                 cruise,
             };
-            t += seg.duration();
+            t = t + seg.duration();
             segments.push(seg);
         }
         Ok(Executed {
@@ -184,18 +189,18 @@ impl Executed {
     }
 
     /// Time at which the last segment stops (s).
-    pub fn end_time(&self) -> Real {
+    pub fn end_time(&self) -> S {
         self.t_end
     }
 
     /// Time at which the first segment starts (s).
-    pub fn start_time(&self) -> Real {
+    pub fn start_time(&self) -> S {
         self.segments.first().map_or(self.t_end, |s| s.t0)
     }
 
-    /// Instants where the acceleration may jump (segment and phase boundaries): integrators
-    /// step onto these exactly.
-    pub fn breakpoints(&self) -> Vec<Real> {
+    /// Instants where the acceleration may jump (segment and phase boundaries), with their
+    /// dependence on the parameters: integrators step onto these exactly.
+    pub fn breakpoints_exact(&self) -> Vec<S> {
         let mut b = Vec::with_capacity(self.segments.len() * 3 + 1);
         for s in &self.segments {
             b.push(s.t0);
@@ -203,35 +208,44 @@ impl Executed {
             b.push(s.t0 + s.ramp + s.cruise);
         }
         b.push(self.t_end);
-        b.dedup_by(|a, b| (*a - *b).abs() < 1e-12);
+        b.dedup_by(|a, b| (a.re() - b.re()).abs() < 1e-12);
         b
     }
 
-    /// Path length (m).
-    pub fn length(&self) -> Real {
-        self.segments.iter().map(|s| s.length).sum()
+    /// Instants where the acceleration may jump (values).
+    pub fn breakpoints(&self) -> Vec<Real> {
+        self.breakpoints_exact()
+            .into_iter()
+            .map(Scalar::re)
+            .collect()
     }
 
-    /// Peak acceleration magnitude of the time law (m/s^2).
-    pub fn peak_accel(&self) -> Real {
-        if self.segments.iter().any(|s| s.v > 0.0) {
-            self.accel
-        } else {
-            0.0
-        }
+    /// Path length (m).
+    pub fn length(&self) -> S {
+        self.segments.iter().fold(S::cst(0.0), |a, s| a + s.length)
     }
 
     /// Position, velocity and acceleration at time `t` (held at the ends outside the motion).
-    pub fn at(&self, t: Real) -> Kinematics {
-        let rest = |p: P2| Kinematics {
+    /// At a breakpoint the acceleration is the one of the phase that starts there.
+    pub fn at(&self, t: S) -> Kinematics<S> {
+        self.at_in(t, t.re())
+    }
+
+    /// Kinematics at `t` from the formula of the phase that contains the instant `anchor`:
+    /// an integrator step lying between two breakpoints evaluates every stage, its end
+    /// included, with the acceleration of that step's own phase (anchor = the step's middle),
+    /// so a step that ends on a breakpoint does not pick up the next phase's acceleration.
+    pub fn at_in(&self, t: S, anchor: Real) -> Kinematics<S> {
+        let zero = S::cst(0.0);
+        let rest = |p: [S; 2]| Kinematics {
             p,
-            v: [0.0; 2],
-            a: [0.0; 2],
+            v: [zero; 2],
+            a: [zero; 2],
         };
-        if self.segments.is_empty() || t <= self.start_time() {
+        if self.segments.is_empty() || anchor <= self.start_time().re() {
             return rest(self.start);
         }
-        if t >= self.t_end {
+        if anchor >= self.t_end.re() {
             return rest(self.end);
         }
         // Segments are few (about five): a linear scan is fastest.
@@ -239,10 +253,9 @@ impl Executed {
             .segments
             .iter()
             .rev()
-            .find(|s| t >= s.t0)
-            .expect("t is inside the motion");
-        let tau = t - seg.t0;
-        let (s, sd, sdd) = self.profile(seg, tau);
+            .find(|s| anchor >= s.t0.re())
+            .expect("the anchor is inside the motion");
+        let (s, sd, sdd) = self.profile(seg, t - seg.t0, anchor - seg.t0.re());
         let d = seg.dir;
         Kinematics {
             p: [seg.p0[0] + d[0] * s, seg.p0[1] + d[1] * s],
@@ -251,37 +264,42 @@ impl Executed {
         }
     }
 
-    /// Distance, speed and acceleration along a segment at local time `tau`.
-    fn profile(&self, seg: &Segment, tau: Real) -> (Real, Real, Real) {
+    /// Distance, speed and acceleration along a segment at local time `tau`, from the formula
+    /// of the phase holding local time `anchor`.
+    fn profile(&self, seg: &Segment<S>, tau: S, anchor: Real) -> (S, S, S) {
+        let zero = S::cst(0.0);
         let (v, r, c) = (seg.v, seg.ramp, seg.cruise);
-        if v <= 0.0 {
-            return (0.0, 0.0, 0.0);
+        if v.re() <= 0.0 {
+            return (zero, zero, zero);
         }
-        let total = 2.0 * r + c;
-        let tau = tau.clamp(0.0, total);
+        let total = S::cst(2.0) * r + c;
+        let half = S::cst(0.5);
         // Ramp-up distance/speed/accel at local time x in [0, r].
-        let up = |x: Real| -> (Real, Real, Real) {
+        let up = |x: S| -> (S, S, S) {
             match self.law {
                 TimeLaw::Trapezoid => {
                     let a = v / r;
-                    (0.5 * a * x * x, a * x, a)
+                    (half * a * x * x, a * x, a)
                 }
                 TimeLaw::JerkLimited => {
-                    let w = std::f64::consts::PI / r;
+                    let w = S::cst(std::f64::consts::PI) / r;
                     let a = self.accel;
+                    let two_wx = S::cst(2.0) * w * x;
                     // a(x) = a sin^2(w x); v(x) = a (x/2 - sin(2wx)/(4w)).
-                    let s = a * (x * x / 4.0 + ((2.0 * w * x).cos() - 1.0) / (8.0 * w * w));
-                    let sd = a * (x / 2.0 - (2.0 * w * x).sin() / (4.0 * w));
-                    let sdd = a * (w * x).sin().powi(2);
-                    (s, sd, sdd)
+                    let s = a
+                        * (x * x / S::cst(4.0)
+                            + (two_wx.cos() - S::cst(1.0)) / (S::cst(8.0) * w * w));
+                    let sd = a * (x * half - two_wx.sin() / (S::cst(4.0) * w));
+                    let sn = (w * x).sin();
+                    (s, sd, a * sn * sn)
                 }
             }
         };
         let (s_ramp, _, _) = up(r);
-        if tau <= r {
+        if anchor < r.re() {
             up(tau)
-        } else if tau <= r + c {
-            (s_ramp + v * (tau - r), v, 0.0)
+        } else if anchor < (r + c).re() {
+            (s_ramp + v * (tau - r), v, zero)
         } else {
             // Slow-down mirrors the speed-up.
             let x = total - tau;
