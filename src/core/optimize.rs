@@ -5,7 +5,8 @@
 //! Why finite differences: the cost comes from a hybrid simulation (event-located mode
 //! switches, located to 1e-12 s), so it is smooth between switches and its noise is near
 //! rounding; the step `h = 1e-4` in scaled units (1 micrometre of waypoint, 0.1 mm/s of speed)
-//! balances truncation error (`h f''/2`) against that noise.
+//! balances truncation error (`h f''/2`) against that noise. `tests/gradient.rs` checks these
+//! differences against forward-mode automatic differentiation of the same simulation.
 
 use serde::{Deserialize, Serialize};
 
