@@ -331,6 +331,10 @@ fn candidates_carry_each_failure_kind() {
     assert!(c.iter().any(|c| c.failures.contains(&Check::Slip)));
     assert!(c.iter().any(|c| c.failures.contains(&Check::Table)));
     assert!(c.iter().any(|c| c.failures.contains(&Check::Capture)));
+    // The viewer colours by the first failure in report order.
+    for cand in &c {
+        assert_eq!(cand.first_failure(), cand.failures.iter().min().copied());
+    }
     // Feasible candidates hang toward the goal half (x > COM).
     for cand in c.iter().filter(|c| c.feasible()) {
         assert!(cand.line_point.x < 0.0);

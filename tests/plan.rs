@@ -338,3 +338,33 @@ fn table_one_plans_every_case() {
         "{axes:?}"
     );
 }
+
+#[test]
+fn playback_pose_keeps_the_contacts_on_the_grasp_axis() {
+    // The object pose at any sample (what the viewer draws) rests on the table at t = 0 and keeps
+    // both finger contacts on the grasp axis through the trajectory point.
+    let (_, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let rest = s.pose_by_facet(p.start).unwrap().rest;
+    let first = &p.run.samples[0];
+    let pose0 = p.setup.object_pose(first.phi, &first.u);
+    assert!((pose0.translation.vector - rest.translation.vector).norm() < 1e-12);
+    assert!(pose0.rotation.angle_to(&rest.rotation) < 1e-12);
+    for sample in p.run.samples.iter().step_by(7) {
+        let pose = p.setup.object_pose(sample.phi, &sample.u);
+        let axis_point = p.setup.world_point(&sample.u);
+        for c in p.setup.contacts {
+            let w = pose * c;
+            let off = w - axis_point;
+            let across = off - p.setup.world_axis * off.dot(&p.setup.world_axis);
+            assert!(
+                across.norm() < 1e-9,
+                "t {}: contact {} m off the axis",
+                sample.t,
+                across.norm()
+            );
+        }
+        // The down direction in the object frame is the world's -z carried back by the pose.
+        let down = pose.rotation.inverse() * -Vector3::z();
+        assert!((down - p.setup.down_direction(sample.phi)).norm() < 1e-9);
+    }
+}

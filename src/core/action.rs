@@ -372,15 +372,6 @@ impl PivotSetup {
         Point3::from(self.e_x * u[0] + Vector3::z() * u[1] + self.world_axis * along)
     }
 
-    /// Height (relative to the axis) of the lowest hull point at angle `phi`.
-    pub fn lowest_below_axis(&self, phi: Real) -> Real {
-        self.body
-            .outline
-            .iter()
-            .map(|v| rot2(phi, *v)[1])
-            .fold(Real::INFINITY, Real::min)
-    }
-
     /// Largest distance of a hull point from the axis (m).
     pub fn reach(&self) -> Real {
         self.body
