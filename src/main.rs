@@ -295,9 +295,26 @@ fn plan(args: &PlanArgs) -> Result<()> {
                 Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
                 Err(e) => e.to_string(),
             };
-            let matrix = plan_matrix(&block, &stability, &gripper, &robot, &options);
+            // Search the route on nominal plans (fast), then re-plan its hops with the options
+            // asked for, keeping a nominal hop where the re-plan is not usable.
+            let search = PlanOptions {
+                robust: RobustMode::Never,
+                ..options.clone()
+            };
+            let matrix = plan_matrix(&block, &stability, &gripper, &robot, &search);
             match plan_sequence(matrix, from, to) {
-                Some((facets, plans)) if !plans.is_empty() => {
+                Some((facets, nominal)) if !nominal.is_empty() => {
+                    let plans: Vec<_> = nominal
+                        .into_iter()
+                        .map(|n| {
+                            match plan_pivot(
+                                &block, &stability, &gripper, &robot, n.start, n.goal, &options,
+                            ) {
+                                Ok(p) if usable(&p) => p,
+                                _ => n,
+                            }
+                        })
+                        .collect();
                     let mut text = format!(
                         "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
                         facets.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(" -> "),
