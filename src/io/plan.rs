@@ -145,6 +145,9 @@ pub struct PlanFile {
     pub waypoints: Vec<[f64; 3]>,
     /// Commanded speed of each segment (m/s).
     pub segment_speeds: Vec<f64>,
+    /// Zone radius at each waypoint (m); 0 is a `fine` stop point. The time law models fine
+    /// zones only, so every entry is 0.
+    pub zone_radii: Vec<f64>,
     /// Commanded TCP acceleration (m/s^2).
     pub acceleration: f64,
     /// Time law assumed for the controller.
@@ -232,6 +235,7 @@ impl PlanFile {
         segment_speeds.push(plan.options.action.set_down_speed);
         let q = setup.rest.rotation;
         let t = setup.rest.translation.vector;
+        let zone_radii = vec![0.0; waypoints.len()];
         PlanFile {
             format: PLAN_FORMAT.into(),
             object: ObjectSection {
@@ -262,6 +266,7 @@ impl PlanFile {
             grasp_axis_world: a3(&setup.world_axis),
             waypoints,
             segment_speeds,
+            zone_radii,
             acceleration: robot.max_tcp_accel * plan.options.action.accel_fraction,
             time_law: plan.options.action.law,
             predicted: Prediction {
@@ -399,6 +404,18 @@ impl PlanFile {
             return Err(bad(format!(
                 "release_at {} lies outside the trajectory ({t0} to {t1})",
                 self.release_at
+            )));
+        }
+        if self.segment_speeds.len() + 1 != self.waypoints.len()
+            || self.zone_radii.len() != self.waypoints.len()
+        {
+            return Err(bad(format!(
+                "{} waypoints need {} segment speeds and {} zone radii, got {} and {}",
+                self.waypoints.len(),
+                self.waypoints.len().saturating_sub(1),
+                self.waypoints.len(),
+                self.segment_speeds.len(),
+                self.zone_radii.len()
             )));
         }
         let n = self.trajectory.len();
