@@ -387,7 +387,8 @@ impl<'a> Simulator<'a> {
     }
 
     /// The mode the block starts in when resting on the table at `t0` with angle `phi0` (at
-    /// rest): see [`Simulator::select_contact`].
+    /// rest): among the vertices on the table, the one whose contact keeps a non-negative normal
+    /// force while no other is driven into the table; free if none.
     pub fn initial_contact(&self, arm: &dyn ArmMotion, t0: Real, phi0: Real) -> Option<usize> {
         let s = State {
             t: t0,
