@@ -302,20 +302,12 @@ impl<'a> Simulator<'a> {
         // a breakpoint), so a step ending on one keeps its own phase's acceleration.
         let mid = s.t + 0.5 * h;
         let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at_in(t, mid));
-        let t = s.t;
-        let (p, w) = (s.phi, s.omega);
-        let k1p = w;
-        let k1w = f(t, p, w);
-        let k2p = w + 0.5 * h * k1w;
-        let k2w = f(t + 0.5 * h, p + 0.5 * h * k1p, k2p);
-        let k3p = w + 0.5 * h * k2w;
-        let k3w = f(t + 0.5 * h, p + 0.5 * h * k2p, k3p);
-        let k4p = w + h * k3w;
-        let k4w = f(t + h, p + h * k3p, k4p);
+        let (phi, omega) = rk4_step(f, s.t, s.phi, s.omega, h);
+        let w = s.omega;
         let mut out = State {
-            t: t + h,
-            phi: p + h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p),
-            omega: w + h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w),
+            t: s.t + h,
+            phi,
+            omega,
             contact: s.contact,
         };
         // Coulomb: a rate that changes sign within a step stops there and sticks.
@@ -650,6 +642,23 @@ enum Pending {
     Touch(usize),
 }
 
+/// One classical RK4 step of `phi'' = f(t, phi, phi')` from `(t, p, w)` over `h`.
+pub fn rk4_step<S: Scalar>(f: impl Fn(S, S, S) -> S, t: S, p: S, w: S, h: S) -> (S, S) {
+    let (half, two, sixth) = (S::cst(0.5), S::cst(2.0), S::cst(1.0 / 6.0));
+    let k1p = w;
+    let k1w = f(t, p, w);
+    let k2p = w + half * h * k1w;
+    let k2w = f(t + half * h, p + half * h * k1p, k2p);
+    let k3p = w + half * h * k2w;
+    let k3w = f(t + half * h, p + half * h * k2p, k3p);
+    let k4p = w + h * k3w;
+    let k4w = f(t + h, p + h * k3p, k4p);
+    (
+        p + h * sixth * (k1p + two * k2p + two * k3p + k4p),
+        w + h * sixth * (k1w + two * k2w + two * k3w + k4w),
+    )
+}
+
 /// The free-mode driving torque (N m): inertial forcing by the arm, gravity and viscous damping,
 /// the left of the equation of motion moved right. Generic so that the same arithmetic yields
 /// exact derivatives with [`crate::core::scalar::Dual`].
@@ -719,9 +728,6 @@ pub fn free_swing<S: Scalar>(
     breaks.sort_by(|a, b| a.re().total_cmp(&b.re()));
     let (mut t, mut p, mut w) = (S::cst(t0), phi0, S::cst(0.0));
     let mut bi = 0;
-    let half = S::cst(0.5);
-    let sixth = S::cst(1.0 / 6.0);
-    let two = S::cst(2.0);
     while t.re() < t_end - 1e-12 {
         while bi < breaks.len() && breaks[bi].re() <= t.re() + 1e-12 {
             bi += 1;
@@ -737,16 +743,7 @@ pub fn free_swing<S: Scalar>(
             S::cst(params.step)
         };
         let mid = t.re() + 0.5 * h.re();
-        let k1p = w;
-        let k1w = f(t, p, w, mid);
-        let k2p = w + half * h * k1w;
-        let k2w = f(t + half * h, p + half * h * k1p, k2p, mid);
-        let k3p = w + half * h * k2w;
-        let k3w = f(t + half * h, p + half * h * k2p, k3p, mid);
-        let k4p = w + h * k3w;
-        let k4w = f(t + h, p + h * k3p, k4p, mid);
-        p = p + h * sixth * (k1p + two * k2p + two * k3p + k4p);
-        w = w + h * sixth * (k1w + two * k2w + two * k3w + k4w);
+        (p, w) = rk4_step(|t, p, w| f(t, p, w, mid), t, p, w, h);
         t = t + h;
     }
     (p, w)
