@@ -66,6 +66,9 @@ struct PlanArgs {
     /// Waypoints of the pivot path, the start included.
     #[arg(long, default_value_t = 5)]
     waypoints: usize,
+    /// Fly-by zone radius in mm at the pivot path's interior waypoints (0 = fine stops).
+    #[arg(long, default_value_t = 0.0)]
+    zone: f64,
     /// Write the plan (pivot-plan/1 JSON) here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -263,10 +266,14 @@ fn plan(args: &PlanArgs) -> Result<()> {
     if !(2..=12).contains(&args.waypoints) {
         bail!("--waypoints {} must be between 2 and 12", args.waypoints);
     }
+    if !(args.zone.is_finite() && (0.0..=100.0).contains(&args.zone)) {
+        bail!("--zone {} must be between 0 and 100 mm", args.zone);
+    }
     let mut options = PlanOptions {
         waypoints: args.waypoints,
         ..PlanOptions::default()
     };
+    options.action.zone = args.zone * 1e-3;
     if args.robust {
         options.robust = RobustMode::Always;
     } else if args.nominal {

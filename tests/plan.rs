@@ -368,3 +368,36 @@ fn playback_pose_keeps_the_contacts_on_the_grasp_axis() {
         assert!((down - p.setup.down_direction(sample.phi)).norm() < 1e-9);
     }
 }
+
+#[test]
+fn fly_by_zones_are_planned_and_recorded_as_executed() {
+    let (b, s) = builtin("rect");
+    let mut options = PlanOptions {
+        robust: pivot::core::plan::RobustMode::Never,
+        ..PlanOptions::default()
+    };
+    options.action.zone = 0.005;
+    let (f, g) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&-Vector3::y()),
+    );
+    let p = plan_pivot(
+        &b,
+        &s,
+        &Gripper::default(),
+        &Robot::default(),
+        f,
+        g,
+        &options,
+    )
+    .unwrap();
+    assert!(pivot::core::plan::usable(&p));
+    let file = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    file.validate("memory").unwrap();
+    assert_eq!(file.zone_radii.len(), file.waypoints.len());
+    // Start, pivot end and set-down end are stops; interior zones are 5 mm or reduced to fine.
+    let z = &file.zone_radii;
+    assert_eq!((z[0], z[z.len() - 2], z[z.len() - 1]), (0.0, 0.0, 0.0));
+    assert!(z.iter().all(|&r| r == 0.0 || r == 0.005));
+    assert_eq!(&z[..z.len() - 1], p.run.pivot.zones());
+}

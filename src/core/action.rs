@@ -56,6 +56,9 @@ pub struct ActionOptions {
     pub hand_clearance: Real,
     /// Sample interval of the recorded trajectory (s). Default 5 ms.
     pub sample_dt: Real,
+    /// Fly-by zone radius at the pivot path's interior waypoints (m); 0 = `fine` stops
+    /// (default). Zones that do not fit are reduced to `fine` (see [`Executed::with_zones`]).
+    pub zone: Real,
     /// Opening margin each side when approaching (m). Default 10 mm.
     pub approach_margin: Real,
     /// Approach and retreat height above the grasp (m). Default 50 mm, at 0.5 m/s.
@@ -75,6 +78,7 @@ impl Default for ActionOptions {
             grip_force: 60.0,
             hand_clearance: 0.002,
             sample_dt: 0.005,
+            zone: 0.0,
             approach_margin: 0.010,
             approach_height: 0.05,
             approach_speed: 0.5,
@@ -471,9 +475,11 @@ pub fn simulate(
     u0[0] += error.grasp_shift[0];
     u0[1] += error.grasp_shift[1];
     let accel = robot.max_tcp_accel * options.accel_fraction * (1.0 + error.accel_scale);
-    let pivot = Executed::new(
+    let zones = vec![options.zone; path.speeds.len().saturating_sub(1)];
+    let pivot = Executed::with_zones(
         &path.points(&u0),
         &path.speeds,
+        &zones,
         robot.max_tcp_speed,
         accel,
         options.law,

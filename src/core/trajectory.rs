@@ -57,6 +57,8 @@ pub enum TrajectoryError {
     },
 }
 
+/// A straight move: optional speed-up from rest, cruise at `v`, optional slow-down to rest. Next
+/// to a fly-by corner the move starts or ends at speed `v` instead (the blend takes over).
 #[derive(Debug, Clone, PartialEq)]
 struct Segment<S> {
     t0: S,
@@ -64,28 +66,58 @@ struct Segment<S> {
     dir: [S; 2],
     length: S,
     v: S,
-    /// Duration of the speed-up (and of the slow-down) phase.
-    ramp: S,
+    /// Duration of the speed-up (0 when the segment starts from a blend).
+    ramp_up: S,
+    /// Duration of the slow-down (0 when it ends in a blend).
+    ramp_down: S,
     cruise: S,
 }
 
 impl<S: Scalar> Segment<S> {
     fn duration(&self) -> S {
-        S::cst(2.0) * self.ramp + self.cruise
+        self.ramp_up + self.cruise + self.ramp_down
     }
 }
 
-/// A trajectory as executed: waypoints, per-segment speeds and the time law. Generic over the
-/// scalar so that the same code gives exact derivatives with [`crate::core::scalar::Dual`];
-/// production uses `f64`.
+/// A fly-by corner: a parabolic blend (constant acceleration) from the incoming segment's
+/// velocity to the outgoing one's.
+#[derive(Debug, Clone, PartialEq)]
+struct Blend<S> {
+    t0: S,
+    duration: S,
+    p0: [S; 2],
+    v0: [S; 2],
+    a: [S; 2],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Piece<S> {
+    Move(Segment<S>),
+    Corner(Blend<S>),
+}
+
+impl<S: Scalar> Piece<S> {
+    fn t0(&self) -> S {
+        match self {
+            Piece::Move(m) => m.t0,
+            Piece::Corner(c) => c.t0,
+        }
+    }
+}
+
+/// A trajectory as executed: waypoints, per-segment speeds, zones and the time law. Generic over
+/// the scalar so that the same code gives exact derivatives with
+/// [`crate::core::scalar::Dual`]; production uses `f64`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Executed<S = Real> {
-    segments: Vec<Segment<S>>,
+    pieces: Vec<Piece<S>>,
     law: TimeLaw,
     accel: S,
     start: [S; 2],
     end: [S; 2],
     t_end: S,
+    polyline: S,
+    zones: Vec<Real>,
 }
 
 /// Position, velocity and acceleration of the grasp axis at one instant.
@@ -100,8 +132,8 @@ pub struct Kinematics<S = Real> {
 }
 
 impl<S: Scalar> Executed<S> {
-    /// Times a path: `points` (m), one commanded `speed` per segment (m/s, capped at
-    /// `max_speed`), acceleration `accel` (m/s^2), starting at time `t0`.
+    /// Times a path with `fine` stops at every waypoint: `points` (m), one commanded `speed` per
+    /// segment (m/s, capped at `max_speed`), acceleration `accel` (m/s^2), starting at `t0`.
     pub fn new(
         points: &[[S; 2]],
         speeds: &[S],
@@ -110,13 +142,35 @@ impl<S: Scalar> Executed<S> {
         law: TimeLaw,
         t0: S,
     ) -> Result<Executed<S>, TrajectoryError> {
+        Self::with_zones(points, speeds, &[], max_speed, accel, law, t0)
+    }
+
+    /// Times a path with fly-by zones: `zones[i]` is the zone radius (m) at interior waypoint
+    /// `i + 1` (missing or 0 = `fine`). A zone is a parabolic corner blend at constant
+    /// acceleration from the incoming to the outgoing segment velocity, entered and left within
+    /// the zone radius of the waypoint (the faster side uses the full radius). A zone that does
+    /// not fit becomes a `fine` stop: a blend that would exceed the acceleration limit at the
+    /// segments' speeds (the controller would slow down in the corner; we stop instead), a blend
+    /// longer than half a segment, or a neighbouring segment too short to cruise into it.
+    /// [`Executed::zones`] reports the zones kept, which is what an exporter must command. With
+    /// the jerk-limited law the blends stay parabolic.
+    pub fn with_zones(
+        points: &[[S; 2]],
+        speeds: &[S],
+        zones: &[Real],
+        max_speed: Real,
+        accel: S,
+        law: TimeLaw,
+        t0: S,
+    ) -> Result<Executed<S>, TrajectoryError> {
         if points.len() < 2 {
             return Err(TrajectoryError::TooFewWaypoints(points.len()));
         }
-        if speeds.len() != points.len() - 1 {
+        let n = points.len() - 1;
+        if speeds.len() != n {
             return Err(TrajectoryError::SpeedCount {
                 speeds: speeds.len(),
-                segments: points.len() - 1,
+                segments: n,
             });
         }
         for (what, value) in [("acceleration", accel.re()), ("maximum speed", max_speed)] {
@@ -124,10 +178,23 @@ impl<S: Scalar> Executed<S> {
                 return Err(TrajectoryError::Bad { what, value });
             }
         }
+        for &z in zones {
+            if !(z.is_finite() && z >= 0.0) {
+                return Err(TrajectoryError::Bad {
+                    what: "zone radius",
+                    value: z,
+                });
+            }
+        }
         let zero = S::cst(0.0);
-        let mut t = t0;
-        let mut segments = Vec::with_capacity(speeds.len());
-        for (i, &speed) in speeds.iter().enumerate() {
+        let k = S::cst(match law {
+            TimeLaw::Trapezoid => 1.0,
+            TimeLaw::JerkLimited => 2.0,
+        });
+        // Segment geometry and cruise speeds.
+        let mut geo = Vec::with_capacity(n);
+        for i in 0..n {
+            let speed = speeds[i];
             if !(speed.re().is_finite() && speed.re() > 0.0) {
                 return Err(TrajectoryError::Bad {
                     what: "segment speed",
@@ -143,49 +210,159 @@ impl<S: Scalar> Executed<S> {
             }
             let d = [p1[0] - p0[0], p1[1] - p0[1]];
             let length = (d[0] * d[0] + d[1] * d[1]).sqrt();
-            let moving = length.re() > 0.0;
-            let dir = if moving {
+            let dir = if length.re() > 0.0 {
                 [d[0] / length, d[1] / length]
             } else {
                 [zero, zero]
             };
-            let vcmd = speed.min_s(S::cst(max_speed));
-            // Distance used by the two ramps at speed v: trapezoid v^2/a, sine-squared 2 v^2/a.
-            let k = S::cst(match law {
-                TimeLaw::Trapezoid => 1.0,
-                TimeLaw::JerkLimited => 2.0,
-            });
-            let v = if moving {
-                vcmd.min_s((accel * length / k).sqrt())
+            geo.push((length, dir, speed.min_s(S::cst(max_speed))));
+        }
+        // Zones that fit; shrink the set until every segment can cruise into its blends.
+        let mut zone: Vec<Real> = (1..n)
+            .map(|i| zones.get(i - 1).copied().unwrap_or(0.0))
+            .collect();
+        let ramp_dist = |v: S| k * v * v / (S::cst(2.0) * accel);
+        let blend = |i: usize, z: Real| -> (S, S, S, [S; 2]) {
+            // Corner at waypoint i + 1 between segments i and i + 1.
+            let (vi, vo) = (geo[i].2, geo[i + 1].2);
+            let (di, dout) = (geo[i].1, geo[i + 1].1);
+            let dv = [vo * dout[0] - vi * di[0], vo * dout[1] - vi * di[1]];
+            let tb = S::cst(2.0 * z) / vi.max_s(vo);
+            let half = S::cst(0.5);
+            (tb, vi * tb * half, vo * tb * half, [dv[0] / tb, dv[1] / tb])
+        };
+        loop {
+            let mut changed = false;
+            for i in 0..n.saturating_sub(1) {
+                if zone[i] <= 0.0 {
+                    continue;
+                }
+                let (_, e_in, e_out, a) = blend(i, zone[i]);
+                let fits = geo[i].0.re() > 0.0
+                    && (a[0] * a[0] + a[1] * a[1]).sqrt().re() <= accel.re() * (1.0 + 1e-12)
+                    && geo[i + 1].0.re() > 0.0
+                    && e_in.re() <= 0.5 * geo[i].0.re()
+                    && e_out.re() <= 0.5 * geo[i + 1].0.re();
+                if !fits {
+                    zone[i] = 0.0;
+                    changed = true;
+                }
+            }
+            // Each segment next to a blend must cruise at its speed.
+            for i in 0..n {
+                let before = i > 0 && zone[i - 1] > 0.0;
+                let after = i + 1 < n && zone[i] > 0.0;
+                if !(before || after) {
+                    continue;
+                }
+                let e0 = if before {
+                    blend(i - 1, zone[i - 1]).2
+                } else {
+                    zero
+                };
+                let e1 = if after { blend(i, zone[i]).1 } else { zero };
+                let ramps = S::cst((!before as u8 + !after as u8) as Real) * ramp_dist(geo[i].2);
+                if (geo[i].0 - e0 - e1 - ramps).re() < 0.0 {
+                    if before {
+                        zone[i - 1] = 0.0;
+                    }
+                    if after {
+                        zone[i] = 0.0;
+                    }
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let mut t = t0;
+        let mut pieces = Vec::with_capacity(2 * n);
+        for i in 0..n {
+            let (length, dir, vcap) = geo[i];
+            let before = i > 0 && zone[i - 1] > 0.0;
+            let after = i + 1 < n && zone[i] > 0.0;
+            let e0 = if before {
+                blend(i - 1, zone[i - 1]).2
             } else {
                 zero
             };
-            let ramp = if v.re() > 0.0 { k * v / accel } else { zero };
-            let cruise = if v.re() > 0.0 {
-                ((length - k * v * v / accel) / v).max_s(zero)
+            let e1 = if after { blend(i, zone[i]).1 } else { zero };
+            let len = length - e0 - e1;
+            let p0 = [points[i][0] + dir[0] * e0, points[i][1] + dir[1] * e0];
+            let seg = if length.re() <= 0.0 {
+                Segment {
+                    t0: t,
+                    p0,
+                    dir,
+                    length: zero,
+                    v: zero,
+                    ramp_up: zero,
+                    ramp_down: zero,
+                    cruise: zero,
+                }
+            } else if before || after {
+                let ramp = k * vcap / accel;
+                let ramps = S::cst((!before as u8 + !after as u8) as Real) * ramp_dist(vcap);
+                Segment {
+                    t0: t,
+                    p0,
+                    dir,
+                    length: len,
+                    v: vcap,
+                    ramp_up: if before { zero } else { ramp },
+                    ramp_down: if after { zero } else { ramp },
+                    cruise: ((len - ramps) / vcap).max_s(zero),
+                }
             } else {
-                zero
-            };
-            let seg = Segment {
-                t0: t,
-                p0,
-                dir,
-                length,
-                v,
-                ramp,
-                cruise,
+                // A fine move: rest to rest, a triangle when too short for the speed.
+                let v = vcap.min_s((accel * length / k).sqrt());
+                let ramp = k * v / accel;
+                Segment {
+                    t0: t,
+                    p0,
+                    dir,
+                    length,
+                    v,
+                    ramp_up: ramp,
+                    ramp_down: ramp,
+                    cruise: ((length - S::cst(2.0) * ramp_dist(v)) / v).max_s(zero),
+                }
             };
             t = t + seg.duration();
-            segments.push(seg);
+            pieces.push(Piece::Move(seg));
+            if after {
+                let (tb, e_in, _, a) = blend(i, zone[i]);
+                let w = points[i + 1];
+                let start = [w[0] - dir[0] * e_in, w[1] - dir[1] * e_in];
+                pieces.push(Piece::Corner(Blend {
+                    t0: t,
+                    duration: tb,
+                    p0: start,
+                    v0: [vcap * dir[0], vcap * dir[1]],
+                    a,
+                }));
+                t = t + tb;
+            }
         }
+        let polyline = geo.iter().fold(zero, |a, g| a + g.0);
+        let mut used = vec![0.0; n + 1];
+        used[1..n].copy_from_slice(&zone);
         Ok(Executed {
-            segments,
+            pieces,
             law,
             accel,
             start: points[0],
             end: *points.last().expect("two or more points"),
             t_end: t,
+            polyline,
+            zones: used,
         })
+    }
+
+    /// The zone radius used at each waypoint (m; 0 = `fine`), after reductions.
+    pub fn zones(&self) -> &[Real] {
+        &self.zones
     }
 
     /// Time at which the last segment stops (s).
@@ -195,17 +372,22 @@ impl<S: Scalar> Executed<S> {
 
     /// Time at which the first segment starts (s).
     pub fn start_time(&self) -> S {
-        self.segments.first().map_or(self.t_end, |s| s.t0)
+        self.pieces.first().map_or(self.t_end, Piece::t0)
     }
 
-    /// Instants where the acceleration may jump (segment and phase boundaries), with their
-    /// dependence on the parameters: integrators step onto these exactly.
+    /// Instants where the acceleration may jump (phase boundaries), with their dependence on
+    /// the parameters: integrators step onto these exactly.
     pub fn breakpoints_exact(&self) -> Vec<S> {
-        let mut b = Vec::with_capacity(self.segments.len() * 3 + 1);
-        for s in &self.segments {
-            b.push(s.t0);
-            b.push(s.t0 + s.ramp);
-            b.push(s.t0 + s.ramp + s.cruise);
+        let mut b = Vec::with_capacity(self.pieces.len() * 3 + 1);
+        for p in &self.pieces {
+            match p {
+                Piece::Move(s) => {
+                    b.push(s.t0);
+                    b.push(s.t0 + s.ramp_up);
+                    b.push(s.t0 + s.ramp_up + s.cruise);
+                }
+                Piece::Corner(c) => b.push(c.t0),
+            }
         }
         b.push(self.t_end);
         b.dedup_by(|a, b| (a.re() - b.re()).abs() < 1e-12);
@@ -220,9 +402,9 @@ impl<S: Scalar> Executed<S> {
             .collect()
     }
 
-    /// Path length (m).
+    /// Length of the commanded polyline, waypoint to waypoint (m).
     pub fn length(&self) -> S {
-        self.segments.iter().fold(S::cst(0.0), |a, s| a + s.length)
+        self.polyline
     }
 
     /// Position, velocity and acceleration at time `t` (held at the ends outside the motion).
@@ -242,25 +424,41 @@ impl<S: Scalar> Executed<S> {
             v: [zero; 2],
             a: [zero; 2],
         };
-        if self.segments.is_empty() || anchor <= self.start_time().re() {
+        if self.pieces.is_empty() || anchor <= self.start_time().re() {
             return rest(self.start);
         }
         if anchor >= self.t_end.re() {
             return rest(self.end);
         }
-        // Segments are few (about five): a linear scan is fastest.
-        let seg = self
-            .segments
+        // Pieces are few (about ten): a linear scan is fastest.
+        let piece = self
+            .pieces
             .iter()
             .rev()
-            .find(|s| anchor >= s.t0.re())
+            .find(|p| anchor >= p.t0().re())
             .expect("the anchor is inside the motion");
-        let (s, sd, sdd) = self.profile(seg, t - seg.t0, anchor - seg.t0.re());
-        let d = seg.dir;
-        Kinematics {
-            p: [seg.p0[0] + d[0] * s, seg.p0[1] + d[1] * s],
-            v: [d[0] * sd, d[1] * sd],
-            a: [d[0] * sdd, d[1] * sdd],
+        match piece {
+            Piece::Move(seg) => {
+                let (s, sd, sdd) = self.profile(seg, t - seg.t0, anchor - seg.t0.re());
+                let d = seg.dir;
+                Kinematics {
+                    p: [seg.p0[0] + d[0] * s, seg.p0[1] + d[1] * s],
+                    v: [d[0] * sd, d[1] * sd],
+                    a: [d[0] * sdd, d[1] * sdd],
+                }
+            }
+            Piece::Corner(c) => {
+                let tau = t - c.t0;
+                let h = S::cst(0.5) * tau * tau;
+                Kinematics {
+                    p: [
+                        c.p0[0] + c.v0[0] * tau + c.a[0] * h,
+                        c.p0[1] + c.v0[1] * tau + c.a[1] * h,
+                    ],
+                    v: [c.v0[0] + c.a[0] * tau, c.v0[1] + c.a[1] * tau],
+                    a: c.a,
+                }
+            }
         }
     }
 
@@ -268,14 +466,14 @@ impl<S: Scalar> Executed<S> {
     /// of the phase holding local time `anchor`.
     fn profile(&self, seg: &Segment<S>, tau: S, anchor: Real) -> (S, S, S) {
         let zero = S::cst(0.0);
-        let (v, r, c) = (seg.v, seg.ramp, seg.cruise);
+        let v = seg.v;
         if v.re() <= 0.0 {
             return (zero, zero, zero);
         }
-        let total = S::cst(2.0) * r + c;
+        let total = seg.duration();
         let half = S::cst(0.5);
-        // Ramp-up distance/speed/accel at local time x in [0, r].
-        let up = |x: S| -> (S, S, S) {
+        // Speed-up distance/speed/accel at local time x in [0, r], r the ramp's duration.
+        let up = |x: S, r: S| -> (S, S, S) {
             match self.law {
                 TimeLaw::Trapezoid => {
                     let a = v / r;
@@ -295,15 +493,16 @@ impl<S: Scalar> Executed<S> {
                 }
             }
         };
-        let (s_ramp, _, _) = up(r);
-        if anchor < r.re() {
-            up(tau)
-        } else if anchor < (r + c).re() {
-            (s_ramp + v * (tau - r), v, zero)
+        let (ru, c, rd) = (seg.ramp_up, seg.cruise, seg.ramp_down);
+        let s_up = if ru.re() > 0.0 { up(ru, ru).0 } else { zero };
+        if anchor < ru.re() {
+            up(tau, ru)
+        } else if anchor < (ru + c).re() || rd.re() <= 0.0 {
+            (s_up + v * (tau - ru), v, zero)
         } else {
-            // Slow-down mirrors the speed-up.
+            // Slow-down mirrors a speed-up.
             let x = total - tau;
-            let (s, sd, sdd) = up(x);
+            let (s, sd, sdd) = up(x, rd);
             (seg.length - s, sd, -sdd)
         }
     }
@@ -387,5 +586,96 @@ mod tests {
             2.0 * (0.001f64 / 10.0).sqrt(),
             epsilon = 1e-12
         );
+    }
+
+    #[test]
+    fn fly_by_corners_blend_continuously_within_the_zone() {
+        // Right-angle corners at 0.3 and 0.4 m/s with 10 mm zones need at most 10 m/s^2.
+        let pts = [[0.0, 0.0], [0.0, 0.1], [0.1, 0.1], [0.1, 0.0]];
+        let speeds = [0.3, 0.4, 0.3];
+        let fine = Executed::new(&pts, &speeds, 2.5, 10.0, TimeLaw::Trapezoid, 0.0).unwrap();
+        let z = 0.01;
+        let fly = Executed::with_zones(&pts, &speeds, &[z, z], 2.5, 10.0, TimeLaw::Trapezoid, 0.0)
+            .unwrap();
+        assert_eq!(fly.zones(), &[0.0, z, z, 0.0]);
+        // Faster than stopping at the corners, same end point, at rest there.
+        assert!(
+            fly.end_time() < fine.end_time() - 0.02,
+            "{} vs {}",
+            fly.end_time(),
+            fine.end_time()
+        );
+        let end = fly.at(fly.end_time());
+        assert_relative_eq!(end.p[0], 0.1, epsilon = 1e-12);
+        assert_relative_eq!(end.p[1], 0.0, epsilon = 1e-12);
+        // Position and velocity continuous everywhere (checked across every breakpoint), the
+        // acceleration within the limit, and the path integrates its velocity.
+        for b in fly.breakpoints() {
+            let (l, r) = (fly.at_in(b, b - 1e-9), fly.at_in(b, b + 1e-9));
+            for c in 0..2 {
+                assert!(
+                    (l.p[c] - r.p[c]).abs() < 1e-12 && (l.v[c] - r.v[c]).abs() < 1e-9,
+                    "t {b}"
+                );
+            }
+        }
+        let n = 20000;
+        let dt = fly.end_time() / n as f64;
+        let mut p = [0.0, 0.0];
+        let mut closest = [f64::INFINITY; 2];
+        for k in 0..n {
+            let t = k as f64 * dt;
+            let s = fly.at(t);
+            assert!(s.a[0].hypot(s.a[1]) <= 10.0 + 1e-9);
+            assert!(s.v[0].hypot(s.v[1]) <= 0.4 + 1e-9);
+            let m = fly.at(t + dt / 2.0);
+            p[0] += m.v[0] * dt;
+            p[1] += m.v[1] * dt;
+            for (j, w) in [[0.0, 0.1], [0.1, 0.1]].iter().enumerate() {
+                closest[j] = closest[j].min((s.p[0] - w[0]).hypot(s.p[1] - w[1]));
+            }
+        }
+        assert_relative_eq!(p[0], 0.1, epsilon = 1e-6);
+        assert_relative_eq!(p[1], 0.0, epsilon = 1e-6);
+        // The corners are cut, but by no more than the zone radius.
+        for c in closest {
+            assert!(c > 1e-4 && c <= z, "closest approach {c}");
+        }
+    }
+
+    #[test]
+    fn zones_that_do_not_fit_become_fine() {
+        // 15 mm segments cannot hold a 10 mm blend on each side: both corners stop.
+        let pts = [[0.0, 0.0], [0.0, 0.015], [0.015, 0.015], [0.015, 0.0]];
+        let fly = Executed::with_zones(
+            &pts,
+            &[0.5; 3],
+            &[0.01, 0.01],
+            2.5,
+            10.0,
+            TimeLaw::Trapezoid,
+            0.0,
+        )
+        .unwrap();
+        let fine = Executed::new(&pts, &[0.5; 3], 2.5, 10.0, TimeLaw::Trapezoid, 0.0).unwrap();
+        assert_eq!(fly.zones(), &[0.0; 4]);
+        assert_relative_eq!(fly.end_time(), fine.end_time(), epsilon = 1e-12);
+        assert!(
+            Executed::with_zones(&pts, &[0.5; 3], &[-1.0], 2.5, 10.0, TimeLaw::Trapezoid, 0.0)
+                .is_err()
+        );
+        // A fast corner would need more than the acceleration limit: a stop there too.
+        let long = [[0.0, 0.0], [0.0, 0.2], [0.2, 0.2]];
+        let fast = Executed::with_zones(
+            &long,
+            &[2.0, 2.0],
+            &[0.01],
+            2.5,
+            10.0,
+            TimeLaw::Trapezoid,
+            0.0,
+        )
+        .unwrap();
+        assert_eq!(fast.zones(), &[0.0; 3]);
     }
 }

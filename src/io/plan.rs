@@ -145,8 +145,7 @@ pub struct PlanFile {
     pub waypoints: Vec<[f64; 3]>,
     /// Commanded speed of each segment (m/s).
     pub segment_speeds: Vec<f64>,
-    /// Zone radius at each waypoint (m); 0 is a `fine` stop point. The time law models fine
-    /// zones only, so every entry is 0.
+    /// Zone radius at each waypoint (m) as modelled; 0 is a `fine` stop point.
     pub zone_radii: Vec<f64>,
     /// Commanded TCP acceleration (m/s^2).
     pub acceleration: f64,
@@ -235,7 +234,10 @@ impl PlanFile {
         segment_speeds.push(plan.options.action.set_down_speed);
         let q = setup.rest.rotation;
         let t = setup.rest.translation.vector;
-        let zone_radii = vec![0.0; waypoints.len()];
+        // The pivot path's zones as executed (reduced where they did not fit), then the
+        // set-down's end, a stop.
+        let mut zone_radii = plan.run.pivot.zones().to_vec();
+        zone_radii.push(0.0);
         PlanFile {
             format: PLAN_FORMAT.into(),
             object: ObjectSection {
