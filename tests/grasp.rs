@@ -21,6 +21,16 @@ fn pivot(mesh: &Mesh, gripper: &Gripper, from: Vector3, to: Vector3) -> (Block, 
     (b, a)
 }
 
+/// The rectangular block (70 x 45 x 30 mm) from its -z face to its +x face.
+fn rect_to_x(gripper: &Gripper) -> (Block, PivotAnalysis) {
+    pivot(
+        &box_mesh(0.07, 0.045, 0.03),
+        gripper,
+        -Vector3::z(),
+        Vector3::x(),
+    )
+}
+
 /// The built-in triangular prism's mesh.
 fn tri_mesh() -> Mesh {
     match pivot::io::blocks::BlockFile::builtin("tri")
@@ -43,12 +53,7 @@ fn check(r: &GraspReport, c: Check) -> &pivot::core::grasp::CheckResult {
 
 #[test]
 fn rotation_axis_and_angle() {
-    let (b, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &Gripper::default(),
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (b, a) = rect_to_x(&Gripper::default());
     assert!(!a.opposite);
     assert_relative_eq!(a.angle, std::f64::consts::FRAC_PI_2, epsilon = 1e-12);
     let r = &a.options[0].rotation;
@@ -63,12 +68,7 @@ fn rotation_axis_and_angle() {
 
 #[test]
 fn ideal_grasp_points_the_moment_arm_at_the_goal() {
-    let (b, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &Gripper::default(),
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (b, a) = rect_to_x(&Gripper::default());
     let r = &a.options[0];
     // The ray from the +x centroid through the COM leaves at the -x face centre.
     assert_relative_eq!(r.ideal_line_point.x, -0.035, epsilon = 1e-6);
@@ -88,12 +88,7 @@ fn ideal_grasp_points_the_moment_arm_at_the_goal() {
 fn slip_is_fixed_by_moving_toward_the_com() {
     // Every ideal grasp sits on an edge; the adjustment moves it tip radius + margin inward.
     let gr = Gripper::default();
-    let (_, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &gr,
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (_, a) = rect_to_x(&gr);
     let r = &a.options[0];
     let adj = adjustment(r, Check::Slip).expect("slip adjustment");
     assert!(!adj.gave_up);
@@ -147,12 +142,7 @@ fn table_collision_rejected_when_moving_up_loses_the_goal() {
         finger_tip_extent: 0.03,
         ..Gripper::default()
     };
-    let (_, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &gr,
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (_, a) = rect_to_x(&gr);
     let r = &a.options[0];
     assert!(!r.feasible);
     let adj = adjustment(r, Check::Table).expect("table adjustment tried");
@@ -167,12 +157,7 @@ fn rotation_collision_is_fixed_by_moving_toward_the_worst_point() {
         finger_depth: 0.018,
         ..Gripper::default()
     };
-    let (_, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &gr,
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (_, a) = rect_to_x(&gr);
     let r = &a.options[0];
     let adj = adjustment(r, Check::Rotation).expect("rotation adjustment");
     assert!(!adj.gave_up && adj.moved > 0.0, "{adj:?}");
@@ -191,12 +176,7 @@ fn rotation_collision_rejected_with_a_shallow_hand() {
         finger_depth: 0.008,
         ..Gripper::default()
     };
-    let (_, a) = pivot(
-        &box_mesh(0.07, 0.045, 0.03),
-        &gr,
-        -Vector3::z(),
-        Vector3::x(),
-    );
+    let (_, a) = rect_to_x(&gr);
     let r = &a.options[0];
     assert!(!r.feasible);
     assert!(
