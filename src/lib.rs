@@ -1,7 +1,8 @@
 //! Pivot Planner: plans open-loop pivoting regrasps for a two-finger gripper, after
 //! Holladay, Paolini and Mason, "A General Framework for Open-loop Pivoting".
 //!
-//! Module map (dependencies point one way: `io -> core`, the CLI on top of both):
+//! Module map (dependencies point one way: `io -> core`, `scene -> core`,
+//! `render -> scene`, the CLI on top):
 //!
 //! - [`core`]: the paper, pure Rust with no graphics imports.
 //!   - [`core::block`]: polyhedral blocks: convex hull, planar facets, mass properties of the solid.
@@ -16,12 +17,20 @@
 //!   - [`core::optimize`]: projected L-BFGS and a compass polish.
 //!   - [`core::plan`]: planning (paper section VI): cost, starts, robust stage, matrix, sequences.
 //!   - [`core::baseline`]: the pick-and-place baseline.
+//!   - [`core::playback`]: the block's and gripper's poses at any time of a planned action.
 //! - [`io`]: adapters that only convert: built-in block files, STL/OBJ import, the analysis JSON,
 //!   plan files.
+//! - [`scene`]: what the viewer shows as plain data (palette, cameras, scene description and
+//!   builder, sphere view, picking); no GPU types.
+//! - `render` (feature `render`, on by default): the wgpu renderer drawing a scene into any
+//!   texture view (a window surface or an offscreen texture), headless capture, the window.
 //! - [`table`]: the paper's Table I reproduced with our planner and baseline.
 //!
 //! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
 
 pub mod core;
 pub mod io;
+#[cfg(feature = "render")]
+pub mod render;
+pub mod scene;
 pub mod table;

@@ -40,6 +40,65 @@ enum Command {
     /// The paper's Table I: our planned pivots and pick-and-place baseline beside the paper's
     /// measured times.
     Table,
+    /// Render the scene and/or the capture-region sphere to a PNG, without a window (Mesa's
+    /// software adapter where there is no GPU).
+    #[cfg(feature = "render")]
+    Render(RenderArgs),
+}
+
+#[cfg(feature = "render")]
+#[derive(Args, Debug)]
+struct RenderArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// A plan file (pivot-plan/1): draws its part at --t with the gripper, the grasp path and a
+    /// ghost of the predicted final pose.
+    #[arg(long, conflicts_with_all = ["from", "to"])]
+    plan: Option<PathBuf>,
+    /// Time on the action clock (s; 0 = gripper closed, negative = approach).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    t: f64,
+    /// Start pose the block rests in (facet id or direction, as for `pivot plan`).
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<String>,
+    /// Goal pose: highlighted, with its grasp's gripper when one is feasible.
+    #[arg(long, allow_hyphen_values = true)]
+    to: Option<String>,
+    /// Also mark the candidate grasps for --from/--to, coloured by why they fail.
+    #[arg(long, requires = "to")]
+    candidates: bool,
+    /// Which views.
+    #[arg(long, value_enum, default_value = "both")]
+    view: ViewArg,
+    /// Named camera of the scene view.
+    #[arg(long, value_enum, default_value = "iso")]
+    camera: CameraArg,
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// MSAA samples (1 or 4).
+    #[arg(long, default_value_t = 4)]
+    samples: u32,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[cfg(feature = "render")]
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum ViewArg {
+    Scene,
+    Sphere,
+    Both,
+}
+
+#[cfg(feature = "render")]
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum CameraArg {
+    Iso,
+    Front,
+    Side,
+    Top,
 }
 
 #[derive(Args, Debug)]
@@ -132,6 +191,8 @@ fn main() -> ExitCode {
         Command::Analyze(a) => analyze(&a),
         Command::Plan(a) => plan(&a),
         Command::Table => table(),
+        #[cfg(feature = "render")]
+        Command::Render(a) => render(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -668,4 +729,136 @@ fn format_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis
         }
     }
     o
+}
+
+#[cfg(feature = "render")]
+fn parse_size(text: &str) -> Result<[u32; 2]> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size `{text}` must be WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let p = |s: &str| -> Result<u32> {
+        let v: u32 = s
+            .trim()
+            .parse()
+            .with_context(|| format!("--size `{text}`: `{s}` is not a whole number"))?;
+        if v == 0 || v > 8192 {
+            bail!("--size `{text}`: each side must be 1 to 8192 pixels");
+        }
+        Ok(v)
+    };
+    Ok([p(w)?, p(h)?])
+}
+
+#[cfg(feature = "render")]
+fn render(args: &RenderArgs) -> Result<()> {
+    use pivot::render::{
+        target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
+    };
+    use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
+
+    let size = parse_size(&args.size)?;
+    let gripper = load_gripper(&args.block.gripper)?;
+    let loaded = match &args.plan {
+        Some(path) => {
+            let name = path.display().to_string();
+            let file = PlanFile::load(path)?;
+            let block = file.block(&name, &name)?;
+            Some((file, block))
+        }
+        None => None,
+    };
+    let block = match &loaded {
+        Some((_, b)) => b.clone(),
+        None => load_block(&args.block)?,
+    };
+    let stability = Stability::new(&block);
+    let resolve = |text: &str, what: &str| -> Result<usize> {
+        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
+        stability
+            .resolve(&block, &spec)
+            .with_context(|| format!("--{what} {text}"))
+    };
+    let (start_facet, goal) = match &loaded {
+        Some((file, _)) => {
+            let down = file.start_isometry().rotation.inverse() * -pivot::core::Vector3::z();
+            let g = file.goal_face_normal;
+            (
+                stability.poses[stability.pose_containing(&block, &down)].facet,
+                Some(block.facet_nearest_normal(&pivot::core::Vector3::new(g[0], g[1], g[2]))),
+            )
+        }
+        None => {
+            let from = match &args.from {
+                Some(t) => resolve(t, "from")?,
+                None => stability.poses[0].facet,
+            };
+            let to = args.to.as_deref().map(|t| resolve(t, "to")).transpose()?;
+            (from, to)
+        }
+    };
+    let pose = stability.pose_of_facet(start_facet);
+    let playback = loaded
+        .as_ref()
+        .map(|(file, _)| file.playback(&block, &stability));
+    // The grasp for --from/--to, and its candidates.
+    let mut candidates = Vec::new();
+    let mut grasp_contacts = None;
+    if let (None, Some(goal)) = (&loaded, goal) {
+        if goal != start_facet {
+            let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+            let analysis = planner.analyze(start_facet, goal);
+            if let Some(best) = analysis.best_option() {
+                if let Some(g) = &best.grasp {
+                    grasp_contacts = Some([g.p1, g.p2]);
+                }
+                if args.candidates {
+                    candidates = planner.candidates(start_facet, goal, best);
+                }
+            } else if args.candidates {
+                if let Some(first) = analysis.options.first() {
+                    candidates = planner.candidates(start_facet, goal, first);
+                }
+            }
+        }
+    }
+    let builder = SceneBuilder::new(&block, &stability, &gripper);
+    let named = match args.camera {
+        CameraArg::Iso => NamedView::Iso,
+        CameraArg::Front => NamedView::Front,
+        CameraArg::Side => NamedView::Side,
+        CameraArg::Top => NamedView::Top,
+    };
+    let state = SceneState {
+        pose,
+        hover: None,
+        goal,
+        candidates: &candidates,
+        grasp: grasp_contacts,
+        playback: playback.as_ref().map(|p| (p, args.t)),
+        camera: builder.camera(named, pose),
+        sphere_camera: None,
+        mode: match args.view {
+            ViewArg::Scene => ViewMode::Scene,
+            ViewArg::Sphere => ViewMode::Sphere,
+            ViewArg::Both => ViewMode::Both,
+        },
+        colouring: FacetColouring::ByPose,
+    };
+    let scene = builder.scene(&state);
+    let ctx = GpuContext::headless()?;
+    log::info!("rendering on {}", ctx.describe());
+    let target = OffscreenTarget::new(&ctx, size)?;
+    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, args.samples);
+    renderer.render(&ctx, &scene, &target.view, size)?;
+    let img = target.read(&ctx)?;
+    save_png(&img, &args.out)?;
+    eprintln!(
+        "wrote {} ({}x{}, {} on {})",
+        args.out.display(),
+        size[0],
+        size[1],
+        block.name,
+        ctx.describe()
+    );
+    Ok(())
 }

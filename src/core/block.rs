@@ -659,6 +659,35 @@ impl Block {
         ))
     }
 
+    /// The hull facet each mesh triangle lies on (`None` for triangles off the hull, in a
+    /// concavity): same outward normal within 1e-3 and centroid on the facet plane within the
+    /// facet tolerance. For a convex part every triangle has a facet.
+    pub fn mesh_triangle_facets(&self) -> Vec<Option<usize>> {
+        let tol = self.facet_tolerance * self.size;
+        self.mesh
+            .triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| self.mesh.vertices[i as usize]);
+                let n = (b - a).cross(&(c - a));
+                let len = n.norm();
+                if len <= 0.0 || !len.is_finite() {
+                    return None;
+                }
+                let n = n / len;
+                let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+                self.facets
+                    .iter()
+                    .filter(|f| {
+                        f.normal.dot(&n) > 1.0 - 1e-3
+                            && (f.normal.dot(&centroid.coords) - f.offset).abs() <= tol
+                    })
+                    .max_by(|x, y| x.normal.dot(&n).total_cmp(&y.normal.dot(&n)))
+                    .map(|f| f.id)
+            })
+            .collect()
+    }
+
     /// Facets sorted by how close their outward normal is to `dir` (most aligned first).
     pub fn facet_nearest_normal(&self, dir: &Vector3) -> usize {
         let d = dir.normalize();

@@ -694,27 +694,13 @@ impl<'a> GraspPlanner<'a> {
         let s = a.cross(&fr.n);
         let basis = Rotation3::from_basis_unchecked(&[fr.n, s, a]);
         let grip_rot = UnitQuaternion::from_rotation_matrix(&basis);
-        let inner1 = c1 - g.tip_protrusion;
-        let inner2 = c2 + g.tip_protrusion;
-        let half_n = 0.5 * (inner2 - inner1) + g.finger_thickness;
-        let mid_n = 0.5 * (inner1 + inner2);
-        let palm = Cuboid::new(Vector3::new(
-            half_n,
-            0.5 * g.palm_width,
-            0.5 * g.palm_height,
-        ));
-        let palm_pos = Vector3::new(mid_n, 0.0, g.finger_depth + 0.5 * g.palm_height);
-        let finger_len = g.finger_depth + g.finger_tip_extent;
-        let finger = Cuboid::new(Vector3::new(
-            0.5 * g.finger_thickness,
-            0.5 * g.finger_width,
-            0.5 * finger_len,
-        ));
-        let fz = 0.5 * g.finger_depth - 0.5 * g.finger_tip_extent;
-        let fingers = [
-            Vector3::new(inner1 - 0.5 * g.finger_thickness, 0.0, fz),
-            Vector3::new(inner2 + 0.5 * g.finger_thickness, 0.0, fz),
-        ];
+        let shape = g.shape(c1, c2);
+        let inner1 = shape.fingers[0].centre.x + shape.fingers[0].half.x;
+        let inner2 = shape.fingers[1].centre.x - shape.fingers[1].half.x;
+        let palm = Cuboid::new(shape.palm.half);
+        let palm_pos = shape.palm.centre;
+        let finger = Cuboid::new(shape.fingers[0].half);
+        let fingers = [shape.fingers[0].centre, shape.fingers[1].centre];
         // Gripper-frame coordinates of the hull vertices.
         let local: Vec<Vector3> = block
             .hull

@@ -9,6 +9,7 @@
 //! `n`, `finger_width` wide along `s`, and runs from `finger_tip_extent` below the tip centre up
 //! to the palm. The palm is a box `finger_depth` above the contacts, spanning both fingers.
 
+use super::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -91,7 +92,68 @@ pub struct GripperError {
     pub why: &'static str,
 }
 
+/// An axis-aligned box in the gripper frame (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripperBox {
+    /// Centre.
+    pub centre: Vector3,
+    /// Half extents.
+    pub half: Vector3,
+}
+
+/// The gripper's solids in its own frame: x along the grasp axis `n` (from the grasp midpoint),
+/// y lateral, z the approach direction (toward the palm). Used by the rotation check and by the
+/// renderer, so what is drawn is what is checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GripperShape {
+    /// The palm.
+    pub palm: GripperBox,
+    /// The two fingers (-n side first).
+    pub fingers: [GripperBox; 2],
+    /// Tip sphere centres (-n side first).
+    pub tips: [Vector3; 2],
+    /// Tip sphere radius.
+    pub tip_radius: Real,
+}
+
 impl Gripper {
+    /// The gripper's solids with the fingertip contacts at `c1 < c2` along the axis (m, from the
+    /// grasp midpoint): the contact points are where the tip spheres touch the part.
+    pub fn shape(&self, c1: Real, c2: Real) -> GripperShape {
+        let inner1 = c1 - self.tip_protrusion;
+        let inner2 = c2 + self.tip_protrusion;
+        let half_n = 0.5 * (inner2 - inner1) + self.finger_thickness;
+        let mid_n = 0.5 * (inner1 + inner2);
+        let finger_len = self.finger_depth + self.finger_tip_extent;
+        let fz = 0.5 * self.finger_depth - 0.5 * self.finger_tip_extent;
+        let finger_half = Vector3::new(
+            0.5 * self.finger_thickness,
+            0.5 * self.finger_width,
+            0.5 * finger_len,
+        );
+        GripperShape {
+            palm: GripperBox {
+                centre: Vector3::new(mid_n, 0.0, self.finger_depth + 0.5 * self.palm_height),
+                half: Vector3::new(half_n, 0.5 * self.palm_width, 0.5 * self.palm_height),
+            },
+            fingers: [
+                GripperBox {
+                    centre: Vector3::new(inner1 - 0.5 * self.finger_thickness, 0.0, fz),
+                    half: finger_half,
+                },
+                GripperBox {
+                    centre: Vector3::new(inner2 + 0.5 * self.finger_thickness, 0.0, fz),
+                    half: finger_half,
+                },
+            ],
+            tips: [
+                Vector3::new(c1 - self.tip_radius, 0.0, 0.0),
+                Vector3::new(c2 + self.tip_radius, 0.0, 0.0),
+            ],
+            tip_radius: self.tip_radius,
+        }
+    }
+
     /// Finger travel speed implied by the measured cycle (m/s, each finger pair): the full
     /// stroke one way takes half of `full_cycle_time` (85 mm in 2.42 s: 35 mm/s).
     pub fn travel_speed(&self) -> Real {

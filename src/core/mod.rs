@@ -8,6 +8,7 @@ pub mod grasp;
 pub mod gripper;
 pub mod optimize;
 pub mod plan;
+pub mod playback;
 pub mod robot;
 pub mod scalar;
 pub mod sphere;

@@ -9,11 +9,13 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::core::action::{Outcome, Timeline};
-use crate::core::block::Block;
+use crate::core::block::{Block, BlockOptions, MassSpec, Mesh};
 use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::gripper::Gripper;
 use crate::core::plan::{CostTerms, OptimReport, PivotPlan, RobustReport};
+use crate::core::playback::{HeldSample, Playback};
 use crate::core::robot::Robot;
+use crate::core::stable::Stability;
 use crate::core::trajectory::TimeLaw;
 
 /// Version tag of plan files.
@@ -430,6 +432,79 @@ impl PlanFile {
             ));
         }
         Ok(())
+    }
+
+    /// Rebuilds the part from the file (its mesh when recorded, else the hull vertices), with
+    /// the recorded mass and centre of mass.
+    pub fn block(&self, name: &str, path: &str) -> Result<Block, PlanFileError> {
+        let pt = |v: &[f64; 3]| nalgebra::Point3::new(v[0], v[1], v[2]);
+        let options = BlockOptions {
+            mass: MassSpec::Mass(self.object.mass),
+            com: Some(pt(&self.object.com)),
+            ..BlockOptions::default()
+        };
+        let built = match &self.object.mesh {
+            Some(m) => Block::from_mesh(
+                name,
+                &Mesh {
+                    vertices: m.vertices.iter().map(pt).collect(),
+                    triangles: m.triangles.clone(),
+                },
+                &options,
+            ),
+            None => Block::from_points(
+                name,
+                &self.object.vertices.iter().map(pt).collect::<Vec<_>>(),
+                &options,
+            ),
+        };
+        built.map_err(|e| PlanFileError::Invalid {
+            path: path.to_string(),
+            message: format!("the recorded part is unusable: {e}"),
+        })
+    }
+
+    /// The start pose as an isometry.
+    pub fn start_isometry(&self) -> nalgebra::Isometry3<f64> {
+        let [w, i, j, k] = self.start_pose.quaternion;
+        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
+        let [x, y, z] = self.start_pose.position;
+        nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), q)
+    }
+
+    /// Playback of the planned action on `block` (from [`PlanFile::block`]) and its stability;
+    /// the landing facet is the stable facet whose normal matches the predicted down direction.
+    pub fn playback(&self, block: &Block, stability: &Stability) -> Playback {
+        let v = |a: &[f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]);
+        let down = self.predicted.outcome.down_direction;
+        let landing = stability.pose_containing(block, &down);
+        let samples = self
+            .trajectory
+            .iter()
+            .enumerate()
+            .map(|(i, s)| HeldSample {
+                t: s.t,
+                midpoint: nalgebra::Point3::from(v(&s.p)),
+                phi: self.predicted.phi[i],
+                omega: self.predicted.omega[i],
+            })
+            .collect();
+        Playback {
+            start_pose: self.start_isometry(),
+            world_axis: v(&self.grasp_axis_world).normalize(),
+            contacts: [
+                nalgebra::Point3::from(v(&self.grasp.p1)),
+                nalgebra::Point3::from(v(&self.grasp.p2)),
+            ],
+            com: nalgebra::Point3::from(v(&self.object.com)),
+            samples,
+            release_at: self.release_at,
+            touchdown_at: self.predicted.outcome.touchdown_time,
+            landing_rest: stability.poses[landing].rest,
+            timeline: self.events.clone(),
+            finger_speed: 0.5 * self.gripper.travel_speed(),
+            approach_height: crate::core::action::ActionOptions::default().approach_height,
+        }
     }
 
     /// Writes the plan atomically (temporary file, then rename).

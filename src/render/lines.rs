@@ -1,0 +1,72 @@
+//! Wide lines: each segment is an instance drawn as a screen-space quad.
+
+use super::pipelines::{blended, depth_test_only, PipelineSetup};
+use super::shaders;
+use crate::scene::Line;
+
+/// One segment as uploaded.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuLine {
+    a: [f32; 3],
+    b: [f32; 3],
+    colour: [f32; 4],
+    width: f32,
+}
+
+impl From<&Line> for GpuLine {
+    fn from(l: &Line) -> GpuLine {
+        GpuLine {
+            a: [l.a.x as f32, l.a.y as f32, l.a.z as f32],
+            b: [l.b.x as f32, l.b.y as f32, l.b.z as f32],
+            colour: l.colour.to_linear(),
+            width: l.width,
+        }
+    }
+}
+
+const ATTRS: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32];
+
+/// The line pipeline.
+#[derive(Debug)]
+pub struct LinePipeline {
+    /// Depth tested, blended.
+    pub pipeline: wgpu::RenderPipeline,
+}
+
+impl LinePipeline {
+    /// Builds it.
+    pub fn new(s: &PipelineSetup) -> LinePipeline {
+        let module = shaders::module(s.device, "lines.wgsl");
+        let targets = blended(s.format);
+        let pipeline = s
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("lines"),
+                layout: Some(s.layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<GpuLine>() as u64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &ATTRS,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(depth_test_only()),
+                multisample: s.multisample(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        LinePipeline { pipeline }
+    }
+}

@@ -1,0 +1,27 @@
+//! The wgpu renderer. It draws a [`crate::scene::Scene`] into any `wgpu::TextureView`: a
+//! window's surface texture and an offscreen texture go through the same
+//! [`Renderer::render`]. Long-lived pipelines ([`pipelines`], one module per primitive) are
+//! separate from per-frame data ([`frame`]), which reuses its buffers, so a static scene
+//! allocates no GPU buffers after its first frame.
+
+pub mod context;
+pub mod frame;
+pub mod lines;
+pub mod markers;
+pub mod mesh;
+pub mod pipelines;
+pub mod renderer;
+pub mod shaders;
+pub mod table;
+pub mod target;
+pub mod window;
+
+pub use context::{GpuContext, RenderError};
+pub use renderer::{RenderStats, Renderer};
+pub use target::OffscreenTarget;
+
+/// Colour format of offscreen targets: sRGB, so blending and the MSAA resolve happen in linear
+/// light and the bytes read back are sRGB.
+pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// Depth and stencil (the stencil keeps the contact shadow to one layer).
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24PlusStencil8;

@@ -1,0 +1,513 @@
+//! From the core's types to a [`Scene`]: the block in its pose with facets in their capture
+//! region's colour, the gripper, candidate grasps, a plan's playback at time t with the grasp
+//! point's path and a ghost of the predicted final pose, and the sphere view.
+//!
+//! [`SceneBuilder`] prepares the long-lived geometry once per block; [`SceneBuilder::scene`]
+//! is cheap and runs every frame.
+
+use std::sync::Arc;
+
+use nalgebra::{Matrix4, Vector3 as V3};
+
+use super::camera::{Camera, NamedView};
+use super::description::{
+    Line, Marker, MeshGeometry, MeshInstance, MeshVertex, Scene, Table, View, Viewport, NO_FACET,
+};
+use super::palette::{self, Srgba};
+use super::sphere::SphereContent;
+use crate::core::block::Block;
+use crate::core::grasp::Candidate;
+use crate::core::gripper::{Gripper, GripperShape};
+use crate::core::playback::Playback;
+use crate::core::stable::Stability;
+use crate::core::{Isometry3, Point3, Real, Vector3};
+
+/// How block facets are coloured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FacetColouring {
+    /// By the stable pose each facet settles into (capture-region colour; unstable facets
+    /// shaded toward white).
+    #[default]
+    ByPose,
+    /// A distinct colour per facet (picking checks, debugging).
+    ById,
+}
+
+/// Which views a frame shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViewMode {
+    /// The 3D scene.
+    #[default]
+    Scene,
+    /// The unit sphere of capture regions.
+    Sphere,
+    /// Both, side by side (scene left).
+    Both,
+}
+
+impl ViewMode {
+    /// Viewports of the scene and the sphere views (`None` where not shown).
+    pub fn viewports(self) -> (Option<Viewport>, Option<Viewport>) {
+        const SPLIT: f32 = 0.62;
+        match self {
+            ViewMode::Scene => (Some(Viewport::FULL), None),
+            ViewMode::Sphere => (None, Some(Viewport::FULL)),
+            ViewMode::Both => (
+                Some(Viewport {
+                    x: 0.0,
+                    y: 0.0,
+                    w: SPLIT,
+                    h: 1.0,
+                }),
+                Some(Viewport {
+                    x: SPLIT,
+                    y: 0.0,
+                    w: 1.0 - SPLIT,
+                    h: 1.0,
+                }),
+            ),
+        }
+    }
+}
+
+/// The per-frame state a scene shows.
+#[derive(Debug, Clone)]
+pub struct SceneState<'a> {
+    /// Stable pose (index into `Stability::poses`) the block rests in when no plan plays.
+    pub pose: usize,
+    /// Facet under the pointer.
+    pub hover: Option<usize>,
+    /// Goal facet.
+    pub goal: Option<usize>,
+    /// Candidate grasps to mark (object frame, at the rest pose).
+    pub candidates: &'a [Candidate],
+    /// A grasp's contacts (object frame) to draw the closed gripper on, at the rest pose.
+    pub grasp: Option<[Point3; 2]>,
+    /// A plan's playback and the time shown (s).
+    pub playback: Option<(&'a Playback, Real)>,
+    /// The scene camera.
+    pub camera: Camera,
+    /// The sphere camera; `None` looks from between the current down direction and the goal.
+    pub sphere_camera: Option<Camera>,
+    /// Which views.
+    pub mode: ViewMode,
+    /// Facet colouring.
+    pub colouring: FacetColouring,
+}
+
+/// Long-lived geometry of one block, and the per-frame scene assembly.
+#[derive(Debug)]
+pub struct SceneBuilder {
+    block: Block,
+    stability: Stability,
+    gripper: Gripper,
+    by_pose: Arc<MeshGeometry>,
+    by_id: Arc<MeshGeometry>,
+    cube: Arc<MeshGeometry>,
+    ball: Arc<MeshGeometry>,
+    /// Facet outlines (object frame), per facet.
+    outlines: Vec<Vec<(Point3, Point3)>>,
+    sphere: SphereContent,
+}
+
+/// The colour a facet is drawn in.
+pub fn facet_colour(stability: &Stability, facet: usize, colouring: FacetColouring) -> Srgba {
+    match colouring {
+        FacetColouring::ByPose => {
+            let pose = stability.pose_of_facet(facet);
+            if stability.facets[facet].stable {
+                palette::pose_colour(pose)
+            } else {
+                palette::unstable_colour(pose)
+            }
+        }
+        FacetColouring::ById => id_colour(facet),
+    }
+}
+
+/// A distinct colour per id: golden-angle hues at two lightness levels.
+pub fn id_colour(id: usize) -> Srgba {
+    let h = (id as f32 * 0.618_034).fract() * 6.0;
+    let v = if id.is_multiple_of(2) { 0.92 } else { 0.7 };
+    let s = 0.75;
+    let c = v * s;
+    let x = c * (1.0 - ((h % 2.0) - 1.0).abs());
+    let (r, g, b) = match h as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = v - c;
+    let b8 = |f: f32| ((f + m) * 255.0).round() as u8;
+    Srgba([b8(r), b8(g), b8(b), 255])
+}
+
+fn f3(p: &Point3) -> [f32; 3] {
+    [p.x as f32, p.y as f32, p.z as f32]
+}
+
+fn v3(v: &Vector3) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
+}
+
+fn block_geometry(
+    block: &Block,
+    stability: &Stability,
+    colouring: FacetColouring,
+) -> Vec<MeshVertex> {
+    let facets = block.mesh_triangle_facets();
+    let mut out = Vec::with_capacity(block.mesh.triangles.len() * 3);
+    for (t, tri) in block.mesh.triangles.iter().enumerate() {
+        let [a, b, c] = tri.map(|i| block.mesh.vertices[i as usize]);
+        let n = (b - a).cross(&(c - a));
+        if n.norm().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            continue;
+        }
+        let n = n.normalize();
+        let (colour, facet) = match facets[t] {
+            Some(f) => (facet_colour(stability, f, colouring), f as u32),
+            None => (Srgba::hex(0x9AA0A6), NO_FACET),
+        };
+        for p in [a, b, c] {
+            out.push(MeshVertex {
+                position: f3(&p),
+                normal: v3(&n),
+                colour,
+                facet,
+            });
+        }
+    }
+    out
+}
+
+/// A unit cube [-1, 1]^3 with flat faces.
+fn cube_geometry() -> Vec<MeshVertex> {
+    let mut out = Vec::new();
+    for axis in 0..3 {
+        for sign in [-1.0f32, 1.0] {
+            let mut n = [0.0f32; 3];
+            n[axis] = sign;
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            let corner = |a: f32, b: f32| {
+                let mut p = [0.0f32; 3];
+                p[axis] = sign;
+                p[u] = a;
+                p[v] = b;
+                p
+            };
+            // Counter-clockwise seen from outside: (u, v) is right-handed with +axis.
+            let quad = if sign > 0.0 {
+                [
+                    corner(-1., -1.),
+                    corner(1., -1.),
+                    corner(1., 1.),
+                    corner(-1., 1.),
+                ]
+            } else {
+                [
+                    corner(-1., -1.),
+                    corner(-1., 1.),
+                    corner(1., 1.),
+                    corner(1., -1.),
+                ]
+            };
+            for i in [0, 1, 2, 0, 2, 3] {
+                out.push(MeshVertex {
+                    position: quad[i],
+                    normal: n,
+                    colour: palette::WHITE,
+                    facet: NO_FACET,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// A unit sphere (icosahedron subdivided twice) with smooth normals.
+fn ball_geometry() -> Vec<MeshVertex> {
+    let mesh = crate::io::blocks::icosphere_mesh(2, [1.0, 1.0, 1.0]);
+    let mut out = Vec::new();
+    for t in &mesh.triangles {
+        for &i in t {
+            let p = mesh.vertices[i as usize];
+            let n = p.coords.normalize();
+            out.push(MeshVertex {
+                position: f3(&p),
+                normal: v3(&n),
+                colour: palette::WHITE,
+                facet: NO_FACET,
+            });
+        }
+    }
+    out
+}
+
+fn to_matrix(iso: &Isometry3) -> Matrix4<Real> {
+    iso.to_homogeneous()
+}
+
+/// Model matrix of a box in a frame: translate to the centre, scale by the half extents.
+fn box_matrix(frame: &Isometry3, centre: &Vector3, half: &Vector3) -> Matrix4<Real> {
+    to_matrix(frame)
+        * Matrix4::new_translation(centre)
+        * Matrix4::new_nonuniform_scaling(&V3::new(half.x, half.y, half.z))
+}
+
+impl SceneBuilder {
+    /// Prepares the geometry of `block`.
+    pub fn new(block: &Block, stability: &Stability, gripper: &Gripper) -> SceneBuilder {
+        let outlines = block
+            .facets
+            .iter()
+            .map(|f| {
+                let n = f.vertices.len();
+                (0..n)
+                    .map(|i| (f.vertices[i], f.vertices[(i + 1) % n]))
+                    .collect()
+            })
+            .collect();
+        SceneBuilder {
+            by_pose: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ByPose)),
+            by_id: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ById)),
+            cube: MeshGeometry::new(cube_geometry()),
+            ball: MeshGeometry::new(ball_geometry()),
+            outlines,
+            sphere: SphereContent::new(block, stability),
+            block: block.clone(),
+            stability: stability.clone(),
+            gripper: gripper.clone(),
+        }
+    }
+
+    /// The block.
+    pub fn block(&self) -> &Block {
+        &self.block
+    }
+
+    /// Its stability analysis.
+    pub fn stability(&self) -> &Stability {
+        &self.stability
+    }
+
+    /// The sphere view's content.
+    pub fn sphere(&self) -> &SphereContent {
+        &self.sphere
+    }
+
+    /// A camera framing the block resting in `pose` from a named view.
+    pub fn camera(&self, view: NamedView, pose: usize) -> Camera {
+        let rest = self.stability.poses[pose].rest;
+        let c = rest * self.block.com();
+        // Aim a little above the COM so a gripper above the part stays in view.
+        let target = Point3::new(c.x, c.y, c.z + 0.2 * self.block.size);
+        Camera::named(view, target, 0.55 * self.block.size + 0.035)
+    }
+
+    /// The block's pose in a state: the playback's at its time, else the rest pose.
+    pub fn object_pose(&self, state: &SceneState) -> Isometry3 {
+        match state.playback {
+            Some((pb, t)) => pb.at(t).object,
+            None => self.stability.poses[state.pose].rest,
+        }
+    }
+
+    /// The down direction (object frame) in a state.
+    pub fn down_direction(&self, state: &SceneState) -> Vector3 {
+        self.object_pose(state).rotation.inverse() * -Vector3::z()
+    }
+
+    /// The scene for one frame.
+    pub fn scene(&self, state: &SceneState) -> Scene {
+        let (scene_vp, sphere_vp) = state.mode.viewports();
+        let mut views = Vec::new();
+        if let Some(vp) = scene_vp {
+            views.push(self.scene_view(state, vp));
+        }
+        if let Some(vp) = sphere_vp {
+            views.push(self.sphere_view(state, vp));
+        }
+        Scene { views }
+    }
+
+    fn block_instance(&self, state: &SceneState, pose: &Isometry3) -> MeshInstance {
+        let geometry = match state.colouring {
+            FacetColouring::ByPose => self.by_pose.clone(),
+            FacetColouring::ById => self.by_id.clone(),
+        };
+        MeshInstance {
+            hover: state.hover.map(|f| f as u32),
+            ..MeshInstance::new(geometry, to_matrix(pose))
+        }
+    }
+
+    fn gripper_instances(
+        &self,
+        frame: &Isometry3,
+        shape: &GripperShape,
+        out: &mut Vec<MeshInstance>,
+    ) {
+        let solid = |m: Matrix4<Real>, tint: Srgba| MeshInstance {
+            tint,
+            ..MeshInstance::new(self.cube.clone(), m)
+        };
+        out.push(solid(
+            box_matrix(frame, &shape.palm.centre, &shape.palm.half),
+            palette::GRIPPER,
+        ));
+        for f in &shape.fingers {
+            out.push(solid(
+                box_matrix(frame, &f.centre, &f.half),
+                palette::GRIPPER,
+            ));
+        }
+        let r = shape.tip_radius;
+        for tip in &shape.tips {
+            out.push(MeshInstance {
+                tint: palette::TIPS,
+                ..MeshInstance::new(
+                    self.ball.clone(),
+                    box_matrix(frame, tip, &Vector3::new(r, r, r)),
+                )
+            });
+        }
+    }
+
+    fn scene_view(&self, state: &SceneState, viewport: Viewport) -> View {
+        let mut view = View::new(viewport, state.camera, palette::BACKGROUND);
+        let pose = self.object_pose(state);
+        let rest = self.stability.poses[state.pose].rest;
+        let target = state.camera.target;
+        view.table = Some(Table {
+            centre: Point3::new(target.x, target.y, 0.0),
+            half_size: (6.0 * self.block.size).max(0.3),
+            minor: 0.01,
+            major: 0.05,
+        });
+        let block = self.block_instance(state, &pose);
+        view.shadows.push(block.clone());
+        view.meshes.push(block);
+        // Outlines: every facet dark, the hovered one white, the goal on top in the goal colour.
+        for (f, segs) in self.outlines.iter().enumerate() {
+            let (colour, width) = if Some(f) == state.goal {
+                (palette::GOAL, 3.5)
+            } else if Some(f) == state.hover {
+                (palette::WHITE, 2.5)
+            } else {
+                (palette::OUTLINE, 1.5)
+            };
+            for (a, b) in segs {
+                view.lines.push(Line {
+                    a: pose * a,
+                    b: pose * b,
+                    colour,
+                    width,
+                });
+            }
+        }
+        // Candidate grasps at the rest pose, nudged off the surface along the axis.
+        if state.playback.is_none() {
+            for c in state.candidates {
+                let axis = (c.p2 - c.p1)
+                    .try_normalize(1e-12)
+                    .unwrap_or_else(Vector3::x);
+                let nudge = 0.3e-3;
+                for p in [c.p1 - axis * nudge, c.p2 + axis * nudge] {
+                    view.markers.push(Marker {
+                        centre: rest * p,
+                        colour: palette::status_colour(c.first_failure()),
+                        size: 9.0,
+                    });
+                }
+            }
+        }
+        match state.playback {
+            Some((pb, t)) => {
+                let frame = pb.at(t);
+                let shape = self
+                    .gripper
+                    .shape(frame.finger_positions[0], frame.finger_positions[1]);
+                self.gripper_instances(&frame.gripper, &shape, &mut view.meshes);
+                let path = pb.grasp_path();
+                for w in path.windows(2) {
+                    view.lines.push(Line {
+                        a: w[0],
+                        b: w[1],
+                        colour: palette::PATH,
+                        width: 2.5,
+                    });
+                }
+                let ghost = MeshInstance {
+                    tint: palette::WHITE.with_alpha(palette::GHOST_ALPHA),
+                    ..self.block_instance(state, &pb.final_pose())
+                };
+                view.meshes.push(ghost);
+            }
+            None => {
+                if let Some([p1, p2]) = state.grasp {
+                    let mid = Point3::from((p1.coords + p2.coords) * 0.5);
+                    let n = (p2 - p1).try_normalize(1e-12).unwrap_or_else(Vector3::x);
+                    let x = rest.rotation * n;
+                    let frame = gripper_frame(&x, &(rest * mid));
+                    let shape = self.gripper.shape((p1 - mid).dot(&n), (p2 - mid).dot(&n));
+                    self.gripper_instances(&frame, &shape, &mut view.meshes);
+                }
+            }
+        }
+        view
+    }
+
+    fn sphere_view(&self, state: &SceneState, viewport: Viewport) -> View {
+        let down = self.down_direction(state);
+        let goal_normal = state.goal.map(|g| self.block.facets[g].normal);
+        let camera = state
+            .sphere_camera
+            .unwrap_or_else(|| SphereContent::camera_between(&down, goal_normal.as_ref()));
+        let mut view = View::new(viewport, camera, palette::SPHERE_BACKGROUND);
+        let goal_pose = state.goal.map(|g| self.stability.pose_of_facet(g));
+        self.sphere.fill(&mut view, goal_pose);
+        view.markers.push(Marker {
+            centre: Point3::from(down * 1.01),
+            colour: palette::DOWN,
+            size: 11.0,
+        });
+        if let Some((pb, _)) = state.playback {
+            let arc = self.down_arc(pb);
+            for w in arc.windows(2) {
+                view.lines.push(Line {
+                    a: Point3::from(w[0] * 1.012),
+                    b: Point3::from(w[1] * 1.012),
+                    colour: palette::DOWN,
+                    width: 2.5,
+                });
+            }
+        }
+        view
+    }
+
+    /// The down direction's path over a playback, closing to touchdown (object frame).
+    pub fn down_arc(&self, pb: &Playback) -> Vec<Vector3> {
+        let n = 120;
+        let t1 = pb.touchdown_at;
+        (0..=n)
+            .map(|i| {
+                let t = t1 * i as Real / n as Real;
+                pb.at(t).object.rotation.inverse() * -Vector3::z()
+            })
+            .collect()
+    }
+}
+
+/// The gripper frame at a grasp: x along the world grasp axis, z up, origin at the midpoint.
+pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
+    let x = world_axis.normalize();
+    let z = Vector3::z();
+    let y = z.cross(&x);
+    let rot = nalgebra::UnitQuaternion::from_rotation_matrix(
+        &nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z])),
+    );
+    Isometry3::from_parts(nalgebra::Translation3::from(midpoint.coords), rot)
+}

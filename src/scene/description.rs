@@ -1,0 +1,270 @@
+//! The scene description: plain data the renderer draws, with no GPU types. Built per frame by
+//! [`super::SceneBuilder`] from the core's types; long-lived geometry is shared through `Arc`s
+//! with stable ids, so a static scene uploads nothing after its first frame.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use nalgebra::Matrix4;
+
+use super::camera::Camera;
+use super::palette::{linear_to_srgb_byte, Srgba};
+use crate::core::{Point3, Real, Vector3};
+
+/// Marks a vertex that belongs to no facet.
+pub const NO_FACET: u32 = u32::MAX;
+
+/// One vertex of a triangle list.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeshVertex {
+    /// Position (model frame, m).
+    pub position: [f32; 3],
+    /// Unit normal (model frame).
+    pub normal: [f32; 3],
+    /// Colour.
+    pub colour: Srgba,
+    /// The hull facet this triangle lies on, or [`NO_FACET`].
+    pub facet: u32,
+}
+
+/// A triangle list (three vertices per triangle, counter-clockwise seen from outside).
+#[derive(Debug)]
+pub struct MeshGeometry {
+    id: u64,
+    /// The vertices.
+    pub vertices: Vec<MeshVertex>,
+}
+
+static NEXT_ID: AtomicU64 = AtomicU64::new(1);
+
+impl MeshGeometry {
+    /// Wraps vertices with a fresh id.
+    pub fn new(vertices: Vec<MeshVertex>) -> Arc<MeshGeometry> {
+        Arc::new(MeshGeometry {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            vertices,
+        })
+    }
+
+    /// Identity of this geometry: the renderer uploads each id once.
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+}
+
+/// A placed mesh.
+#[derive(Debug, Clone)]
+pub struct MeshInstance {
+    /// The geometry.
+    pub geometry: Arc<MeshGeometry>,
+    /// Model to world (affine; may scale).
+    pub transform: Matrix4<Real>,
+    /// Multiplies the vertex colours; alpha below 255 draws the mesh as a transparent ghost.
+    pub tint: Srgba,
+    /// A facet drawn lightened (hover).
+    pub hover: Option<u32>,
+}
+
+impl MeshInstance {
+    /// An opaque instance with no tint.
+    pub fn new(geometry: Arc<MeshGeometry>, transform: Matrix4<Real>) -> MeshInstance {
+        MeshInstance {
+            geometry,
+            transform,
+            tint: super::palette::WHITE,
+            hover: None,
+        }
+    }
+
+    /// Whether it goes in the transparent pass.
+    pub fn transparent(&self) -> bool {
+        self.tint.0[3] < 255
+    }
+}
+
+/// A line segment drawn `width` pixels wide.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Line {
+    /// Start (world, m).
+    pub a: Point3,
+    /// End.
+    pub b: Point3,
+    /// Colour.
+    pub colour: Srgba,
+    /// Width (px).
+    pub width: f32,
+}
+
+/// A round marker facing the camera.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Marker {
+    /// Centre (world, m).
+    pub centre: Point3,
+    /// Fill colour (a dark rim is added).
+    pub colour: Srgba,
+    /// Diameter (px).
+    pub size: f32,
+}
+
+/// The table top: a plane at z = 0 with a grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Table {
+    /// Centre of the drawn square (m).
+    pub centre: Point3,
+    /// Half size of the drawn square (m).
+    pub half_size: Real,
+    /// Minor grid spacing (m).
+    pub minor: Real,
+    /// Major grid spacing (m).
+    pub major: Real,
+}
+
+/// Directional light fixed relative to the camera (so every view is lit alike).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lighting {
+    /// Direction toward the light in camera coordinates (x right, y up, z toward the viewer).
+    pub direction: Vector3,
+    /// Ambient fraction.
+    pub ambient: f32,
+    /// Diffuse fraction.
+    pub diffuse: f32,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Lighting {
+            direction: Vector3::new(-0.35, 0.55, 0.76).normalize(),
+            ambient: 0.45,
+            diffuse: 0.6,
+        }
+    }
+}
+
+impl Lighting {
+    /// The light direction in the world for `camera`.
+    pub fn world_direction(&self, camera: &Camera) -> Vector3 {
+        let back = camera.eye_direction();
+        let right = Vector3::z().cross(&back).normalize();
+        let up = back.cross(&right);
+        (right * self.direction.x + up * self.direction.y + back * self.direction.z).normalize()
+    }
+
+    /// The direction contact shadows are cast along (world, pointing down): a fixed overhead
+    /// light slightly behind and to the left, so the shadow shows beside the part.
+    pub fn shadow_direction(&self) -> Vector3 {
+        Vector3::new(0.18, 0.28, -1.0).normalize()
+    }
+
+    /// The light factor for a world normal (what the mesh shader multiplies colours by).
+    pub fn factor(&self, normal: &Vector3, camera: &Camera) -> f32 {
+        let l = self.world_direction(camera);
+        self.ambient + self.diffuse * (normal.normalize().dot(&l) as f32).max(0.0)
+    }
+
+    /// The sRGB colour a lit opaque surface of colour `c` and world normal `n` is drawn in.
+    pub fn shade(&self, c: Srgba, normal: &Vector3, camera: &Camera) -> Srgba {
+        let f = self.factor(normal, camera);
+        let l = c.to_linear();
+        Srgba([
+            linear_to_srgb_byte(l[0] * f),
+            linear_to_srgb_byte(l[1] * f),
+            linear_to_srgb_byte(l[2] * f),
+            255,
+        ])
+    }
+}
+
+/// A rectangle of the target, in fractions of its size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Viewport {
+    /// Left (0-1).
+    pub x: f32,
+    /// Top (0-1).
+    pub y: f32,
+    /// Width (0-1).
+    pub w: f32,
+    /// Height (0-1).
+    pub h: f32,
+}
+
+impl Viewport {
+    /// The whole target.
+    pub const FULL: Viewport = Viewport {
+        x: 0.0,
+        y: 0.0,
+        w: 1.0,
+        h: 1.0,
+    };
+
+    /// Pixel rectangle (x, y, w, h) in a target of `size`.
+    pub fn pixels(&self, size: [u32; 2]) -> [u32; 4] {
+        let x = (self.x * size[0] as f32).round() as u32;
+        let y = (self.y * size[1] as f32).round() as u32;
+        let x1 = ((self.x + self.w) * size[0] as f32).round() as u32;
+        let y1 = ((self.y + self.h) * size[1] as f32).round() as u32;
+        let x = x.min(size[0]);
+        let y = y.min(size[1]);
+        [
+            x,
+            y,
+            x1.min(size[0]).saturating_sub(x).max(1),
+            y1.min(size[1]).saturating_sub(y).max(1),
+        ]
+    }
+}
+
+/// One view: a camera into a rectangle of the target, with what it shows.
+#[derive(Debug, Clone)]
+pub struct View {
+    /// Where in the target.
+    pub viewport: Viewport,
+    /// The camera.
+    pub camera: Camera,
+    /// Background colour of the rectangle.
+    pub background: Srgba,
+    /// Lit (default) or flat colours (tests, the sphere's exact colours).
+    pub lit: bool,
+    /// The light.
+    pub lighting: Lighting,
+    /// The table, if drawn.
+    pub table: Option<Table>,
+    /// Meshes flattened onto the table as a contact shadow.
+    pub shadows: Vec<MeshInstance>,
+    /// Meshes (opaque and ghosts).
+    pub meshes: Vec<MeshInstance>,
+    /// Lines.
+    pub lines: Vec<Line>,
+    /// Markers.
+    pub markers: Vec<Marker>,
+}
+
+impl View {
+    /// An empty view.
+    pub fn new(viewport: Viewport, camera: Camera, background: Srgba) -> View {
+        View {
+            viewport,
+            camera,
+            background,
+            lit: true,
+            lighting: Lighting::default(),
+            table: None,
+            shadows: Vec::new(),
+            meshes: Vec::new(),
+            lines: Vec::new(),
+            markers: Vec::new(),
+        }
+    }
+
+    /// This view's size in pixels in a target of `size`.
+    pub fn pixel_size(&self, size: [u32; 2]) -> [u32; 2] {
+        let r = self.viewport.pixels(size);
+        [r[2], r[3]]
+    }
+}
+
+/// Everything drawn in one frame.
+#[derive(Debug, Clone, Default)]
+pub struct Scene {
+    /// Views, drawn in order.
+    pub views: Vec<View>,
+}

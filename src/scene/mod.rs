@@ -1,0 +1,17 @@
+//! What the viewer shows, as plain data: palette, cameras, the scene description, the builder
+//! that turns the core's types into a scene, and picking. No GPU types here: the renderer
+//! (`crate::render`) draws a [`Scene`], tests inspect one.
+
+pub mod build;
+pub mod camera;
+pub mod description;
+pub mod palette;
+pub mod pick;
+pub mod sphere;
+
+pub use build::{FacetColouring, SceneBuilder, SceneState, ViewMode};
+pub use camera::{Camera, NamedView, Projection};
+pub use description::{
+    Lighting, Line, Marker, MeshGeometry, MeshInstance, MeshVertex, Scene, Table, View, Viewport,
+};
+pub use palette::Srgba;

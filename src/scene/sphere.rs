@@ -1,0 +1,179 @@
+//! The unit-sphere view (paper Fig. 2): each hull triangle's central projection from the COM,
+//! tessellated along its great-circle edges and filled in the colour of the pose it settles
+//! into (unstable facets shaded toward white), facet outlines, capture-region outlines (the
+//! core's loops) and the goal region's outline.
+
+use std::sync::Arc;
+
+use nalgebra::Matrix4;
+
+use super::build::facet_colour;
+use super::camera::Camera;
+use super::description::{Line, MeshGeometry, MeshInstance, MeshVertex, View, NO_FACET};
+use super::palette::{self, Srgba};
+use crate::core::block::Block;
+use crate::core::sphere::angle_between;
+use crate::core::stable::Stability;
+use crate::core::{Point3, Real, Vector3};
+
+/// Largest angle a drawn arc segment or fill edge spans (rad): 2 degrees.
+pub const MAX_SEGMENT_ANGLE: Real = 0.035;
+
+/// Radius at which outlines are drawn, just above the fill.
+const LINE_RADIUS: Real = 1.004;
+
+/// Points along the minor great-circle arc from `a` to `b` (both included).
+pub fn arc_points(a: &Vector3, b: &Vector3) -> Vec<Vector3> {
+    let n = (angle_between(a, b) / MAX_SEGMENT_ANGLE).ceil().max(1.0) as usize;
+    (0..=n)
+        .map(|i| {
+            let w = i as Real / n as Real;
+            a.slerp(b, w)
+        })
+        .collect()
+}
+
+/// The sphere's geometry for one block.
+#[derive(Debug)]
+pub struct SphereContent {
+    fill: Arc<MeshGeometry>,
+    facet_arcs: Vec<(Vector3, Vector3)>,
+    /// Capture-region outline segments per pose.
+    region_arcs: Vec<Vec<(Vector3, Vector3)>>,
+}
+
+fn segments(a: &Vector3, b: &Vector3, out: &mut Vec<(Vector3, Vector3)>) {
+    let pts = arc_points(a, b);
+    for w in pts.windows(2) {
+        out.push((w[0], w[1]));
+    }
+}
+
+impl SphereContent {
+    /// Builds the sphere of `block`.
+    pub fn new(block: &Block, stability: &Stability) -> SphereContent {
+        let com = block.com();
+        let hull = &block.hull;
+        let dir = |p: &Point3| (p - com).normalize();
+        let mut verts = Vec::new();
+        for (t, tri) in hull.triangles.iter().enumerate() {
+            let facet = hull.facet_of[t];
+            let colour = facet_colour(stability, facet, super::FacetColouring::ByPose);
+            let [a, b, c] = tri.map(|i| hull.vertices[i as usize]);
+            let span = angle_between(&dir(&a), &dir(&b))
+                .max(angle_between(&dir(&b), &dir(&c)))
+                .max(angle_between(&dir(&c), &dir(&a)));
+            let n = (span / MAX_SEGMENT_ANGLE).ceil().clamp(1.0, 64.0) as usize;
+            // A planar grid over the hull triangle projects onto the exact spherical triangle.
+            let at = |i: usize, j: usize| {
+                let (u, w) = (i as Real / n as Real, j as Real / n as Real);
+                dir(&Point3::from(a.coords + (b - a) * u + (c - a) * w))
+            };
+            let mut push = |p: Vector3| {
+                let f = [p.x as f32, p.y as f32, p.z as f32];
+                verts.push(MeshVertex {
+                    position: f,
+                    normal: f,
+                    colour,
+                    facet: facet as u32,
+                });
+            };
+            for i in 0..n {
+                for j in 0..n - i {
+                    push(at(i, j));
+                    push(at(i + 1, j));
+                    push(at(i, j + 1));
+                    if i + j + 1 < n {
+                        push(at(i + 1, j));
+                        push(at(i + 1, j + 1));
+                        push(at(i, j + 1));
+                    }
+                }
+            }
+        }
+        let mut facet_arcs = Vec::new();
+        for f in &block.facets {
+            let k = f.vertices.len();
+            for i in 0..k {
+                segments(
+                    &dir(&f.vertices[i]),
+                    &dir(&f.vertices[(i + 1) % k]),
+                    &mut facet_arcs,
+                );
+            }
+        }
+        let region_arcs = stability
+            .poses
+            .iter()
+            .map(|p| {
+                let mut out = Vec::new();
+                for lp in &p.region.loops {
+                    for i in 0..lp.len() {
+                        segments(&lp[i], &lp[(i + 1) % lp.len()], &mut out);
+                    }
+                }
+                out
+            })
+            .collect();
+        let _ = NO_FACET;
+        SphereContent {
+            fill: MeshGeometry::new(verts),
+            facet_arcs,
+            region_arcs,
+        }
+    }
+
+    /// The fill geometry.
+    pub fn fill_geometry(&self) -> &Arc<MeshGeometry> {
+        &self.fill
+    }
+
+    /// Adds the sphere's fill and outlines to a view; the goal pose's region is outlined in
+    /// the goal colour.
+    pub fn fill(&self, view: &mut View, goal_pose: Option<usize>) {
+        view.meshes
+            .push(MeshInstance::new(self.fill.clone(), Matrix4::identity()));
+        let mut line = |a: &Vector3, b: &Vector3, colour: Srgba, width: f32| {
+            view.lines.push(Line {
+                a: Point3::from(a * LINE_RADIUS),
+                b: Point3::from(b * LINE_RADIUS),
+                colour,
+                width,
+            })
+        };
+        for (a, b) in &self.facet_arcs {
+            line(a, b, palette::OUTLINE.mix(palette::WHITE, 0.45), 1.0);
+        }
+        for (p, arcs) in self.region_arcs.iter().enumerate() {
+            if Some(p) == goal_pose {
+                continue;
+            }
+            for (a, b) in arcs {
+                line(a, b, palette::OUTLINE, 2.0);
+            }
+        }
+        if let Some(g) = goal_pose {
+            for (a, b) in &self.region_arcs[g] {
+                line(a, b, palette::GOAL, 3.5);
+            }
+        }
+    }
+
+    /// An orthographic camera on the sphere looking from between the down direction `down`
+    /// and the goal normal (from `down` alone when they are nearly opposite or no goal is set).
+    pub fn camera_between(down: &Vector3, goal: Option<&Vector3>) -> Camera {
+        let mut e = down.normalize();
+        if let Some(g) = goal {
+            let m = e + g.normalize();
+            if m.norm() > 0.3 {
+                e = m.normalize();
+            }
+        }
+        Camera::orthographic(
+            Point3::origin(),
+            e.y.atan2(e.x),
+            e.z.clamp(-1.0, 1.0).asin(),
+            1.08,
+        )
+    }
+}
