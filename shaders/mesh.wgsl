@@ -17,7 +17,7 @@ struct InstanceIn {
     @location(10) n2: vec4<f32>,
     // Linear rgb multiplier and alpha.
     @location(11) tint: vec4<f32>,
-    // x: hovered facet id (0xffffffff: none).
+    // x: hovered facet id, y: 1 when a facet is hovered.
     @location(12) hover: vec4<u32>,
 };
 
@@ -37,7 +37,7 @@ fn vs_main(v: VertexIn, i: InstanceIn) -> VertexOut {
     out.clip = view.view_proj * (model * vec4<f32>(v.position, 1.0));
     out.normal = normalize(normal_matrix * v.normal);
     var c = v.colour.rgb * i.tint.rgb;
-    if (v.facet == i.hover.x) {
+    if (i.hover.y == 1u && v.facet == i.hover.x) {
         c = mix(c, vec3<f32>(1.0), HOVER_TINT);
     }
     out.colour = vec4<f32>(c, v.colour.a * i.tint.a);

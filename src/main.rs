@@ -44,6 +44,35 @@ enum Command {
     /// software adapter where there is no GPU).
     #[cfg(feature = "render")]
     Render(RenderArgs),
+    /// Open the 3D viewer window: orbit, hover and click a goal facet (grasp and candidates),
+    /// play a plan back (space, arrows).
+    #[cfg(feature = "render")]
+    View(ViewArgs),
+}
+
+#[cfg(feature = "render")]
+#[derive(Args, Debug)]
+struct ViewArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// A plan file to play back.
+    #[arg(long, conflicts_with_all = ["from", "to"])]
+    plan: Option<PathBuf>,
+    /// Start pose (facet id or direction).
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<String>,
+    /// Goal pose.
+    #[arg(long, allow_hyphen_values = true)]
+    to: Option<String>,
+    /// Which views.
+    #[arg(long, value_enum, default_value = "both")]
+    view: ViewArg,
+    /// Window size WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Close after this many frames (for scripted screenshots and smoke tests).
+    #[arg(long)]
+    frames: Option<u64>,
 }
 
 #[cfg(feature = "render")]
@@ -90,6 +119,17 @@ enum ViewArg {
     Scene,
     Sphere,
     Both,
+}
+
+#[cfg(feature = "render")]
+impl From<ViewArg> for pivot::scene::ViewMode {
+    fn from(v: ViewArg) -> Self {
+        match v {
+            ViewArg::Scene => pivot::scene::ViewMode::Scene,
+            ViewArg::Sphere => pivot::scene::ViewMode::Sphere,
+            ViewArg::Both => pivot::scene::ViewMode::Both,
+        }
+    }
 }
 
 #[cfg(feature = "render")]
@@ -193,6 +233,8 @@ fn main() -> ExitCode {
         Command::Table => table(),
         #[cfg(feature = "render")]
         Command::Render(a) => render(&a),
+        #[cfg(feature = "render")]
+        Command::View(a) => view(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -754,74 +796,23 @@ fn render(args: &RenderArgs) -> Result<()> {
     use pivot::render::{
         target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
     };
-    use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
+    use pivot::scene::build::grasp_overlay;
+    use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState};
 
     let size = parse_size(&args.size)?;
-    let gripper = load_gripper(&args.block.gripper)?;
-    let loaded = match &args.plan {
-        Some(path) => {
-            let name = path.display().to_string();
-            let file = PlanFile::load(path)?;
-            let block = file.block(&name, &name)?;
-            Some((file, block))
-        }
-        None => None,
-    };
-    let block = match &loaded {
-        Some((_, b)) => b.clone(),
-        None => load_block(&args.block)?,
-    };
-    let stability = Stability::new(&block);
-    let resolve = |text: &str, what: &str| -> Result<usize> {
-        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
-        stability
-            .resolve(&block, &spec)
-            .with_context(|| format!("--{what} {text}"))
-    };
-    let (start_facet, goal) = match &loaded {
-        Some((file, _)) => {
-            let down = file.start_isometry().rotation.inverse() * -pivot::core::Vector3::z();
-            let g = file.goal_face_normal;
-            (
-                stability.poses[stability.pose_containing(&block, &down)].facet,
-                Some(block.facet_nearest_normal(&pivot::core::Vector3::new(g[0], g[1], g[2]))),
-            )
-        }
-        None => {
-            let from = match &args.from {
-                Some(t) => resolve(t, "from")?,
-                None => stability.poses[0].facet,
-            };
-            let to = args.to.as_deref().map(|t| resolve(t, "to")).transpose()?;
-            (from, to)
-        }
-    };
-    let pose = stability.pose_of_facet(start_facet);
-    let playback = loaded
-        .as_ref()
-        .map(|(file, _)| file.playback(&block, &stability));
+    let loaded = load_view(&args.block, &args.plan, &args.from, &args.to)?;
+    let (block, stability, gripper) = (&loaded.block, &loaded.stability, &loaded.gripper);
+    let (start_facet, goal, pose) = (loaded.start, loaded.goal, loaded.pose);
+    let playback = loaded.playback.as_ref();
     // The grasp for --from/--to, and its candidates.
-    let mut candidates = Vec::new();
-    let mut grasp_contacts = None;
-    if let (None, Some(goal)) = (&loaded, goal) {
-        if goal != start_facet {
-            let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
-            let analysis = planner.analyze(start_facet, goal);
-            if let Some(best) = analysis.best_option() {
-                if let Some(g) = &best.grasp {
-                    grasp_contacts = Some([g.p1, g.p2]);
-                }
-                if args.candidates {
-                    candidates = planner.candidates(start_facet, goal, best);
-                }
-            } else if args.candidates {
-                if let Some(first) = analysis.options.first() {
-                    candidates = planner.candidates(start_facet, goal, first);
-                }
-            }
+    let (candidates, grasp_contacts) = match (playback, goal) {
+        (None, Some(goal)) => {
+            let (c, g) = grasp_overlay(block, stability, gripper, start_facet, goal);
+            (if args.candidates { c } else { Vec::new() }, g)
         }
-    }
-    let builder = SceneBuilder::new(&block, &stability, &gripper);
+        _ => (Vec::new(), None),
+    };
+    let builder = SceneBuilder::new(block, stability, gripper);
     let named = match args.camera {
         CameraArg::Iso => NamedView::Iso,
         CameraArg::Front => NamedView::Front,
@@ -834,14 +825,10 @@ fn render(args: &RenderArgs) -> Result<()> {
         goal,
         candidates: &candidates,
         grasp: grasp_contacts,
-        playback: playback.as_ref().map(|p| (p, args.t)),
+        playback: playback.map(|p| (p, args.t)),
         camera: builder.camera(named, pose),
         sphere_camera: None,
-        mode: match args.view {
-            ViewArg::Scene => ViewMode::Scene,
-            ViewArg::Sphere => ViewMode::Sphere,
-            ViewArg::Both => ViewMode::Both,
-        },
+        mode: args.view.into(),
         colouring: FacetColouring::ByPose,
     };
     let scene = builder.scene(&state);
@@ -852,6 +839,7 @@ fn render(args: &RenderArgs) -> Result<()> {
     renderer.render(&ctx, &scene, &target.view, size)?;
     let img = target.read(&ctx)?;
     save_png(&img, &args.out)?;
+    let block = &loaded.block;
     eprintln!(
         "wrote {} ({}x{}, {} on {})",
         args.out.display(),
@@ -860,5 +848,93 @@ fn render(args: &RenderArgs) -> Result<()> {
         block.name,
         ctx.describe()
     );
+    Ok(())
+}
+
+/// What `render` and `view` show: the part (from the plan when given), its poses, the start
+/// and goal, and the plan's playback.
+#[cfg(feature = "render")]
+struct ViewInput {
+    block: Block,
+    stability: Stability,
+    gripper: Gripper,
+    start: usize,
+    goal: Option<usize>,
+    pose: usize,
+    playback: Option<pivot::core::playback::Playback>,
+}
+
+#[cfg(feature = "render")]
+fn load_view(
+    block_args: &BlockArgs,
+    plan: &Option<PathBuf>,
+    from: &Option<String>,
+    to: &Option<String>,
+) -> Result<ViewInput> {
+    let gripper = load_gripper(&block_args.gripper)?;
+    let file = match plan {
+        Some(path) => Some(PlanFile::load(path)?),
+        None => None,
+    };
+    let block = match (&file, plan) {
+        (Some(f), Some(path)) => {
+            let name = path.display().to_string();
+            f.block(&name, &name)?
+        }
+        _ => load_block(block_args)?,
+    };
+    let stability = Stability::new(&block);
+    let resolve = |text: &str, what: &str| -> Result<usize> {
+        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
+        stability
+            .resolve(&block, &spec)
+            .with_context(|| format!("--{what} {text}"))
+    };
+    let (start, goal) = match &file {
+        Some(f) => {
+            let down = f.start_isometry().rotation.inverse() * -pivot::core::Vector3::z();
+            let g = f.goal_face_normal;
+            (
+                stability.poses[stability.pose_containing(&block, &down)].facet,
+                Some(block.facet_nearest_normal(&pivot::core::Vector3::new(g[0], g[1], g[2]))),
+            )
+        }
+        None => {
+            let start = match from {
+                Some(t) => resolve(t, "from")?,
+                None => stability.poses[0].facet,
+            };
+            (start, to.as_deref().map(|t| resolve(t, "to")).transpose()?)
+        }
+    };
+    let pose = stability.pose_of_facet(start);
+    let playback = file.as_ref().map(|f| f.playback(&block, &stability));
+    Ok(ViewInput {
+        block,
+        stability,
+        gripper,
+        start,
+        goal,
+        pose,
+        playback,
+    })
+}
+
+#[cfg(feature = "render")]
+fn view(args: &ViewArgs) -> Result<()> {
+    use pivot::scene::SceneBuilder;
+    let size = parse_size(&args.size)?;
+    let input = load_view(&args.block, &args.plan, &args.from, &args.to)?;
+    let setup = pivot::render::window::ViewerSetup {
+        builder: SceneBuilder::new(&input.block, &input.stability, &input.gripper),
+        gripper: input.gripper,
+        pose: input.pose,
+        goal: input.goal,
+        playback: input.playback,
+        mode: args.view.into(),
+        size,
+        frames: args.frames,
+    };
+    pivot::render::window::run(setup)?;
     Ok(())
 }

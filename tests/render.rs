@@ -13,7 +13,7 @@ use pivot::core::stable::Stability;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
-use pivot::scene::build::{facet_colour, id_colour};
+use pivot::scene::build::{facet_colour, grasp_overlay, gripper_frame, id_colour};
 use pivot::scene::palette::{self, Srgba};
 use pivot::scene::pick::{pick_facet, pick_sphere};
 use pivot::scene::{Camera, FacetColouring, NamedView, Scene, SceneBuilder, SceneState, ViewMode};
@@ -124,6 +124,106 @@ fn facet_centroids_show_their_facet_colour() {
 }
 
 #[test]
+fn hover_lightens_one_facet_and_the_gripper_keeps_its_colour() {
+    let Some(ctx) = gpu() else { return };
+    let size = [640, 480];
+    let (block, stability) = builtin("rect");
+    let gripper = Gripper::default();
+    let builder = SceneBuilder::new(&block, &stability, &gripper);
+    let pose = 0;
+    let rest = stability.poses[pose].rest;
+    let mut st = state(&builder, pose, ViewMode::Scene);
+    let camera = st.camera;
+    // The facet most facing the camera is hovered; another visible one is not.
+    let mut facing: Vec<(usize, Real)> = block
+        .facets
+        .iter()
+        .map(|f| {
+            let n = rest.rotation * f.normal;
+            (f.id, n.dot(&(camera.eye() - rest * f.centroid).normalize()))
+        })
+        .collect();
+    facing.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let (hovered, other) = (facing[0].0, facing[1].0);
+    st.hover = Some(hovered);
+    let scene = builder.scene(&st);
+    let img = render(ctx, &scene, size, 4);
+    let light = scene.views[0].lighting;
+    let at = |f: usize| {
+        let p = camera
+            .project(&(rest * block.facets[f].centroid), size)
+            .unwrap();
+        pixel(&img, [p[0], p[1]])
+    };
+    let n = |f: usize| rest.rotation * block.facets[f].normal;
+    // Hover mixes the colour 35% toward white in linear light, then lights it.
+    let base = facet_colour(&stability, hovered, FacetColouring::ByPose).to_linear();
+    let f = light.factor(&n(hovered), &camera);
+    let mixed = base.map(|c| (c + (1.0 - c) * palette::HOVER_TINT) * f);
+    let want = Srgba([
+        palette::linear_to_srgb_byte(mixed[0]),
+        palette::linear_to_srgb_byte(mixed[1]),
+        palette::linear_to_srgb_byte(mixed[2]),
+        255,
+    ]);
+    assert!(
+        at(hovered).distance(want) <= COLOUR_TOL,
+        "{:?} vs {want:?}",
+        at(hovered)
+    );
+    let plain = light.shade(
+        facet_colour(&stability, other, FacetColouring::ByPose),
+        &n(other),
+        &camera,
+    );
+    assert!(at(other).distance(plain) <= COLOUR_TOL);
+
+    // The gripper closed on the -z to +x grasp: a palm face shows the gripper colour, lit.
+    let start = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
+    let goal = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
+    let (_, grasp) = grasp_overlay(&block, &stability, &gripper, start, goal);
+    let [p1, p2] = grasp.expect("a feasible grasp");
+    let pose = stability.pose_of_facet(start);
+    let rest = stability.poses[pose].rest;
+    let mut st = state(&builder, pose, ViewMode::Scene);
+    st.grasp = Some([p1, p2]);
+    let camera = st.camera;
+    let scene = builder.scene(&st);
+    let img = render(ctx, &scene, size, 4);
+    let axis = (p2 - p1).normalize();
+    let mid = Point3::from((p1.coords + p2.coords) * 0.5);
+    let frame = gripper_frame(&(rest.rotation * axis), &(rest * mid));
+    let shape = gripper.shape((p1 - mid).dot(&axis), (p2 - mid).dot(&axis));
+    let mut checked = 0;
+    for k in 0..3 {
+        for sign in [-1.0, 1.0] {
+            let mut local_n = Vector3::zeros();
+            local_n[k] = sign;
+            let face = shape.palm.centre + local_n.component_mul(&shape.palm.half);
+            let world = frame * Point3::from(face);
+            let wn = frame.rotation * local_n;
+            if wn.dot(&(camera.eye() - world).normalize()) < 0.3 {
+                continue;
+            }
+            let Some(px) = camera.project(&world, size) else {
+                continue;
+            };
+            if px[0] < 2.0 || px[1] < 2.0 || px[0] > 637.0 || px[1] > 477.0 {
+                continue;
+            }
+            let want = light.shade(palette::GRIPPER, &wn, &camera);
+            let got = pixel(&img, [px[0], px[1]]);
+            assert!(
+                got.distance(want) <= COLOUR_TOL,
+                "palm face {k} {sign}: {got:?} vs {want:?}"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 1, "no palm face in view");
+}
+
+#[test]
 fn sphere_colour_shares_match_projected_region_areas() {
     let Some(ctx) = gpu() else { return };
     let size = [480, 480];
@@ -205,6 +305,9 @@ fn candidate_markers_show_their_status_colour() {
     let pose = stability.pose_of_facet(start);
     let mut st = state(&builder, pose, ViewMode::Scene);
     st.candidates = &candidates;
+    // Close enough that each disc is several pixels across.
+    st.camera.zoom(0.45);
+    let diameter = pivot::scene::build::candidate_marker_diameter(&candidates);
     let scene = builder.scene(&st);
     let img = render(ctx, &scene, size, 4);
     let rest = stability.poses[pose].rest;
@@ -226,10 +329,31 @@ fn candidate_markers_show_their_status_colour() {
             if hit.is_some_and(|(_, t)| t < dist - 1e-3) {
                 continue;
             }
+            // Only discs at least 3 px in radius both ways on screen: smaller ones are mostly rim.
+            let n = rest.rotation * (c.p2 - c.p1).normalize();
+            let (u, v) = pivot::core::block::plane_basis(&n);
+            let radius_px = [u, v].map(|t| {
+                let q = cam.project(&(w + t * (0.5 * diameter)), size).unwrap();
+                (q[0] - px[0]).hypot(q[1] - px[1])
+            });
+            if radius_px[0].min(radius_px[1]) < 3.0 {
+                continue;
+            }
             let got = pixel(&img, [px[0], px[1]]);
             let expected = palette::status_colour(c.first_failure());
+            // Nearest of all status colours, and close to it (the disc's edge and MSAA blend a
+            // little of the rim into small discs).
+            let nearest = palette::STATUS_LEGEND
+                .iter()
+                .min_by_key(|(f, _)| palette::status_colour(*f).distance(got))
+                .map(|(f, _)| *f);
+            assert_eq!(
+                nearest,
+                Some(c.first_failure()),
+                "candidate at {px:?}: {got:?}"
+            );
             assert!(
-                got.distance(expected) <= 6,
+                got.distance(expected) <= 16,
                 "candidate at {px:?}: {got:?}, expected {expected:?} ({:?})",
                 c.failures
             );

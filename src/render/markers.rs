@@ -2,7 +2,7 @@
 
 use super::pipelines::{blended, depth_test_only, PipelineSetup};
 use super::shaders;
-use crate::scene::Marker;
+use crate::scene::{Marker, MarkerShape};
 
 /// One marker as uploaded.
 #[repr(C)]
@@ -11,20 +11,30 @@ pub struct GpuMarker {
     centre: [f32; 3],
     colour: [f32; 4],
     size: f32,
+    /// Surface normal, w = 1 for a disc on a surface (size in m), 0 facing the camera (px).
+    normal: [f32; 4],
 }
 
 impl From<&Marker> for GpuMarker {
     fn from(m: &Marker) -> GpuMarker {
+        let (size, normal) = match m.shape {
+            MarkerShape::Screen(px) => (px, [0.0, 0.0, 1.0, 0.0]),
+            MarkerShape::Surface { normal, diameter } => (
+                diameter as f32,
+                [normal.x as f32, normal.y as f32, normal.z as f32, 1.0],
+            ),
+        };
         GpuMarker {
             centre: [m.centre.x as f32, m.centre.y as f32, m.centre.z as f32],
             colour: m.colour.to_linear(),
-            size: m.size,
+            size,
+            normal,
         }
     }
 }
 
-const ATTRS: [wgpu::VertexAttribute; 3] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Float32];
+const ATTRS: [wgpu::VertexAttribute; 4] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Float32, 3 => Float32x4];
 
 /// The marker pipeline.
 #[derive(Debug)]

@@ -51,7 +51,7 @@ impl From<&MeshInstance> for GpuInstance {
             model,
             normal,
             tint: m.tint.to_linear(),
-            hover: [m.hover.unwrap_or(u32::MAX), 0, 0, 0],
+            hover: [m.hover.unwrap_or(0), u32::from(m.hover.is_some()), 0, 0],
         }
     }
 }

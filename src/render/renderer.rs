@@ -252,5 +252,10 @@ impl Renderer {
             }
             draw_meshes(pass, &p.mesh.ghost, &v.ghosts);
         }
+        // wgpu's GL backend resolves MSAA through a blit that honours the last scissor: leave
+        // the whole target enabled so every view is resolved (seen on GL llvmpipe).
+        if let Some(size) = self.targets.as_ref().map(|t| t.size) {
+            pass.set_scissor_rect(0, 0, size[0], size[1]);
+        }
     }
 }

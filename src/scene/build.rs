@@ -11,7 +11,8 @@ use nalgebra::{Matrix4, Vector3 as V3};
 
 use super::camera::{Camera, NamedView};
 use super::description::{
-    Line, Marker, MeshGeometry, MeshInstance, MeshVertex, Scene, Table, View, Viewport, NO_FACET,
+    Line, Marker, MarkerShape, MeshGeometry, MeshInstance, MeshVertex, Scene, Table, View,
+    Viewport, NO_FACET,
 };
 use super::palette::{self, Srgba};
 use super::sphere::SphereContent;
@@ -304,7 +305,7 @@ impl SceneBuilder {
         let c = rest * self.block.com();
         // Aim a little above the COM so a gripper above the part stays in view.
         let target = Point3::new(c.x, c.y, c.z + 0.2 * self.block.size);
-        Camera::named(view, target, 0.55 * self.block.size + 0.035)
+        Camera::named(view, target, 0.5 * self.block.size + 0.03)
     }
 
     /// The block's pose in a state: the playback's at its time, else the rest pose.
@@ -408,18 +409,23 @@ impl SceneBuilder {
                 });
             }
         }
-        // Candidate grasps at the rest pose, nudged off the surface along the axis.
+        // Candidate grasps at the rest pose: discs on the contact faces, nudged off the surface
+        // along the axis, sized to the candidate grid.
         if state.playback.is_none() {
+            let diameter = candidate_marker_diameter(state.candidates);
             for c in state.candidates {
                 let axis = (c.p2 - c.p1)
                     .try_normalize(1e-12)
                     .unwrap_or_else(Vector3::x);
                 let nudge = 0.3e-3;
-                for p in [c.p1 - axis * nudge, c.p2 + axis * nudge] {
+                for (p, out) in [(c.p1, -axis), (c.p2, axis)] {
                     view.markers.push(Marker {
-                        centre: rest * p,
+                        centre: rest * (p + out * nudge),
                         colour: palette::status_colour(c.first_failure()),
-                        size: 9.0,
+                        shape: MarkerShape::Surface {
+                            normal: rest.rotation * out,
+                            diameter,
+                        },
                     });
                 }
             }
@@ -472,7 +478,7 @@ impl SceneBuilder {
         view.markers.push(Marker {
             centre: Point3::from(down * 1.01),
             colour: palette::DOWN,
-            size: 11.0,
+            shape: MarkerShape::Screen(11.0),
         });
         if let Some((pb, _)) = state.playback {
             let arc = self.down_arc(pb);
@@ -501,6 +507,24 @@ impl SceneBuilder {
     }
 }
 
+/// Diameter of candidate markers (m): 90% of the closest spacing of their contacts, 1.5 to 6 mm.
+pub fn candidate_marker_diameter(candidates: &[Candidate]) -> Real {
+    let mut spacing = Real::INFINITY;
+    for (i, a) in candidates.iter().enumerate() {
+        for b in &candidates[i + 1..] {
+            let d = (a.p1 - b.p1).norm();
+            if d > 1e-6 {
+                spacing = spacing.min(d);
+            }
+        }
+    }
+    if spacing.is_finite() {
+        (0.9 * spacing).clamp(1.5e-3, 6e-3)
+    } else {
+        4e-3
+    }
+}
+
 /// The gripper frame at a grasp: x along the world grasp axis, z up, origin at the midpoint.
 pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
     let x = world_axis.normalize();
@@ -510,4 +534,36 @@ pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
         &nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z])),
     );
     Isometry3::from_parts(nalgebra::Translation3::from(midpoint.coords), rot)
+}
+
+/// Candidate grasps for a pivot from `start` to `goal` (facets), around its best option (or the
+/// first option when none is feasible), and the best grasp's contacts when it is feasible: what
+/// the viewer shows when a goal is picked.
+pub fn grasp_overlay(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    start: usize,
+    goal: usize,
+) -> (Vec<Candidate>, Option<[Point3; 2]>) {
+    if start == goal || stability.pose_by_facet(goal).is_none() {
+        return (Vec::new(), None);
+    }
+    let planner = crate::core::grasp::GraspPlanner::new(
+        block,
+        stability,
+        gripper,
+        crate::core::grasp::GraspOptions::default(),
+    );
+    let analysis = planner.analyze(start, goal);
+    match analysis.best_option().or(analysis.options.first()) {
+        Some(r) => (
+            planner.candidates(start, goal, r),
+            r.grasp
+                .as_ref()
+                .filter(|_| r.feasible)
+                .map(|g| [g.p1, g.p2]),
+        ),
+        None => (Vec::new(), None),
+    }
 }

@@ -103,7 +103,7 @@ impl Camera {
     pub fn named(view: NamedView, target: Point3, radius: Real) -> Camera {
         let (yaw, pitch) = view.angles();
         let fov: Real = 45f64.to_radians();
-        let distance = 1.35 * radius / (0.5 * fov).sin();
+        let distance = 1.15 * radius / (0.5 * fov).sin();
         Camera::orbit(target, yaw, pitch, distance)
     }
 
@@ -240,6 +240,13 @@ impl Camera {
     pub fn drag(&mut self, dx: Real, dy: Real) {
         self.yaw -= dx * 0.5f64.to_radians();
         self.pitch = (self.pitch + dy * 0.5f64.to_radians()).clamp(PITCH_MIN, PITCH_MAX);
+    }
+
+    /// Orbits by pixel drags over the whole range of pitch (the sphere view, which has no
+    /// table to stay above).
+    pub fn drag_free(&mut self, dx: Real, dy: Real) {
+        self.yaw -= dx * 0.5f64.to_radians();
+        self.pitch = (self.pitch + dy * 0.5f64.to_radians()).clamp(-PITCH_MAX, PITCH_MAX);
     }
 
     /// Zooms by a factor (distance or orthographic height times `factor`).

@@ -95,15 +95,29 @@ pub struct Line {
     pub width: f32,
 }
 
-/// A round marker facing the camera.
+/// How big a marker is and which way it faces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum MarkerShape {
+    /// A disc facing the camera, this many pixels across.
+    Screen(f32),
+    /// A disc lying on a surface: hidden with the surface it lies on.
+    Surface {
+        /// The surface's outward normal (world, unit).
+        normal: Vector3,
+        /// Diameter (m).
+        diameter: Real,
+    },
+}
+
+/// A round marker with a dark rim.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Marker {
     /// Centre (world, m).
     pub centre: Point3,
     /// Fill colour (a dark rim is added).
     pub colour: Srgba,
-    /// Diameter (px).
-    pub size: f32,
+    /// Size and orientation.
+    pub shape: MarkerShape,
 }
 
 /// The table top: a plane at z = 0 with a grid.

@@ -12,6 +12,7 @@ pub mod sphere;
 pub use build::{FacetColouring, SceneBuilder, SceneState, ViewMode};
 pub use camera::{Camera, NamedView, Projection};
 pub use description::{
-    Lighting, Line, Marker, MeshGeometry, MeshInstance, MeshVertex, Scene, Table, View, Viewport,
+    Lighting, Line, Marker, MarkerShape, MeshGeometry, MeshInstance, MeshVertex, Scene, Table,
+    View, Viewport,
 };
 pub use palette::Srgba;
