@@ -10,14 +10,7 @@ struct ViewUniform {
     light: vec4<f32>,
     // x, y: view size (px).
     viewport: vec4<f32>,
-    // x: minor spacing, y: major spacing, z: half size (m).
-    table: vec4<f32>,
-    table_centre: vec4<f32>,
-    table_colour: vec4<f32>,
-    grid_minor: vec4<f32>,
-    grid_major: vec4<f32>,
     shadow_colour: vec4<f32>,
-    background: vec4<f32>,
     // Direction the contact shadow is cast along (z < 0).
     shadow_dir: vec4<f32>,
 };

@@ -1,10 +1,12 @@
-// Screen-space wide line segments (facet outlines, arcs, paths): each instance is a quad.
+// Screen-space wide line segments (facet outlines, arcs, paths, the table grid): six vertices
+// per segment, each knowing its corner.
 
 struct LineIn {
     @location(0) a: vec3<f32>,
     @location(1) b: vec3<f32>,
     @location(2) colour: vec4<f32>,
     @location(3) width: f32,
+    @location(4) corner: u32,
 };
 
 struct VertexOut {
@@ -13,7 +15,8 @@ struct VertexOut {
 };
 
 @vertex
-fn vs_main(@builtin(vertex_index) k: u32, l: LineIn) -> VertexOut {
+fn vs_main(l: LineIn) -> VertexOut {
+    let k = l.corner;
     let ca = view.view_proj * vec4<f32>(toward_eye(l.a, 0.003), 1.0);
     let cb = view.view_proj * vec4<f32>(toward_eye(l.b, 0.003), 1.0);
     let size = view.viewport.xy;

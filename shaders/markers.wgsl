@@ -8,6 +8,7 @@ struct MarkerIn {
     @location(2) size: f32,
     // xyz: surface normal; w: 1 on a surface, 0 facing the camera.
     @location(3) normal: vec4<f32>,
+    @location(4) corner: u32,
 };
 
 struct VertexOut {
@@ -21,7 +22,8 @@ struct VertexOut {
 const REACH: f32 = 1.25;
 
 @vertex
-fn vs_main(@builtin(vertex_index) k: u32, m: MarkerIn) -> VertexOut {
+fn vs_main(m: MarkerIn) -> VertexOut {
+    let k = m.corner;
     var xs = array<f32, 6>(-1.0, 1.0, 1.0, -1.0, 1.0, -1.0);
     var ys = array<f32, 6>(-1.0, -1.0, 1.0, -1.0, 1.0, 1.0);
     let local = vec2<f32>(xs[k], ys[k]) * REACH;

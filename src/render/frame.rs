@@ -66,19 +66,15 @@ impl GrowBuffer {
 pub struct ViewDraw {
     /// Pixel rectangle (x, y, w, h).
     pub rect: [u32; 4],
-    /// Clear colour (linear).
-    pub background: [f64; 4],
-    /// Whether the table is drawn.
-    pub table: bool,
     /// Shadow draws: (geometry id, instance index).
     pub shadows: Vec<(u64, u32)>,
     /// Opaque draws.
     pub opaque: Vec<(u64, u32)>,
     /// Transparent draws, drawn last.
     pub ghosts: Vec<(u64, u32)>,
-    /// Line instance range.
+    /// Line vertex range.
     pub lines: std::ops::Range<u32>,
-    /// Marker instance range.
+    /// Marker vertex range.
     pub markers: std::ops::Range<u32>,
 }
 
@@ -127,12 +123,6 @@ fn uniform_of(view: &View, size: [u32; 2]) -> ViewUniform {
     };
     let l = view.lighting.world_direction(&view.camera);
     let sd = view.lighting.shadow_direction();
-    let table = view.table.unwrap_or(crate::scene::Table {
-        centre: crate::core::Point3::origin(),
-        half_size: 1.0,
-        minor: 0.01,
-        major: 0.05,
-    });
     ViewUniform {
         view_proj,
         eye,
@@ -144,18 +134,7 @@ fn uniform_of(view: &View, size: [u32; 2]) -> ViewUniform {
             0.0,
         ],
         viewport: [size[0] as f32, size[1] as f32, 0.0, 0.0],
-        table: [
-            table.minor as f32,
-            table.major as f32,
-            table.half_size as f32,
-            0.0,
-        ],
-        table_centre: [table.centre.x as f32, table.centre.y as f32, 0.0, 0.0],
-        table_colour: palette::TABLE.to_linear(),
-        grid_minor: palette::GRID_MINOR.to_linear(),
-        grid_major: palette::GRID_MAJOR.to_linear(),
         shadow_colour: palette::SHADOW.to_linear(),
-        background: view.background.to_linear(),
         shadow_dir: [sd.x as f32, sd.y as f32, sd.z as f32, 0.0],
     }
 }
@@ -197,11 +176,8 @@ impl FrameData {
             let at = i * VIEW_UNIFORM_STRIDE as usize;
             uniforms[at..at + std::mem::size_of::<ViewUniform>()]
                 .copy_from_slice(bytemuck::bytes_of(&u));
-            let bg = view.background.to_linear();
             let mut draw = ViewDraw {
                 rect,
-                background: bg.map(|c| c as f64),
-                table: view.table.is_some(),
                 ..Default::default()
             };
             let mut place = |m: &crate::scene::MeshInstance, list: &mut Vec<(u64, u32)>| {
@@ -240,10 +216,10 @@ impl FrameData {
                 }
             }
             let l0 = lines.len() as u32;
-            lines.extend(view.lines.iter().map(GpuLine::from));
+            lines.extend(view.lines.iter().flat_map(super::lines::vertices));
             draw.lines = l0..lines.len() as u32;
             let m0 = markers.len() as u32;
-            markers.extend(view.markers.iter().map(GpuMarker::from));
+            markers.extend(view.markers.iter().flat_map(super::markers::vertices));
             draw.markers = m0..markers.len() as u32;
             self.views.push(draw);
         }

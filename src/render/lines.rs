@@ -1,4 +1,6 @@
-//! Wide lines: each segment is an instance drawn as a screen-space quad.
+//! Wide lines: each segment is a screen-space quad of six vertices in one vertex buffer (one
+//! draw per view: Mesa's software rasteriser runs thousands of tiny instances far slower than
+//! the same triangles in one draw).
 
 use super::pipelines::{blended, depth_test_only, PipelineSetup};
 use super::shaders;
@@ -12,21 +14,25 @@ pub struct GpuLine {
     b: [f32; 3],
     colour: [f32; 4],
     width: f32,
+    /// Which corner of the quad (0-5).
+    corner: u32,
 }
 
-impl From<&Line> for GpuLine {
-    fn from(l: &Line) -> GpuLine {
-        GpuLine {
-            a: [l.a.x as f32, l.a.y as f32, l.a.z as f32],
-            b: [l.b.x as f32, l.b.y as f32, l.b.z as f32],
-            colour: l.colour.to_linear(),
-            width: l.width,
-        }
-    }
+/// The six vertices of a segment's quad.
+pub fn vertices(l: &Line) -> [GpuLine; 6] {
+    let base = GpuLine {
+        a: [l.a.x as f32, l.a.y as f32, l.a.z as f32],
+        b: [l.b.x as f32, l.b.y as f32, l.b.z as f32],
+        colour: l.colour.to_linear(),
+        width: l.width,
+        corner: 0,
+    };
+    [0, 1, 2, 3, 4, 5].map(|corner| GpuLine { corner, ..base })
 }
 
-const ATTRS: [wgpu::VertexAttribute; 4] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32];
+const ATTRS: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x3, 2 => Float32x4, 3 => Float32, 4 => Uint32
+];
 
 /// The line pipeline.
 #[derive(Debug)]
@@ -51,7 +57,7 @@ impl LinePipeline {
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<GpuLine>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
+                        step_mode: wgpu::VertexStepMode::Vertex,
                         attributes: &ATTRS,
                     })],
                 },

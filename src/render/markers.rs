@@ -1,4 +1,5 @@
-//! Round markers: each an instance drawn as a camera-facing quad, shaded as a rimmed disc.
+//! Round markers: each a quad of six vertices in one vertex buffer (see `lines`), shaded as a
+//! rimmed disc.
 
 use super::pipelines::{blended, depth_test_only, PipelineSetup};
 use super::shaders;
@@ -13,6 +14,14 @@ pub struct GpuMarker {
     size: f32,
     /// Surface normal, w = 1 for a disc on a surface (size in m), 0 facing the camera (px).
     normal: [f32; 4],
+    /// Which corner of the quad (0-5).
+    corner: u32,
+}
+
+/// The six vertices of a marker's quad.
+pub fn vertices(m: &Marker) -> [GpuMarker; 6] {
+    let base = GpuMarker::from(m);
+    [0, 1, 2, 3, 4, 5].map(|corner| GpuMarker { corner, ..base })
 }
 
 impl From<&Marker> for GpuMarker {
@@ -29,12 +38,14 @@ impl From<&Marker> for GpuMarker {
             colour: m.colour.to_linear(),
             size,
             normal,
+            corner: 0,
         }
     }
 }
 
-const ATTRS: [wgpu::VertexAttribute; 4] =
-    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4, 2 => Float32, 3 => Float32x4];
+const ATTRS: [wgpu::VertexAttribute; 5] = wgpu::vertex_attr_array![
+    0 => Float32x3, 1 => Float32x4, 2 => Float32, 3 => Float32x4, 4 => Uint32
+];
 
 /// The marker pipeline.
 #[derive(Debug)]
@@ -59,7 +70,7 @@ impl MarkerPipeline {
                     compilation_options: Default::default(),
                     buffers: &[Some(wgpu::VertexBufferLayout {
                         array_stride: std::mem::size_of::<GpuMarker>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
+                        step_mode: wgpu::VertexStepMode::Vertex,
                         attributes: &ATTRS,
                     })],
                 },

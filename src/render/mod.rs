@@ -12,7 +12,6 @@ pub mod mesh;
 pub mod pipelines;
 pub mod renderer;
 pub mod shaders;
-pub mod table;
 pub mod target;
 pub mod window;
 

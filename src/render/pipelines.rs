@@ -1,6 +1,6 @@
 //! The long-lived pipelines, built once per target format and sample count.
 
-use super::{lines, markers, mesh, table, DEPTH_FORMAT};
+use super::{lines, markers, mesh, DEPTH_FORMAT};
 
 /// Byte size of one view's uniform block (padded to the dynamic-offset alignment).
 pub const VIEW_UNIFORM_STRIDE: u64 = 256;
@@ -19,20 +19,8 @@ pub struct ViewUniform {
     pub light: [f32; 4],
     /// View size (px).
     pub viewport: [f32; 4],
-    /// Grid minor, major spacing, half size (m).
-    pub table: [f32; 4],
-    /// Table centre.
-    pub table_centre: [f32; 4],
-    /// Table colour (linear).
-    pub table_colour: [f32; 4],
-    /// Minor grid colour.
-    pub grid_minor: [f32; 4],
-    /// Major grid colour.
-    pub grid_major: [f32; 4],
     /// Contact shadow colour and opacity.
     pub shadow_colour: [f32; 4],
-    /// The view's background colour.
-    pub background: [f32; 4],
     /// Direction the contact shadow is cast along (z < 0).
     pub shadow_dir: [f32; 4],
 }
@@ -48,8 +36,6 @@ pub struct Pipelines {
     pub lines: lines::LinePipeline,
     /// Markers.
     pub markers: markers::MarkerPipeline,
-    /// The table.
-    pub table: table::TablePipeline,
 }
 
 /// Depth state of opaque geometry.
@@ -136,7 +122,6 @@ impl Pipelines {
             mesh: mesh::MeshPipelines::new(&setup),
             lines: lines::LinePipeline::new(&setup),
             markers: markers::MarkerPipeline::new(&setup),
-            table: table::TablePipeline::new(&setup),
             view_layout,
         }
     }

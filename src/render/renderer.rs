@@ -126,12 +126,7 @@ impl Renderer {
             size,
         );
         self.ensure_targets(&ctx.device, size);
-        let bg = self
-            .frame
-            .views
-            .first()
-            .map(|v| v.background)
-            .unwrap_or([0.0, 0.0, 0.0, 1.0]);
+        let bg = scene.background.to_linear().map(f64::from);
         let clear = wgpu::Color {
             r: bg[0],
             g: bg[1],
@@ -231,24 +226,18 @@ impl Renderer {
             pass.set_viewport(x as f32, y as f32, w as f32, h as f32, 0.0, 1.0);
             pass.set_scissor_rect(x, y, w, h);
             pass.set_bind_group(0, bind, &[(i as u64 * VIEW_UNIFORM_STRIDE) as u32]);
-            pass.set_pipeline(&p.table.background);
             pass.set_stencil_reference(0);
-            pass.draw(0..3, 0..1);
-            if v.table {
-                pass.set_pipeline(&p.table.pipeline);
-                pass.draw(0..6, 0..1);
-            }
             draw_meshes(pass, &p.mesh.shadow, &v.shadows);
             draw_meshes(pass, &p.mesh.opaque, &v.opaque);
             if let (false, Some(b)) = (v.lines.is_empty(), f.lines.buffer()) {
                 pass.set_pipeline(&p.lines.pipeline);
                 pass.set_vertex_buffer(0, b.slice(..));
-                pass.draw(0..6, v.lines.clone());
+                pass.draw(v.lines.clone(), 0..1);
             }
             if let (false, Some(b)) = (v.markers.is_empty(), f.markers.buffer()) {
                 pass.set_pipeline(&p.markers.pipeline);
                 pass.set_vertex_buffer(0, b.slice(..));
-                pass.draw(0..6, v.markers.clone());
+                pass.draw(v.markers.clone(), 0..1);
             }
             draw_meshes(pass, &p.mesh.ghost, &v.ghosts);
         }

@@ -5,11 +5,10 @@
 pub const COMMON: &str = include_str!("../../shaders/common.wgsl");
 
 /// Each pipeline's shader file name and source (without the common part).
-pub const SOURCES: [(&str, &str); 4] = [
+pub const SOURCES: [(&str, &str); 3] = [
     ("mesh.wgsl", include_str!("../../shaders/mesh.wgsl")),
     ("lines.wgsl", include_str!("../../shaders/lines.wgsl")),
     ("markers.wgsl", include_str!("../../shaders/markers.wgsl")),
-    ("table.wgsl", include_str!("../../shaders/table.wgsl")),
 ];
 
 /// The full source of a pipeline's shader (common part first).

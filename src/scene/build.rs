@@ -331,7 +331,10 @@ impl SceneBuilder {
         if let Some(vp) = sphere_vp {
             views.push(self.sphere_view(state, vp));
         }
-        Scene { views }
+        Scene {
+            views,
+            background: palette::BACKGROUND,
+        }
     }
 
     fn block_instance(&self, state: &SceneState, pose: &Isometry3) -> MeshInstance {
@@ -378,16 +381,18 @@ impl SceneBuilder {
     }
 
     fn scene_view(&self, state: &SceneState, viewport: Viewport) -> View {
-        let mut view = View::new(viewport, state.camera, palette::BACKGROUND);
+        let mut view = View::new(viewport, state.camera);
         let pose = self.object_pose(state);
         let rest = self.stability.poses[state.pose].rest;
         let target = state.camera.target;
-        view.table = Some(Table {
+        let table = Table {
             centre: Point3::new(target.x, target.y, 0.0),
             half_size: (6.0 * self.block.size).max(0.3),
             minor: 0.01,
             major: 0.05,
-        });
+        };
+        view.lines.extend(table.grid_lines());
+        view.table = Some(table);
         let block = self.block_instance(state, &pose);
         view.shadows.push(block.clone());
         view.meshes.push(block);
@@ -472,7 +477,7 @@ impl SceneBuilder {
         let camera = state
             .sphere_camera
             .unwrap_or_else(|| SphereContent::camera_between(&down, goal_normal.as_ref()));
-        let mut view = View::new(viewport, camera, palette::SPHERE_BACKGROUND);
+        let mut view = View::new(viewport, camera);
         let goal_pose = state.goal.map(|g| self.stability.pose_of_facet(g));
         self.sphere.fill(&mut view, goal_pose);
         view.markers.push(Marker {

@@ -120,7 +120,9 @@ pub struct Marker {
     pub shape: MarkerShape,
 }
 
-/// The table top: a plane at z = 0 with a grid.
+/// The table top at z = 0, drawn as a grid (a 1 cm minor grid near the part and a 5 cm major
+/// grid, both fading out) on the scene's background: grid lines cost a software rasteriser a
+/// fraction of what a shaded plane over most of the view does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Table {
     /// Centre of the drawn square (m).
@@ -131,6 +133,78 @@ pub struct Table {
     pub minor: Real,
     /// Major grid spacing (m).
     pub major: Real,
+}
+
+impl Table {
+    /// The grid as line segments (world, z = 0), faded by distance from the centre.
+    pub fn grid_lines(&self) -> Vec<Line> {
+        let mut out = Vec::new();
+        let c = self.centre;
+        let mut grid =
+            |spacing: Real, radius: Real, colour: Srgba, width: f32, skip: Real, pieces: Real| {
+                if !(spacing > 0.0 && radius > 0.0) {
+                    return;
+                }
+                let k = (radius / spacing).floor() as i64;
+                // Each line in `pieces` segments per radius, faded by their midpoints' distance.
+                let seg = radius / pieces;
+                let (x0, y0) = (
+                    (c.x / spacing).round() * spacing,
+                    (c.y / spacing).round() * spacing,
+                );
+                for i in -k..=k {
+                    let off = i as Real * spacing;
+                    for axis in 0..2 {
+                        // Lines on the major grid are drawn by the major grid.
+                        let coord = off + if axis == 0 { x0 } else { y0 };
+                        if skip > 0.0 && ((coord / skip) - (coord / skip).round()).abs() < 1e-6 {
+                            continue;
+                        }
+                        let n = (radius / seg).ceil() as i64;
+                        for j in -n..n {
+                            let (s0, s1) = (j as Real * seg, (j + 1) as Real * seg);
+                            let mid = 0.5 * (s0 + s1);
+                            let point = |s: Real| match axis {
+                                0 => Point3::new(x0 + off, y0 + s, 0.0),
+                                _ => Point3::new(x0 + s, y0 + off, 0.0),
+                            };
+                            let (a, b) = (point(s0), point(s1));
+                            let m = point(mid);
+                            let r = ((m.x - c.x).powi(2) + (m.y - c.y).powi(2)).sqrt() / radius;
+                            let fade = 1.0 - ((r - 0.55) / 0.45).clamp(0.0, 1.0);
+                            if fade <= 0.0 {
+                                continue;
+                            }
+                            let alpha =
+                                (colour.0[3] as Real * fade * fade * (3.0 - 2.0 * fade)) as u8;
+                            out.push(Line {
+                                a,
+                                b,
+                                colour: colour.with_alpha(alpha),
+                                width,
+                            });
+                        }
+                    }
+                }
+            };
+        grid(
+            self.minor,
+            (12.0 * self.minor).min(self.half_size),
+            super::palette::GRID_MINOR,
+            1.0,
+            self.major,
+            2.0,
+        );
+        grid(
+            self.major,
+            self.half_size,
+            super::palette::GRID_MAJOR,
+            1.2,
+            0.0,
+            4.0,
+        );
+        out
+    }
 }
 
 /// Directional light fixed relative to the camera (so every view is lit alike).
@@ -234,13 +308,11 @@ pub struct View {
     pub viewport: Viewport,
     /// The camera.
     pub camera: Camera,
-    /// Background colour of the rectangle.
-    pub background: Srgba,
     /// Lit (default) or flat colours (tests, the sphere's exact colours).
     pub lit: bool,
     /// The light.
     pub lighting: Lighting,
-    /// The table, if drawn.
+    /// The table (its grid is among the lines); marks a scene view for picking.
     pub table: Option<Table>,
     /// Meshes flattened onto the table as a contact shadow.
     pub shadows: Vec<MeshInstance>,
@@ -254,11 +326,10 @@ pub struct View {
 
 impl View {
     /// An empty view.
-    pub fn new(viewport: Viewport, camera: Camera, background: Srgba) -> View {
+    pub fn new(viewport: Viewport, camera: Camera) -> View {
         View {
             viewport,
             camera,
-            background,
             lit: true,
             lighting: Lighting::default(),
             table: None,
@@ -277,8 +348,20 @@ impl View {
 }
 
 /// Everything drawn in one frame.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct Scene {
     /// Views, drawn in order.
     pub views: Vec<View>,
+    /// The colour the whole target is cleared to (shared by the views: a per-view fill would
+    /// cost a software rasteriser as much as the rest of the frame).
+    pub background: Srgba,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            views: Vec::new(),
+            background: super::palette::BACKGROUND,
+        }
+    }
 }

@@ -121,15 +121,11 @@ pub const STATUS_LEGEND: [(Option<Check>, &str); 6] = [
 /// White.
 pub const WHITE: Srgba = Srgba::hex(0xFFFFFF);
 /// Background behind the scene.
-pub const BACKGROUND: Srgba = Srgba::hex(0xE9ECEF);
-/// Background behind the sphere view.
-pub const SPHERE_BACKGROUND: Srgba = Srgba::hex(0xF6F7F8);
-/// Table top.
-pub const TABLE: Srgba = Srgba::hex(0xD5D8DC);
+pub const BACKGROUND: Srgba = Srgba::hex(0xE6E9EC);
 /// Table grid lines (minor, major).
-pub const GRID_MINOR: Srgba = Srgba::hex(0xC2C6CB);
+pub const GRID_MINOR: Srgba = Srgba::hex(0xC4C8CD);
 /// See [`GRID_MINOR`].
-pub const GRID_MAJOR: Srgba = Srgba::hex(0xA9AEB4);
+pub const GRID_MAJOR: Srgba = Srgba::hex(0xA4A9B0);
 /// Facet outlines.
 pub const OUTLINE: Srgba = Srgba::hex(0x1E2226);
 /// The goal facet's outline and the goal region's outline on the sphere.

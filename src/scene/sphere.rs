@@ -19,6 +19,11 @@ use crate::core::{Point3, Real, Vector3};
 /// Largest angle a drawn arc segment or fill edge spans (rad): 2 degrees.
 pub const MAX_SEGMENT_ANGLE: Real = 0.035;
 
+/// Largest angle a fill triangle's edge spans (rad): 6 degrees, a sagitta of 0.14% of the
+/// radius (under a pixel at 500 px across). Mesa's software rasteriser pays per triangle, so
+/// the fill stays at a few thousand triangles for simple blocks.
+pub const MAX_FILL_ANGLE: Real = 0.105;
+
 /// Radius at which outlines are drawn, just above the fill.
 const LINE_RADIUS: Real = 1.004;
 
@@ -63,7 +68,7 @@ impl SphereContent {
             let span = angle_between(&dir(&a), &dir(&b))
                 .max(angle_between(&dir(&b), &dir(&c)))
                 .max(angle_between(&dir(&c), &dir(&a)));
-            let n = (span / MAX_SEGMENT_ANGLE).ceil().clamp(1.0, 64.0) as usize;
+            let n = (span / MAX_FILL_ANGLE).ceil().clamp(1.0, 32.0) as usize;
             // A planar grid over the hull triangle projects onto the exact spherical triangle.
             let at = |i: usize, j: usize| {
                 let (u, w) = (i as Real / n as Real, j as Real / n as Real);

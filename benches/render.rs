@@ -1,0 +1,99 @@
+//! Frame time at 1280x720 with 4x MSAA on whatever adapter there is (Mesa's software
+//! rasteriser on a machine without a GPU): the default scene (`pivot render`'s: rect, both
+//! views), the grasp scene (gripper, goal, candidates), and the floor (the same target only
+//! cleared and resolved). Each frame is submitted and waited for. Also reports the GPU buffers
+//! created after the first frame (must be zero for a static scene).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+
+use pivot::core::gripper::Gripper;
+use pivot::core::stable::Stability;
+use pivot::io::blocks::BlockFile;
+use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
+use pivot::scene::build::grasp_overlay;
+use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
+
+const SIZE: [u32; 2] = [1280, 720];
+
+fn wait(ctx: &GpuContext) {
+    let _ = ctx.device.poll(wgpu::PollType::wait_indefinitely());
+}
+
+fn bench(c: &mut Criterion) {
+    let ctx = match GpuContext::headless() {
+        Ok(c) => c,
+        Err(e) => {
+            eprintln!("render bench skipped: {e}");
+            return;
+        }
+    };
+    eprintln!("adapter: {}", ctx.describe());
+    let block = BlockFile::builtin("rect")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let stability = Stability::new(&block);
+    let gripper = Gripper::default();
+    let builder = SceneBuilder::new(&block, &stability, &gripper);
+    let start = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
+    let goal = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
+    let (candidates, grasp) = grasp_overlay(&block, &stability, &gripper, start, goal);
+    let pose = stability.pose_of_facet(start);
+    let plain = SceneState {
+        pose: 0,
+        hover: None,
+        goal: None,
+        candidates: &[],
+        grasp: None,
+        playback: None,
+        camera: builder.camera(NamedView::Iso, 0),
+        sphere_camera: None,
+        mode: ViewMode::Both,
+        colouring: FacetColouring::ByPose,
+    };
+    let full = SceneState {
+        pose,
+        goal: Some(goal),
+        candidates: &candidates,
+        grasp,
+        camera: builder.camera(NamedView::Iso, pose),
+        ..plain.clone()
+    };
+    let target = OffscreenTarget::new(&ctx, SIZE).unwrap();
+    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, 4);
+    let mut group = c.benchmark_group("frame_1280x720_msaa4");
+    group.sample_size(30);
+    group.bench_function("floor_clear_resolve", |b| {
+        b.iter(|| {
+            renderer
+                .render_clear_only(&ctx, &target.view, SIZE)
+                .unwrap();
+            wait(&ctx);
+        })
+    });
+    for (name, state) in [("default_scene", &plain), ("grasp_scene", &full)] {
+        renderer
+            .render(&ctx, &builder.scene(state), &target.view, SIZE)
+            .unwrap();
+        wait(&ctx);
+        let before = renderer.stats();
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let scene = builder.scene(state);
+                renderer.render(&ctx, &scene, &target.view, SIZE).unwrap();
+                wait(&ctx);
+            })
+        });
+        let after = renderer.stats();
+        eprintln!(
+            "{name}: GPU buffers created after the first frame: {}, textures: {} ({} frames)",
+            after.buffers_created - before.buffers_created,
+            after.textures_created - before.textures_created,
+            after.frames - before.frames
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
