@@ -826,7 +826,10 @@ fn render(args: &RenderArgs) -> Result<()> {
         candidates: &candidates,
         grasp: grasp_contacts,
         playback: playback.map(|p| (p, args.t)),
-        camera: builder.camera(named, pose),
+        camera: match playback {
+            Some(pb) => builder.playback_camera(named, pb),
+            None => builder.camera(named, pose),
+        },
         sphere_camera: None,
         mode: args.view.into(),
         colouring: FacetColouring::ByPose,

@@ -133,16 +133,6 @@ impl Playback {
         Point3::from((self.contacts[0].coords + self.contacts[1].coords) * 0.5)
     }
 
-    /// The gripper frame's rotation: x the world axis, z up.
-    fn gripper_rotation(&self) -> UnitQuaternion<Real> {
-        let x = self.world_axis;
-        let z = Vector3::z();
-        let y = z.cross(&x);
-        UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-            Matrix3::from_columns(&[x, y, z]),
-        ))
-    }
-
     /// Interpolated held state (midpoint, phi) at `t`, clamped to the samples.
     fn held_at(&self, t: Real) -> (Point3, Real, Real) {
         let s = &self.samples;
@@ -265,9 +255,7 @@ impl Playback {
         } else {
             (self.finger_speed * (t - tl.open_start)).min(open_full)
         };
-        let rot = self.gripper_rotation();
-        let gripper =
-            Isometry3::from_parts(Translation3::from(m.coords + Vector3::z() * lift), rot);
+        let gripper = gripper_frame(&self.world_axis, &(m + Vector3::z() * lift));
         let pg = self.grasp_midpoint();
         let n = self.start_pose.rotation.inverse() * self.world_axis;
         let c1 = (self.contacts[0] - pg).dot(&n);
@@ -280,4 +268,16 @@ impl Playback {
             held: t >= tl.pivot_start && t <= self.release_at,
         }
     }
+}
+
+/// The gripper frame at a grasp: x along the (horizontal) world grasp axis, z up, origin at the
+/// grasp midpoint.
+pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
+    let x = world_axis.normalize();
+    let z = Vector3::z();
+    let y = z.cross(&x);
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+        Matrix3::from_columns(&[x, y, z]),
+    ));
+    Isometry3::from_parts(Translation3::from(midpoint.coords), rot)
 }

@@ -51,9 +51,18 @@ impl SphericalPolygon {
     /// a boundary sum, half of each visible arc's angle times its plane normal's component
     /// along `v`, plus half the angle of the horizon (the great circle `d . v = 0`) inside the
     /// region, found by walking the horizon between boundary crossings.
+    ///
+    /// A boundary vertex exactly on the horizon is ambiguous for the walk; `v` is then turned by
+    /// 1e-9 rad (the area is continuous in `v`, so the result moves by about as much).
     pub fn projected_area(&self, v: &Vector3) -> Real {
         use std::f64::consts::{PI, TAU};
-        let v = v.normalize();
+        let mut v = v.normalize();
+        let on_horizon = |v: &Vector3| self.loops.iter().flatten().any(|d| d.dot(v).abs() < 1e-12);
+        let mut k = 0;
+        while on_horizon(&v) && k < 8 {
+            k += 1;
+            v = (v + Vector3::new(0.3, 0.5, 0.7) * (1e-9 * k as Real)).normalize();
+        }
         let mut boundary = 0.0;
         // Horizon crossings: (CCW angle about v, exiting the visible side?).
         let mut crossings: Vec<(Real, bool)> = Vec::new();
@@ -167,12 +176,13 @@ mod tests {
     fn projected_area_of_the_octant() {
         use std::f64::consts::FRAC_PI_4;
         let o = octant();
-        // Facing the octant along an axis: a quarter of the unit disk.
+        // Facing the octant along an axis: a quarter of the unit disk. Two corners lie on the
+        // horizon, so v is turned by 1e-9 rad: tolerance 1e-8.
         for v in [Vector3::x(), Vector3::y(), Vector3::z()] {
-            assert_relative_eq!(o.projected_area(&v), FRAC_PI_4, epsilon = 1e-12);
+            assert_relative_eq!(o.projected_area(&v), FRAC_PI_4, epsilon = 1e-8);
         }
         // From behind: nothing.
-        assert_relative_eq!(o.projected_area(&-Vector3::z()), 0.0, epsilon = 1e-12);
+        assert_relative_eq!(o.projected_area(&-Vector3::z()), 0.0, epsilon = 1e-8);
         // The integral of d over the octant is (pi/4)(1, 1, 1): its projection on a visible v.
         let v = Vector3::new(1.0, 1.0, 1.0).normalize();
         assert_relative_eq!(
@@ -210,7 +220,8 @@ mod tests {
             Vector3::new(1.0, 1.0, 0.0),
         ] {
             let total: Real = tiles.iter().map(|t| t.projected_area(&v)).sum();
-            assert_relative_eq!(total, std::f64::consts::PI, epsilon = 1e-12);
+            // 1e-8: two of these directions put octant corners on the horizon (turned 1e-9).
+            assert_relative_eq!(total, std::f64::consts::PI, epsilon = 1e-8);
         }
         // The complement of one octant (same loop, reversed) sees pi minus the octant.
         let o = octant();

@@ -388,7 +388,10 @@ pub fn run(setup: ViewerSetup) -> Result<(), RenderError> {
             "{e} (no display: set DISPLAY, or run under `xvfb-run -a`)"
         ))
     })?;
-    let camera = setup.builder.camera(NamedView::Iso, setup.pose);
+    let camera = match &setup.playback {
+        Some(pb) => setup.builder.playback_camera(NamedView::Iso, pb),
+        None => setup.builder.camera(NamedView::Iso, setup.pose),
+    };
     let t = setup.playback.as_ref().map_or(0.0, |p| p.start_time());
     let goal = setup.goal;
     let mut viewer = Viewer {

@@ -308,6 +308,25 @@ impl SceneBuilder {
         Camera::named(view, target, 0.5 * self.block.size + 0.03)
     }
 
+    /// A camera framing a whole playback: the grasp point's path, the block at rest before and
+    /// after, and the gripper above.
+    pub fn playback_camera(&self, view: NamedView, pb: &Playback) -> Camera {
+        let mut lo = Point3::new(Real::INFINITY, Real::INFINITY, Real::INFINITY);
+        let mut hi = -lo;
+        let mut add = |p: &Point3| {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        };
+        for p in pb.grasp_path() {
+            add(&p);
+        }
+        add(&(pb.start_pose * self.block.com()));
+        add(&(pb.final_pose() * self.block.com()));
+        let centre = Point3::from((lo.coords + hi.coords) * 0.5);
+        let radius = 0.5 * (hi - lo).norm() + 0.5 * self.block.size + 0.03;
+        Camera::named(view, centre, radius)
+    }
+
     /// The block's pose in a state: the playback's at its time, else the rest pose.
     pub fn object_pose(&self, state: &SceneState) -> Isometry3 {
         match state.playback {
@@ -530,16 +549,7 @@ pub fn candidate_marker_diameter(candidates: &[Candidate]) -> Real {
     }
 }
 
-/// The gripper frame at a grasp: x along the world grasp axis, z up, origin at the midpoint.
-pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
-    let x = world_axis.normalize();
-    let z = Vector3::z();
-    let y = z.cross(&x);
-    let rot = nalgebra::UnitQuaternion::from_rotation_matrix(
-        &nalgebra::Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[x, y, z])),
-    );
-    Isometry3::from_parts(nalgebra::Translation3::from(midpoint.coords), rot)
-}
+pub use crate::core::playback::gripper_frame;
 
 /// Candidate grasps for a pivot from `start` to `goal` (facets), around its best option (or the
 /// first option when none is feasible), and the best grasp's contacts when it is feasible: what
