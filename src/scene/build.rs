@@ -106,8 +106,8 @@ pub struct SceneBuilder {
     by_id: Arc<MeshGeometry>,
     cube: Arc<MeshGeometry>,
     ball: Arc<MeshGeometry>,
-    /// Facet outlines (object frame), per facet.
-    outlines: Vec<Vec<(Point3, Point3)>>,
+    /// Facet outlines (object frame), per facet: edge ends and the facet across.
+    outlines: Vec<Vec<(Point3, Point3, usize)>>,
     sphere: SphereContent,
 }
 
@@ -267,7 +267,7 @@ impl SceneBuilder {
             .map(|f| {
                 let n = f.vertices.len();
                 (0..n)
-                    .map(|i| (f.vertices[i], f.vertices[(i + 1) % n]))
+                    .map(|i| (f.vertices[i], f.vertices[(i + 1) % n], f.edges[i].neighbor))
                     .collect()
             })
             .collect();
@@ -415,7 +415,9 @@ impl SceneBuilder {
         let block = self.block_instance(state, &pose);
         view.shadows.push(block.clone());
         view.meshes.push(block);
-        // Outlines: every facet dark, the hovered one white, the goal on top in the goal colour.
+        // Outlines: every edge once in the outline colour, except that the hovered facet's
+        // edges are drawn white and the goal's in the goal colour.
+        let highlighted = |f: usize| Some(f) == state.goal || Some(f) == state.hover;
         for (f, segs) in self.outlines.iter().enumerate() {
             let (colour, width) = if Some(f) == state.goal {
                 (palette::GOAL, 3.5)
@@ -424,7 +426,10 @@ impl SceneBuilder {
             } else {
                 (palette::OUTLINE, 1.5)
             };
-            for (a, b) in segs {
+            for &(a, b, nb) in segs {
+                if !highlighted(f) && (highlighted(nb) || nb < f) {
+                    continue;
+                }
                 view.lines.push(Line {
                     a: pose * a,
                     b: pose * b,

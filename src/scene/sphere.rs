@@ -9,15 +9,15 @@ use nalgebra::Matrix4;
 
 use super::build::facet_colour;
 use super::camera::Camera;
-use super::description::{Line, MeshGeometry, MeshInstance, MeshVertex, View, NO_FACET};
+use super::description::{Line, MeshGeometry, MeshInstance, MeshVertex, View};
 use super::palette::{self, Srgba};
 use crate::core::block::Block;
 use crate::core::sphere::angle_between;
 use crate::core::stable::Stability;
 use crate::core::{Point3, Real, Vector3};
 
-/// Largest angle a drawn arc segment or fill edge spans (rad): 2 degrees.
-pub const MAX_SEGMENT_ANGLE: Real = 0.035;
+/// Largest angle a drawn arc segment spans (rad): 3 degrees.
+pub const MAX_SEGMENT_ANGLE: Real = 0.052;
 
 /// Largest angle a fill triangle's edge spans (rad): 6 degrees, a sagitta of 0.14% of the
 /// radius (under a pixel at 500 px across). Mesa's software rasteriser pays per triangle, so
@@ -96,15 +96,20 @@ impl SphereContent {
                 }
             }
         }
+        // Facet edges inside a capture region, each once (region boundaries are drawn by the
+        // region outlines).
         let mut facet_arcs = Vec::new();
         for f in &block.facets {
             let k = f.vertices.len();
-            for i in 0..k {
-                segments(
-                    &dir(&f.vertices[i]),
-                    &dir(&f.vertices[(i + 1) % k]),
-                    &mut facet_arcs,
-                );
+            for (i, e) in f.edges.iter().enumerate() {
+                let nb = e.neighbor;
+                if f.id < nb && stability.pose_of_facet(f.id) == stability.pose_of_facet(nb) {
+                    segments(
+                        &dir(&f.vertices[i]),
+                        &dir(&f.vertices[(i + 1) % k]),
+                        &mut facet_arcs,
+                    );
+                }
             }
         }
         let region_arcs = stability
@@ -120,7 +125,6 @@ impl SphereContent {
                 out
             })
             .collect();
-        let _ = NO_FACET;
         SphereContent {
             fill: MeshGeometry::new(verts),
             facet_arcs,
@@ -134,7 +138,7 @@ impl SphereContent {
     }
 
     /// Adds the sphere's fill and outlines to a view; the goal pose's region is outlined in
-    /// the goal colour.
+    /// the goal colour. A boundary shared by two regions is drawn once.
     pub fn fill(&self, view: &mut View, goal_pose: Option<usize>) {
         view.meshes
             .push(MeshInstance::new(self.fill.clone(), Matrix4::identity()));
@@ -149,17 +153,30 @@ impl SphereContent {
         for (a, b) in &self.facet_arcs {
             line(a, b, palette::OUTLINE.mix(palette::WHITE, 0.45), 1.0);
         }
-        for (p, arcs) in self.region_arcs.iter().enumerate() {
-            if Some(p) == goal_pose {
-                continue;
+        // The goal's loop first, then the others, each shared arc once.
+        let key = |a: &Vector3, b: &Vector3| {
+            let q = |v: &Vector3| [v.x, v.y, v.z].map(|c| (c * 1e7).round() as i64);
+            let (qa, qb) = (q(a), q(b));
+            if qa <= qb {
+                (qa, qb)
+            } else {
+                (qb, qa)
             }
-            for (a, b) in arcs {
-                line(a, b, palette::OUTLINE, 2.0);
-            }
-        }
-        if let Some(g) = goal_pose {
-            for (a, b) in &self.region_arcs[g] {
-                line(a, b, palette::GOAL, 3.5);
+        };
+        let mut drawn = std::collections::HashSet::new();
+        let order = goal_pose
+            .into_iter()
+            .chain((0..self.region_arcs.len()).filter(|p| Some(*p) != goal_pose));
+        for p in order {
+            let (colour, width) = if Some(p) == goal_pose {
+                (palette::GOAL, 3.5)
+            } else {
+                (palette::OUTLINE, 2.0)
+            };
+            for (a, b) in &self.region_arcs[p] {
+                if drawn.insert(key(a, b)) {
+                    line(a, b, colour, width);
+                }
             }
         }
     }
