@@ -73,6 +73,9 @@ struct ViewArgs {
     /// Close after this many frames (for scripted screenshots and smoke tests).
     #[arg(long)]
     frames: Option<u64>,
+    /// With --frames: write the last frame to this PNG, read back from the window's surface.
+    #[arg(long, requires = "frames")]
+    screenshot: Option<PathBuf>,
 }
 
 #[cfg(feature = "render")]
@@ -937,6 +940,7 @@ fn view(args: &ViewArgs) -> Result<()> {
         mode: args.view.into(),
         size,
         frames: args.frames,
+        screenshot: args.screenshot.clone(),
     };
     pivot::render::window::run(setup)?;
     Ok(())

@@ -115,14 +115,65 @@ fn view_without_a_display_says_so() {
     assert!(err.contains("display") || err.contains("DISPLAY"), "{err}");
 }
 
-#[test]
-fn view_opens_a_window_and_draws_frames_under_xvfb() {
-    let have_xvfb = Command::new("xvfb-run").arg("--help").output().is_ok();
-    if !have_xvfb {
+fn xvfb() -> bool {
+    let have = Command::new("xvfb-run").arg("--help").output().is_ok();
+    if !have {
         if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
             panic!("CI=true and xvfb-run is missing (.ci/run installs xvfb and xauth)");
         }
         eprintln!("SKIPPED (no xvfb-run)");
+    }
+    have
+}
+
+/// The window and the offscreen target go through the same renderer: the window's last frame,
+/// read back from its surface, matches `pivot render` of the same view (sRGB in both).
+#[test]
+fn the_window_shows_what_offscreen_capture_writes() {
+    if !xvfb() || !adapter_available() {
+        return;
+    }
+    let shot = tmp("window.png");
+    let off = tmp("offscreen.png");
+    let common = [
+        "--block", "rect", "--from", "-z", "--to", "+x", "--size", "640x400",
+    ];
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1024x700x24"])
+        .arg(env!("CARGO_BIN_EXE_pivot"))
+        .arg("view")
+        .args(common)
+        .args(["--frames", "3", "--screenshot", shot.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut args = vec!["render"];
+    args.extend(common);
+    args.extend(["--candidates", "--out", off.to_str().unwrap()]);
+    let (code, err) = run_env(&args, &[]);
+    assert_eq!(code, 0, "{err}");
+    let a = image::open(&shot).unwrap().to_rgba8();
+    let b = image::open(&off).unwrap().to_rgba8();
+    assert_eq!(a.dimensions(), b.dimensions());
+    let differ = a
+        .pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| (0..3).any(|i| p.0[i].abs_diff(q.0[i]) > 4))
+        .count();
+    assert!(
+        differ * 1000 <= (a.width() * a.height()) as usize,
+        "{differ} pixels differ between the window and offscreen capture"
+    );
+}
+
+#[test]
+fn view_opens_a_window_and_draws_frames_under_xvfb() {
+    if !xvfb() {
         return;
     }
     let out = Command::new("xvfb-run")

@@ -45,6 +45,8 @@ pub struct ViewerSetup {
     pub size: [u32; 2],
     /// Close after this many frames (smoke tests, screenshots); `None` runs until closed.
     pub frames: Option<u64>,
+    /// Write the last frame (with `frames`) to this PNG, read back from the surface.
+    pub screenshot: Option<std::path::PathBuf>,
 }
 
 struct Gpu {
@@ -177,9 +179,18 @@ impl Viewer {
             self.error = Some(e);
             return;
         }
+        self.frames += 1;
+        if let (Some(path), Some(n)) = (&self.setup.screenshot, self.setup.frames) {
+            if self.frames == n {
+                let shot = super::target::read_texture(&g.ctx, &frame.texture, size)
+                    .and_then(|img| super::target::save_png(&img, path));
+                if let Err(e) = shot {
+                    self.error = Some(e);
+                }
+            }
+        }
         g.ctx.queue.present(frame);
         g.window.set_title(&title);
-        self.frames += 1;
         if self.playing || self.setup.frames.is_some() {
             g.window.request_redraw();
         }
@@ -221,8 +232,13 @@ impl ApplicationHandler for Viewer {
                 .find(|f| f.is_srgb())
                 .or(caps.formats.first().copied())
                 .ok_or_else(|| RenderError::Window("the surface offers no format".into()))?;
+            // Screenshots read the surface texture back where the surface allows copies.
+            let mut usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
+            if caps.usages.contains(wgpu::TextureUsages::COPY_SRC) {
+                usage |= wgpu::TextureUsages::COPY_SRC;
+            }
             let config = wgpu::SurfaceConfiguration {
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                usage,
                 format,
                 width: size.width.max(1),
                 height: size.height.max(1),
