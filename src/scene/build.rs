@@ -104,6 +104,9 @@ pub struct SceneBuilder {
     gripper: Gripper,
     by_pose: Arc<MeshGeometry>,
     by_id: Arc<MeshGeometry>,
+    /// Hull facets off the mesh (empty for a convex part), by colouring.
+    virtual_by_pose: Arc<MeshGeometry>,
+    virtual_by_id: Arc<MeshGeometry>,
     cube: Arc<MeshGeometry>,
     ball: Arc<MeshGeometry>,
     /// Facet outlines (object frame), per facet: edge ends and the facet across.
@@ -183,6 +186,41 @@ fn block_geometry(
     }
     out
 }
+
+/// Hull facets that no mesh triangle lies on (they span a concavity: the part can rest on them
+/// all the same), as hull triangles in the facet's colour, for a translucent overlay.
+fn virtual_facets(
+    block: &Block,
+    stability: &Stability,
+    colouring: FacetColouring,
+) -> Vec<MeshVertex> {
+    let mut on_mesh = vec![false; block.facets.len()];
+    for f in block.mesh_triangle_facets().into_iter().flatten() {
+        on_mesh[f] = true;
+    }
+    let hull = &block.hull;
+    let mut out = Vec::new();
+    for (t, tri) in hull.triangles.iter().enumerate() {
+        let f = hull.facet_of[t];
+        if on_mesh[f] {
+            continue;
+        }
+        let colour = facet_colour(stability, f, colouring);
+        let n = block.facets[f].normal;
+        for &i in tri {
+            out.push(MeshVertex {
+                position: f3(&hull.vertices[i as usize]),
+                normal: v3(&n),
+                colour,
+                facet: f as u32,
+            });
+        }
+    }
+    out
+}
+
+/// Opacity of facets that span a concavity.
+pub const VIRTUAL_FACET_ALPHA: u8 = 110;
 
 /// A unit cube [-1, 1]^3 with flat faces.
 fn cube_geometry() -> Vec<MeshVertex> {
@@ -274,6 +312,16 @@ impl SceneBuilder {
         SceneBuilder {
             by_pose: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ByPose)),
             by_id: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ById)),
+            virtual_by_pose: MeshGeometry::new(virtual_facets(
+                block,
+                stability,
+                FacetColouring::ByPose,
+            )),
+            virtual_by_id: MeshGeometry::new(virtual_facets(
+                block,
+                stability,
+                FacetColouring::ById,
+            )),
             cube: MeshGeometry::new(cube_geometry()),
             ball: MeshGeometry::new(ball_geometry()),
             outlines,
@@ -415,6 +463,17 @@ impl SceneBuilder {
         let block = self.block_instance(state, &pose);
         view.shadows.push(block.clone());
         view.meshes.push(block);
+        let virtual_facets = match state.colouring {
+            FacetColouring::ByPose => &self.virtual_by_pose,
+            FacetColouring::ById => &self.virtual_by_id,
+        };
+        if !virtual_facets.vertices.is_empty() {
+            view.meshes.push(MeshInstance {
+                tint: palette::WHITE.with_alpha(VIRTUAL_FACET_ALPHA),
+                hover: state.hover.map(|f| f as u32),
+                ..MeshInstance::new(virtual_facets.clone(), to_matrix(&pose))
+            });
+        }
         // Outlines: every edge once in the outline colour, except that the hovered facet's
         // edges are drawn white and the goal's in the goal colour.
         let highlighted = |f: usize| Some(f) == state.goal || Some(f) == state.hover;
