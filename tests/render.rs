@@ -594,3 +594,62 @@ fn snapshot_of_a_plan_playback() {
     let img = render(ctx, &builder.scene(&st), [640, 360], 4);
     check_snapshot("playback_tri", &img);
 }
+
+#[test]
+fn a_facet_spanning_a_concavity_is_drawn_translucent_and_picked() {
+    use pivot::io::blocks::prism_mesh;
+    let Some(ctx) = gpu() else { return };
+    // The L profile (x-z, m): a 100 x 20 mm foot and a 20 x 60 mm upright, 40 mm deep.
+    let profile = [
+        [0.0, 0.0],
+        [0.1, 0.0],
+        [0.1, 0.02],
+        [0.02, 0.02],
+        [0.02, 0.08],
+        [0.0, 0.08],
+    ];
+    let mesh = prism_mesh(&profile, 0.04);
+    let block = pivot::core::block::Block::from_mesh("L", &mesh, &Default::default()).unwrap();
+    let stability = Stability::new(&block);
+    let on_mesh: Vec<usize> = block.mesh_triangle_facets().into_iter().flatten().collect();
+    let virtual_facet = block
+        .facets
+        .iter()
+        .find(|f| !on_mesh.contains(&f.id))
+        .expect("the hypotenuse facet spans the concavity")
+        .id;
+    let builder = SceneBuilder::new(&block, &stability, &Gripper::default());
+    // Rest on the foot, seen from the open side of the L.
+    let pose = stability.pose_of_facet(block.facet_nearest_normal(&-Vector3::z()));
+    let rest = stability.poses[pose].rest;
+    let mut st = state(&builder, pose, ViewMode::Scene);
+    let n = rest.rotation * block.facets[virtual_facet].normal;
+    st.camera = Camera::orbit(st.camera.target, n.y.atan2(n.x), 0.5, st.camera.distance);
+    let size = [480, 360];
+    let with = builder.scene(&st);
+    let mut without = with.clone();
+    without.views[0]
+        .meshes
+        .retain(|m| m.tint.0[3] != pivot::scene::build::VIRTUAL_FACET_ALPHA);
+    assert_eq!(
+        without.views[0].meshes.len() + 1,
+        with.views[0].meshes.len()
+    );
+    let a = render(ctx, &with, size, 4);
+    let b = render(ctx, &without, size, 4);
+    let c = rest * block.facets[virtual_facet].centroid;
+    let px = st.camera.project(&c, size).unwrap();
+    let hit = pick_facet(&block, &rest, &st.camera, [px[0], px[1]], size);
+    assert_eq!(hit.map(|h| h.0), Some(virtual_facet));
+    let lit = with.views[0].lighting.shade(
+        facet_colour(&stability, virtual_facet, FacetColouring::ByPose),
+        &n,
+        &st.camera,
+    );
+    let (pa, pb) = (pixel(&a, [px[0], px[1]]), pixel(&b, [px[0], px[1]]));
+    assert!(pa.distance(pb) > 10, "overlay invisible: {pa:?} vs {pb:?}");
+    assert!(
+        pa.distance(lit) < pb.distance(lit),
+        "{pa:?} not toward {lit:?} from {pb:?}"
+    );
+}
