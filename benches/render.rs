@@ -2,7 +2,8 @@
 //! rasteriser on a machine without a GPU): the default scene (`pivot render`'s: rect, both
 //! views), the grasp scene (gripper, goal, candidates), and the floor (the same target only
 //! cleared and resolved). Each frame is submitted and waited for. Also reports the GPU buffers
-//! created after the first frame (must be zero for a static scene).
+//! created after the first frame (must be zero for a static scene), and, for context, the
+//! default scene and the floor without MSAA.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -92,6 +93,24 @@ fn bench(c: &mut Criterion) {
             after.frames - before.frames
         );
     }
+    group.finish();
+    // For context: the same default scene and floor without MSAA.
+    let mut single = Renderer::new(&ctx, OFFSCREEN_FORMAT, 1);
+    let mut group = c.benchmark_group("frame_1280x720_msaa1");
+    group.sample_size(30);
+    group.bench_function("floor_clear", |b| {
+        b.iter(|| {
+            single.render_clear_only(&ctx, &target.view, SIZE).unwrap();
+            wait(&ctx);
+        })
+    });
+    group.bench_function("default_scene", |b| {
+        b.iter(|| {
+            let scene = builder.scene(&plain);
+            single.render(&ctx, &scene, &target.view, SIZE).unwrap();
+            wait(&ctx);
+        })
+    });
     group.finish();
 }
 
