@@ -420,3 +420,32 @@ fn fast_exit_triangle_matches_the_exact_scan() {
         }
     }
 }
+
+#[test]
+fn mesh_triangles_map_to_the_hull_facet_they_lie_on() {
+    // A jittered, subdivided box: every triangle lies on one of the six merged facets, the one
+    // whose normal it shares (up to sign: this fixture's faces are not welded into a closed,
+    // consistently oriented surface).
+    let b = block(&jittered_box([0.06, 0.04, 0.03], 4, 1e-5, 3));
+    assert_eq!(b.facets.len(), 6);
+    let map = b.mesh_triangle_facets();
+    assert_eq!(map.len(), b.mesh.triangles.len());
+    for (t, f) in b.mesh.triangles.iter().zip(&map) {
+        let f = f.expect("on the hull");
+        let [p, q, r] = t.map(|i| b.mesh.vertices[i as usize]);
+        let n = (q - p).cross(&(r - p)).normalize();
+        assert!(n.dot(&b.facets[f].normal).abs() > 0.99);
+    }
+    // The L part: the inner faces of the concavity lie on no hull facet.
+    let l = block(&prism_mesh(&L_PROFILE, 0.1));
+    let map = l.mesh_triangle_facets();
+    let off: Vec<usize> = (0..map.len()).filter(|&i| map[i].is_none()).collect();
+    // The two inner walls (x = 0.02 above the foot, z = 0.02 right of the upright), 2
+    // triangles each.
+    assert_eq!(off.len(), 4, "{off:?}");
+    for &i in &off {
+        let c = l.mesh.triangles[i].map(|v| l.mesh.vertices[v as usize]);
+        let centroid = (c[0].coords + c[1].coords + c[2].coords) / 3.0;
+        assert!((centroid.x - 0.02).abs() < 1e-9 || (centroid.z - 0.02).abs() < 1e-9);
+    }
+}

@@ -660,30 +660,26 @@ impl Block {
     }
 
     /// The hull facet each mesh triangle lies on (`None` for triangles off the hull, in a
-    /// concavity): same outward normal within 1e-3 and centroid on the facet plane within the
-    /// facet tolerance. For a convex part every triangle has a facet.
+    /// concavity): the facet of the hull triangle through which the ray from the COM to the
+    /// triangle's centroid leaves the hull, when the centroid lies on that hull triangle's plane
+    /// within the (absolute) facet tolerance. For a convex part every triangle has a facet.
     pub fn mesh_triangle_facets(&self) -> Vec<Option<usize>> {
-        let tol = self.facet_tolerance * self.size;
+        let tol = self.facet_tolerance;
+        let com = self.com();
         self.mesh
             .triangles
             .iter()
             .map(|t| {
                 let [a, b, c] = t.map(|i| self.mesh.vertices[i as usize]);
-                let n = (b - a).cross(&(c - a));
-                let len = n.norm();
-                if len <= 0.0 || !len.is_finite() {
+                let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
+                let d = centroid - com;
+                let r = d.norm();
+                if !(r.is_finite() && r > 0.0) {
                     return None;
                 }
-                let n = n / len;
-                let centroid = Point3::from((a.coords + b.coords + c.coords) / 3.0);
-                self.facets
-                    .iter()
-                    .filter(|f| {
-                        f.normal.dot(&n) > 1.0 - 1e-3
-                            && (f.normal.dot(&centroid.coords) - f.offset).abs() <= tol
-                    })
-                    .max_by(|x, y| x.normal.dot(&n).total_cmp(&y.normal.dot(&n)))
-                    .map(|f| f.id)
+                let (h, s) = self.exit_triangle(&com, &(d / r));
+                (s.is_finite() && (s - r).abs() * self.hull.normals[h].dot(&(d / r)) <= tol)
+                    .then(|| self.hull.facet_of[h])
             })
             .collect()
     }

@@ -165,12 +165,23 @@ fn block_geometry(
     let facets = block.mesh_triangle_facets();
     let mut out = Vec::with_capacity(block.mesh.triangles.len() * 3);
     for (t, tri) in block.mesh.triangles.iter().enumerate() {
-        let [a, b, c] = tri.map(|i| block.mesh.vertices[i as usize]);
+        let [a, mut b, mut c] = tri.map(|i| block.mesh.vertices[i as usize]);
         let n = (b - a).cross(&(c - a));
         if n.norm().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
-        let n = n.normalize();
+        let mut n = n.normalize();
+        // A closed mesh is oriented outward by the core; an open one may not be: a triangle on
+        // a hull facet faces like the facet, so back-face culling keeps it (others keep the
+        // file's winding).
+        let outward = match facets[t] {
+            Some(f) => block.facets[f].normal,
+            None => n,
+        };
+        if n.dot(&outward) < 0.0 {
+            std::mem::swap(&mut b, &mut c);
+            n = -n;
+        }
         let (colour, facet) = match facets[t] {
             Some(f) => (facet_colour(stability, f, colouring), f as u32),
             None => (Srgba::hex(0x9AA0A6), NO_FACET),
@@ -218,6 +229,9 @@ fn virtual_facets(
     }
     out
 }
+
+/// Above this many facets, outlines are drawn lighter and thinner.
+pub const MANY_FACETS: usize = 40;
 
 /// Opacity of facets that span a concavity.
 pub const VIRTUAL_FACET_ALPHA: u8 = 110;
@@ -477,13 +491,20 @@ impl SceneBuilder {
         // Outlines: every edge once in the outline colour, except that the hovered facet's
         // edges are drawn white and the goal's in the goal colour.
         let highlighted = |f: usize| Some(f) == state.goal || Some(f) == state.hover;
+        // A curved part has hundreds of small facets: lighter, thinner outlines keep its
+        // colours readable.
+        let (plain, plain_width) = if self.block.facets.len() > MANY_FACETS {
+            (palette::OUTLINE.mix(palette::WHITE, 0.55), 1.0)
+        } else {
+            (palette::OUTLINE, 1.5)
+        };
         for (f, segs) in self.outlines.iter().enumerate() {
             let (colour, width) = if Some(f) == state.goal {
                 (palette::GOAL, 3.5)
             } else if Some(f) == state.hover {
                 (palette::WHITE, 2.5)
             } else {
-                (palette::OUTLINE, 1.5)
+                (plain, plain_width)
             };
             for &(a, b, nb) in segs {
                 if !highlighted(f) && (highlighted(nb) || nb < f) {

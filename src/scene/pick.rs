@@ -36,7 +36,7 @@ pub fn pick_facet(
     let p = ray.point_at(hit.time_of_impact);
     let n = hit.normal;
     // The facet whose plane holds the hit point, most aligned with the hit normal.
-    let tol = 1e-6 * block.size.max(1e-9) + block.facet_tolerance * block.size;
+    let tol = 1e-6 * block.size.max(1e-9) + block.facet_tolerance;
     let facet = block
         .facets
         .iter()
