@@ -803,6 +803,9 @@ fn render(args: &RenderArgs) -> Result<()> {
     use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState};
 
     let size = parse_size(&args.size)?;
+    if args.samples != 1 && args.samples != 4 {
+        bail!("--samples {} must be 1 or 4", args.samples);
+    }
     let loaded = load_view(&args.block, &args.plan, &args.from, &args.to)?;
     let (block, stability, gripper) = (&loaded.block, &loaded.stability, &loaded.gripper);
     let (start_facet, goal, pose) = (loaded.start, loaded.goal, loaded.pose);

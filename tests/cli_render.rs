@@ -66,6 +66,13 @@ fn render_refuses_bad_sizes_and_writes_nothing() {
         assert!(err.contains("--size"), "{size}: {err}");
     }
     assert!(!out.exists());
+    let (code, err) = run_env(
+        &["render", "--samples", "2", "--out", out.to_str().unwrap()],
+        &[],
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("--samples 2 must be 1 or 4"), "{err}");
+    assert!(!out.exists());
 }
 
 #[test]
