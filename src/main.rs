@@ -56,7 +56,7 @@ struct ViewArgs {
     #[command(flatten)]
     block: BlockArgs,
     /// A plan file to play back.
-    #[arg(long, conflicts_with_all = ["from", "to"])]
+    #[arg(long, conflicts_with_all = ["from", "to", "block", "mesh"])]
     plan: Option<PathBuf>,
     /// Start pose (facet id or direction).
     #[arg(long, allow_hyphen_values = true)]
@@ -85,10 +85,15 @@ struct RenderArgs {
     block: BlockArgs,
     /// A plan file (pivot-plan/1): draws its part at --t with the gripper, the grasp path and a
     /// ghost of the predicted final pose.
-    #[arg(long, conflicts_with_all = ["from", "to"])]
+    #[arg(long, conflicts_with_all = ["from", "to", "block", "mesh"])]
     plan: Option<PathBuf>,
     /// Time on the action clock (s; 0 = gripper closed, negative = approach).
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true,
+        requires = "plan"
+    )]
     t: f64,
     /// Start pose the block rests in (facet id or direction, as for `pivot plan`).
     #[arg(long, allow_hyphen_values = true)]
