@@ -153,12 +153,13 @@ fn the_window_shows_what_offscreen_capture_writes() {
         .args(["--frames", "3", "--screenshot", shot.to_str().unwrap()])
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("cannot be read back") {
+        // wgpu's GL backend offers no COPY_SRC on surfaces; lavapipe (CI) does.
+        eprintln!("SKIPPED (this backend cannot read a surface back): {err}");
+        return;
+    }
+    assert_eq!(out.status.code(), Some(0), "{err}");
     let mut args = vec!["render"];
     args.extend(common);
     args.extend(["--candidates", "--out", off.to_str().unwrap()]);

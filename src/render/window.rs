@@ -182,8 +182,16 @@ impl Viewer {
         self.frames += 1;
         if let (Some(path), Some(n)) = (&self.setup.screenshot, self.setup.frames) {
             if self.frames == n {
-                let shot = super::target::read_texture(&g.ctx, &frame.texture, size)
-                    .and_then(|img| super::target::save_png(&img, path));
+                let shot = if g.config.usage.contains(wgpu::TextureUsages::COPY_SRC) {
+                    super::target::read_texture(&g.ctx, &frame.texture, size)
+                        .and_then(|img| super::target::save_png(&img, path))
+                } else {
+                    Err(RenderError::Readback(format!(
+                        "this window's surface cannot be read back on {} (no COPY_SRC); \
+                         `pivot render` writes the same image offscreen",
+                        g.ctx.describe()
+                    )))
+                };
                 if let Err(e) = shot {
                     self.error = Some(e);
                 }
