@@ -333,7 +333,9 @@ impl ApplicationHandler for Viewer {
                 }
                 self.cursor = p;
                 if self.press.is_none() {
-                    self.hover = self.pick().filter(|h| h.1).map(|h| h.0);
+                    // A facet in the scene, or a region's own facet on the sphere: both views
+                    // highlight it.
+                    self.hover = self.pick().map(|h| h.0);
                 }
                 redraw(self);
             }

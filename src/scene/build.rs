@@ -583,7 +583,8 @@ impl SceneBuilder {
             .unwrap_or_else(|| SphereContent::camera_between(&down, goal_normal.as_ref()));
         let mut view = View::new(viewport, camera);
         let goal_pose = state.goal.map(|g| self.stability.pose_of_facet(g));
-        self.sphere.fill(&mut view, goal_pose);
+        let hover_pose = state.hover.map(|f| self.stability.pose_of_facet(f));
+        self.sphere.fill(&mut view, goal_pose, hover_pose);
         view.markers.push(Marker {
             centre: Point3::from(down * 1.01),
             colour: palette::DOWN,

@@ -138,8 +138,9 @@ impl SphereContent {
     }
 
     /// Adds the sphere's fill and outlines to a view; the goal pose's region is outlined in
-    /// the goal colour. A boundary shared by two regions is drawn once.
-    pub fn fill(&self, view: &mut View, goal_pose: Option<usize>) {
+    /// the goal colour, the hovered pose's in white. A boundary shared by two regions is drawn
+    /// once.
+    pub fn fill(&self, view: &mut View, goal_pose: Option<usize>, hover_pose: Option<usize>) {
         view.meshes
             .push(MeshInstance::new(self.fill.clone(), Matrix4::identity()));
         let mut line = |a: &Vector3, b: &Vector3, colour: Srgba, width: f32| {
@@ -164,12 +165,14 @@ impl SphereContent {
             }
         };
         let mut drawn = std::collections::HashSet::new();
-        let order = goal_pose
-            .into_iter()
-            .chain((0..self.region_arcs.len()).filter(|p| Some(*p) != goal_pose));
+        let order = goal_pose.into_iter().chain(hover_pose).chain(
+            (0..self.region_arcs.len()).filter(|p| Some(*p) != goal_pose && Some(*p) != hover_pose),
+        );
         for p in order {
             let (colour, width) = if Some(p) == goal_pose {
                 (palette::GOAL, 3.5)
+            } else if Some(p) == hover_pose {
+                (palette::WHITE, 2.5)
             } else {
                 (palette::OUTLINE, 2.0)
             };
