@@ -4,6 +4,8 @@
 //! no GPU allocation for a static scene. Outside CI a missing adapter skips these tests with a
 //! message; with CI=true it fails them.
 
+mod common;
+
 use std::sync::OnceLock;
 
 use pivot::core::block::Block;
@@ -599,16 +601,8 @@ fn snapshot_of_a_plan_playback() {
 fn a_facet_spanning_a_concavity_is_drawn_translucent_and_picked() {
     use pivot::io::blocks::prism_mesh;
     let Some(ctx) = gpu() else { return };
-    // The L profile (x-z, m): a 100 x 20 mm foot and a 20 x 60 mm upright, 40 mm deep.
-    let profile = [
-        [0.0, 0.0],
-        [0.1, 0.0],
-        [0.1, 0.02],
-        [0.02, 0.02],
-        [0.02, 0.08],
-        [0.0, 0.08],
-    ];
-    let mesh = prism_mesh(&profile, 0.04);
+    // The L profile extruded 40 mm.
+    let mesh = prism_mesh(&common::L_PROFILE, 0.04);
     let block = pivot::core::block::Block::from_mesh("L", &mesh, &Default::default()).unwrap();
     let stability = Stability::new(&block);
     let on_mesh: Vec<usize> = block.mesh_triangle_facets().into_iter().flatten().collect();

@@ -2,8 +2,7 @@
 //! draw per view: Mesa's software rasteriser runs thousands of tiny instances far slower than
 //! the same triangles in one draw).
 
-use super::pipelines::{blended, depth_test_only, PipelineSetup};
-use super::shaders;
+use super::pipelines::PipelineSetup;
 use crate::scene::Line;
 
 /// One segment as uploaded.
@@ -44,35 +43,7 @@ pub struct LinePipeline {
 impl LinePipeline {
     /// Builds it.
     pub fn new(s: &PipelineSetup) -> LinePipeline {
-        let module = shaders::module(s.device, "lines.wgsl");
-        let targets = blended(s.format);
-        let pipeline = s
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("lines"),
-                layout: Some(s.layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<GpuLine>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &ATTRS,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(depth_test_only()),
-                multisample: s.multisample(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+        let pipeline = s.overlay("lines.wgsl", std::mem::size_of::<GpuLine>(), &ATTRS);
         LinePipeline { pipeline }
     }
 }

@@ -1,8 +1,7 @@
 //! Round markers: each a quad of six vertices in one vertex buffer (see `lines`), shaded as a
 //! rimmed disc.
 
-use super::pipelines::{blended, depth_test_only, PipelineSetup};
-use super::shaders;
+use super::pipelines::PipelineSetup;
 use crate::scene::{Marker, MarkerShape};
 
 /// One marker as uploaded.
@@ -57,35 +56,7 @@ pub struct MarkerPipeline {
 impl MarkerPipeline {
     /// Builds it.
     pub fn new(s: &PipelineSetup) -> MarkerPipeline {
-        let module = shaders::module(s.device, "markers.wgsl");
-        let targets = blended(s.format);
-        let pipeline = s
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("markers"),
-                layout: Some(s.layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<GpuMarker>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &ATTRS,
-                    })],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: Some(depth_test_only()),
-                multisample: s.multisample(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+        let pipeline = s.overlay("markers.wgsl", std::mem::size_of::<GpuMarker>(), &ATTRS);
         MarkerPipeline { pipeline }
     }
 }

@@ -79,6 +79,44 @@ pub struct PipelineSetup<'a> {
 }
 
 impl PipelineSetup<'_> {
+    /// An overlay pipeline (lines, markers): `shader`'s `vs_main` and `fs_main`, one vertex
+    /// buffer of `stride` bytes with `attributes`, depth tested but not written, blended.
+    pub fn overlay(
+        &self,
+        shader: &str,
+        stride: usize,
+        attributes: &[wgpu::VertexAttribute],
+    ) -> wgpu::RenderPipeline {
+        let module = super::shaders::module(self.device, shader);
+        let targets = blended(self.format);
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(shader),
+                layout: Some(self.layout),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: stride as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes,
+                    })],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: Some(depth_test_only()),
+                multisample: self.multisample(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
     /// Multisample state.
     pub fn multisample(&self) -> wgpu::MultisampleState {
         wgpu::MultisampleState {
