@@ -23,8 +23,10 @@ use crate::core::gripper::Gripper;
 use crate::core::playback::Playback;
 use crate::core::{Point3, Real};
 use crate::scene::build::grasp_overlay;
-use crate::scene::pick::{pick_facet, pick_sphere, view_at};
-use crate::scene::{Camera, FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
+use crate::scene::pick::{pick_facet, pick_sphere, viewport_at};
+use crate::scene::{
+    Camera, FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode, Viewport,
+};
 
 /// What the viewer opens with.
 #[derive(Debug)]
@@ -73,6 +75,8 @@ struct Viewer {
     press: Option<[Real; 2]>,
     dragged: bool,
     frames: u64,
+    /// The last frame's views: viewport, camera, and whether it is the scene (not the sphere).
+    layout: Vec<(Viewport, Camera, bool)>,
 }
 
 impl Viewer {
@@ -102,20 +106,25 @@ impl Viewer {
     /// whether it was the scene view.
     fn pick(&self) -> Option<(usize, bool)> {
         let b = &self.setup.builder;
-        let st = self.state();
-        let scene = b.scene(&st);
         let size = self.size();
-        let (i, local) = view_at(&scene, self.cursor, size)?;
-        let view = &scene.views[i];
-        let vs = view.pixel_size(size);
-        if view.table.is_some() {
-            let pose = b.object_pose(&st);
-            pick_facet(b.block(), &pose, &view.camera, local, vs).map(|h| (h.0, true))
+        let (i, local) = self.view_at(self.cursor)?;
+        let (viewport, camera, is_scene) = self.layout[i];
+        let r = viewport.pixels(size);
+        let vs = [r[2], r[3]];
+        if is_scene {
+            let pose = b.object_pose(&self.state());
+            pick_facet(b.block(), &pose, &camera, local, vs).map(|h| (h.0, true))
         } else {
-            let d = pick_sphere(&view.camera, local, vs)?;
+            let d = pick_sphere(&camera, local, vs)?;
             let pose = b.stability().pose_containing(b.block(), &d);
             Some((b.stability().poses[pose].facet, false))
         }
+    }
+
+    /// The last frame's view under a window pixel.
+    fn view_at(&self, p: [Real; 2]) -> Option<(usize, [Real; 2])> {
+        let viewports: Vec<Viewport> = self.layout.iter().map(|v| v.0).collect();
+        viewport_at(&viewports, p, self.size())
     }
 
     fn set_goal(&mut self, goal: usize) {
@@ -156,6 +165,11 @@ impl Viewer {
         }
         self.last_tick = now;
         let scene = self.setup.builder.scene(&self.state());
+        self.layout = scene
+            .views
+            .iter()
+            .map(|v| (v.viewport, v.camera, v.table.is_some()))
+            .collect();
         let title = self.title();
         let Some(g) = &mut self.gpu else { return };
         let frame = match g.surface.get_current_texture() {
@@ -313,21 +327,16 @@ impl ApplicationHandler for Viewer {
                         self.dragged = true;
                     }
                     if self.dragged {
-                        let size = self.size();
-                        let scene = self.setup.builder.scene(&self.state());
-                        let on_sphere = view_at(&scene, p, size)
-                            .is_some_and(|(i, _)| scene.views[i].table.is_none());
-                        if on_sphere {
-                            let mut c = scene
-                                .views
-                                .iter()
-                                .find(|v| v.table.is_none())
-                                .map(|v| v.camera)
-                                .unwrap_or(self.camera);
-                            c.drag_free(dx, dy);
-                            self.sphere_camera = Some(c);
-                        } else {
-                            self.camera.drag(dx, dy);
+                        let sphere = self
+                            .view_at(p)
+                            .map(|(i, _)| self.layout[i])
+                            .filter(|v| !v.2);
+                        match sphere {
+                            Some((_, mut c, _)) => {
+                                c.drag_free(dx, dy);
+                                self.sphere_camera = Some(c);
+                            }
+                            None => self.camera.drag(dx, dy),
                         }
                     }
                 }
@@ -436,6 +445,7 @@ pub fn run(setup: ViewerSetup) -> Result<(), RenderError> {
         press: None,
         dragged: false,
         frames: 0,
+        layout: Vec::new(),
     };
     if let Some(g) = goal {
         if viewer.setup.playback.is_none() {

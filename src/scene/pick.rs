@@ -5,14 +5,24 @@
 use parry3d_f64::query::{Ray, RayCast};
 
 use super::camera::Camera;
-use super::description::{Scene, View};
+use super::description::{Scene, View, Viewport};
 use crate::core::block::Block;
 use crate::core::{Isometry3, Real, Vector3};
 
 /// The view under a target pixel and the pixel in that view's own coordinates.
 pub fn view_at(scene: &Scene, pixel: [Real; 2], size: [u32; 2]) -> Option<(usize, [Real; 2])> {
-    scene.views.iter().enumerate().rev().find_map(|(i, v)| {
-        let [x, y, w, h] = v.viewport.pixels(size);
+    let viewports: Vec<Viewport> = scene.views.iter().map(|v| v.viewport).collect();
+    viewport_at(&viewports, pixel, size)
+}
+
+/// The viewport (last drawn first) under a target pixel and the pixel in its own coordinates.
+pub fn viewport_at(
+    viewports: &[Viewport],
+    pixel: [Real; 2],
+    size: [u32; 2],
+) -> Option<(usize, [Real; 2])> {
+    viewports.iter().enumerate().rev().find_map(|(i, v)| {
+        let [x, y, w, h] = v.pixels(size);
         let local = [pixel[0] - x as Real, pixel[1] - y as Real];
         (local[0] >= 0.0 && local[1] >= 0.0 && local[0] < w as Real && local[1] < h as Real)
             .then_some((i, local))
