@@ -106,6 +106,19 @@ impl GpuContext {
         })
     }
 
+    /// Checks a render target size against this device (each side 1 to the 2D texture limit).
+    pub fn check_size(&self, size: [u32; 2]) -> Result<(), RenderError> {
+        let max = self.device.limits().max_texture_dimension_2d;
+        if size[0] == 0 || size[1] == 0 || size[0] > max || size[1] > max {
+            return Err(RenderError::Size {
+                width: size[0],
+                height: size[1],
+                why: format!("each side must be 1 to {max} pixels"),
+            });
+        }
+        Ok(())
+    }
+
     /// "name (backend, device type)" of the adapter.
     pub fn describe(&self) -> String {
         let i = self.adapter.get_info();

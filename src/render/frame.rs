@@ -225,7 +225,8 @@ impl FrameData {
         }
         // Geometry no longer shown is dropped (a new block replaces the old one's buffers).
         self.geometry.retain(|id, _| used.contains(id));
-        if self.uniforms.write(device, queue, &uniforms) || self.bind_group.is_none() {
+        // The bind group follows the uniform buffer: remade only when the buffer is.
+        if self.uniforms.write(device, queue, &uniforms) {
             self.buffers_created += 1;
             self.bind_group = self.uniforms.buffer().map(|b| {
                 device.create_bind_group(&wgpu::BindGroupDescriptor {

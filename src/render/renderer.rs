@@ -96,18 +96,6 @@ impl Renderer {
         self.targets = Some(Targets { size, msaa, depth });
     }
 
-    fn check_size(size: [u32; 2], device: &wgpu::Device) -> Result<(), RenderError> {
-        let max = device.limits().max_texture_dimension_2d;
-        if size[0] == 0 || size[1] == 0 || size[0] > max || size[1] > max {
-            return Err(RenderError::Size {
-                width: size[0],
-                height: size[1],
-                why: format!("each side must be 1 to {max} pixels"),
-            });
-        }
-        Ok(())
-    }
-
     /// Draws `scene` into `target` (a view of a `size` texture of this renderer's format,
     /// single-sampled: the MSAA image is resolved into it). Submits the work.
     pub fn render(
@@ -117,7 +105,7 @@ impl Renderer {
         target: &wgpu::TextureView,
         size: [u32; 2],
     ) -> Result<(), RenderError> {
-        Self::check_size(size, &ctx.device)?;
+        ctx.check_size(size)?;
         self.frame.prepare(
             &ctx.device,
             &ctx.queue,
@@ -145,7 +133,7 @@ impl Renderer {
         target: &wgpu::TextureView,
         size: [u32; 2],
     ) -> Result<(), RenderError> {
-        Self::check_size(size, &ctx.device)?;
+        ctx.check_size(size)?;
         self.ensure_targets(&ctx.device, size);
         self.encode(ctx, target, wgpu::Color::WHITE, false);
         Ok(())

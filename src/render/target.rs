@@ -17,14 +17,7 @@ pub struct OffscreenTarget {
 impl OffscreenTarget {
     /// A target of `size` pixels in [`OFFSCREEN_FORMAT`].
     pub fn new(ctx: &GpuContext, size: [u32; 2]) -> Result<OffscreenTarget, RenderError> {
-        let max = ctx.device.limits().max_texture_dimension_2d;
-        if size[0] == 0 || size[1] == 0 || size[0] > max || size[1] > max {
-            return Err(RenderError::Size {
-                width: size[0],
-                height: size[1],
-                why: format!("each side must be 1 to {max} pixels"),
-            });
-        }
+        ctx.check_size(size)?;
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen"),
             size: wgpu::Extent3d {

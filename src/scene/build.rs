@@ -160,9 +160,9 @@ fn v3(v: &Vector3) -> [f32; 3] {
 fn block_geometry(
     block: &Block,
     stability: &Stability,
+    facets: &[Option<usize>],
     colouring: FacetColouring,
 ) -> Vec<MeshVertex> {
-    let facets = block.mesh_triangle_facets();
     let mut out = Vec::with_capacity(block.mesh.triangles.len() * 3);
     for (t, tri) in block.mesh.triangles.iter().enumerate() {
         let [a, mut b, mut c] = tri.map(|i| block.mesh.vertices[i as usize]);
@@ -203,10 +203,11 @@ fn block_geometry(
 fn virtual_facets(
     block: &Block,
     stability: &Stability,
+    facets: &[Option<usize>],
     colouring: FacetColouring,
 ) -> Vec<MeshVertex> {
     let mut on_mesh = vec![false; block.facets.len()];
-    for f in block.mesh_triangle_facets().into_iter().flatten() {
+    for &f in facets.iter().flatten() {
         on_mesh[f] = true;
     }
     let hull = &block.hull;
@@ -323,19 +324,21 @@ impl SceneBuilder {
                     .collect()
             })
             .collect();
+        // One mesh-to-facet mapping (an exit ray per mesh triangle) for all four geometries.
+        let facets = block.mesh_triangle_facets();
+        let geometry = |colouring| {
+            (
+                MeshGeometry::new(block_geometry(block, stability, &facets, colouring)),
+                MeshGeometry::new(virtual_facets(block, stability, &facets, colouring)),
+            )
+        };
+        let (by_pose, virtual_by_pose) = geometry(FacetColouring::ByPose);
+        let (by_id, virtual_by_id) = geometry(FacetColouring::ById);
         SceneBuilder {
-            by_pose: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ByPose)),
-            by_id: MeshGeometry::new(block_geometry(block, stability, FacetColouring::ById)),
-            virtual_by_pose: MeshGeometry::new(virtual_facets(
-                block,
-                stability,
-                FacetColouring::ByPose,
-            )),
-            virtual_by_id: MeshGeometry::new(virtual_facets(
-                block,
-                stability,
-                FacetColouring::ById,
-            )),
+            by_pose,
+            by_id,
+            virtual_by_pose,
+            virtual_by_id,
             cube: MeshGeometry::new(cube_geometry()),
             ball: MeshGeometry::new(ball_geometry()),
             outlines,

@@ -5,7 +5,7 @@
 use parry3d_f64::query::{Ray, RayCast};
 
 use super::camera::Camera;
-use super::description::{Scene, View, Viewport};
+use super::description::{Scene, Viewport};
 use crate::core::block::Block;
 use crate::core::{Isometry3, Real, Vector3};
 
@@ -70,9 +70,4 @@ pub fn pick_sphere(camera: &Camera, pixel: [Real; 2], size: [u32; 2]) -> Option<
     }
     let s = -b - disc.sqrt();
     Some((o.coords + d * s).normalize())
-}
-
-/// The view's own size in pixels, for picking in it.
-pub fn view_size(view: &View, size: [u32; 2]) -> [u32; 2] {
-    view.pixel_size(size)
 }
