@@ -10,15 +10,17 @@ use pivot::core::baseline::{pick_and_place, BaselineOptions};
 use pivot::core::block::{Block, MassSpec};
 use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
 use pivot::core::gripper::Gripper;
-use pivot::core::plan::{plan_matrix, plan_pivot, plan_sequence, usable, PlanOptions, RobustMode};
+use pivot::core::plan::{
+    plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, usable, PlanOptions, RobustMode,
+};
 use pivot::core::robot::Robot;
 use pivot::core::stable::PoseSpec;
-use pivot::core::stable::Stability;
+use pivot::core::stable::{Stability, StabilityOptions};
 use pivot::core::Point3;
 use pivot::io::blocks::{BlockFile, Overrides};
 use pivot::io::mesh::{load_mesh, Unit};
 use pivot::io::plan::PlanFile;
-use pivot::io::report::analysis_report;
+use pivot::io::report::{analysis_report, GraspPart};
 
 #[derive(Parser)]
 #[command(
@@ -208,6 +210,13 @@ struct BlockArgs {
     /// A gripper TOML file (fields of the Gripper model; missing ones take the Robotiq defaults).
     #[arg(long)]
     gripper: Option<PathBuf>,
+    /// A stable pose whose escape barrier (COM rise to its lowest pass) is below this fraction
+    /// of the block size (bounding-box diagonal) is marginal.
+    #[arg(long, default_value_t = pivot::core::stable::DEFAULT_MIN_BARRIER, allow_negative_numbers = true)]
+    min_barrier: f64,
+    /// Keep marginal poses in the pivot and plan matrices and as intermediate hops of sequences.
+    #[arg(long)]
+    include_marginal: bool,
 }
 
 #[derive(Args, Debug)]
@@ -218,8 +227,12 @@ struct AnalyzeArgs {
     #[arg(long)]
     json: bool,
     /// Include candidate grasps around each pivot's grasp in the JSON.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "poses")]
     candidates: bool,
+    /// Facets, stable poses, escape barriers and capture regions only: no pivot matrix (fast,
+    /// for pose statistics over a parts catalogue).
+    #[arg(long)]
+    poses: bool,
 }
 
 fn main() -> ExitCode {
@@ -317,6 +330,23 @@ fn load_block(args: &BlockArgs) -> Result<Block> {
     Ok(block)
 }
 
+/// The stable-pose analysis with the marginal-pose options given.
+fn load_stability(block: &Block, args: &BlockArgs) -> Result<Stability> {
+    if !(args.min_barrier.is_finite() && (0.0..=1.0).contains(&args.min_barrier)) {
+        bail!(
+            "--min-barrier {} must be a fraction of the block size between 0 and 1",
+            args.min_barrier
+        );
+    }
+    Ok(Stability::with_options(
+        block,
+        StabilityOptions {
+            min_barrier: args.min_barrier,
+            include_marginal: args.include_marginal,
+        },
+    ))
+}
+
 fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
     let g = match path {
         Some(p) => {
@@ -346,8 +376,17 @@ fn mm(p: &Point3) -> String {
 
 fn analyze(args: &AnalyzeArgs) -> Result<()> {
     let block = load_block(&args.block)?;
+    let stability = load_stability(&block, &args.block)?;
+    if args.poses {
+        if args.json {
+            let report = analysis_report(&block, &stability, None);
+            let mut text = serde_json::to_string(&report)?;
+            text.push('\n');
+            return emit(&text);
+        }
+        return emit(&format_analysis(&block, &stability, None));
+    }
     let gripper = load_gripper(&args.block.gripper)?;
-    let stability = Stability::new(&block);
     let options = GraspOptions::default();
     let pivots = grasp::pivot_matrix(&block, &stability, &gripper, &options);
     if args.json {
@@ -361,19 +400,28 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
                 })
                 .collect()
         });
-        let report = analysis_report(&block, &stability, &pivots, candidates, &gripper, &options);
+        let report = analysis_report(
+            &block,
+            &stability,
+            Some(GraspPart {
+                pivots: &pivots,
+                candidates,
+                gripper: &gripper,
+                options: &options,
+            }),
+        );
         let mut text = serde_json::to_string_pretty(&report)?;
         text.push('\n');
         return emit(&text);
     }
-    emit(&format_analysis(&block, &stability, &pivots))
+    emit(&format_analysis(&block, &stability, Some(&pivots)))
 }
 
 fn plan(args: &PlanArgs) -> Result<()> {
     let block = load_block(&args.block)?;
     let gripper = load_gripper(&args.block.gripper)?;
     let robot = Robot::default();
-    let stability = Stability::new(&block);
+    let stability = load_stability(&block, &args.block)?;
     if !(2..=12).contains(&args.waypoints) {
         bail!("--waypoints {} must be between 2 and 12", args.waypoints);
     }
@@ -404,6 +452,15 @@ fn plan(args: &PlanArgs) -> Result<()> {
         pose(args.from.as_deref().unwrap_or_default(), "from")?,
         pose(args.to.as_deref().unwrap_or_default(), "to")?,
     );
+    if let Some(p) = stability.pose_by_facet(to).filter(|p| p.marginal) {
+        eprintln!(
+            "warning: facet {to} is a marginal pose: its escape barrier is {:.2} mm ({:.2}% of the block size, below --min-barrier {}%), so a touch may tip the block off it{}",
+            p.barrier * 1e3,
+            p.barrier_fraction * 100.0,
+            stability.options.min_barrier * 100.0,
+            p.tips_into.map_or(String::new(), |f| format!(" onto facet {f}"))
+        );
+    }
     let direct = plan_pivot(&block, &stability, &gripper, &robot, from, to, &options);
     let plans = match direct {
         Ok(p) if usable(&p) => vec![p],
@@ -419,7 +476,10 @@ fn plan(args: &PlanArgs) -> Result<()> {
                 robust: RobustMode::Never,
                 ..options.clone()
             };
-            let matrix = plan_matrix(&block, &stability, &gripper, &robot, &search);
+            // Marginal poses are never intermediate hops (unless --include-marginal), but the
+            // start and the goal may be marginal.
+            let pairs = stability.route_pairs(from, to);
+            let matrix = plan_matrix_pairs(&block, &stability, &gripper, &robot, &search, &pairs);
             match plan_sequence(matrix, from, to) {
                 Some((facets, nominal)) if !nominal.is_empty() => {
                     let plans: Vec<_> = nominal
@@ -652,7 +712,7 @@ fn table() -> Result<()> {
     emit(&o)
 }
 
-/// Writes the whole output at once; a closed pipe (`| head`) ends quietly./// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
+/// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
 fn emit(text: &str) -> Result<()> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
@@ -662,7 +722,11 @@ fn emit(text: &str) -> Result<()> {
     }
 }
 
-fn format_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis]) -> String {
+fn format_analysis(
+    block: &Block,
+    stability: &Stability,
+    pivots: Option<&[PivotAnalysis]>,
+) -> String {
     use std::fmt::Write;
     let mut o = String::new();
     // Writing to a String cannot fail.
@@ -687,6 +751,12 @@ fn format_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis
         if m.user_com { ", COM given" } else { "" }
     );
     println!("  centre of mass {} mm", mm(&m.com));
+    let slivers = block.sliver.iter().filter(|&&s| s).count();
+    if slivers > 0 {
+        println!(
+            "  {slivers} sliver triangles (no area: kept for closedness and mass, skipped for normals)"
+        );
+    }
     println!(
         "\nFacets: {} (merge tolerance {:.3} mm)",
         block.facets.len(),
@@ -707,23 +777,70 @@ fn format_analysis(block: &Block, stability: &Stability, pivots: &[PivotAnalysis
             s.settles_on
         );
     }
+    let marginal = stability.poses.iter().filter(|p| p.marginal).count();
     println!(
-        "\nStable poses: {} (probabilities sum to {:.12})",
+        "\nStable poses: {} (probabilities sum to {:.12}){}",
         stability.poses.len(),
-        stability.total_probability()
+        stability.total_probability(),
+        if marginal > 0 {
+            format!(
+                "; {marginal} marginal (escape barrier under {}% of the block size)",
+                stability.options.min_barrier * 100.0
+            )
+        } else {
+            String::new()
+        }
     );
-    println!("  facet  probability  solid angle sr  margin mm  COM height mm  capture facets");
-    for p in &stability.poses {
+    println!(
+        "  facet  probability  solid angle sr  margin mm  COM height mm  barrier mm  barrier %  capture facets"
+    );
+    for p in stability.poses.iter().filter(|p| !p.marginal) {
         println!(
-            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:?}",
+            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  {:?}{}",
             p.facet,
             p.probability,
             p.region.solid_angle,
             p.margin * 1e3,
             p.com_height * 1e3,
-            p.capture_facets
+            p.barrier * 1e3,
+            p.barrier_fraction * 100.0,
+            p.capture_facets,
+            if marginal > 0 {
+                format!(
+                    " (with the marginal poses tipping into it: {:.4})",
+                    p.basin_probability
+                )
+            } else {
+                String::new()
+            }
         );
     }
+    if marginal > 0 {
+        println!(
+            "\nMarginal poses: {marginal} (a touch tips the block off them; left out of the pivot matrix{})",
+            if stability.options.include_marginal {
+                " unless --include-marginal, given here"
+            } else {
+                ", --include-marginal keeps them"
+            }
+        );
+        println!("  facet  probability  COM height mm  barrier mm  barrier %  tips into");
+        for p in stability.poses.iter().filter(|p| p.marginal) {
+            println!(
+                "  {:>5}  {:>11.4}  {:>13.2}  {:>10.3}  {:>9.3}  {}",
+                p.facet,
+                p.probability,
+                p.com_height * 1e3,
+                p.barrier * 1e3,
+                p.barrier_fraction * 100.0,
+                p.tips_into
+                    .map_or("-".to_string(), |f| format!("facet {f}"))
+            );
+        }
+    }
+    let Some(pivots) = pivots else {
+        return o;
+    };
     println!("\nPivot matrix (from -> to, by facet id):");
     for p in pivots {
         let head = format!(
@@ -897,7 +1014,7 @@ fn load_view(
         }
         _ => load_block(block_args)?,
     };
-    let stability = Stability::new(&block);
+    let stability = load_stability(&block, block_args)?;
     let resolve = |text: &str, what: &str| -> Result<usize> {
         let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
         stability

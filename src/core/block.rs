@@ -18,6 +18,7 @@
 //! Facet ids are sorted by outward normal (z, then y, then x, each rounded to 1e-6, then by
 //! plane offset), so they do not depend on the input's vertex or triangle order.
 
+use std::cmp::Ordering;
 use std::collections::HashMap;
 use std::sync::OnceLock;
 
@@ -32,6 +33,14 @@ use super::{Matrix3, Point3, Real, Vector3};
 /// Default facet tolerance, relative to the bounding-box diagonal (1e-3: 0.09 mm on the
 /// built-in rectangular block).
 pub const DEFAULT_FACET_TOLERANCE: Real = 1e-3;
+
+/// Sliver tolerance, relative to the bounding-box diagonal: a mesh triangle is a *sliver* when
+/// its height over its longest edge (twice its area over that edge's length) is below this
+/// times the diagonal (0.1 um on a 100 mm part). CAD exports close T-junctions of split edges
+/// with such triangles (three distinct, collinear or nearly collinear vertices). Slivers stay in
+/// the mesh: they count for closedness and for the mass properties (they add no volume), and
+/// are skipped wherever a normal is needed (surface patches, ray casts, the renderer).
+pub const SLIVER_TOLERANCE: Real = 1e-6;
 
 /// Errors raised while building a block. Each names the problem and the offending value.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -322,6 +331,9 @@ pub struct Block {
     pub mesh: Mesh,
     /// Whether `mesh` is closed (watertight and consistently oriented).
     pub closed: bool,
+    /// For each mesh triangle, whether it is a sliver (see [`SLIVER_TOLERANCE`]): it has no
+    /// reliable normal and is skipped wherever one is needed.
+    pub sliver: Vec<bool>,
     /// The convex hull.
     pub hull: Hull,
     /// The hull merged into planar facets, sorted by normal.
@@ -332,10 +344,13 @@ pub struct Block {
     pub size: Real,
     /// Absolute facet tolerance used (m).
     pub facet_tolerance: Real,
+    /// The facet tolerance as given, relative to `size` (see [`BlockOptions::facet_tolerance`]).
+    pub relative_facet_tolerance: Real,
     /// Warnings about the input (unit mistakes, open mesh).
     pub warnings: Vec<String>,
-    /// parry3d mesh of the part's surface, for ray casts against the real surface (on first use).
-    surface: OnceLock<Option<TriMesh>>,
+    /// parry3d mesh of the part's surface without its slivers, for ray casts against the real
+    /// surface (on first use), with the mesh triangle of each of its triangles.
+    surface: OnceLock<Option<(TriMesh, Vec<u32>)>>,
     patches: OnceLock<MeshPatches>,
     hull_shape: OnceLock<Option<ConvexPolyhedron>>,
 }
@@ -353,14 +368,29 @@ pub struct MeshPatches {
 }
 
 impl MeshPatches {
-    fn new(mesh: &Mesh, tol: Real) -> MeshPatches {
+    fn new(mesh: &Mesh, sliver: &[bool], tol: Real) -> MeshPatches {
         let v = &mesh.vertices;
         let tris = &mesh.triangles;
-        let raw: Vec<Vector3> = tris.iter().map(|t| triangle_normal(v, t)).collect();
+        // Slivers carry no area and no normal: they join a patch only as a bridge between its
+        // triangles (a split edge's T-junction), never as a seed.
+        let raw: Vec<Vector3> = tris
+            .iter()
+            .zip(sliver)
+            .map(|(t, &s)| {
+                if s {
+                    Vector3::zeros()
+                } else {
+                    triangle_normal(v, t)
+                }
+            })
+            .collect();
         let areas: Vec<Real> = raw.iter().map(|n| n.norm() / 2.0).collect();
-        let normals: Vec<Vector3> = raw.iter().map(|n| n.normalize()).collect();
+        let normals: Vec<Vector3> = raw
+            .iter()
+            .map(|n| n.try_normalize(0.0).unwrap_or_else(Vector3::zeros))
+            .collect();
         let (adjacent, _) = edge_adjacency(tris);
-        let (owner, groups) = grow_regions(v, tris, &normals, &areas, &adjacent, tol);
+        let (owner, groups) = grow_regions(v, tris, &normals, &areas, &adjacent, sliver, tol);
         let mut pnormals = Vec::with_capacity(groups.len());
         let mut boundaries = Vec::with_capacity(groups.len());
         for (g, members) in groups.iter().enumerate() {
@@ -464,7 +494,17 @@ impl Block {
                 "the block is {longest:.1} m across: is the unit right (a millimetre file needs --unit mm)?"
             ));
         }
-        let (hv, ht) = hull_of(&mesh.vertices)?;
+        let sliver = sliver_mask(&mesh.vertices, &mesh.triangles, size * SLIVER_TOLERANCE);
+        // A closed mesh that is already convex is its own hull (no slivers: the convexity test
+        // needs every triangle's normal).
+        let convex_input = closed
+            && !sliver.contains(&true)
+            && is_convex(&mesh.vertices, &mesh.triangles, size * CONVEXITY_TOLERANCE);
+        let (hv, ht) = if convex_input {
+            (mesh.vertices.clone(), mesh.triangles.clone())
+        } else {
+            hull_of(&mesh.vertices)?
+        };
         let hull = build_hull(hv, ht);
         let hull_volume = signed_volume(&hull.vertices, &hull.triangles);
         if hull_volume.is_nan() || hull_volume <= 0.0 {
@@ -542,6 +582,7 @@ impl Block {
             name: name.to_string(),
             mesh,
             closed,
+            sliver,
             hull,
             facets,
             mass: MassProperties {
@@ -555,6 +596,7 @@ impl Block {
             },
             size,
             facet_tolerance: tol,
+            relative_facet_tolerance: options.facet_tolerance,
             warnings,
             surface: OnceLock::new(),
             patches: OnceLock::new(),
@@ -565,7 +607,7 @@ impl Block {
     /// Planar patches of the part's real surface (computed on first use).
     pub fn patches(&self) -> &MeshPatches {
         self.patches
-            .get_or_init(|| MeshPatches::new(&self.mesh, self.facet_tolerance))
+            .get_or_init(|| MeshPatches::new(&self.mesh, &self.sliver, self.facet_tolerance))
     }
 
     /// The hull as a parry3d convex polyhedron (computed on first use), for distance queries.
@@ -637,17 +679,26 @@ impl Block {
     ) -> Option<(Point3, Real, Vector3, usize)> {
         let d = dir.normalize();
         let ray = Ray::new(*origin, d);
-        let surface = self
+        let (surface, kept) = self
             .surface
             .get_or_init(|| {
-                TriMesh::new(self.mesh.vertices.clone(), self.mesh.triangles.clone()).ok()
+                let kept: Vec<u32> = (0..self.mesh.triangles.len() as u32)
+                    .filter(|&t| !self.sliver[t as usize])
+                    .collect();
+                let tris = kept
+                    .iter()
+                    .map(|&t| self.mesh.triangles[t as usize])
+                    .collect();
+                TriMesh::new(self.mesh.vertices.clone(), tris)
+                    .ok()
+                    .map(|m| (m, kept))
             })
             .as_ref()?;
         let hit = surface.cast_local_ray_and_get_normal(&ray, max, false)?;
-        let n_tri = self.mesh.triangles.len() as u32;
+        let n_tri = kept.len() as u32;
         let tri = match hit.feature {
-            FeatureId::Face(f) => (f % n_tri.max(1)) as usize,
-            _ => 0,
+            FeatureId::Face(f) => kept[(f % n_tri.max(1)) as usize] as usize,
+            _ => kept.first().copied().unwrap_or(0) as usize,
         };
         let [a, b, c] = self.mesh.triangles[tri].map(|i| self.mesh.vertices[i as usize]);
         let normal = (b - a).cross(&(c - a)).normalize();
@@ -856,13 +907,16 @@ fn build_hull(vertices: Vec<Point3>, mut triangles: Vec<[u32; 3]>) -> Hull {
 
 /// Region growing over triangles (see the module docs): returns the region of every triangle
 /// and the triangles of every region. `adjacent[t][i]` is the triangle across edge i, or
-/// `u32::MAX` for none.
+/// `u32::MAX` for none. A sliver (`sliver[t]`) never seeds a region and joins one when its
+/// vertices fit the region's plane, whatever its (unreliable) normal; a sliver no region took
+/// joins the region of a neighbour.
 fn grow_regions(
     vertices: &[Point3],
     triangles: &[[u32; 3]],
     normals: &[Vector3],
     areas: &[Real],
     adjacent: &[[u32; 3]],
+    sliver: &[bool],
     tol: Real,
 ) -> (Vec<usize>, Vec<Vec<u32>>) {
     let nt = triangles.len();
@@ -885,7 +939,7 @@ fn grow_regions(
         )
     };
     for &seed in &order {
-        if owner[seed] != NONE {
+        if owner[seed] != NONE || sliver[seed] {
             continue;
         }
         let g = groups.len();
@@ -902,7 +956,7 @@ fn grow_regions(
             }
             let n = nsum.normalize();
             let c = csum / asum;
-            if normals[t].dot(&n) <= 0.0 {
+            if !sliver[t] && normals[t].dot(&n) <= 0.0 {
                 continue;
             }
             let fits = triangles[t]
@@ -920,7 +974,45 @@ fn grow_regions(
         }
         groups.push(members);
     }
+    adopt_slivers(adjacent, &mut owner, &mut groups);
     (owner, groups)
+}
+
+/// Gives every triangle no region took (slivers off every fitted plane) the region of a
+/// neighbour, repeatedly, so that chains of slivers are adopted too; a piece made of slivers
+/// only (no neighbour in any region) joins region 0.
+fn adopt_slivers(adjacent: &[[u32; 3]], owner: &mut [usize], groups: &mut Vec<Vec<u32>>) {
+    let mut pending: Vec<usize> = (0..owner.len())
+        .filter(|&t| owner[t] == usize::MAX)
+        .collect();
+    while !pending.is_empty() {
+        let before = pending.len();
+        pending.retain(|&t| {
+            let from = adjacent[t]
+                .iter()
+                .filter(|&&o| o != u32::MAX)
+                .map(|&o| owner[o as usize])
+                .find(|&g| g != usize::MAX);
+            match from {
+                Some(g) => {
+                    owner[t] = g;
+                    groups[g].push(t as u32);
+                    false
+                }
+                None => true,
+            }
+        });
+        if pending.len() == before {
+            if groups.is_empty() {
+                groups.push(Vec::new());
+            }
+            for &t in &pending {
+                owner[t] = 0;
+                groups[0].push(t as u32);
+            }
+            break;
+        }
+    }
 }
 
 /// Region-growing merge of hull triangles into planar facets (see the module docs).
@@ -937,6 +1029,7 @@ fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
         &hull.normals,
         &areas,
         &hull.adjacent,
+        &vec![false; nt],
         tol,
     );
 
@@ -1113,8 +1206,99 @@ pub(crate) fn boundary_loops(
     loops
 }
 
-/// Merges vertices closer than `tol` (grid hashing), drops degenerate triangles and
-/// duplicate triangles.
+/// Which triangles are slivers: height over the longest edge below `tol` (m).
+pub(crate) fn sliver_mask(vertices: &[Point3], triangles: &[[u32; 3]], tol: Real) -> Vec<bool> {
+    triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            let longest = (b - a).norm().max((c - b).norm()).max((a - c).norm());
+            let twice_area = (b - a).cross(&(c - a)).norm();
+            // height = 2 area / longest; a NaN area counts as a sliver.
+            let thick = matches!(
+                twice_area.partial_cmp(&(tol * longest)),
+                Some(Ordering::Greater | Ordering::Equal)
+            );
+            longest == 0.0 || !thick
+        })
+        .collect()
+}
+
+/// Convexity tolerance for the convex-input fast path, relative to the bounding-box diagonal.
+const CONVEXITY_TOLERANCE: Real = 1e-9;
+
+/// Whether a closed, outward-oriented mesh bounds a convex solid, so that it is its own convex
+/// hull: every vertex used, one piece of genus 0 (V - E + F = 2), every edge convex (the far
+/// vertex of the neighbouring triangle at most `tol` above the triangle's plane) and every
+/// vertex's angle sum at most 2 pi (no vertex wraps its neighbours twice). A closed surface
+/// that is locally convex at every edge and vertex bounds a convex body. Linear time.
+pub(crate) fn is_convex(vertices: &[Point3], triangles: &[[u32; 3]], tol: Real) -> bool {
+    let nv = vertices.len();
+    let nt = triangles.len();
+    if nt < 4 || nv < 4 {
+        return false;
+    }
+    let mut used = vec![false; nv];
+    let mut angle = vec![0.0; nv];
+    for t in triangles {
+        let p = t.map(|i| vertices[i as usize]);
+        for k in 0..3 {
+            used[t[k] as usize] = true;
+            let (u, w) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+            angle[t[k] as usize] += u.angle(&w);
+        }
+    }
+    if used.contains(&false) {
+        return false;
+    }
+    let (adjacent, manifold) = edge_adjacency(triangles);
+    // Closed manifold: E = 3F/2; genus 0: V - E + F = 2.
+    if !manifold || !nt.is_multiple_of(2) || nv as i64 - (3 * nt / 2) as i64 + nt as i64 != 2 {
+        return false;
+    }
+    // One piece.
+    let mut seen = vec![false; nt];
+    let mut stack = vec![0usize];
+    seen[0] = true;
+    let mut count = 1;
+    while let Some(t) = stack.pop() {
+        for &o in &adjacent[t] {
+            let o = o as usize;
+            if o < nt && !seen[o] {
+                seen[o] = true;
+                count += 1;
+                stack.push(o);
+            }
+        }
+    }
+    if count != nt {
+        return false;
+    }
+    let slack = 1e-9 * std::f64::consts::TAU;
+    if angle.iter().any(|&a| a > std::f64::consts::TAU + slack) {
+        return false;
+    }
+    triangles.iter().enumerate().all(|(ti, t)| {
+        let n = triangle_normal(vertices, t);
+        let len = n.norm();
+        if len.is_nan() || len <= 0.0 {
+            return false;
+        }
+        let n = n / len;
+        let a = vertices[t[0] as usize];
+        adjacent[ti].iter().all(|&o| {
+            let far = triangles[o as usize]
+                .iter()
+                .find(|v| !t.contains(v))
+                .map(|&v| vertices[v as usize]);
+            far.is_some_and(|w| n.dot(&(w - a)) <= tol)
+        })
+    })
+}
+
+/// Merges vertices closer than `tol` (grid hashing) and drops triangles with a repeated vertex
+/// and duplicate triangles. Triangles of three distinct vertices stay even when they have no
+/// area (slivers, see [`SLIVER_TOLERANCE`]): they close the T-junction of a split edge.
 fn weld(mesh: &Mesh, tol: Real) -> Mesh {
     let tol = tol.max(Real::MIN_POSITIVE);
     let mut map: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.vertices.len());
@@ -1137,9 +1321,6 @@ fn weld(mesh: &Mesh, tol: Real) -> Mesh {
     for t in &mesh.triangles {
         let t = t.map(|i| remap[i as usize]);
         if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-            continue;
-        }
-        if triangle_normal(&vertices, &t).norm() == 0.0 {
             continue;
         }
         let mut k = t;
@@ -1192,11 +1373,24 @@ fn edge_adjacency(triangles: &[[u32; 3]]) -> (Vec<[u32; 3]>, bool) {
 /// then turns the whole mesh outward (positive volume). Returns the mesh and whether it is
 /// closed: every edge shared by exactly two triangles running it in opposite directions.
 fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
-    let mut tris = mesh.triangles.clone();
-    let (adjacent, manifold) = edge_adjacency(&tris);
+    // `adjacent[t][i]` names edge i of the *input* triangle t (its vertices i and i+1); a flip
+    // renumbers the edges of `tris[t]`, so edges are always taken from the input triangle and
+    // their direction read from the current one.
+    let input = &mesh.triangles;
+    let mut tris = input.clone();
+    let (adjacent, manifold) = edge_adjacency(input);
     // Does triangle `o` run the edge (a, b) in the same direction?
     let same_dir =
         |ot: &[u32; 3], a: u32, b: u32| (0..3).any(|j| ot[j] == a && ot[(j + 1) % 3] == b);
+    // Edge i of input triangle t, as the current triangle runs it.
+    let edge = |tris: &[[u32; 3]], t: usize, i: usize| {
+        let (a, b) = (input[t][i], input[t][(i + 1) % 3]);
+        if same_dir(&tris[t], a, b) {
+            (a, b)
+        } else {
+            (b, a)
+        }
+    };
     let mut visited = vec![false; tris.len()];
     let mut stack = Vec::new();
     for start in 0..tris.len() {
@@ -1206,15 +1400,14 @@ fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
         visited[start] = true;
         stack.push(start);
         while let Some(t) = stack.pop() {
-            let tri = tris[t];
-            for i in 0..3 {
-                let o = adjacent[t][i];
+            for (i, &o) in adjacent[t].iter().enumerate() {
                 if o == u32::MAX || visited[o as usize] {
                     continue;
                 }
                 let o = o as usize;
+                let (a, b) = edge(&tris, t, i);
                 // Consistent neighbours run the shared edge the other way (b -> a).
-                if same_dir(&tris[o], tri[i], tri[(i + 1) % 3]) {
+                if same_dir(&tris[o], a, b) {
                     tris[o].swap(1, 2);
                 }
                 visited[o] = true;
@@ -1233,7 +1426,8 @@ fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
         && (0..tris.len()).all(|t| {
             (0..3).all(|i| {
                 let o = adjacent[t][i] as usize;
-                !same_dir(&tris[o], tris[t][i], tris[t][(i + 1) % 3])
+                let (a, b) = edge(&tris, t, i);
+                !same_dir(&tris[o], a, b)
             })
         });
     (

@@ -1,6 +1,7 @@
 //! The planning core: geometry and mechanics of pivoting. No graphics, no I/O formats.
 
 pub mod action;
+pub mod barrier;
 pub mod baseline;
 pub mod block;
 pub mod dynamics;

@@ -664,7 +664,8 @@ pub struct MatrixEntry {
     pub plan: Result<PivotPlan, PlanError>,
 }
 
-/// Plans every ordered pair of distinct stable poses, in parallel (rayon), in pair order.
+/// Plans every ordered pair of distinct stable poses that are not marginal (all of them with
+/// `include_marginal`), in parallel (rayon), in pair order.
 pub fn plan_matrix(
     block: &Block,
     stability: &Stability,
@@ -672,8 +673,27 @@ pub fn plan_matrix(
     robot: &Robot,
     options: &PlanOptions,
 ) -> Vec<MatrixEntry> {
+    plan_matrix_pairs(
+        block,
+        stability,
+        gripper,
+        robot,
+        options,
+        &stability.ordered_pairs(),
+    )
+}
+
+/// Plans the given ordered pairs of stable facets (start, goal), in parallel (rayon), in the
+/// order given.
+pub fn plan_matrix_pairs(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    robot: &Robot,
+    options: &PlanOptions,
+    pairs: &[(usize, usize)],
+) -> Vec<MatrixEntry> {
     use rayon::prelude::*;
-    let pairs = stability.ordered_pairs();
     pairs
         .par_iter()
         .map(|&(start, goal)| MatrixEntry {

@@ -14,15 +14,45 @@
 //!   reached the facet is assigned to the stable facet whose normal is nearest to its own.
 //! - The *capture region* of a stable pose is the central projection from the COM of its facet
 //!   and of every facet that topples into it. The drop probability is its solid angle over 4 pi.
+//! - Every stable pose has an *escape barrier* (module [`super::barrier`]): the least rise of the
+//!   COM at which its basin joins one holding a pose no higher than itself. A pose whose barrier
+//!   is below `min_barrier` times the block size (bounding-box diagonal; default
+//!   [`DEFAULT_MIN_BARRIER`]) is *marginal*: a touch tips it off, as on the many facets of a
+//!   tessellated curved part. Marginal poses keep their capture regions and probabilities, but
+//!   the pivot and plan matrices leave them out unless `include_marginal` is set.
 //! - The *rest transform* of a pose maps the object frame to the world: world z up, the pose's
 //!   facet on the table top z = 0, the COM straight above the world origin. Its rotation is the
 //!   smallest one taking the facet normal to -z (a half turn about x when the normal is +z).
 
 use serde::Serialize;
 
+use super::barrier;
 use super::block::Block;
 use super::sphere::{triangle_solid_angle, SphericalPolygon};
 use super::{Isometry3, Point3, Real, Vector3};
+
+/// Default marginal-pose threshold: an escape barrier below 1% of the block size (bounding-box
+/// diagonal). On the built-in blocks the smallest barrier is 3.5% (the rect on an end face);
+/// tessellation artefacts of curved parts are below 0.1%.
+pub const DEFAULT_MIN_BARRIER: Real = 0.01;
+
+/// Options of the stable-pose analysis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StabilityOptions {
+    /// A pose whose escape barrier is below this fraction of the block size is marginal.
+    pub min_barrier: Real,
+    /// Whether the pivot and plan matrices (and sequences) include marginal poses.
+    pub include_marginal: bool,
+}
+
+impl Default for StabilityOptions {
+    fn default() -> Self {
+        Self {
+            min_barrier: DEFAULT_MIN_BARRIER,
+            include_marginal: false,
+        }
+    }
+}
 
 /// Stability of one facet.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -64,6 +94,20 @@ pub struct StablePose {
     pub region: SphericalPolygon,
     /// Solid angle / 4 pi.
     pub probability: Real,
+    /// Escape barrier: the COM rise (m) to the lowest pass out of the pose's basin.
+    pub barrier: Real,
+    /// `barrier` over the block size (bounding-box diagonal).
+    pub barrier_fraction: Real,
+    /// Down direction (object frame) at that pass.
+    pub pass_direction: Vector3,
+    /// Whether the barrier is below the threshold: a touch tips the block off this pose.
+    pub marginal: bool,
+    /// For a marginal pose: the pose that is not marginal (by facet id) a block tipped off it
+    /// ends in, following the lowest passes (`None` when no pose is real).
+    pub tips_into: Option<usize>,
+    /// The drop probability of the pose with those of the marginal poses that tip into it (0 for
+    /// a marginal pose): where a dropped block really ends.
+    pub basin_probability: Real,
     /// Object frame to world frame when resting in this pose.
     #[serde(skip)]
     pub rest: Isometry3,
@@ -76,12 +120,21 @@ pub struct Stability {
     pub facets: Vec<FacetStability>,
     /// Stable poses, sorted by facet id.
     pub poses: Vec<StablePose>,
+    /// The options used.
+    pub options: StabilityOptions,
     pose_of_facet: Vec<usize>,
 }
 
 impl Stability {
-    /// Analyses a block: stability of every facet, toppling, capture regions, rest transforms.
+    /// Analyses a block with the default options.
     pub fn new(block: &Block) -> Stability {
+        Self::with_options(block, StabilityOptions::default())
+    }
+
+    /// Analyses a block: stability of every facet, toppling, capture regions, rest transforms,
+    /// escape barriers. `options.min_barrier` must be finite and non-negative (else the default
+    /// is used; the CLI checks it).
+    pub fn with_options(block: &Block, options: StabilityOptions) -> Stability {
         let com = block.com();
         let eps = block.size * 1e-9;
         let hull = &block.hull;
@@ -198,15 +251,67 @@ impl Stability {
                 capture_facets: members,
                 region,
                 probability: solid_angle / (4.0 * std::f64::consts::PI),
+                barrier: 0.0,
+                barrier_fraction: 0.0,
+                pass_direction: facet.normal,
+                marginal: false,
+                tips_into: None,
+                basin_probability: 0.0,
                 rest: rest_transform(&facet.normal, &com, facets[f].com_height),
             });
         }
         for f in 0..nf {
             pose_of_facet[f] = pose_of_facet[facets[f].settles_on];
         }
+        let mut options = options;
+        if !(options.min_barrier.is_finite() && options.min_barrier >= 0.0) {
+            options.min_barrier = DEFAULT_MIN_BARRIER;
+        }
+        let region_of_triangle: Vec<usize> =
+            hull.facet_of.iter().map(|&f| pose_of_facet[f]).collect();
+        let passes = barrier::passes(block, &region_of_triangle);
+        let heights: Vec<Real> = poses.iter().map(|p| p.com_height).collect();
+        let threshold = options.min_barrier * block.size;
+        let found = barrier::barriers(
+            &heights,
+            &passes,
+            eps,
+            threshold,
+            barrier::support_top(block),
+        );
+        for (p, b) in poses.iter_mut().zip(&found) {
+            p.barrier = b.height;
+            p.barrier_fraction = b.height / block.size;
+            p.pass_direction = b.pass_direction;
+            p.marginal = b.height < threshold;
+        }
+        // Marginal poses tip over their passes until they reach a pose that is not marginal.
+        for i in 0..poses.len() {
+            if !poses[i].marginal {
+                poses[i].basin_probability += poses[i].probability;
+                continue;
+            }
+            let mut cur = i;
+            for _ in 0..poses.len() {
+                match found[cur].into {
+                    Some(next) if poses[next].marginal => cur = next,
+                    Some(next) => {
+                        cur = next;
+                        break;
+                    }
+                    None => break,
+                }
+            }
+            if !poses[cur].marginal {
+                poses[i].tips_into = Some(poses[cur].facet);
+                let pr = poses[i].probability;
+                poses[cur].basin_probability += pr;
+            }
+        }
         Stability {
             facets,
             poses,
+            options,
             pose_of_facet,
         }
     }
@@ -238,10 +343,44 @@ impl Stability {
         }
     }
 
-    /// Every ordered pair of distinct stable poses (start facet, goal facet), by start then goal:
-    /// the order of the grasp and plan matrices.
+    /// The stable facets the matrices work on: every pose when `include_marginal` is set, else
+    /// the poses that are not marginal.
+    pub fn matrix_facets(&self) -> Vec<usize> {
+        self.poses
+            .iter()
+            .filter(|p| self.options.include_marginal || !p.marginal)
+            .map(|p| p.facet)
+            .collect()
+    }
+
+    /// Every ordered pair of distinct stable poses (start facet, goal facet) of
+    /// [`Stability::matrix_facets`], by start then goal: the order of the grasp and plan
+    /// matrices.
     pub fn ordered_pairs(&self) -> Vec<(usize, usize)> {
-        let facets: Vec<usize> = self.poses.iter().map(|p| p.facet).collect();
+        Self::pairs_of(&self.matrix_facets())
+    }
+
+    /// The pairs a sequence search from `start` to `goal` may use: those of
+    /// [`Stability::ordered_pairs`] with `start` and `goal` added when they are marginal (a
+    /// marginal pose may be where the block is, or where the user asked it to go, but is never an
+    /// intermediate hop unless `include_marginal` is set).
+    pub fn route_pairs(&self, start: usize, goal: usize) -> Vec<(usize, usize)> {
+        let mut facets = self.matrix_facets();
+        for f in [start, goal] {
+            if !facets.contains(&f) {
+                facets.push(f);
+            }
+        }
+        facets.sort_unstable();
+        Self::pairs_of(&facets)
+    }
+
+    /// Whether stable facet `facet` is a marginal pose (false for an unstable facet).
+    pub fn is_marginal(&self, facet: usize) -> bool {
+        self.pose_by_facet(facet).is_some_and(|p| p.marginal)
+    }
+
+    fn pairs_of(facets: &[usize]) -> Vec<(usize, usize)> {
         facets
             .iter()
             .flat_map(|&s| {
@@ -333,6 +472,10 @@ pub enum PoseError {
         /// Where it ends up.
         settles_on: usize,
     },
+    /// The block has no stable pose (cannot happen for a solid, whose lowest facet is stable;
+    /// kept for a hand-built analysis).
+    #[error("the block has no stable pose")]
+    NoStablePose,
     /// Two stable facets are equally near the direction.
     #[error("direction ({:.3}, {:.3}, {:.3}) is equally near facets {a} and {b}: name one by id", dir.x, dir.y, dir.z)]
     Ambiguous {
@@ -414,7 +557,7 @@ impl Stability {
                     .collect();
                 ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
                 match ranked.as_slice() {
-                    [] => Err(PoseError::Syntax("the block has no stable pose".into())),
+                    [] => Err(PoseError::NoStablePose),
                     [(a, da), (b, db), ..] if (da - db).abs() < 1e-9 => Err(PoseError::Ambiguous {
                         dir: d,
                         a: *a.min(b),

@@ -6,7 +6,7 @@ use serde::Serialize;
 use crate::core::block::{Block, FacetEdge, MassSource};
 use crate::core::grasp::{Candidate, GraspOptions, PivotAnalysis};
 use crate::core::gripper::Gripper;
-use crate::core::stable::Stability;
+use crate::core::stable::{Stability, StabilityOptions};
 use crate::core::{Point3, Real, Vector3};
 
 /// Version tag of the analysis JSON.
@@ -21,17 +21,24 @@ pub struct AnalysisReport<'a> {
     pub block: BlockSummary,
     /// Every facet of the hull.
     pub facets: Vec<FacetReport<'a>>,
+    /// Options of the stable-pose analysis (marginal threshold, whether the matrices include
+    /// marginal poses).
+    pub stability_options: StabilityOptions,
     /// Stable poses.
     pub stable_poses: Vec<PoseReport>,
-    /// The pivot matrix: one entry per ordered pair of distinct stable poses.
-    pub pivots: &'a [PivotAnalysis],
+    /// The pivot matrix: one entry per ordered pair of distinct stable poses that are not
+    /// marginal (all poses with `include_marginal`). Absent for a poses-only analysis.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pivots: Option<&'a [PivotAnalysis]>,
     /// Candidate grasps per pivot (same order as `pivots`), when asked for.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub candidates: Option<Vec<Vec<Candidate>>>,
-    /// The gripper used.
-    pub gripper: &'a Gripper,
-    /// Grasp check options used.
-    pub grasp_options: &'a GraspOptions,
+    /// The gripper used (absent for a poses-only analysis).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gripper: Option<&'a Gripper>,
+    /// Grasp check options used (absent for a poses-only analysis).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grasp_options: Option<&'a GraspOptions>,
     /// Warnings about the input.
     pub warnings: &'a [String],
 }
@@ -57,10 +64,17 @@ pub struct BlockSummary {
     pub mass_source: MassSource,
     /// Whether the input mesh is closed.
     pub closed: bool,
+    /// Number of sliver triangles in the mesh (kept for closedness and mass, skipped where a
+    /// normal is needed).
+    pub slivers: usize,
+    /// Bounding-box diagonal (m): the size that relative tolerances refer to.
+    pub size: Real,
     /// Bounding box min and max (m).
     pub bounds: [Point3; 2],
     /// Absolute facet tolerance (m).
     pub facet_tolerance: Real,
+    /// The facet tolerance relative to `size`, as given.
+    pub relative_facet_tolerance: Real,
     /// Hull vertices (m).
     pub hull_vertices: Vec<Point3>,
 }
@@ -111,6 +125,18 @@ pub struct PoseReport {
     pub margin: Real,
     /// COM height (m).
     pub com_height: Real,
+    /// Escape barrier: COM rise (m) to the lowest pass out of the pose's basin.
+    pub barrier: Real,
+    /// `barrier` over the block size.
+    pub barrier_fraction: Real,
+    /// Down direction at that pass (object frame).
+    pub pass_direction: Vector3,
+    /// Whether the pose is marginal (barrier below `stability_options.min_barrier`).
+    pub marginal: bool,
+    /// For a marginal pose, the pose that is not marginal it tips into (facet id).
+    pub tips_into: Option<usize>,
+    /// Drop probability with that of the marginal poses tipping into it (0 when marginal).
+    pub basin_probability: Real,
     /// Facets in the capture region.
     pub capture_facets: Vec<usize>,
     /// Capture region boundary loops (unit vectors from the COM).
@@ -121,14 +147,24 @@ pub struct PoseReport {
     pub quaternion: [Real; 4],
 }
 
-/// Builds the report.
+/// The grasp part of a report: the pivot matrix, the candidates when asked for, the gripper and
+/// the grasp options.
+pub struct GraspPart<'a> {
+    /// The pivot matrix.
+    pub pivots: &'a [PivotAnalysis],
+    /// Candidate grasps per pivot.
+    pub candidates: Option<Vec<Vec<Candidate>>>,
+    /// The gripper.
+    pub gripper: &'a Gripper,
+    /// The grasp options.
+    pub options: &'a GraspOptions,
+}
+
+/// Builds the report; `grasps` is `None` for a poses-only analysis.
 pub fn analysis_report<'a>(
     block: &'a Block,
     stability: &'a Stability,
-    pivots: &'a [PivotAnalysis],
-    candidates: Option<Vec<Vec<Candidate>>>,
-    gripper: &'a Gripper,
-    grasp_options: &'a GraspOptions,
+    grasps: Option<GraspPart<'a>>,
 ) -> AnalysisReport<'a> {
     let m = &block.mass;
     let (lo, hi) = block.mesh.bounds();
@@ -145,8 +181,11 @@ pub fn analysis_report<'a>(
             inertia,
             mass_source: m.source,
             closed: block.closed,
+            slivers: block.sliver.iter().filter(|&&s| s).count(),
+            size: block.size,
             bounds: [lo, hi],
             facet_tolerance: block.facet_tolerance,
+            relative_facet_tolerance: block.relative_facet_tolerance,
             hull_vertices: block.hull.vertices.clone(),
         },
         facets: block
@@ -171,6 +210,7 @@ pub fn analysis_report<'a>(
                 }
             })
             .collect(),
+        stability_options: stability.options,
         stable_poses: stability
             .poses
             .iter()
@@ -183,6 +223,12 @@ pub fn analysis_report<'a>(
                     solid_angle: p.region.solid_angle,
                     margin: p.margin,
                     com_height: p.com_height,
+                    barrier: p.barrier,
+                    barrier_fraction: p.barrier_fraction,
+                    pass_direction: p.pass_direction,
+                    marginal: p.marginal,
+                    tips_into: p.tips_into,
+                    basin_probability: p.basin_probability,
                     capture_facets: p.capture_facets.clone(),
                     region: p.region.loops.clone(),
                     position: p.rest.translation.vector,
@@ -190,10 +236,10 @@ pub fn analysis_report<'a>(
                 }
             })
             .collect(),
-        pivots,
-        candidates,
-        gripper,
-        grasp_options,
+        pivots: grasps.as_ref().map(|g| g.pivots),
+        gripper: grasps.as_ref().map(|g| g.gripper),
+        grasp_options: grasps.as_ref().map(|g| g.options),
+        candidates: grasps.and_then(|g| g.candidates),
         warnings: &block.warnings,
     }
 }

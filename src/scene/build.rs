@@ -167,7 +167,8 @@ fn block_geometry(
     for (t, tri) in block.mesh.triangles.iter().enumerate() {
         let [a, mut b, mut c] = tri.map(|i| block.mesh.vertices[i as usize]);
         let n = (b - a).cross(&(c - a));
-        if n.norm().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        // Slivers (no area, no reliable normal) are not drawn.
+        if block.sliver[t] || n.norm().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let mut n = n.normalize();
