@@ -19,6 +19,25 @@ use pivot::core::stable::{Stability, StabilityOptions};
 use pivot::core::Point3;
 use pivot::io::blocks::{BlockFile, Overrides};
 use pivot::io::mesh::{load_mesh, Unit};
+
+/// `--unit` on the command line.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default)]
+enum UnitArg {
+    /// Metres.
+    #[default]
+    M,
+    /// Millimetres.
+    Mm,
+}
+
+impl From<UnitArg> for Unit {
+    fn from(u: UnitArg) -> Unit {
+        match u {
+            UnitArg::M => Unit::M,
+            UnitArg::Mm => Unit::Mm,
+        }
+    }
+}
 use pivot::io::plan::PlanFile;
 use pivot::io::report::{analysis_report, GraspPart};
 
@@ -194,7 +213,7 @@ struct BlockArgs {
     mesh: Option<PathBuf>,
     /// Unit of the mesh file's coordinates (and of --com).
     #[arg(long, value_enum, default_value = "m")]
-    unit: Unit,
+    unit: UnitArg,
     /// Centre of mass X,Y,Z in the object frame, in the mesh's unit (metres for built-ins).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     com: Option<String>,
@@ -286,7 +305,7 @@ fn parse_vec3(text: &str, what: &str) -> Result<[f64; 3]> {
 
 fn load_block(args: &BlockArgs) -> Result<Block> {
     let scale = if args.mesh.is_some() {
-        args.unit.scale()
+        Unit::from(args.unit).scale()
     } else {
         1.0
     };
@@ -308,11 +327,12 @@ fn load_block(args: &BlockArgs) -> Result<Block> {
         facet_tolerance: Some(args.facet_tol),
     };
     let block = if let Some(path) = &args.mesh {
-        let mesh = load_mesh(path, args.unit)?;
+        let mesh = load_mesh(path, args.unit.into())?;
         let options = pivot::core::block::BlockOptions {
             mass: overrides.mass.unwrap_or(MassSpec::Density(700.0)),
             com: overrides.com,
             facet_tolerance: args.facet_tol,
+            unit: args.unit.into(),
         };
         let name = path
             .file_name()

@@ -3,7 +3,7 @@
 mod common;
 
 use common::*;
-use pivot::core::block::{Block, MassSource, Mesh};
+use pivot::core::block::{Block, BlockOptions, MassSource, Mesh};
 use pivot::core::grasp::{GraspOptions, GraspPlanner};
 use pivot::core::gripper::Gripper;
 use pivot::core::stable::{Stability, StabilityOptions};
@@ -306,4 +306,62 @@ fn a_lying_cylinder_rolls_off_every_side() {
             assert!(p.marginal);
         }
     }
+}
+
+/// A closed convex mesh is its own hull: the analysis equals the one through parry's hull
+/// (forced here by an unused interior vertex, which fails the convexity test), facet by facet.
+/// On the curved part the facet tolerance is set below the sag between neighbouring triangles,
+/// so that every triangle is its own facet: region growing merges near-coplanar triangles
+/// greedily and its partition depends on how the hull is triangulated and numbered.
+#[test]
+fn convex_fast_path_matches_the_hull_path() {
+    let fine = BlockOptions {
+        facet_tolerance: 1e-8,
+        ..BlockOptions::default()
+    };
+    for (mesh, options) in [
+        (icosphere_mesh(4, [0.5, 0.4, 0.3]), fine),
+        (box_mesh(0.08, 0.045, 0.03), BlockOptions::default()),
+        (
+            jittered_box([0.08, 0.045, 0.03], 4, 0.0, 1),
+            BlockOptions::default(),
+        ),
+    ] {
+        let fast = Block::from_mesh("fast", &mesh, &options).unwrap();
+        let mut forced = mesh.clone();
+        forced.vertices.push(Point3::new(1e-4, -2e-4, 3e-4));
+        let slow = Block::from_mesh("parry", &forced, &options).unwrap();
+        assert_eq!(fast.facets.len(), slow.facets.len());
+        for (a, b) in fast.facets.iter().zip(&slow.facets) {
+            assert!((a.normal - b.normal).norm() < 1e-12);
+            assert!(rel(a.area, b.area) < 1e-12);
+        }
+        let (sf, ss) = (Stability::new(&fast), Stability::new(&slow));
+        assert_eq!(sf.poses.len(), ss.poses.len());
+        for (a, b) in sf.poses.iter().zip(&ss.poses) {
+            assert_eq!(a.facet, b.facet);
+            assert!((a.probability - b.probability).abs() < 1e-12);
+            assert!((a.barrier - b.barrier).abs() < 1e-12);
+        }
+    }
+}
+
+/// An STL file round trip (float32 coordinates) of the ellipsoid keeps its two real poses.
+#[test]
+fn ellipsoid_from_a_float32_stl() {
+    let dir = std::env::temp_dir().join(format!("pivot-real-parts-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ellipsoid.stl");
+    pivot::io::mesh::save_stl(
+        &path,
+        &icosphere_mesh(5, [0.5, 0.4, 0.3]),
+        pivot::io::mesh::Unit::M,
+    )
+    .unwrap();
+    let mesh = pivot::io::mesh::load_mesh(&path, pivot::io::mesh::Unit::M).unwrap();
+    let part = block(&mesh);
+    assert!(part.closed);
+    let s = Stability::new(&part);
+    assert_eq!(s.poses.iter().filter(|p| !p.marginal).count(), 2);
+    let _ = std::fs::remove_dir_all(&dir);
 }

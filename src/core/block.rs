@@ -104,6 +104,28 @@ pub enum BlockError {
     Hull(String),
 }
 
+/// Length unit of a part's source coordinates (a mesh file, `--com`). Inside, everything is in
+/// metres; the unit is recorded so that plan files and reports can say what the user gave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    /// Metres.
+    #[default]
+    M,
+    /// Millimetres.
+    Mm,
+}
+
+impl LengthUnit {
+    /// Metres per unit.
+    pub fn scale(self) -> Real {
+        match self {
+            LengthUnit::M => 1.0,
+            LengthUnit::Mm => 1e-3,
+        }
+    }
+}
+
 /// How the mass is given: a uniform density (kg/m^3) or a total mass (kg).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -123,6 +145,9 @@ pub struct BlockOptions {
     pub com: Option<Point3>,
     /// Facet merge tolerance relative to the bounding-box diagonal.
     pub facet_tolerance: Real,
+    /// The unit the part's coordinates were given in (recorded only: the mesh and COM given
+    /// here are already in metres).
+    pub unit: LengthUnit,
 }
 
 impl Default for BlockOptions {
@@ -132,6 +157,7 @@ impl Default for BlockOptions {
             mass: MassSpec::Density(700.0),
             com: None,
             facet_tolerance: DEFAULT_FACET_TOLERANCE,
+            unit: LengthUnit::M,
         }
     }
 }
@@ -346,6 +372,8 @@ pub struct Block {
     pub facet_tolerance: Real,
     /// The facet tolerance as given, relative to `size` (see [`BlockOptions::facet_tolerance`]).
     pub relative_facet_tolerance: Real,
+    /// The unit the source coordinates were given in (see [`BlockOptions::unit`]).
+    pub unit: LengthUnit,
     /// Warnings about the input (unit mistakes, open mesh).
     pub warnings: Vec<String>,
     /// parry3d mesh of the part's surface without its slivers, for ray casts against the real
@@ -597,6 +625,7 @@ impl Block {
             size,
             facet_tolerance: tol,
             relative_facet_tolerance: options.facet_tolerance,
+            unit: options.unit,
             warnings,
             surface: OnceLock::new(),
             patches: OnceLock::new(),
@@ -1224,8 +1253,11 @@ pub(crate) fn sliver_mask(vertices: &[Point3], triangles: &[[u32; 3]], tol: Real
         .collect()
 }
 
-/// Convexity tolerance for the convex-input fast path, relative to the bounding-box diagonal.
-const CONVEXITY_TOLERANCE: Real = 1e-9;
+/// Convexity tolerance for the convex-input fast path, relative to the bounding-box diagonal
+/// (1e-7: float32 STL coordinates put the vertices of a flat face up to about 3e-8 of the part's
+/// size off its plane). A mesh this close to convex is used as its own hull; the hull is then
+/// convex to within 1e-7 of the size, far below the facet tolerance.
+const CONVEXITY_TOLERANCE: Real = 1e-7;
 
 /// Whether a closed, outward-oriented mesh bounds a convex solid, so that it is its own convex
 /// hull: every vertex used, one piece of genus 0 (V - E + F = 2), every edge convex (the far
@@ -1437,4 +1469,108 @@ fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
         },
         closed,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::blocks::{box_mesh, icosphere_mesh, prism_mesh};
+
+    fn closed(mesh: &Mesh) -> Mesh {
+        let (m, ok) = orient_closed(&weld(mesh, 1e-12));
+        assert!(ok);
+        m
+    }
+
+    #[test]
+    fn convexity_test_accepts_convex_and_rejects_the_rest() {
+        let tol = 1e-9;
+        let cube = closed(&box_mesh(1.0, 1.0, 1.0));
+        assert!(is_convex(&cube.vertices, &cube.triangles, tol));
+        let ico = closed(&icosphere_mesh(3, [1.0, 0.7, 0.4]));
+        assert!(is_convex(&ico.vertices, &ico.triangles, tol));
+        // An L prism has a concave edge.
+        let l = [
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 0.2],
+            [0.2, 0.2],
+            [0.2, 0.8],
+            [0.0, 0.8],
+        ];
+        let lp = closed(&prism_mesh(&l, 0.4));
+        assert!(!is_convex(&lp.vertices, &lp.triangles, tol));
+        // The top vertex pushed in: a dent.
+        for z in [0.3, 0.9] {
+            let mut dented = ico.clone();
+            let top = (0..dented.vertices.len())
+                .max_by(|&a, &b| dented.vertices[a].z.total_cmp(&dented.vertices[b].z))
+                .unwrap();
+            dented.vertices[top].z = z * dented.vertices[top].z;
+            assert_eq!(
+                is_convex(&dented.vertices, &dented.triangles, tol),
+                z > 0.99,
+                "z scale {z}"
+            );
+        }
+        // An unused vertex, or two pieces.
+        let mut extra = cube.clone();
+        extra.vertices.push(Point3::origin());
+        assert!(!is_convex(&extra.vertices, &extra.triangles, tol));
+        let mut two = cube.clone();
+        let n = two.vertices.len() as u32;
+        two.vertices
+            .extend(cube.vertices.iter().map(|p| p + Vector3::x() * 3.0));
+        two.triangles
+            .extend(cube.triangles.iter().map(|t| t.map(|i| i + n)));
+        assert!(!is_convex(&two.vertices, &two.triangles, tol));
+    }
+
+    #[test]
+    fn weld_keeps_slivers_and_drops_repeated_vertices() {
+        let mesh = Mesh {
+            vertices: vec![
+                Point3::new(0.0, 0.0, 0.0),
+                Point3::new(1.0, 0.0, 0.0),
+                Point3::new(0.5, 0.0, 0.0),
+                Point3::new(0.0, 1.0, 0.0),
+                Point3::new(1e-15, 1.0, 0.0),
+            ],
+            // A collinear sliver, a triangle with a welded pair (3 and 4), a duplicate.
+            triangles: vec![[0, 1, 2], [0, 3, 4], [0, 1, 3], [1, 3, 0]],
+        };
+        let w = weld(&mesh, 1e-9);
+        assert_eq!(w.vertices.len(), 4);
+        assert_eq!(w.triangles.len(), 2, "{:?}", w.triangles);
+        let s = sliver_mask(&w.vertices, &w.triangles, 1e-6);
+        assert_eq!(s, vec![true, false]);
+    }
+
+    #[test]
+    fn slivers_are_adopted_by_a_neighbouring_patch() {
+        // Two coplanar triangles joined only through a sliver (a T-junction in a flat face) are
+        // one patch; the sliver belongs to it.
+        let v = vec![
+            Point3::new(0.0, 0.0, 0.0),
+            Point3::new(2.0, 0.0, 0.0),
+            Point3::new(1.0, 0.0, 0.0),
+            Point3::new(1.0, -1.0, 0.0),
+            Point3::new(0.5, 1.0, 0.0),
+            Point3::new(1.5, 1.0, 0.0),
+        ];
+        let tris = vec![[0, 3, 1], [0, 2, 4], [2, 1, 5], [0, 1, 2]];
+        let mesh = Mesh {
+            vertices: v,
+            triangles: tris,
+        };
+        let sliver = sliver_mask(&mesh.vertices, &mesh.triangles, 1e-9);
+        assert_eq!(sliver, vec![false, false, false, true]);
+        let p = MeshPatches::new(&mesh, &sliver, 1e-6);
+        assert!(
+            p.patch_of.iter().all(|&g| g == p.patch_of[0]),
+            "{:?}",
+            p.patch_of
+        );
+        assert!(p.normals.iter().all(|n| n.iter().all(|x| x.is_finite())));
+    }
 }

@@ -191,6 +191,7 @@ impl BlockFile {
             facet_tolerance: overrides
                 .facet_tolerance
                 .unwrap_or(crate::core::block::DEFAULT_FACET_TOLERANCE),
+            ..BlockOptions::default()
         };
         let built = match self.shape()? {
             Shape::Mesh(m) => Block::from_mesh(&self.name, &m, &options),
@@ -358,5 +359,35 @@ pub fn icosphere_mesh(levels: usize, scale: [f64; 3]) -> Mesh {
             .map(|p| Point3::new(p[0] * scale[0], p[1] * scale[1], p[2] * scale[2]))
             .collect(),
         triangles: f,
+    }
+}
+
+/// A torus about the z axis (major radius `major`, tube radius `minor`, m) with `around` x
+/// `tube` quads, two triangles each, outward: the benchmark's non-convex part (256 x 128 gives
+/// 65,536 triangles). Lying flat its smooth body has two real poses (either face down), each
+/// with the escape barrier `major` (it must stand up on its rim to turn over).
+pub fn torus_mesh(major: f64, minor: f64, around: usize, tube: usize) -> Mesh {
+    use std::f64::consts::TAU;
+    let mut vertices = Vec::with_capacity(around * tube);
+    for i in 0..around {
+        let u = TAU * i as f64 / around as f64;
+        for j in 0..tube {
+            let v = TAU * j as f64 / tube as f64;
+            let r = major + minor * v.cos();
+            vertices.push(Point3::new(r * u.cos(), r * u.sin(), minor * v.sin()));
+        }
+    }
+    let id = |i: usize, j: usize| ((i % around) * tube + j % tube) as u32;
+    let mut triangles = Vec::with_capacity(2 * around * tube);
+    for i in 0..around {
+        for j in 0..tube {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    Mesh {
+        vertices,
+        triangles,
     }
 }

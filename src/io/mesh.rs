@@ -7,25 +7,8 @@ use thiserror::Error;
 use crate::core::block::Mesh;
 use crate::core::Point3;
 
-/// Length unit of a mesh file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
-pub enum Unit {
-    /// Metres.
-    #[default]
-    M,
-    /// Millimetres.
-    Mm,
-}
-
-impl Unit {
-    /// Metres per file unit.
-    pub fn scale(self) -> f64 {
-        match self {
-            Unit::M => 1.0,
-            Unit::Mm => 1e-3,
-        }
-    }
-}
+/// Length unit of a mesh file (the core's [`LengthUnit`]).
+pub use crate::core::block::LengthUnit as Unit;
 
 /// Errors importing a mesh.
 #[derive(Debug, Error)]
@@ -84,6 +67,47 @@ pub fn load_mesh(path: &Path, unit: Unit) -> Result<Mesh, MeshError> {
         *v = Point3::from(v.coords * s);
     }
     Ok(mesh)
+}
+
+/// Writes a mesh (metres) as a binary STL file in `unit`, atomically (a temporary file renamed
+/// into place). Coordinates are rounded to float32, as the format stores them.
+pub fn save_stl(path: &Path, mesh: &Mesh, unit: Unit) -> Result<(), MeshError> {
+    let name = path.display().to_string();
+    let io = |source| MeshError::Io {
+        path: name.clone(),
+        source,
+    };
+    let s = 1.0 / unit.scale();
+    let vertex = |i: u32| {
+        let p = mesh.vertices[i as usize] * s;
+        stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32])
+    };
+    let triangles: Vec<stl_io::Triangle> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
+            let n = (b - a)
+                .cross(&(c - a))
+                .try_normalize(0.0)
+                .unwrap_or_default();
+            stl_io::Triangle {
+                normal: stl_io::Normal::new([n.x as f32, n.y as f32, n.z as f32]),
+                vertices: t.map(vertex),
+            }
+        })
+        .collect();
+    let tmp = path.with_extension("stl.tmp");
+    let write = || -> std::io::Result<()> {
+        let mut file = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        stl_io::write_stl(&mut file, triangles.iter())?;
+        std::io::Write::flush(&mut file)?;
+        std::fs::rename(&tmp, path)
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
 }
 
 fn load_stl(path: &Path, name: &str) -> Result<Mesh, MeshError> {
