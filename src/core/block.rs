@@ -1506,7 +1506,7 @@ mod tests {
             let top = (0..dented.vertices.len())
                 .max_by(|&a, &b| dented.vertices[a].z.total_cmp(&dented.vertices[b].z))
                 .unwrap();
-            dented.vertices[top].z = z * dented.vertices[top].z;
+            dented.vertices[top].z *= z;
             assert_eq!(
                 is_convex(&dented.vertices, &dented.triangles, tol),
                 z > 0.99,
