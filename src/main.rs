@@ -1041,16 +1041,13 @@ fn load_view(
             .resolve(&block, &spec)
             .with_context(|| format!("--{what} {text}"))
     };
-    let (start, goal) = match &file {
-        Some(f) => {
-            let down = f.start_isometry().rotation.inverse() * -pivot::core::Vector3::z();
-            let g = f.goal_face_normal;
-            (
-                stability.poses[stability.pose_containing(&block, &down)].facet,
-                Some(block.facet_nearest_normal(&pivot::core::Vector3::new(g[0], g[1], g[2]))),
-            )
+    let (start, goal) = match (&file, plan) {
+        (Some(f), Some(path)) => {
+            // The recorded facet ids, checked against the rebuilt part.
+            f.check(&block, &stability, &path.display().to_string())?;
+            (f.start_facet, Some(f.goal_facet))
         }
-        None => {
+        _ => {
             let start = match from {
                 Some(t) => resolve(t, "from")?,
                 None => stability.poses[0].facet,

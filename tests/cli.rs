@@ -111,3 +111,115 @@ fn millimetre_stl_with_unit_option_matches_metres() {
     assert_eq!(c3, 0);
     assert!(e3.contains("unit"), "{e3}");
 }
+
+/// Writes a 1,280-triangle ellipsoid (icosphere subdivided 3 times, 100 x 80 x 60 mm) as a
+/// millimetre STL and returns its path.
+fn ellipsoid_stl(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("pivot-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("ellipsoid.stl");
+    let mesh = pivot::io::blocks::icosphere_mesh(3, [0.05, 0.04, 0.03]);
+    pivot::io::mesh::save_stl(&path, &mesh, pivot::io::mesh::Unit::Mm).unwrap();
+    path
+}
+
+#[test]
+fn poses_only_analysis_names_marginal_poses() {
+    let path = ellipsoid_stl("poses");
+    let p = path.to_str().unwrap();
+    let (code, out, err) = run(&["analyze", "--mesh", p, "--unit", "mm", "--poses", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(
+        v.get("pivots").is_none(),
+        "a poses-only analysis has no pivot matrix"
+    );
+    assert_eq!(v["stability_options"]["min_barrier"], 0.01);
+    let poses = v["stable_poses"].as_array().unwrap();
+    let real: Vec<_> = poses.iter().filter(|p| p["marginal"] == false).collect();
+    assert_eq!(real.len(), 2, "{} poses", poses.len());
+    assert!(poses.len() > 2);
+    for p in poses {
+        let b = p["barrier"].as_f64().unwrap();
+        let frac = p["barrier_fraction"].as_f64().unwrap();
+        assert!(b >= 0.0 && (frac - b / v["block"]["size"].as_f64().unwrap()).abs() < 1e-12);
+        assert_eq!(p["marginal"] == true, frac < 0.01);
+    }
+    // The text report lists marginal poses apart, with where they tip.
+    let (code, out, err) = run(&["analyze", "--mesh", p, "--unit", "mm", "--poses"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("Marginal poses:"), "{out}");
+    assert!(out.contains("tips into"));
+    assert!(!out.contains("Pivot matrix"));
+    // A threshold of 0 makes every pose real.
+    let (code, out, _) = run(&[
+        "analyze",
+        "--mesh",
+        p,
+        "--unit",
+        "mm",
+        "--poses",
+        "--json",
+        "--min-barrier",
+        "0",
+    ]);
+    assert_eq!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let poses = v["stable_poses"].as_array().unwrap();
+    assert!(poses.iter().all(|p| p["marginal"] == false));
+    // A bad threshold is refused.
+    let (code, _, err) = run(&["analyze", "--mesh", p, "--min-barrier", "nan"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--min-barrier"), "{err}");
+}
+
+#[test]
+fn the_pivot_matrix_leaves_marginal_poses_out_unless_asked() {
+    let path = ellipsoid_stl("matrix");
+    let p = path.to_str().unwrap();
+    let (code, out, err) = run(&["analyze", "--mesh", p, "--unit", "mm", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["pivots"].as_array().unwrap().len(), 2);
+    let n = v["stable_poses"].as_array().unwrap().len();
+    let (code, out, err) = run(&[
+        "analyze",
+        "--mesh",
+        p,
+        "--unit",
+        "mm",
+        "--json",
+        "--include-marginal",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["pivots"].as_array().unwrap().len(), n * (n - 1));
+}
+
+#[test]
+fn planning_to_a_marginal_pose_warns() {
+    let path = ellipsoid_stl("plan");
+    let p = path.to_str().unwrap();
+    let (_, out, _) = run(&["analyze", "--mesh", p, "--unit", "mm", "--poses", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let poses = v["stable_poses"].as_array().unwrap();
+    let real = poses.iter().find(|p| p["marginal"] == false).unwrap();
+    let marginal = poses.iter().find(|p| p["marginal"] == true).unwrap();
+    let (from, to) = (real["facet"].to_string(), marginal["facet"].to_string());
+    let (_, _, err) = run(&[
+        "plan",
+        "--mesh",
+        p,
+        "--unit",
+        "mm",
+        "--from",
+        &from,
+        "--to",
+        &to,
+        "--nominal",
+    ]);
+    assert!(
+        err.contains(&format!("warning: facet {to} is a marginal pose")),
+        "{err}"
+    );
+}

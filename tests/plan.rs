@@ -401,3 +401,149 @@ fn fly_by_zones_are_planned_and_recorded_as_executed() {
     assert!(z.iter().all(|&r| r == 0.0 || r == 0.005));
     assert_eq!(&z[..z.len() - 1], p.run.pivot.zones());
 }
+
+#[test]
+fn plan_files_carry_what_replaying_them_needs() {
+    // Planned with a non-default action option, to see that the file records what was used.
+    let (b, s) = builtin("rect");
+    let mut options = PlanOptions::default();
+    options.action.approach_height = 0.08;
+    let (f, g) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let p = plan_pivot(
+        &b,
+        &s,
+        &Gripper::default(),
+        &Robot::default(),
+        f,
+        g,
+        &options,
+    )
+    .unwrap();
+    let file = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    assert_eq!(file.action, p.options.action);
+    assert_eq!(file.object.facet_tolerance, b.relative_facet_tolerance);
+    assert_eq!(file.object.unit, pivot::core::block::LengthUnit::M);
+    assert_eq!(file.landing_facet, Some(p.run.outcome.facet));
+    // The JSON names them.
+    let v: serde_json::Value = serde_json::to_value(&file).unwrap();
+    for key in [
+        "approach_height",
+        "approach_speed",
+        "approach_margin",
+        "grip_force",
+        "clearance",
+        "release_opening",
+    ] {
+        assert!(v["action"].get(key).is_some(), "missing action.{key}");
+    }
+    assert!(v["object"].get("facet_tolerance").is_some() && v["object"].get("unit").is_some());
+    assert!(v.get("landing_facet").is_some() && v.get("landing_pose").is_some());
+
+    // Rebuilt from the file, the ids check out and playback uses the recorded options.
+    let rebuilt = file.block("rect", "memory").unwrap();
+    let rs = Stability::new(&rebuilt);
+    file.check(&rebuilt, &rs, "memory").unwrap();
+    let pb = file.playback(&rebuilt, &rs);
+    assert_eq!(pb.approach_height, 0.08);
+    let top = pb.at(pb.timeline.approach_start).gripper.translation.z;
+    let closed = pb.at(pb.timeline.close_start).gripper.translation.z;
+    assert!((top - closed - 0.08).abs() < 1e-12, "{top} {closed}");
+    // The recorded landing pose is playback's final pose, resting on the landing facet.
+    let rest = pb.final_pose();
+    let lp = file.landing_pose.as_ref().unwrap();
+    let t = rest.translation.vector;
+    assert!((Vector3::from(lp.position) - t).norm() < 1e-12);
+    let lowest = rebuilt
+        .hull
+        .vertices
+        .iter()
+        .map(|v| (rest * v).z)
+        .fold(f64::INFINITY, f64::min);
+    assert!(lowest.abs() < 1e-12, "{lowest}");
+    let n = rest.rotation * rebuilt.facets[p.run.outcome.facet].normal;
+    assert!((n + Vector3::z()).norm() < 1e-12);
+}
+
+#[test]
+fn plan_file_ids_that_disagree_with_the_part_are_refused() {
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let good = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    let check = |f: &PlanFile| {
+        let block = f.block("rect", "edited.json").unwrap();
+        let st = Stability::new(&block);
+        f.check(&block, &st, "edited.json")
+            .map_err(|e| e.to_string())
+    };
+    assert!(check(&good).is_ok());
+    // Another stable facet as the goal: its normal is not goal_face_normal.
+    let other = s
+        .poses
+        .iter()
+        .map(|q| q.facet)
+        .find(|&f| f != p.goal && f != p.start);
+    let mut f = good.clone();
+    f.goal_facet = other.unwrap();
+    let e = check(&f).unwrap_err();
+    assert!(
+        e.contains("goal_facet") && e.contains("goal_face_normal"),
+        "{e}"
+    );
+    let mut f = good.clone();
+    f.goal_face_normal = [0.0, 1.0, 0.0];
+    assert!(check(&f).unwrap_err().contains("goal_face_normal"));
+    let mut f = good.clone();
+    f.start_facet = p.goal;
+    assert!(check(&f).unwrap_err().contains("does not face down"));
+    let mut f = good.clone();
+    f.landing_facet = Some(99);
+    let e = check(&f).unwrap_err();
+    assert!(e.contains("landing_facet 99 does not exist"), "{e}");
+    assert!(e.contains("edited.json"), "{e}");
+    let mut f = good.clone();
+    f.object.facet_tolerance = 0.5;
+    let text = serde_json::to_string(&f).unwrap();
+    let e = PlanFile::parse(&text, "edited.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("object.facet_tolerance"), "{e}");
+    let mut f = good.clone();
+    f.action.grip_force = -1.0;
+    let text = serde_json::to_string(&f).unwrap();
+    let e = PlanFile::parse(&text, "edited.json")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("action.grip_force"), "{e}");
+}
+
+#[test]
+fn old_plan_files_without_the_new_fields_load_with_defaults() {
+    let (b, _, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let good = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
+    let mut v: serde_json::Value = serde_json::to_value(&good).unwrap();
+    for key in ["action", "landing_facet", "landing_pose"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    for key in ["facet_tolerance", "unit"] {
+        v["object"].as_object_mut().unwrap().remove(key);
+    }
+    let old = PlanFile::parse(&v.to_string(), "old.json").unwrap();
+    assert_eq!(old.action, pivot::core::action::ActionOptions::default());
+    assert_eq!(
+        old.object.facet_tolerance,
+        pivot::core::block::DEFAULT_FACET_TOLERANCE
+    );
+    let block = old.block("rect", "old.json").unwrap();
+    let st = Stability::new(&block);
+    old.check(&block, &st, "old.json").unwrap();
+    // Without a recorded landing, playback lands where the predicted down direction points:
+    // the same pose as the new file's.
+    let new_pb = good.playback(&block, &st);
+    let old_pb = old.playback(&block, &st);
+    assert!(
+        (old_pb.final_pose().translation.vector - new_pb.final_pose().translation.vector).norm()
+            < 1e-12
+    );
+}

@@ -48,7 +48,8 @@ fn setup() -> (pivot::core::block::Block, Stability, Playback) {
         samples,
         release_at: 0.5,
         touchdown_at: 0.62,
-        landing_rest: stability.poses[landing].rest,
+        landing_normal: stability.poses[landing].normal,
+        landing_height: stability.poses[landing].com_height,
         timeline: Timeline {
             approach_start: -0.6,
             close_start: -0.3,
@@ -144,6 +145,12 @@ fn the_block_ends_resting_on_the_landing_facet() {
     let td = pb.at(pb.touchdown_at).object * pb.com;
     let c = fin * pb.com;
     assert!((c.x - td.x).abs() < 1e-12 && (c.y - td.y).abs() < 1e-12);
+    // The block keeps its heading: from touchdown to rest it only tilts, about a horizontal
+    // axis (a yaw about the vertical would be a jump the planner never predicted).
+    let tilt = fin.rotation * pb.at(pb.touchdown_at).object.rotation.inverse();
+    if let Some(axis) = tilt.axis() {
+        assert!(axis.z.abs() < 1e-9, "tilt axis {axis:?}");
+    }
     // Clamped beyond the end.
     assert_eq!(pb.at(1e3).object, pb.at(pb.end_time()).object);
 }

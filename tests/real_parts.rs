@@ -276,11 +276,13 @@ fn box_barriers_match_the_closed_form() {
     }
 }
 
-/// A lying 64-gon prism (a cylinder's tessellation): every side is marginal (it rolls over a
-/// lateral edge with a rise of R (1 - cos(pi/64))); the ends are real, their barrier the rise to
-/// the rim edge, sqrt((L/2)^2 + a^2) - L/2 with a the apothem.
+/// A lying 64-gon prism (a cylinder's tessellation): the ends are real, their barrier the rise
+/// to the rim edge, sqrt((L/2)^2 + a^2) - L/2 with a the apothem. The sides form one well: one
+/// of them stands for "lying" with the well's barrier (the rise from a side over the rim onto an
+/// end, sqrt((L/2)^2 + a^2) - a) and the other 63 are marginal (each rolls over a lateral edge
+/// with a rise of R - a) and tip into it.
 #[test]
-fn a_lying_cylinder_rolls_off_every_side() {
+fn a_lying_cylinder_rolls_off_every_side_but_one() {
     let (r, len, n) = (0.02, 0.1, 64);
     let profile: Vec<[f64; 2]> = (0..n)
         .map(|k| {
@@ -292,19 +294,24 @@ fn a_lying_cylinder_rolls_off_every_side() {
     let stability = Stability::new(&part);
     let apothem = r * (std::f64::consts::PI / n as f64).cos();
     assert_eq!(stability.poses.len(), n + 2);
-    for p in &stability.poses {
-        if p.normal.y.abs() > 0.99 {
-            let expected = ((len / 2.0).powi(2) + apothem * apothem).sqrt() - len / 2.0;
-            assert!(
-                (p.barrier - expected).abs() < 1e-9,
-                "{} vs {expected}",
-                p.barrier
-            );
-            assert!(!p.marginal);
-        } else {
-            assert!((p.barrier - (r - apothem)).abs() < 1e-9, "{}", p.barrier);
-            assert!(p.marginal);
-        }
+    let rim = ((len / 2.0).powi(2) + apothem * apothem).sqrt();
+    let (sides, ends): (Vec<_>, Vec<_>) =
+        stability.poses.iter().partition(|p| p.normal.y.abs() < 0.5);
+    for p in &ends {
+        let expected = rim - len / 2.0;
+        assert!(
+            (p.barrier - expected).abs() < 1e-9,
+            "{} vs {expected}",
+            p.barrier
+        );
+        assert!(!p.marginal);
+    }
+    let real: Vec<_> = sides.iter().filter(|p| !p.marginal).collect();
+    assert_eq!(real.len(), 1);
+    assert!((real[0].barrier - (rim - apothem)).abs() < 1e-9);
+    for p in sides.iter().filter(|p| p.marginal) {
+        assert!((p.barrier - (r - apothem)).abs() < 1e-9, "{}", p.barrier);
+        assert_eq!(p.tips_into, Some(real[0].facet));
     }
 }
 

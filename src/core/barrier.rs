@@ -13,8 +13,10 @@
 //!
 //! Basins are joined in order of their passes (union-find, as for topographic prominence).
 //! When two basins join, the one whose lowest pose is higher gets its escape barrier: the pass
-//! height minus its own height (equal heights within 1e-9 of the block size both get it). A
-//! tessellated curved part has many facets on which it rests, most of them a touch tips off:
+//! height minus its own height. Poses of equal height are ordered by index, so that a cluster of
+//! symmetric facets at the bottom of one well (a coarse tessellation's, or the sides of a lying
+//! prism) keeps one pose with the well's barrier and the others are marginal, tipping into it.
+//! A tessellated curved part has many facets on which it rests, most of them a touch tips off:
 //! their barrier is a tiny fraction of the part's size, while on a fine tessellation every
 //! neighbouring facet of a true minimum topples back into it, so the true minimum's barrier is
 //! the smooth body's.
@@ -98,13 +100,13 @@ pub fn passes(block: &Block, region_of_triangle: &[usize]) -> Vec<Pass> {
 }
 
 /// Escape barriers of the poses with rest heights `heights` (m), given the passes between their
-/// regions; `eq_tol` (m) is the height difference treated as equal, `marginal_below` (m) the
-/// barrier under which a pose is marginal (it decides the lowest pose's barrier, see the module
-/// docs), `top` the highest value of the support function (m).
+/// regions; `marginal_below` (m) is the barrier under which a pose is marginal (it decides the
+/// lowest pose's barrier, see the module docs), `top` the highest value of the support function
+/// (m). Poses are ordered by height, then by index: of two poses of equal height, the one with
+/// the lower index is the lower.
 pub fn barriers(
     heights: &[Real],
     passes: &[Pass],
-    eq_tol: Real,
     marginal_below: Real,
     top: (Real, Vector3),
 ) -> Vec<Barrier> {
@@ -144,10 +146,7 @@ pub fn barriers(
                 });
             }
         };
-        if (heights[ma] - heights[mb]).abs() <= eq_tol {
-            assign(ma, mb);
-            assign(mb, ma);
-        } else if heights[ma] < heights[mb] {
+        if lower(ma, mb) {
             assign(mb, ma);
         } else {
             assign(ma, mb);
@@ -395,16 +394,16 @@ mod tests {
                 direction: Vector3::y(),
             },
         ];
-        let b = barriers(&[1.0, 1.2, 0.5], &passes, 1e-12, 0.05, (3.0, Vector3::z()));
+        let b = barriers(&[1.0, 1.2, 0.5], &passes, 0.05, (3.0, Vector3::z()));
         assert!((b[1].height - 0.1).abs() < 1e-12);
         assert!((b[0].height - 0.5).abs() < 1e-12);
         // The lowest pose: its lowest pass to a non-marginal basin is pose 1's, at 1.3.
         assert!((b[2].height - 0.8).abs() < 1e-12);
         // With pose 1 marginal (0.1 < 0.2), the lowest's exit is pose 0's, at 1.5...
-        let b = barriers(&[1.0, 1.2, 0.5], &passes, 1e-12, 0.2, (3.0, Vector3::z()));
+        let b = barriers(&[1.0, 1.2, 0.5], &passes, 0.2, (3.0, Vector3::z()));
         assert!((b[2].height - 1.0).abs() < 1e-12);
         // ...and with both marginal, the top.
-        let b = barriers(&[1.0, 1.2, 0.5], &passes, 1e-12, 0.9, (3.0, Vector3::z()));
+        let b = barriers(&[1.0, 1.2, 0.5], &passes, 0.9, (3.0, Vector3::z()));
         assert!((b[2].height - 2.5).abs() < 1e-12);
     }
 }

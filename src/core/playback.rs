@@ -52,9 +52,10 @@ pub struct Playback {
     pub release_at: Real,
     /// Touchdown instant (s).
     pub touchdown_at: Real,
-    /// The landing facet's rest pose with its COM above the world origin; playback moves it
-    /// under the COM at touchdown.
-    pub landing_rest: Isometry3,
+    /// The landing facet's outward normal (object frame).
+    pub landing_normal: Vector3,
+    /// COM height above the table resting on the landing facet (m).
+    pub landing_height: Real,
     /// The action's phases.
     pub timeline: Timeline,
     /// Opening speed of each finger (m/s).
@@ -192,16 +193,12 @@ impl Playback {
         Isometry3::from_parts(Translation3::from(c_t.coords - rot * self.com.coords), rot)
     }
 
-    /// The block's final rest pose: the landing facet down, under the COM at touchdown.
+    /// The block's final rest pose: the touchdown pose tilted by the least rotation that puts
+    /// the landing facet down (so the block keeps its heading), its COM at the landing facet's
+    /// rest height straight below the COM at touchdown. See [`landing_pose`].
     pub fn final_pose(&self) -> Isometry3 {
         let td = self.flight_pose((self.touchdown_at - self.release_at).max(0.0));
-        let c = td * self.com;
-        let rest_c = self.landing_rest * self.com;
-        let shift = Vector3::new(c.x - rest_c.x, c.y - rest_c.y, 0.0);
-        Isometry3::from_parts(
-            Translation3::from(self.landing_rest.translation.vector + shift),
-            self.landing_rest.rotation,
-        )
+        landing_pose(&td, &self.com, &self.landing_normal, self.landing_height)
     }
 
     /// The grasp midpoint's path while held (world), one point per sample.
@@ -280,4 +277,26 @@ pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
         Matrix3::from_columns(&[x, y, z]),
     ));
     Isometry3::from_parts(Translation3::from(midpoint.coords), rot)
+}
+
+/// Where a block touching down in pose `touchdown` (object to world) comes to rest on the facet
+/// with outward normal `normal` (object frame) and COM rest height `height` (m): the least
+/// rotation taking the facet's world normal to -z, applied to the touchdown orientation (a tilt
+/// about a horizontal axis: the heading is kept), with the COM moved to `height` straight below
+/// its touchdown position. The landing's slide and bounce are not modelled.
+pub fn landing_pose(
+    touchdown: &Isometry3,
+    com: &Point3,
+    normal: &Vector3,
+    height: Real,
+) -> Isometry3 {
+    let n_world = touchdown.rotation * normal;
+    let tilt = UnitQuaternion::rotation_between(&n_world, &-Vector3::z()).unwrap_or_else(|| {
+        // The facet faces straight up: half a turn about a horizontal axis.
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    });
+    let rot = tilt * touchdown.rotation;
+    let c = touchdown * com;
+    let target = Vector3::new(c.x, c.y, height);
+    Isometry3::from_parts(Translation3::from(target - rot * com.coords), rot)
 }

@@ -272,13 +272,7 @@ impl Stability {
         let passes = barrier::passes(block, &region_of_triangle);
         let heights: Vec<Real> = poses.iter().map(|p| p.com_height).collect();
         let threshold = options.min_barrier * block.size;
-        let found = barrier::barriers(
-            &heights,
-            &passes,
-            eps,
-            threshold,
-            barrier::support_top(block),
-        );
+        let found = barrier::barriers(&heights, &passes, threshold, barrier::support_top(block));
         for (p, b) in poses.iter_mut().zip(&found) {
             p.barrier = b.height;
             p.barrier_fraction = b.height / block.size;

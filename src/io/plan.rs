@@ -8,8 +8,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::core::action::{Outcome, Timeline};
-use crate::core::block::{Block, BlockOptions, MassSpec, Mesh};
+use crate::core::action::{ActionOptions, Outcome, Timeline};
+use crate::core::block::{
+    Block, BlockOptions, LengthUnit, MassSpec, Mesh, DEFAULT_FACET_TOLERANCE,
+};
 use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::gripper::Gripper;
 use crate::core::plan::{CostTerms, OptimReport, PivotPlan, RobustReport};
@@ -65,6 +67,17 @@ pub struct ObjectSection {
     /// The part's triangles when it is not convex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshSection>,
+    /// Facet merge tolerance the block was built with, relative to its bounding-box diagonal
+    /// (facet ids depend on it). Old files: the default.
+    #[serde(default = "default_facet_tolerance")]
+    pub facet_tolerance: f64,
+    /// Unit of the source coordinates (`m` or `mm`); the file's own numbers are in metres.
+    #[serde(default)]
+    pub unit: LengthUnit,
+}
+
+fn default_facet_tolerance() -> f64 {
+    DEFAULT_FACET_TOLERANCE
 }
 
 /// A triangle mesh.
@@ -181,6 +194,32 @@ pub struct PlanFile {
     pub total_time: f64,
     /// Whether an engineer approved this plan for export.
     pub approved: bool,
+    /// Every option of the action as executed (approach height and speed, approach margin,
+    /// grip force, set-down clearance and speed, release opening, ...). Old files: defaults.
+    #[serde(default)]
+    pub action: ActionOptions,
+    /// The stable facet the block is predicted to land on (the predicted outcome's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub landing_facet: Option<usize>,
+    /// The block's predicted final rest pose, object frame to world: the touchdown pose tilted
+    /// onto the landing facet (heading kept), COM at its rest height below the touchdown COM.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub landing_pose: Option<PoseSection>,
+}
+
+fn isometry(p: &PoseSection) -> nalgebra::Isometry3<f64> {
+    let [w, i, j, k] = p.quaternion;
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
+    let [x, y, z] = p.position;
+    nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), q)
+}
+
+fn pose_section(p: &nalgebra::Isometry3<f64>) -> PoseSection {
+    let (t, q) = (p.translation.vector, p.rotation);
+    PoseSection {
+        position: [t.x, t.y, t.z],
+        quaternion: [q.w, q.i, q.j, q.k],
+    }
 }
 
 fn a3(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
@@ -240,7 +279,7 @@ impl PlanFile {
         // set-down's end, a stop.
         let mut zone_radii = plan.run.pivot.zones().to_vec();
         zone_radii.push(0.0);
-        PlanFile {
+        let mut file = PlanFile {
             format: PLAN_FORMAT.into(),
             object: ObjectSection {
                 vertices: block.hull.vertices.iter().map(p3).collect(),
@@ -251,6 +290,8 @@ impl PlanFile {
                     vertices: block.mesh.vertices.iter().map(p3).collect(),
                     triangles: block.mesh.triangles.clone(),
                 }),
+                facet_tolerance: block.relative_facet_tolerance,
+                unit: block.unit,
             },
             start_pose: PoseSection {
                 position: [t.x, t.y, t.z],
@@ -292,7 +333,15 @@ impl PlanFile {
             pivot_time: plan.run.timeline.pivot_time(),
             total_time: plan.run.timeline.total(),
             approved: false,
-        }
+            action: plan.options.action.clone(),
+            landing_facet: Some(plan.run.outcome.facet),
+            landing_pose: None,
+        };
+        let landing = &block.facets[plan.run.outcome.facet];
+        let height = landing.offset - landing.normal.dot(&m.com.coords);
+        let rest = file.playback_on(landing.normal, height).final_pose();
+        file.landing_pose = Some(pose_section(&rest));
+        file
     }
 
     /// Checks the contents; `path` names the file in errors.
@@ -355,8 +404,47 @@ impl PlanFile {
             numbers.push(("trajectory.t", s.t));
             numbers.extend(s.p.iter().map(|&v| ("trajectory.p", v)));
         }
+        if let Some(rest) = &self.landing_pose {
+            numbers.extend(rest.position.iter().map(|&v| ("landing_pose.position", v)));
+            numbers.extend(
+                rest.quaternion
+                    .iter()
+                    .map(|&v| ("landing_pose.quaternion", v)),
+            );
+        }
+        numbers.push(("object.facet_tolerance", self.object.facet_tolerance));
+        let a = &self.action;
+        // Action options: finite, and positive or non-negative as each must be.
+        let positive = [
+            ("action.set_down_speed", a.set_down_speed),
+            ("action.accel_fraction", a.accel_fraction),
+            ("action.grip_force", a.grip_force),
+            ("action.sample_dt", a.sample_dt),
+            ("action.approach_speed", a.approach_speed),
+        ];
+        let non_negative = [
+            ("action.clearance", a.clearance),
+            ("action.release_opening", a.release_opening),
+            ("action.hand_clearance", a.hand_clearance),
+            ("action.zone", a.zone),
+            ("action.approach_margin", a.approach_margin),
+            ("action.approach_height", a.approach_height),
+        ];
+        numbers.extend(positive.iter().chain(&non_negative).copied());
         if let Some((name, v)) = numbers.iter().find(|(_, v)| !v.is_finite()) {
             return Err(bad(format!("{name} holds a non-finite number ({v})")));
+        }
+        if let Some((name, v)) = positive.iter().find(|(_, v)| *v <= 0.0) {
+            return Err(bad(format!("{name} must be positive, got {v}")));
+        }
+        if let Some((name, v)) = non_negative.iter().find(|(_, v)| *v < 0.0) {
+            return Err(bad(format!("{name} must not be negative, got {v}")));
+        }
+        if !(self.object.facet_tolerance > 0.0 && self.object.facet_tolerance <= 0.1) {
+            return Err(bad(format!(
+                "object.facet_tolerance must be in (0, 0.1], got {}",
+                self.object.facet_tolerance
+            )));
         }
         if self.object.vertices.len() < 4 {
             return Err(bad(format!(
@@ -381,6 +469,14 @@ impl PlanFile {
             return Err(bad(format!(
                 "start_pose.quaternion has norm {qn}, not a unit quaternion"
             )));
+        }
+        if let Some(rest) = &self.landing_pose {
+            let qn = rest.quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (qn - 1.0).abs() > 1e-6 {
+                return Err(bad(format!(
+                    "landing_pose.quaternion has norm {qn}, not a unit quaternion"
+                )));
+            }
         }
         if self.trajectory.len() < 2 {
             return Err(bad("trajectory needs at least two samples".into()));
@@ -441,7 +537,8 @@ impl PlanFile {
         let options = BlockOptions {
             mass: MassSpec::Mass(self.object.mass),
             com: Some(pt(&self.object.com)),
-            ..BlockOptions::default()
+            facet_tolerance: self.object.facet_tolerance,
+            unit: self.object.unit,
         };
         let built = match &self.object.mesh {
             Some(m) => Block::from_mesh(
@@ -466,18 +563,106 @@ impl PlanFile {
 
     /// The start pose as an isometry.
     pub fn start_isometry(&self) -> nalgebra::Isometry3<f64> {
-        let [w, i, j, k] = self.start_pose.quaternion;
-        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, i, j, k));
-        let [x, y, z] = self.start_pose.position;
-        nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, y, z), q)
+        isometry(&self.start_pose)
     }
 
-    /// Playback of the planned action on `block` (from [`PlanFile::block`]) and its stability;
-    /// the landing facet is the stable facet whose normal matches the predicted down direction.
-    pub fn playback(&self, block: &Block, stability: &Stability) -> Playback {
+    /// Checks the recorded facet ids against the rebuilt part (from [`PlanFile::block`]): the
+    /// start facet is stable and faces down in `start_pose`, the goal facet is stable and its
+    /// normal is `goal_face_normal`, the landing facet is stable and the recorded landing pose
+    /// rests on it. A mismatch (a file edited by hand, or written by another tool with other
+    /// facet ids) is an error naming the field, never a silent re-match by normals.
+    pub fn check(
+        &self,
+        block: &Block,
+        stability: &Stability,
+        path: &str,
+    ) -> Result<(), PlanFileError> {
+        let bad = |message: String| PlanFileError::Invalid {
+            path: path.to_string(),
+            message,
+        };
         let v = |a: &[f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]);
-        let down = self.predicted.outcome.down_direction;
-        let landing = stability.pose_containing(block, &down);
+        let stable = |field: &str, f: usize| -> Result<(), PlanFileError> {
+            if f >= block.facets.len() {
+                return Err(bad(format!(
+                    "{field} {f} does not exist: the recorded part has facets 0 to {}",
+                    block.facets.len() - 1
+                )));
+            }
+            if !stability.facets[f].stable {
+                return Err(bad(format!(
+                    "{field} {f} is not a stable facet of the recorded part"
+                )));
+            }
+            Ok(())
+        };
+        // Normals agree to 1e-6 rad (the file's numbers round-trip exactly; this allows for a
+        // rebuilt hull's rounding).
+        let agree = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+            a.normalize().dot(&b.normalize()) > (1e-6f64).cos()
+        };
+        stable("start_facet", self.start_facet)?;
+        let down = self.start_isometry().rotation.inverse() * -nalgebra::Vector3::z();
+        let start_normal = block.facets[self.start_facet].normal;
+        if !agree(&start_normal, &down) {
+            return Err(bad(format!(
+                "start_facet {} (normal {:.6?}) does not face down in start_pose (down is {:.6?})",
+                self.start_facet,
+                start_normal.as_slice(),
+                down.as_slice()
+            )));
+        }
+        stable("goal_facet", self.goal_facet)?;
+        let goal_normal = block.facets[self.goal_facet].normal;
+        if !agree(&goal_normal, &v(&self.goal_face_normal)) {
+            return Err(bad(format!(
+                "goal_facet {} has normal {:.6?}, but goal_face_normal is {:.6?}",
+                self.goal_facet,
+                goal_normal.as_slice(),
+                self.goal_face_normal
+            )));
+        }
+        if let Some(f) = self.landing_facet {
+            stable("landing_facet", f)?;
+            if f != self.predicted.outcome.facet {
+                return Err(bad(format!(
+                    "landing_facet {f} differs from the predicted outcome's facet {}",
+                    self.predicted.outcome.facet
+                )));
+            }
+            if let Some(rest) = &self.landing_pose {
+                let rest = isometry(rest);
+                let n = rest.rotation * block.facets[f].normal;
+                if !agree(&n, &-nalgebra::Vector3::z()) {
+                    return Err(bad(format!(
+                        "landing_pose does not rest on landing_facet {f} (its normal points {:.6?} in the world)",
+                        n.as_slice()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Playback of the planned action on `block` (from [`PlanFile::block`], checked by
+    /// [`PlanFile::check`]). The landing facet is the recorded one; an old file without it lands
+    /// on the stable pose whose capture region holds the predicted down direction.
+    pub fn playback(&self, block: &Block, stability: &Stability) -> Playback {
+        let landing = match self.landing_facet {
+            Some(f) if f < block.facets.len() => f,
+            _ => {
+                let down = self.predicted.outcome.down_direction;
+                stability.poses[stability.pose_containing(block, &down)].facet
+            }
+        };
+        let f = &block.facets[landing];
+        let com = nalgebra::Vector3::from(self.object.com);
+        self.playback_on(f.normal, f.offset - f.normal.dot(&com))
+    }
+
+    /// Playback landing on the facet with outward normal `normal` and COM rest height `height`.
+    fn playback_on(&self, normal: nalgebra::Vector3<f64>, height: f64) -> Playback {
+        let v = |a: &[f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]);
         let samples = self
             .trajectory
             .iter()
@@ -500,10 +685,11 @@ impl PlanFile {
             samples,
             release_at: self.release_at,
             touchdown_at: self.predicted.outcome.touchdown_time,
-            landing_rest: stability.poses[landing].rest,
+            landing_normal: normal,
+            landing_height: height,
             timeline: self.events.clone(),
             finger_speed: 0.5 * self.gripper.travel_speed(),
-            approach_height: crate::core::action::ActionOptions::default().approach_height,
+            approach_height: self.action.approach_height,
         }
     }
 
