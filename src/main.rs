@@ -1050,7 +1050,7 @@ fn load_view(
         _ => {
             let start = match from {
                 Some(t) => resolve(t, "from")?,
-                None => stability.poses[0].facet,
+                None => stability.default_start(),
             };
             (start, to.as_deref().map(|t| resolve(t, "to")).transpose()?)
         }

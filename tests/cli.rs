@@ -110,23 +110,35 @@ fn millimetre_stl_with_unit_option_matches_metres() {
     let (c3, _, e3) = run(&["analyze", "--mesh", mm.to_str().unwrap()]);
     assert_eq!(c3, 0);
     assert!(e3.contains("unit"), "{e3}");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Writes a 1,280-triangle ellipsoid (icosphere subdivided 3 times, 100 x 80 x 60 mm) as a
-/// millimetre STL and returns its path.
-fn ellipsoid_stl(name: &str) -> std::path::PathBuf {
+/// A 1,280-triangle ellipsoid (icosphere subdivided 3 times, 100 x 80 x 60 mm) written as a
+/// millimetre STL into a temporary folder, removed when dropped.
+struct EllipsoidStl {
+    dir: std::path::PathBuf,
+    path: std::path::PathBuf,
+}
+
+impl Drop for EllipsoidStl {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn ellipsoid_stl(name: &str) -> EllipsoidStl {
     let dir = std::env::temp_dir().join(format!("pivot-cli-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("ellipsoid.stl");
     let mesh = pivot::io::blocks::icosphere_mesh(3, [0.05, 0.04, 0.03]);
     pivot::io::mesh::save_stl(&path, &mesh, pivot::io::mesh::Unit::Mm).unwrap();
-    path
+    EllipsoidStl { dir, path }
 }
 
 #[test]
 fn poses_only_analysis_names_marginal_poses() {
-    let path = ellipsoid_stl("poses");
-    let p = path.to_str().unwrap();
+    let stl = ellipsoid_stl("poses");
+    let p = stl.path.to_str().unwrap();
     let (code, out, err) = run(&["analyze", "--mesh", p, "--unit", "mm", "--poses", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -175,8 +187,8 @@ fn poses_only_analysis_names_marginal_poses() {
 
 #[test]
 fn the_pivot_matrix_leaves_marginal_poses_out_unless_asked() {
-    let path = ellipsoid_stl("matrix");
-    let p = path.to_str().unwrap();
+    let stl = ellipsoid_stl("matrix");
+    let p = stl.path.to_str().unwrap();
     let (code, out, err) = run(&["analyze", "--mesh", p, "--unit", "mm", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
@@ -198,8 +210,8 @@ fn the_pivot_matrix_leaves_marginal_poses_out_unless_asked() {
 
 #[test]
 fn planning_to_a_marginal_pose_warns() {
-    let path = ellipsoid_stl("plan");
-    let p = path.to_str().unwrap();
+    let stl = ellipsoid_stl("plan");
+    let p = stl.path.to_str().unwrap();
     let (_, out, _) = run(&["analyze", "--mesh", p, "--unit", "mm", "--poses", "--json"]);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let poses = v["stable_poses"].as_array().unwrap();

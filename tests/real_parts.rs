@@ -372,3 +372,30 @@ fn ellipsoid_from_a_float32_stl() {
     assert_eq!(s.poses.iter().filter(|p| !p.marginal).count(), 2);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The viewer draws marginal poses mostly grey: their colour's saturation (the spread of the
+/// RGB channels) is under 40% of the pose's own colour's, which real poses keep.
+#[test]
+fn marginal_poses_are_drawn_nearly_grey() {
+    use pivot::scene::build::facet_colour;
+    use pivot::scene::palette::pose_colour;
+    use pivot::scene::FacetColouring;
+    let part = block(&icosphere_mesh(3, [0.05, 0.04, 0.03]));
+    let stability = Stability::new(&part);
+    let spread = |c: pivot::scene::Srgba| {
+        let [r, g, b, _] = c.0;
+        f64::from(r.max(g).max(b) - r.min(g).min(b))
+    };
+    for (i, p) in stability.poses.iter().enumerate() {
+        let drawn = facet_colour(&stability, p.facet, FacetColouring::ByPose);
+        if p.marginal {
+            assert!(
+                spread(drawn) < 0.4 * spread(pose_colour(i)),
+                "facet {}",
+                p.facet
+            );
+        } else {
+            assert_eq!(drawn, pose_colour(i));
+        }
+    }
+}

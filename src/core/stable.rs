@@ -369,6 +369,16 @@ impl Stability {
         Self::pairs_of(&facets)
     }
 
+    /// The pose a block is shown resting in when none is named: the first (by facet id) that is
+    /// not marginal, else the first.
+    pub fn default_start(&self) -> usize {
+        self.poses
+            .iter()
+            .find(|p| !p.marginal)
+            .or(self.poses.first())
+            .map_or(0, |p| p.facet)
+    }
+
     /// Whether stable facet `facet` is a marginal pose (false for an unstable facet).
     pub fn is_marginal(&self, facet: usize) -> bool {
         self.pose_by_facet(facet).is_some_and(|p| p.marginal)

@@ -119,7 +119,9 @@ pub fn facet_colour(stability: &Stability, facet: usize, colouring: FacetColouri
     match colouring {
         FacetColouring::ByPose => {
             let pose = stability.pose_of_facet(facet);
-            if stability.facets[facet].stable {
+            if stability.poses[pose].marginal {
+                palette::marginal_colour(pose, stability.facets[facet].stable)
+            } else if stability.facets[facet].stable {
                 palette::pose_colour(pose)
             } else {
                 palette::unstable_colour(pose)

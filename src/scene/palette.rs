@@ -93,6 +93,24 @@ pub fn unstable_colour(i: usize) -> Srgba {
     pose_colour(i).mix(WHITE, UNSTABLE_TINT)
 }
 
+/// A marginal pose (a touch tips the block off it: see `core::stable`) and the facets that
+/// topple into it are drawn in its colour mixed toward grey by this fraction, so that a curved
+/// part's few real poses stand out among its many tessellation artefacts.
+pub const MARGINAL_TINT: f32 = 0.75;
+
+/// The grey marginal poses are mixed toward.
+pub const MARGINAL_GREY: Srgba = Srgba::hex(0xA8ACB0);
+
+/// The colour of marginal pose `i`'s facet (`stable`) or of a facet that topples into it.
+pub fn marginal_colour(i: usize, stable: bool) -> Srgba {
+    let c = pose_colour(i).mix(MARGINAL_GREY, MARGINAL_TINT);
+    if stable {
+        c
+    } else {
+        c.mix(WHITE, UNSTABLE_TINT)
+    }
+}
+
 /// How much a hovered facet is lightened.
 pub const HOVER_TINT: f32 = 0.35;
 
