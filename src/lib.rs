@@ -8,6 +8,7 @@
 //!   - [`core::block`]: polyhedral blocks: convex hull, planar facets, mass properties of the solid.
 //!   - [`core::sphere`]: spherical polygons (central projections of facets onto the unit sphere).
 //!   - [`core::stable`]: stable poses, toppling graph, capture regions, drop probabilities, rest poses.
+//!   - [`core::barrier`]: escape barriers of stable poses (lowest passes), marginal poses.
 //!   - [`core::gripper`]: the two-finger gripper model (Robotiq 2F-85 with acorn-nut tips by default).
 //!   - [`core::grasp`]: pivot grasps (paper section IV) and the four feasibility checks.
 //!   - [`core::robot`]: the arm's limits (ABB IRB 140).

@@ -399,3 +399,21 @@ fn marginal_poses_are_drawn_nearly_grey() {
         }
     }
 }
+
+/// A torus lying flat (R = 30 mm, r = 10 mm): the smooth body rests on either face with the COM
+/// r above the table, and must stand up on its rim (COM at R + r) to turn over: barrier R. The
+/// hull's flat faces are the tessellation's polygon, so within 1%.
+#[test]
+fn a_torus_lies_on_either_face() {
+    let part = block(&pivot::io::blocks::torus_mesh(0.03, 0.01, 64, 32));
+    assert!(part.closed);
+    assert_eq!(part.mass.source, MassSource::Solid);
+    let stability = Stability::new(&part);
+    no_nan(&part, &stability);
+    let real: Vec<_> = stability.poses.iter().filter(|p| !p.marginal).collect();
+    assert_eq!(real.len(), 2, "{} poses", stability.poses.len());
+    for p in &real {
+        assert!(p.normal.z.abs() > 0.999);
+        assert!((p.barrier - 0.03).abs() < 3e-4, "{}", p.barrier);
+    }
+}

@@ -444,7 +444,8 @@ fn region_polygon(
 }
 
 /// A way to name a stable pose: by facet id, or by an object-frame direction meaning the stable
-/// facet whose outward normal is nearest to it. Parses `3`, `-z`, `+x`, `y`, `0.57,0.82,0`.
+/// facet whose outward normal is nearest to it (among the poses that are not marginal, unless
+/// the analysis includes marginal poses). Parses `3`, `-z`, `+x`, `y`, `0.57,0.82,0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PoseSpec {
     /// A facet id.
@@ -554,10 +555,17 @@ impl Stability {
             }
             PoseSpec::Direction(d) => {
                 let d = d.normalize();
-                let mut ranked: Vec<(usize, Real)> = self
-                    .poses
+                // A direction names a real pose: marginal ones only with `include_marginal`, or
+                // when every pose is marginal (name them by id otherwise).
+                let candidates = self.matrix_facets();
+                let candidates = if candidates.is_empty() {
+                    self.poses.iter().map(|p| p.facet).collect()
+                } else {
+                    candidates
+                };
+                let mut ranked: Vec<(usize, Real)> = candidates
                     .iter()
-                    .map(|p| (p.facet, p.normal.dot(&d)))
+                    .map(|&f| (f, block.facets[f].normal.dot(&d)))
                     .collect();
                 ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
                 match ranked.as_slice() {
