@@ -345,7 +345,15 @@ fn load_block(args: &BlockArgs) -> Result<Block> {
         BlockFile::builtin(name)?.build(&overrides)?
     };
     for w in &block.warnings {
-        eprintln!("warning: {}: {w}", block.name);
+        use pivot::core::block::BlockWarning;
+        let hint = match (w, args.mesh.is_some(), args.unit) {
+            (BlockWarning::TooSmall { .. }, true, UnitArg::Mm) => " (a metre file needs --unit m)",
+            (BlockWarning::TooLarge { .. }, true, UnitArg::M) => {
+                " (a millimetre file needs --unit mm)"
+            }
+            _ => "",
+        };
+        eprintln!("warning: {}: {w}{hint}", block.name);
     }
     Ok(block)
 }
@@ -460,7 +468,14 @@ fn plan(args: &PlanArgs) -> Result<()> {
     }
     if args.all {
         let matrix = plan_matrix(&block, &stability, &gripper, &robot, &options);
-        return emit(&format_matrix(&block, &matrix));
+        let mut text = format_matrix(&block, &matrix);
+        let left_out = stability.poses.len() - stability.matrix_facets().len();
+        if left_out > 0 {
+            text.push_str(&format!(
+                "  ({left_out} marginal poses left out; --include-marginal keeps them)\n"
+            ));
+        }
+        return emit(&text);
     }
     let pose = |text: &str, what: &str| -> Result<usize> {
         let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;

@@ -352,7 +352,10 @@ fn l_shaped_part_uses_the_solid_not_the_hull() {
     let ob = block(&open);
     assert!(!ob.closed);
     assert_eq!(ob.mass.source, pivot::core::block::MassSource::Hull);
-    assert!(ob.warnings.iter().any(|w| w.contains("not closed")));
+    assert!(ob
+        .warnings
+        .iter()
+        .any(|w| w.to_string().contains("not closed")));
 }
 
 #[test]

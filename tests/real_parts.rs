@@ -169,7 +169,10 @@ fn a_really_open_mesh_stays_open() {
     let part = block(&mesh);
     assert!(!part.closed);
     assert_eq!(part.mass.source, MassSource::Hull);
-    assert!(part.warnings.iter().any(|w| w.contains("not closed")));
+    assert!(part
+        .warnings
+        .iter()
+        .any(|w| w.to_string().contains("not closed")));
     no_nan(&part, &Stability::new(&part));
     // A sliver does not close a hole it does not fit: split an edge, drop the sliver's partner.
     let mut mesh = split_edge_with_sliver(&box_mesh(0.08, 0.045, 0.03), 0, 3, Vector3::zeros());

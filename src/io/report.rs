@@ -40,7 +40,7 @@ pub struct AnalysisReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub grasp_options: Option<&'a GraspOptions>,
     /// Warnings about the input.
-    pub warnings: &'a [String],
+    pub warnings: Vec<String>,
 }
 
 /// Block summary.
@@ -240,6 +240,6 @@ pub fn analysis_report<'a>(
         gripper: grasps.as_ref().map(|g| g.gripper),
         grasp_options: grasps.as_ref().map(|g| g.options),
         candidates: grasps.and_then(|g| g.candidates),
-        warnings: &block.warnings,
+        warnings: block.warnings.iter().map(|w| w.to_string()).collect(),
     }
 }

@@ -1,0 +1,288 @@
+//! The feasibility checks of a grasp (dimensions, slip, table, rotation) and the capture check.
+
+use super::*;
+
+impl GraspPlanner<'_> {
+    pub(super) fn dimensions(
+        &self,
+        fr: &Frame,
+        contacts: &Result<[Contact; 2], String>,
+    ) -> CheckResult {
+        let limit = self.gripper.max_opening();
+        match contacts {
+            Err(e) => CheckResult {
+                check: Check::Dimensions,
+                passed: false,
+                value: Real::NAN,
+                limit,
+                detail: e.clone(),
+            },
+            Ok([c1, c2]) => {
+                let width = (c2.point - c1.point).dot(&fr.n);
+                let tol = self.options.parallel_tolerance;
+                if c1.tilt > tol || c2.tilt > tol {
+                    CheckResult {
+                        check: Check::Dimensions,
+                        passed: false,
+                        value: width,
+                        limit,
+                        detail: format!(
+                            "no pair of parallel faces perpendicular to the axis: contact faces tilt {:.1} and {:.1} deg (limit {:.1})",
+                            c1.tilt.to_degrees(),
+                            c2.tilt.to_degrees(),
+                            tol.to_degrees()
+                        ),
+                    }
+                } else if width > limit {
+                    CheckResult {
+                        check: Check::Dimensions,
+                        passed: false,
+                        value: width,
+                        limit,
+                        detail: format!(
+                            "the part is {:.1} mm wide across the grasp, the gripper opens {:.1} mm",
+                            width * 1e3,
+                            limit * 1e3
+                        ),
+                    }
+                } else {
+                    CheckResult {
+                        check: Check::Dimensions,
+                        passed: true,
+                        value: width,
+                        limit,
+                        detail: format!(
+                            "width {:.1} mm <= opening {:.1} mm",
+                            width * 1e3,
+                            limit * 1e3
+                        ),
+                    }
+                }
+            }
+        }
+    }
+
+    pub(super) fn slip(&self, contacts: &[Contact; 2]) -> CheckResult {
+        let limit = self.gripper.tip_radius + self.options.slip_margin;
+        let value = contacts[0].edge_distance.min(contacts[1].edge_distance);
+        CheckResult {
+            check: Check::Slip,
+            passed: value >= limit,
+            value,
+            limit,
+            detail: format!(
+                "contacts {:.1} and {:.1} mm from a face edge (need {:.1})",
+                contacts[0].edge_distance * 1e3,
+                contacts[1].edge_distance * 1e3,
+                limit * 1e3
+            ),
+        }
+    }
+
+    /// Tip sphere centres of the two fingers (object frame).
+    pub(super) fn tip_centres(&self, fr: &Frame, contacts: &[Contact; 2]) -> [Point3; 2] {
+        let r = self.gripper.tip_radius;
+        [contacts[0].point - fr.n * r, contacts[1].point + fr.n * r]
+    }
+
+    pub(super) fn table(&self, fr: &Frame, contacts: &[Contact; 2]) -> CheckResult {
+        let g = self.gripper;
+        let below = g.tip_radius.max(g.finger_tip_extent);
+        let lowest = self
+            .tip_centres(fr, contacts)
+            .iter()
+            .map(|c| (fr.rest * c.coords + fr.rest_t).z - below)
+            .fold(Real::INFINITY, Real::min);
+        let limit = self.options.table_clearance;
+        CheckResult {
+            check: Check::Table,
+            passed: lowest >= limit,
+            value: lowest,
+            limit,
+            detail: format!(
+                "lowest point of the fingers {:.1} mm above the table (need {:.1})",
+                lowest * 1e3,
+                limit * 1e3
+            ),
+        }
+    }
+
+    /// Sweeps the hull through the rotation; returns the check and the worst point (object frame).
+    pub(super) fn rotation_check(
+        &self,
+        fr: &Frame,
+        contacts: &[Contact; 2],
+    ) -> (CheckResult, Point3) {
+        let g = self.gripper;
+        let block = self.block;
+        let pg = Point3::from((contacts[0].point.coords + contacts[1].point.coords) * 0.5);
+        let c1 = (contacts[0].point - pg).dot(&fr.n);
+        let c2 = (contacts[1].point - pg).dot(&fr.n);
+        let limit = self.options.collision_clearance;
+        // Gripper frame in object coordinates at the start: n, lateral s, approach a (world up).
+        let a = fr.rest.inverse() * Vector3::z();
+        let a = (a - fr.n * fr.n.dot(&a)).normalize();
+        let s = a.cross(&fr.n);
+        let basis = Rotation3::from_basis_unchecked(&[fr.n, s, a]);
+        let grip_rot = UnitQuaternion::from_rotation_matrix(&basis);
+        let shape = g.shape(c1, c2);
+        let inner1 = shape.fingers[0].centre.x + shape.fingers[0].half.x;
+        let inner2 = shape.fingers[1].centre.x - shape.fingers[1].half.x;
+        let palm = Cuboid::new(shape.palm.half);
+        let palm_pos = shape.palm.centre;
+        let finger = Cuboid::new(shape.fingers[0].half);
+        let fingers = [shape.fingers[0].centre, shape.fingers[1].centre];
+        // Gripper-frame coordinates of the hull vertices.
+        let local: Vec<Vector3> = block
+            .hull
+            .vertices
+            .iter()
+            .map(|p| {
+                let d = p - pg;
+                Vector3::new(d.dot(&fr.n), d.dot(&s), d.dot(&a))
+            })
+            .collect();
+        let r_max = local
+            .iter()
+            .map(|v| (v.y * v.y + v.z * v.z).sqrt())
+            .fold(0.0, Real::max);
+        let n_min = local.iter().map(|v| v.x).fold(Real::INFINITY, Real::min);
+        let n_max = local
+            .iter()
+            .map(|v| v.x)
+            .fold(Real::NEG_INFINITY, Real::max);
+        // Rotation about n preserves n-coordinates: the fingers (outboard slabs) are checked once.
+        let finger_gap = (n_min - inner1).min(inner2 - n_max);
+        let steps = (fr.sweep.abs() / self.options.sweep_step).ceil().max(1.0) as usize;
+        let dbeta = fr.sweep / steps as Real;
+        let slack = r_max * dbeta.abs() / 2.0;
+        let mut worst = (Real::INFINITY, 0.0);
+        let shape = block.hull_shape();
+        // Object-frame hull to gripper frame with the block turned by beta about n through pg.
+        let pose_at = |beta: Real| -> Iso<Real> {
+            let turn = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(fr.n), beta);
+            let to_grip = grip_rot.inverse();
+            // x_grip = to_grip * (turn * (x - pg))
+            let rot = to_grip * turn;
+            Iso::from_parts(Translation3::from(-(rot * pg.coords)), rot)
+        };
+        for k in 0..=steps {
+            let beta = dbeta * k as Real;
+            let iso = pose_at(beta);
+            let mut d = Real::INFINITY;
+            if let Some(shape) = shape {
+                let palm_iso = Iso::translation(palm_pos.x, palm_pos.y, palm_pos.z);
+                d = query::distance(&iso, shape, &palm_iso, &palm).unwrap_or(Real::INFINITY);
+                if finger_gap < limit + slack {
+                    for f in &fingers {
+                        let fi = Iso::translation(f.x, f.y, f.z);
+                        let df =
+                            query::distance(&iso, shape, &fi, &finger).unwrap_or(Real::INFINITY);
+                        d = d.min(df);
+                    }
+                }
+            } else {
+                // Without a polyhedron (degenerate), fall back to vertex heights against the palm.
+                for v in &local {
+                    let (sb, cb) = beta.sin_cos();
+                    let z = v.y * sb + v.z * cb;
+                    d = d.min(g.finger_depth - z);
+                }
+            }
+            if d < worst.0 {
+                worst = (d, beta);
+            }
+        }
+        let value = worst.0.min(finger_gap) - slack;
+        // Worst point: the hull vertex reaching farthest toward the palm at the worst angle.
+        let iso = pose_at(worst.1);
+        let (mut wp, mut wz) = (block.hull.vertices[0], Real::NEG_INFINITY);
+        for p in &block.hull.vertices {
+            let x = iso * p;
+            let lateral = x.y.abs() <= 0.5 * g.palm_width + limit;
+            let z = x.z + if lateral { 1.0 } else { 0.0 };
+            if z > wz {
+                wz = z;
+                wp = *p;
+            }
+        }
+        (
+            CheckResult {
+                check: Check::Rotation,
+                passed: value >= limit,
+                value,
+                limit,
+                detail: if value >= 0.0 {
+                    format!(
+                        "the swept block keeps {:.1} mm from the palm and fingers, closest at {:.0} deg (need {:.1})",
+                        value * 1e3,
+                        worst.1.to_degrees(),
+                        limit * 1e3
+                    )
+                } else {
+                    format!(
+                        "the swept hull reaches {:.1} mm into the palm or fingers, worst at {:.0} deg (need {:.1} clear)",
+                        -value * 1e3,
+                        worst.1.to_degrees(),
+                        limit * 1e3
+                    )
+                },
+            },
+            wp,
+        )
+    }
+
+    pub(super) fn capture(&self, fr: &Frame, q: &Point3) -> (CheckResult, Vector3, usize, Real) {
+        let c = self.block.com();
+        let arm = c - q;
+        let arm = arm - fr.n * fr.n.dot(&arm);
+        let l = arm.norm();
+        let limit = 0.0;
+        if l < self.options.min_moment_arm {
+            return (
+                CheckResult {
+                    check: Check::Capture,
+                    passed: false,
+                    value: Real::NAN,
+                    limit,
+                    detail: format!(
+                        "moment arm {:.2} mm is below the {:.1} mm minimum: gravity cannot turn the block",
+                        l * 1e3,
+                        self.options.min_moment_arm * 1e3
+                    ),
+                },
+                if l > 0.0 { arm / l } else { fr.e1 },
+                self.stability.poses[self.stability_index(fr.target_pose)].facet,
+                Real::NAN,
+            );
+        }
+        let d = arm / l;
+        let pose = self.stability.pose_containing(self.block, &d);
+        let target = self.stability_index(fr.target_pose);
+        let margin = self.stability.region_margin(self.block, target, &d);
+        let hanging = self.stability.poses[pose].facet;
+        (
+            CheckResult {
+                check: Check::Capture,
+                passed: pose == target && margin > 0.0,
+                value: margin,
+                limit,
+                detail: if pose == target {
+                    format!(
+                        "hanging direction {:.1} deg inside the capture region of facet {}",
+                        margin.to_degrees(),
+                        self.stability.poses[target].facet
+                    )
+                } else {
+                    format!(
+                        "hanging direction falls in the capture region of facet {hanging}, not {}",
+                        self.stability.poses[target].facet
+                    )
+                },
+            },
+            d,
+            hanging,
+            margin,
+        )
+    }
+}

@@ -1,0 +1,153 @@
+//! The grasp frame of a pivot, the ideal grasp line and where fingers closing along a line touch
+//! the part.
+
+use super::*;
+
+/// Everything fixed for one grasp evaluation: axis, basis, start pose, target and sweep.
+pub(super) struct Frame {
+    pub(super) n: Vector3,
+    /// In the COM plane: e1 = start down direction, e2 = n x e1.
+    pub(super) e1: Vector3,
+    pub(super) e2: Vector3,
+    /// Start rest transform rotation (object to world).
+    pub(super) rest: UnitQuaternion<Real>,
+    pub(super) rest_t: Vector3,
+    pub(super) target_pose: usize,
+    /// Signed sweep angle (rad) about the world axis R n, start to goal.
+    pub(super) sweep: Real,
+}
+
+impl GraspPlanner<'_> {
+    pub(super) fn frame(
+        &self,
+        start: usize,
+        goal: usize,
+        strategy: Strategy,
+        rot: &PivotRotation,
+    ) -> Frame {
+        let ns = self.block.facets[start].normal;
+        let n = rot.axis;
+        let e1 = (ns - n * n.dot(&ns)).normalize();
+        let e2 = n.cross(&e1);
+        let rest = self.start_rest(start);
+        let (target_pose, sweep) = match strategy {
+            Strategy::Direct => (goal, rot.angle),
+            Strategy::ViaIntermediate { via } => (via, std::f64::consts::PI),
+            Strategy::BelowCom { side } => (goal, Real::from(side) * std::f64::consts::PI),
+        };
+        Frame {
+            n,
+            e1,
+            e2,
+            rest: rest.rotation,
+            rest_t: rest.translation.vector,
+            target_pose,
+            sweep,
+        }
+    }
+
+    /// The ideal grasp line point for a strategy.
+    pub(super) fn ideal(&self, fr: &Frame, strategy: Strategy) -> Point3 {
+        let c = self.block.com();
+        match strategy {
+            Strategy::BelowCom { side } => {
+                // Halfway from the COM to the start facet, offset sideways by a quarter of the
+                // COM height so that the block falls to the chosen side.
+                let h = self
+                    .stability
+                    .facets
+                    .iter()
+                    .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
+                    .map(|f| f.com_height)
+                    .unwrap_or_else(|| self.block.exit_triangle(&c, &fr.e1).1);
+                c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * 0.25 * h)
+            }
+            _ => {
+                let aim = self.aim_direction(fr);
+                let (_, t) = self.block.exit_triangle(&c, &(-aim));
+                // On the hull boundary by construction; a hair inside so the line meets the part.
+                c - aim * (t - 1e-6 * self.block.size)
+            }
+        }
+    }
+
+    /// The direction on the great circle perpendicular to the axis with the largest angular
+    /// margin inside the target capture region.
+    pub(super) fn aim_direction(&self, fr: &Frame) -> Vector3 {
+        let target = &self.stability.poses[self.stability_index(fr.target_pose)];
+        let t = target.normal;
+        let phi_t = t.dot(&fr.e2).atan2(t.dot(&fr.e1));
+        let dir = |phi: Real| fr.e1 * phi.cos() + fr.e2 * phi.sin();
+        let pose = self.stability_index(fr.target_pose);
+        let margin = |phi: Real| self.stability.region_margin(self.block, pose, &dir(phi));
+        let step = 0.5f64.to_radians();
+        let mut best = (phi_t, margin(phi_t));
+        let mut k = -180;
+        while k <= 180 {
+            let phi = phi_t + Real::from(k) * step;
+            let m = margin(phi);
+            if m > best.1 + 1e-12 {
+                best = (phi, m);
+            }
+            k += 1;
+        }
+        // Golden-section refinement within one step either side.
+        let (mut a, mut b) = (best.0 - step, best.0 + step);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..30 {
+            let x1 = b - g * (b - a);
+            let x2 = a + g * (b - a);
+            if margin(x1) >= margin(x2) {
+                b = x2;
+            } else {
+                a = x1;
+            }
+        }
+        let phi = 0.5 * (a + b);
+        if margin(phi) >= best.1 {
+            dir(phi)
+        } else {
+            dir(best.0)
+        }
+    }
+
+    pub(super) fn stability_index(&self, facet: usize) -> usize {
+        self.stability.pose_of_facet(facet)
+    }
+
+    pub(super) fn contacts(&self, fr: &Frame, q: &Point3) -> Result<[Contact; 2], String> {
+        self.contacts_at(&fr.n, q)
+    }
+
+    /// Finger contacts for a grasp line through `q` along the unit `axis`: where fingers
+    /// closing along the line first touch the part's real surface (the mesh), `-axis` side
+    /// first. Err names why there are none (the line misses the solid).
+    pub fn contacts_at(&self, axis: &Vector3, q: &Point3) -> Result<[Contact; 2], String> {
+        let reach = self.block.size * 2.0 + 1.0;
+        let patches = self.block.patches();
+        let mut out = Vec::with_capacity(2);
+        for sign in [-1.0, 1.0] {
+            let side = axis * sign;
+            let origin = q + side * reach;
+            let Some((p, _, _, tri)) = self.block.cast_surface(&origin, &(-side), 2.0 * reach)
+            else {
+                return Err(
+                    "the grasp line misses the solid (it runs through empty space of the part)"
+                        .into(),
+                );
+            };
+            let patch = patches.patch_of[tri];
+            let normal = patches.normals[patch];
+            let tilt = angle_between(&normal, &side);
+            out.push(Contact {
+                point: p,
+                normal,
+                edge_distance: patches.edge_distance(patch, &p),
+                tilt,
+            });
+        }
+        let c2 = out.pop().expect("two contacts");
+        let c1 = out.pop().expect("two contacts");
+        Ok([c1, c2])
+    }
+}
