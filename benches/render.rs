@@ -41,13 +41,13 @@ fn bench(c: &mut Criterion) {
     let (candidates, grasp) = grasp_overlay(&block, &stability, &gripper, start, goal);
     let pose = stability.pose_of_facet(start);
     let plain = SceneState {
-        pose: 0,
+        pose: pivot::core::ids::PoseIndex(0),
         hover: None,
         goal: None,
         candidates: &[],
         grasp: None,
         playback: None,
-        camera: builder.camera(NamedView::Iso, 0),
+        camera: builder.camera(NamedView::Iso, pivot::core::ids::PoseIndex(0)),
         sphere_camera: None,
         mode: ViewMode::Both,
         colouring: FacetColouring::ByPose,

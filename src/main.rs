@@ -10,6 +10,9 @@ use pivot::core::baseline::{pick_and_place, BaselineOptions};
 use pivot::core::block::{Block, MassSpec};
 use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
 use pivot::core::gripper::Gripper;
+use pivot::core::ids::FacetId;
+#[cfg(feature = "render")]
+use pivot::core::ids::PoseIndex;
 use pivot::core::plan::{
     plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, usable, PlanOptions, RobustMode,
 };
@@ -477,7 +480,7 @@ fn plan(args: &PlanArgs) -> Result<()> {
         }
         return emit(&text);
     }
-    let pose = |text: &str, what: &str| -> Result<usize> {
+    let pose = |text: &str, what: &str| -> Result<FacetId> {
         let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
         stability
             .resolve(&block, &spec)
@@ -1024,9 +1027,9 @@ struct ViewInput {
     block: Block,
     stability: Stability,
     gripper: Gripper,
-    start: usize,
-    goal: Option<usize>,
-    pose: usize,
+    start: FacetId,
+    goal: Option<FacetId>,
+    pose: PoseIndex,
     playback: Option<pivot::core::playback::Playback>,
 }
 
@@ -1050,7 +1053,7 @@ fn load_view(
         _ => load_block(block_args)?,
     };
     let stability = load_stability(&block, block_args)?;
-    let resolve = |text: &str, what: &str| -> Result<usize> {
+    let resolve = |text: &str, what: &str| -> Result<FacetId> {
         let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
         stability
             .resolve(&block, &spec)

@@ -230,7 +230,7 @@ fn opposite_faces_list_intermediates_and_below_com_options() {
         Vector3::z(),
     );
     assert!(a.opposite && a.needs_dynamics);
-    let vias: Vec<usize> = a
+    let vias: Vec<pivot::core::ids::FacetId> = a
         .options
         .iter()
         .filter_map(|o| match o.strategy {

@@ -1,5 +1,6 @@
 //! Planning pivots end to end, and plan files: what they hold, and that bad ones are refused.
 
+use pivot::core::ids::FacetId;
 use std::process::Command;
 
 use pivot::core::block::Block;
@@ -175,7 +176,7 @@ fn pose_names_resolve_or_fail_clearly() {
         r("0.1,0.99,0").unwrap(),
         b.facet_nearest_normal(&Vector3::y())
     );
-    assert_eq!(r("3").unwrap(), 3);
+    assert_eq!(r("3").unwrap(), FacetId(3));
     assert!(matches!(r("1,0,-1"), Err(PoseError::Ambiguous { .. })));
     assert!(matches!(r("42"), Err(PoseError::NoFacet { id: 42, .. })));
     assert!(matches!(r("up"), Err(PoseError::Syntax(_))));
@@ -190,8 +191,18 @@ fn pose_names_resolve_or_fail_clearly() {
     ));
     // Planning between a pose and itself, or with no grasp, is an error that says why.
     let g = Gripper::default();
-    let e = plan_pivot(&b, &s, &g, &Robot::default(), 0, 0, &PlanOptions::default()).unwrap_err();
-    assert!(matches!(e, PlanError::SamePose(0)));
+    let f0 = FacetId(0);
+    let e = plan_pivot(
+        &b,
+        &s,
+        &g,
+        &Robot::default(),
+        f0,
+        f0,
+        &PlanOptions::default(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, PlanError::SamePose(FacetId(0))));
     let (tb, ts) = builtin("tri");
     let (f, t) = (
         tb.facet_nearest_normal(&-Vector3::z()),
@@ -498,7 +509,7 @@ fn plan_file_ids_that_disagree_with_the_part_are_refused() {
     f.start_facet = p.goal;
     assert!(check(&f).unwrap_err().contains("does not face down"));
     let mut f = good.clone();
-    f.landing_facet = Some(99);
+    f.landing_facet = Some(FacetId(99));
     let e = check(&f).unwrap_err();
     assert!(e.contains("landing_facet 99 does not exist"), "{e}");
     assert!(e.contains("edited.json"), "{e}");

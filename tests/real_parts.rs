@@ -6,6 +6,7 @@ use common::*;
 use pivot::core::block::{Block, BlockOptions, MassSource, Mesh};
 use pivot::core::grasp::{GraspOptions, GraspPlanner};
 use pivot::core::gripper::Gripper;
+use pivot::core::ids::PoseIndex;
 use pivot::core::stable::{Stability, StabilityOptions};
 use pivot::core::{Point3, Vector3};
 
@@ -393,12 +394,12 @@ fn marginal_poses_are_drawn_nearly_grey() {
         let drawn = facet_colour(&stability, p.facet, FacetColouring::ByPose);
         if p.marginal {
             assert!(
-                spread(drawn) < 0.4 * spread(pose_colour(i)),
+                spread(drawn) < 0.4 * spread(pose_colour(PoseIndex(i))),
                 "facet {}",
                 p.facet
             );
         } else {
-            assert_eq!(drawn, pose_colour(i));
+            assert_eq!(drawn, pose_colour(PoseIndex(i)));
         }
     }
 }

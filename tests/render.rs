@@ -6,6 +6,7 @@
 
 mod common;
 
+use pivot::core::ids::{FacetId, PoseIndex};
 use std::sync::OnceLock;
 
 use pivot::core::block::Block;
@@ -51,7 +52,7 @@ fn builtin(name: &str) -> (Block, Stability) {
     (block, stability)
 }
 
-fn state<'a>(builder: &SceneBuilder, pose: usize, mode: ViewMode) -> SceneState<'a> {
+fn state<'a>(builder: &SceneBuilder, pose: PoseIndex, mode: ViewMode) -> SceneState<'a> {
     SceneState {
         pose,
         hover: None,
@@ -83,7 +84,7 @@ fn facet_centroids_show_their_facet_colour() {
     for name in ["tri", "square", "rect"] {
         let (block, stability) = builtin(name);
         let builder = SceneBuilder::new(&block, &stability, &Gripper::default());
-        let pose = 0;
+        let pose = PoseIndex(0);
         let rest = stability.poses[pose].rest;
         let iso = builder.camera(NamedView::Iso, pose);
         let back = Camera::orbit(iso.target, iso.yaw + 2.4, 0.6, iso.distance);
@@ -132,12 +133,12 @@ fn hover_lightens_one_facet_and_the_gripper_keeps_its_colour() {
     let (block, stability) = builtin("rect");
     let gripper = Gripper::default();
     let builder = SceneBuilder::new(&block, &stability, &gripper);
-    let pose = 0;
+    let pose = PoseIndex(0);
     let rest = stability.poses[pose].rest;
     let mut st = state(&builder, pose, ViewMode::Scene);
     let camera = st.camera;
     // The facet most facing the camera is hovered; another visible one is not.
-    let mut facing: Vec<(usize, Real)> = block
+    let mut facing: Vec<(FacetId, Real)> = block
         .facets
         .iter()
         .map(|f| {
@@ -151,13 +152,13 @@ fn hover_lightens_one_facet_and_the_gripper_keeps_its_colour() {
     let scene = builder.scene(&st);
     let img = render(ctx, &scene, size, 4);
     let light = scene.views[0].lighting;
-    let at = |f: usize| {
+    let at = |f: FacetId| {
         let p = camera
             .project(&(rest * block.facets[f].centroid), size)
             .unwrap();
         pixel(&img, [p[0], p[1]])
     };
-    let n = |f: usize| rest.rotation * block.facets[f].normal;
+    let n = |f: FacetId| rest.rotation * block.facets[f].normal;
     // Hover mixes the colour 35% toward white in linear light, then lights it.
     let base = facet_colour(&stability, hovered, FacetColouring::ByPose).to_linear();
     let f = light.factor(&n(hovered), &camera);
@@ -239,7 +240,7 @@ fn sphere_colour_shares_match_projected_region_areas() {
         ];
         for v in dirs {
             let v = v.normalize();
-            let mut st = state(&builder, 0, ViewMode::Sphere);
+            let mut st = state(&builder, PoseIndex(0), ViewMode::Sphere);
             st.sphere_camera = Some(Camera::orthographic(
                 Point3::origin(),
                 v.y.atan2(v.x),
@@ -256,8 +257,11 @@ fn sphere_colour_shares_match_projected_region_areas() {
                 let c = Srgba(p.0);
                 let best = (0..k)
                     .flat_map(|i| {
-                        [palette::pose_colour(i), palette::unstable_colour(i)]
-                            .map(|pc| (i, pc.distance(c)))
+                        [
+                            palette::pose_colour(PoseIndex(i)),
+                            palette::unstable_colour(PoseIndex(i)),
+                        ]
+                        .map(|pc| (i, pc.distance(c)))
                     })
                     .min_by_key(|x| x.1);
                 if let Some((i, d)) = best {
@@ -379,7 +383,7 @@ fn picking_returns_the_facet_drawn_under_the_pixel() {
     for name in ["tri", "rect"] {
         let (block, stability) = builtin(name);
         let builder = SceneBuilder::new(&block, &stability, &Gripper::default());
-        let pose = stability.poses.len() - 1;
+        let pose = PoseIndex(stability.poses.len() - 1);
         let mut st = state(&builder, pose, ViewMode::Scene);
         st.colouring = FacetColouring::ById;
         let mut scene = builder.scene(&st);
@@ -402,7 +406,7 @@ fn picking_returns_the_facet_drawn_under_the_pixel() {
                 match hit {
                     Some(f) => {
                         interior += 1;
-                        if got.distance(id_colour(f)) <= COLOUR_TOL {
+                        if got.distance(id_colour(f.0)) <= COLOUR_TOL {
                             agree += 1;
                         }
                     }
@@ -411,7 +415,7 @@ fn picking_returns_the_facet_drawn_under_the_pixel() {
                         if block
                             .facets
                             .iter()
-                            .any(|f| got.distance(id_colour(f.id)) <= COLOUR_TOL)
+                            .any(|f| got.distance(id_colour(f.id.0)) <= COLOUR_TOL)
                         {
                             misses += 1;
                         }
@@ -437,7 +441,7 @@ fn sphere_picking_hits_the_region_drawn() {
     let size = [400, 400];
     let (block, stability) = builtin("tri");
     let builder = SceneBuilder::new(&block, &stability, &Gripper::default());
-    let st = state(&builder, 0, ViewMode::Sphere);
+    let st = state(&builder, PoseIndex(0), ViewMode::Sphere);
     let mut scene = builder.scene(&st);
     scene.views[0].lit = false;
     scene.views[0].lines.clear();
@@ -482,7 +486,7 @@ fn a_static_scene_allocates_no_gpu_buffers_after_the_first_frame() {
     let size = [320, 240];
     let (block, stability) = builtin("square");
     let builder = SceneBuilder::new(&block, &stability, &Gripper::default());
-    let st = state(&builder, 0, ViewMode::Both);
+    let st = state(&builder, PoseIndex(0), ViewMode::Both);
     let target = OffscreenTarget::new(ctx, size).unwrap();
     let mut r = Renderer::new(ctx, OFFSCREEN_FORMAT, 4);
     r.render(ctx, &builder.scene(&st), &target.view, size)
@@ -605,7 +609,7 @@ fn a_facet_spanning_a_concavity_is_drawn_translucent_and_picked() {
     let mesh = prism_mesh(&common::L_PROFILE, 0.04);
     let block = pivot::core::block::Block::from_mesh("L", &mesh, &Default::default()).unwrap();
     let stability = Stability::new(&block);
-    let on_mesh: Vec<usize> = block.mesh_triangle_facets().into_iter().flatten().collect();
+    let on_mesh: Vec<FacetId> = block.mesh_triangle_facets().into_iter().flatten().collect();
     let virtual_facet = block
         .facets
         .iter()

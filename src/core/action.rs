@@ -17,6 +17,7 @@ use super::block::Block;
 use super::dynamics::{DynamicsParams, PlanarBody, Sample, Simulator, State, G};
 use super::grasp::{GraspReport, Strategy};
 use super::gripper::Gripper;
+use super::ids::FacetId;
 use super::robot::Robot;
 use super::stable::Stability;
 use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
@@ -112,9 +113,9 @@ pub struct PivotSetup {
     /// Finger contacts (object frame).
     pub contacts: [Point3; 2],
     /// Goal stable facet.
-    pub goal: usize,
+    pub goal: FacetId,
     /// Start stable facet.
-    pub start: usize,
+    pub start: FacetId,
     /// The strategy.
     pub strategy: Strategy,
     /// Lowest point of the fingers below the grasp axis (m).
@@ -133,7 +134,7 @@ pub struct Outcome {
     /// Down direction at touchdown (object frame).
     pub down_direction: Vector3,
     /// The stable facet whose capture region holds it.
-    pub facet: usize,
+    pub facet: FacetId,
     /// Signed angular margin inside the goal's capture region (rad; negative outside).
     pub angle_margin: Real,
     /// Rotational plus horizontal kinetic energy at touchdown (J).
@@ -278,8 +279,8 @@ impl PivotSetup {
         block: &Block,
         stability: &Stability,
         report: &GraspReport,
-        start: usize,
-        goal: usize,
+        start: FacetId,
+        goal: FacetId,
         gripper: &Gripper,
     ) -> Result<PivotSetup, ActionError> {
         let g = report.grasp.as_ref().ok_or_else(|| {

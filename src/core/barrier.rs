@@ -29,6 +29,7 @@
 use std::collections::HashMap;
 
 use super::block::Block;
+use super::ids::PoseIndex;
 use super::{Real, Vector3};
 
 /// The escape barrier of one stable pose.
@@ -40,7 +41,7 @@ pub struct Barrier {
     pub pass_direction: Vector3,
     /// The pose (index) at the bottom of the basin beyond the pass: where a block tipped over
     /// the pass goes first. `None` for the lowest pose when it escapes to the top.
-    pub into: Option<usize>,
+    pub into: Option<PoseIndex>,
 }
 
 /// A pass between two capture regions (poses `a < b`): the least COM height (m above the COM
@@ -142,7 +143,7 @@ pub fn barriers(
                 barrier[p] = Some(Barrier {
                     height: (pass.height - heights[p]).max(0.0),
                     pass_direction: pass.direction,
-                    into: Some(into),
+                    into: Some(PoseIndex(into)),
                 });
             }
         };
@@ -177,7 +178,7 @@ pub fn barriers(
             .filter_map(|q| joined[q])
             .min_by(|x, y| x.0.total_cmp(&y.0));
         let (h, d, into) = match real_exit {
-            Some((h, d, into)) => (h, d, Some(into)),
+            Some((h, d, into)) => (h, d, Some(PoseIndex(into))),
             None => (top.0, top.1, None),
         };
         barrier[global] = Some(Barrier {

@@ -30,6 +30,7 @@ use super::block::Block;
 use super::dynamics::DynamicsParams;
 use super::grasp::{GraspOptions, GraspPlanner, GraspReport};
 use super::gripper::Gripper;
+use super::ids::FacetId;
 use super::optimize::{compass, minimize, Minimum, OptimOptions, StopReason};
 use super::robot::Robot;
 use super::stable::Stability;
@@ -42,17 +43,17 @@ use super::Real;
 pub enum PlanError {
     /// Start or goal is not a stable pose.
     #[error("facet {0} is not a stable pose")]
-    NotStable(usize),
+    NotStable(FacetId),
     /// Start and goal are the same.
     #[error("start and goal are the same stable pose (facet {0}): nothing to pivot")]
-    SamePose(usize),
+    SamePose(FacetId),
     /// No feasible grasp.
     #[error("no feasible pivot grasp from facet {start} to facet {goal}: {reasons}")]
     NoGrasp {
         /// Start facet.
-        start: usize,
+        start: FacetId,
         /// Goal facet.
-        goal: usize,
+        goal: FacetId,
         /// Why each option failed.
         reasons: String,
     },
@@ -219,9 +220,9 @@ pub struct OptimReport {
 #[derive(Debug, Clone)]
 pub struct PivotPlan {
     /// Start stable facet.
-    pub start: usize,
+    pub start: FacetId,
     /// Goal stable facet.
-    pub goal: usize,
+    pub goal: FacetId,
     /// The grasp option used.
     pub grasp: GraspReport,
     /// The planar model and frames.
@@ -421,8 +422,8 @@ pub fn plan_pivot(
     stability: &Stability,
     gripper: &Gripper,
     robot: &Robot,
-    start: usize,
-    goal: usize,
+    start: FacetId,
+    goal: FacetId,
     options: &PlanOptions,
 ) -> Result<PivotPlan, PlanError> {
     for f in [start, goal] {
@@ -657,9 +658,9 @@ pub fn usable(p: &PivotPlan) -> bool {
 #[derive(Debug, Clone)]
 pub struct MatrixEntry {
     /// Start facet.
-    pub start: usize,
+    pub start: FacetId,
     /// Goal facet.
-    pub goal: usize,
+    pub goal: FacetId,
     /// The plan, or why there is none.
     pub plan: Result<PivotPlan, PlanError>,
 }
@@ -691,7 +692,7 @@ pub fn plan_matrix_pairs(
     gripper: &Gripper,
     robot: &Robot,
     options: &PlanOptions,
-    pairs: &[(usize, usize)],
+    pairs: &[(FacetId, FacetId)],
 ) -> Vec<MatrixEntry> {
     use rayon::prelude::*;
     pairs
@@ -709,11 +710,11 @@ pub fn plan_matrix_pairs(
 /// (start first) and the plans.
 pub fn plan_sequence(
     matrix: Vec<MatrixEntry>,
-    start: usize,
-    goal: usize,
-) -> Option<(Vec<usize>, Vec<PivotPlan>)> {
+    start: FacetId,
+    goal: FacetId,
+) -> Option<(Vec<FacetId>, Vec<PivotPlan>)> {
     use std::collections::BTreeMap;
-    let mut edges: BTreeMap<usize, Vec<(usize, Real, PivotPlan)>> = BTreeMap::new();
+    let mut edges: BTreeMap<FacetId, Vec<(FacetId, Real, PivotPlan)>> = BTreeMap::new();
     for e in matrix {
         if let Ok(p) = e.plan {
             if usable(&p) {
@@ -723,9 +724,9 @@ pub fn plan_sequence(
         }
     }
     // Dijkstra on a handful of nodes: a linear scan for the nearest unsettled node suffices.
-    let mut dist: BTreeMap<usize, (Real, Option<(usize, usize)>)> = BTreeMap::new();
+    let mut dist: BTreeMap<FacetId, (Real, Option<(FacetId, usize)>)> = BTreeMap::new();
     dist.insert(start, (0.0, None));
-    let mut done: Vec<usize> = Vec::new();
+    let mut done: Vec<FacetId> = Vec::new();
     loop {
         let next = dist
             .iter()

@@ -28,6 +28,7 @@ use serde::Serialize;
 
 use super::barrier;
 use super::block::Block;
+use super::ids::{FacetId, PoseIndex};
 use super::sphere::{triangle_solid_angle, SphericalPolygon};
 use super::{Isometry3, Point3, Real, Vector3};
 
@@ -58,7 +59,7 @@ impl Default for StabilityOptions {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FacetStability {
     /// Facet id.
-    pub facet: usize,
+    pub facet: FacetId,
     /// COM projected onto the facet plane (m, object frame).
     pub com_projection: Point3,
     /// Signed distance from the projection to the polygon boundary (m, negative outside).
@@ -68,11 +69,11 @@ pub struct FacetStability {
     /// Whether the facet is a stable pose.
     pub stable: bool,
     /// For an unstable facet: the facet it rolls onto next, and the edge it rolls across.
-    pub topples_to: Option<usize>,
+    pub topples_to: Option<FacetId>,
     /// Index of the polygon edge crossed when toppling.
     pub toppling_edge: Option<usize>,
     /// The stable facet it finally settles on (itself when stable).
-    pub settles_on: usize,
+    pub settles_on: FacetId,
     /// Solid angle of the facet's own central projection (sr).
     pub solid_angle: Real,
 }
@@ -81,7 +82,7 @@ pub struct FacetStability {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StablePose {
     /// The stable facet (poses are named by facet id everywhere).
-    pub facet: usize,
+    pub facet: FacetId,
     /// Facet outward normal (object frame); the down direction in this pose.
     pub normal: Vector3,
     /// Stability margin (m).
@@ -89,7 +90,7 @@ pub struct StablePose {
     /// COM height above the table (m).
     pub com_height: Real,
     /// Facets whose projections make up the capture region (the pose's own facet first).
-    pub capture_facets: Vec<usize>,
+    pub capture_facets: Vec<FacetId>,
     /// The capture region on the unit sphere.
     pub region: SphericalPolygon,
     /// Solid angle / 4 pi.
@@ -104,7 +105,7 @@ pub struct StablePose {
     pub marginal: bool,
     /// For a marginal pose: the pose that is not marginal (by facet id) a block tipped off it
     /// ends in, following the lowest passes (`None` when no pose is real).
-    pub tips_into: Option<usize>,
+    pub tips_into: Option<FacetId>,
     /// The drop probability of the pose with those of the marginal poses that tip into it (0 for
     /// a marginal pose): where a dropped block really ends.
     pub basin_probability: Real,
@@ -122,7 +123,7 @@ pub struct Stability {
     pub poses: Vec<StablePose>,
     /// The options used.
     pub options: StabilityOptions,
-    pose_of_facet: Vec<usize>,
+    pose_of_facet: Vec<PoseIndex>,
 }
 
 impl Stability {
@@ -213,7 +214,7 @@ impl Stability {
             let mut cur = start;
             let mut steps = 0;
             while !facets[cur].stable && steps <= nf {
-                cur = facets[cur].topples_to.unwrap_or(cur);
+                cur = facets[cur].topples_to.map_or(cur, |f| f.0);
                 steps += 1;
             }
             if !facets[cur].stable {
@@ -228,23 +229,28 @@ impl Stability {
                     })
                     .unwrap_or(start);
             }
-            facets[start].settles_on = cur;
+            facets[start].settles_on = FacetId(cur);
         }
 
-        let mut pose_of_facet = vec![usize::MAX; nf];
+        let mut pose_of_facet = vec![PoseIndex(usize::MAX); nf];
         let mut poses = Vec::new();
         for f in 0..nf {
             if !facets[f].stable {
                 continue;
             }
-            let mut members: Vec<usize> = vec![f];
-            members.extend((0..nf).filter(|&g| g != f && facets[g].settles_on == f));
+            let id = FacetId(f);
+            let mut members: Vec<FacetId> = vec![id];
+            members.extend(
+                (0..nf)
+                    .map(FacetId)
+                    .filter(|&g| g != id && facets[g].settles_on == id),
+            );
             let solid_angle: Real = members.iter().map(|&g| facets[g].solid_angle).sum();
-            let region = region_polygon(block, &members, f, solid_angle, &facets);
+            let region = region_polygon(block, &members, id, solid_angle, &facets);
             let facet = &block.facets[f];
-            pose_of_facet[f] = poses.len();
+            pose_of_facet[f] = PoseIndex(poses.len());
             poses.push(StablePose {
-                facet: f,
+                facet: id,
                 normal: facet.normal,
                 margin: facets[f].margin,
                 com_height: facets[f].com_height,
@@ -261,14 +267,17 @@ impl Stability {
             });
         }
         for f in 0..nf {
-            pose_of_facet[f] = pose_of_facet[facets[f].settles_on];
+            pose_of_facet[f] = pose_of_facet[facets[f].settles_on.0];
         }
         let mut options = options;
         if !(options.min_barrier.is_finite() && options.min_barrier >= 0.0) {
             options.min_barrier = DEFAULT_MIN_BARRIER;
         }
-        let region_of_triangle: Vec<usize> =
-            hull.facet_of.iter().map(|&f| pose_of_facet[f]).collect();
+        let region_of_triangle: Vec<usize> = hull
+            .facet_of
+            .iter()
+            .map(|&f| pose_of_facet[f.0].0)
+            .collect();
         let passes = barrier::passes(block, &region_of_triangle);
         let heights: Vec<Real> = poses.iter().map(|p| p.com_height).collect();
         let threshold = options.min_barrier * block.size;
@@ -288,9 +297,9 @@ impl Stability {
             let mut cur = i;
             for _ in 0..poses.len() {
                 match found[cur].into {
-                    Some(next) if poses[next].marginal => cur = next,
+                    Some(next) if poses[next].marginal => cur = next.0,
                     Some(next) => {
-                        cur = next;
+                        cur = next.0;
                         break;
                     }
                     None => break,
@@ -311,24 +320,24 @@ impl Stability {
     }
 
     /// The stable pose a facet settles into (index into `poses`).
-    pub fn pose_of_facet(&self, facet: usize) -> usize {
-        self.pose_of_facet[facet]
+    pub fn pose_of_facet(&self, facet: FacetId) -> PoseIndex {
+        self.pose_of_facet[facet.0]
     }
 
     /// The stable pose whose facet is `facet`, if that facet is stable.
-    pub fn pose_by_facet(&self, facet: usize) -> Option<&StablePose> {
+    pub fn pose_by_facet(&self, facet: FacetId) -> Option<&StablePose> {
         self.poses.iter().find(|p| p.facet == facet)
     }
 
     /// Which capture region contains the object-frame direction `d` (from the COM): the pose
     /// (index into `poses`) the block settles in when `d` points down and it is set free.
-    pub fn pose_containing(&self, block: &Block, d: &Vector3) -> usize {
+    pub fn pose_containing(&self, block: &Block, d: &Vector3) -> PoseIndex {
         self.pose_of_facet(block.facet_in_direction(d))
     }
 
     /// Signed angular distance (rad) from direction `d` to the boundary of pose `pose`'s capture
     /// region: positive inside, negative outside.
-    pub fn region_margin(&self, block: &Block, pose: usize, d: &Vector3) -> Real {
+    pub fn region_margin(&self, block: &Block, pose: PoseIndex, d: &Vector3) -> Real {
         let dist = self.poses[pose].region.boundary_distance(d);
         if self.pose_containing(block, d) == pose {
             dist
@@ -339,7 +348,7 @@ impl Stability {
 
     /// The stable facets the matrices work on: every pose when `include_marginal` is set, else
     /// the poses that are not marginal.
-    pub fn matrix_facets(&self) -> Vec<usize> {
+    pub fn matrix_facets(&self) -> Vec<FacetId> {
         self.poses
             .iter()
             .filter(|p| self.options.include_marginal || !p.marginal)
@@ -350,7 +359,7 @@ impl Stability {
     /// Every ordered pair of distinct stable poses (start facet, goal facet) of
     /// [`Stability::matrix_facets`], by start then goal: the order of the grasp and plan
     /// matrices.
-    pub fn ordered_pairs(&self) -> Vec<(usize, usize)> {
+    pub fn ordered_pairs(&self) -> Vec<(FacetId, FacetId)> {
         Self::pairs_of(&self.matrix_facets())
     }
 
@@ -358,7 +367,7 @@ impl Stability {
     /// [`Stability::ordered_pairs`] with `start` and `goal` added when they are marginal (a
     /// marginal pose may be where the block is, or where the user asked it to go, but is never an
     /// intermediate hop unless `include_marginal` is set).
-    pub fn route_pairs(&self, start: usize, goal: usize) -> Vec<(usize, usize)> {
+    pub fn route_pairs(&self, start: FacetId, goal: FacetId) -> Vec<(FacetId, FacetId)> {
         let mut facets = self.matrix_facets();
         for f in [start, goal] {
             if !facets.contains(&f) {
@@ -371,20 +380,20 @@ impl Stability {
 
     /// The pose a block is shown resting in when none is named: the first (by facet id) that is
     /// not marginal, else the first.
-    pub fn default_start(&self) -> usize {
+    pub fn default_start(&self) -> FacetId {
         self.poses
             .iter()
             .find(|p| !p.marginal)
             .or(self.poses.first())
-            .map_or(0, |p| p.facet)
+            .map_or(FacetId(0), |p| p.facet)
     }
 
     /// Whether stable facet `facet` is a marginal pose (false for an unstable facet).
-    pub fn is_marginal(&self, facet: usize) -> bool {
+    pub fn is_marginal(&self, facet: FacetId) -> bool {
         self.pose_by_facet(facet).is_some_and(|p| p.marginal)
     }
 
-    fn pairs_of(facets: &[usize]) -> Vec<(usize, usize)> {
+    fn pairs_of(facets: &[FacetId]) -> Vec<(FacetId, FacetId)> {
         facets
             .iter()
             .flat_map(|&s| {
@@ -417,8 +426,8 @@ pub fn rest_transform(n: &Vector3, com: &Point3, height: Real) -> Isometry3 {
 /// The spherical polygon of a union of facets (the members of a capture region).
 fn region_polygon(
     block: &Block,
-    members: &[usize],
-    own: usize,
+    members: &[FacetId],
+    own: FacetId,
     solid_angle: Real,
     facets: &[FacetStability],
 ) -> SphericalPolygon {
@@ -449,7 +458,7 @@ fn region_polygon(
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PoseSpec {
     /// A facet id.
-    Facet(usize),
+    Facet(FacetId),
     /// A direction (not necessarily unit).
     Direction(Vector3),
 }
@@ -473,9 +482,9 @@ pub enum PoseError {
     #[error("facet {facet} is not a stable pose: a block put down on it topples onto facet {settles_on}")]
     Unstable {
         /// Requested facet.
-        facet: usize,
+        facet: FacetId,
         /// Where it ends up.
-        settles_on: usize,
+        settles_on: FacetId,
     },
     /// The block has no stable pose (cannot happen for a solid, whose lowest facet is stable;
     /// kept for a hand-built analysis).
@@ -487,9 +496,9 @@ pub enum PoseError {
         /// The direction.
         dir: Vector3,
         /// One candidate.
-        a: usize,
+        a: FacetId,
         /// The other.
-        b: usize,
+        b: FacetId,
     },
 }
 
@@ -498,7 +507,7 @@ impl std::str::FromStr for PoseSpec {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let t = s.trim();
         if let Ok(id) = t.parse::<usize>() {
-            return Ok(PoseSpec::Facet(id));
+            return Ok(PoseSpec::Facet(FacetId(id)));
         }
         let axis = |c: char| match c {
             'x' | 'X' => Some(Vector3::x()),
@@ -536,12 +545,12 @@ impl std::str::FromStr for PoseSpec {
 
 impl Stability {
     /// Resolves a pose name to a stable facet id.
-    pub fn resolve(&self, block: &Block, spec: &PoseSpec) -> Result<usize, PoseError> {
+    pub fn resolve(&self, block: &Block, spec: &PoseSpec) -> Result<FacetId, PoseError> {
         match *spec {
             PoseSpec::Facet(id) => {
-                if id >= block.facets.len() {
+                if id.0 >= block.facets.len() {
                     return Err(PoseError::NoFacet {
-                        id,
+                        id: id.0,
                         last: block.facets.len().saturating_sub(1),
                     });
                 }
@@ -563,7 +572,7 @@ impl Stability {
                 } else {
                     candidates
                 };
-                let mut ranked: Vec<(usize, Real)> = candidates
+                let mut ranked: Vec<(FacetId, Real)> = candidates
                     .iter()
                     .map(|&f| (f, block.facets[f].normal.dot(&d)))
                     .collect();

@@ -14,6 +14,7 @@ use crate::core::block::{
 };
 use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::gripper::Gripper;
+use crate::core::ids::FacetId;
 use crate::core::plan::{CostTerms, OptimReport, PivotPlan, RobustReport};
 use crate::core::playback::{HeldSample, Playback};
 use crate::core::robot::Robot;
@@ -149,9 +150,9 @@ pub struct PlanFile {
     /// Goal facet's outward normal (object frame).
     pub goal_face_normal: [f64; 3],
     /// Start and goal facet ids.
-    pub start_facet: usize,
+    pub start_facet: FacetId,
     /// See `start_facet`.
-    pub goal_facet: usize,
+    pub goal_facet: FacetId,
     /// How the grasp reaches the goal.
     pub strategy: crate::core::grasp::Strategy,
     /// Grasp axis direction in the world (unit).
@@ -200,7 +201,7 @@ pub struct PlanFile {
     pub action: ActionOptions,
     /// The stable facet the block is predicted to land on (the predicted outcome's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub landing_facet: Option<usize>,
+    pub landing_facet: Option<FacetId>,
     /// The block's predicted final rest pose, object frame to world: the touchdown pose tilted
     /// onto the landing facet (heading kept), COM at its rest height below the touchdown COM.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -582,8 +583,8 @@ impl PlanFile {
             message,
         };
         let v = |a: &[f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]);
-        let stable = |field: &str, f: usize| -> Result<(), PlanFileError> {
-            if f >= block.facets.len() {
+        let stable = |field: &str, f: FacetId| -> Result<(), PlanFileError> {
+            if f.0 >= block.facets.len() {
                 return Err(bad(format!(
                     "{field} {f} does not exist: the recorded part has facets 0 to {}",
                     block.facets.len() - 1
@@ -649,7 +650,7 @@ impl PlanFile {
     /// on the stable pose whose capture region holds the predicted down direction.
     pub fn playback(&self, block: &Block, stability: &Stability) -> Playback {
         let landing = match self.landing_facet {
-            Some(f) if f < block.facets.len() => f,
+            Some(f) if f.0 < block.facets.len() => f,
             _ => {
                 let down = self.predicted.outcome.down_direction;
                 stability.poses[stability.pose_containing(block, &down)].facet

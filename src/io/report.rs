@@ -6,6 +6,7 @@ use serde::Serialize;
 use crate::core::block::{Block, FacetEdge, MassSource};
 use crate::core::grasp::{Candidate, GraspOptions, PivotAnalysis};
 use crate::core::gripper::Gripper;
+use crate::core::ids::FacetId;
 use crate::core::stable::{Stability, StabilityOptions};
 use crate::core::{Point3, Real, Vector3};
 
@@ -83,7 +84,7 @@ pub struct BlockSummary {
 #[derive(Debug, Serialize)]
 pub struct FacetReport<'a> {
     /// Facet id.
-    pub id: usize,
+    pub id: FacetId,
     /// Outward unit normal.
     pub normal: Vector3,
     /// Area (m^2).
@@ -103,9 +104,9 @@ pub struct FacetReport<'a> {
     /// COM height when resting on it (m).
     pub com_height: Real,
     /// Next facet when toppling (unstable only).
-    pub topples_to: Option<usize>,
+    pub topples_to: Option<FacetId>,
     /// Stable facet it settles on.
-    pub settles_on: usize,
+    pub settles_on: FacetId,
     /// Solid angle of its own projection (sr).
     pub solid_angle: Real,
 }
@@ -114,7 +115,7 @@ pub struct FacetReport<'a> {
 #[derive(Debug, Serialize)]
 pub struct PoseReport {
     /// Stable facet id (poses are named by facet id).
-    pub facet: usize,
+    pub facet: FacetId,
     /// Down direction (facet normal).
     pub normal: Vector3,
     /// Drop probability.
@@ -134,11 +135,11 @@ pub struct PoseReport {
     /// Whether the pose is marginal (barrier below `stability_options.min_barrier`).
     pub marginal: bool,
     /// For a marginal pose, the pose that is not marginal it tips into (facet id).
-    pub tips_into: Option<usize>,
+    pub tips_into: Option<FacetId>,
     /// Drop probability with that of the marginal poses tipping into it (0 when marginal).
     pub basin_probability: Real,
     /// Facets in the capture region.
-    pub capture_facets: Vec<usize>,
+    pub capture_facets: Vec<FacetId>,
     /// Capture region boundary loops (unit vectors from the COM).
     pub region: Vec<Vec<Vector3>>,
     /// Rest pose, object frame to world: position (m).

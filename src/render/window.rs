@@ -8,6 +8,7 @@
 //! - space: play / pause a plan; left / right: scrub 50 ms; home: the start;
 //! - 1-4: iso, front, side, top; v: scene, sphere, both.
 
+use crate::core::ids::{FacetId, PoseIndex};
 use std::sync::Arc;
 
 use winit::application::ApplicationHandler;
@@ -36,9 +37,9 @@ pub struct ViewerSetup {
     /// The gripper (for grasps picked in the window).
     pub gripper: Gripper,
     /// Stable pose the block rests in.
-    pub pose: usize,
+    pub pose: PoseIndex,
     /// Goal facet.
-    pub goal: Option<usize>,
+    pub goal: Option<FacetId>,
     /// A plan to play.
     pub playback: Option<Playback>,
     /// Views shown.
@@ -65,7 +66,7 @@ struct Viewer {
     error: Option<RenderError>,
     camera: Camera,
     sphere_camera: Option<Camera>,
-    hover: Option<usize>,
+    hover: Option<FacetId>,
     candidates: Vec<Candidate>,
     grasp: Option<[Point3; 2]>,
     t: Real,
@@ -104,7 +105,7 @@ impl Viewer {
 
     /// The facet (scene view) or the stable pose's facet (sphere view) under the cursor, and
     /// whether it was the scene view.
-    fn pick(&self) -> Option<(usize, bool)> {
+    fn pick(&self) -> Option<(FacetId, bool)> {
         let b = &self.setup.builder;
         let size = self.size();
         let (i, local) = self.view_at(self.cursor)?;
@@ -127,7 +128,7 @@ impl Viewer {
         viewport_at(&viewports, p, self.size())
     }
 
-    fn set_goal(&mut self, goal: usize) {
+    fn set_goal(&mut self, goal: FacetId) {
         let b = &self.setup.builder;
         let start = b.stability().poses[self.setup.pose].facet;
         self.setup.goal = Some(goal);

@@ -5,6 +5,7 @@
 //! [`SceneBuilder`] prepares the long-lived geometry once per block; [`SceneBuilder::scene`]
 //! is cheap and runs every frame.
 
+use crate::core::ids::{FacetId, PoseIndex};
 use std::sync::Arc;
 
 use nalgebra::{Matrix4, Vector3 as V3};
@@ -75,11 +76,11 @@ impl ViewMode {
 #[derive(Debug, Clone)]
 pub struct SceneState<'a> {
     /// Stable pose (index into `Stability::poses`) the block rests in when no plan plays.
-    pub pose: usize,
+    pub pose: PoseIndex,
     /// Facet under the pointer.
-    pub hover: Option<usize>,
+    pub hover: Option<FacetId>,
     /// Goal facet.
-    pub goal: Option<usize>,
+    pub goal: Option<FacetId>,
     /// Candidate grasps to mark (object frame, at the rest pose).
     pub candidates: &'a [Candidate],
     /// A grasp's contacts (object frame) to draw the closed gripper on, at the rest pose.
@@ -110,12 +111,12 @@ pub struct SceneBuilder {
     cube: Arc<MeshGeometry>,
     ball: Arc<MeshGeometry>,
     /// Facet outlines (object frame), per facet: edge ends and the facet across.
-    outlines: Vec<Vec<(Point3, Point3, usize)>>,
+    outlines: Vec<Vec<(Point3, Point3, FacetId)>>,
     sphere: SphereContent,
 }
 
 /// The colour a facet is drawn in.
-pub fn facet_colour(stability: &Stability, facet: usize, colouring: FacetColouring) -> Srgba {
+pub fn facet_colour(stability: &Stability, facet: FacetId, colouring: FacetColouring) -> Srgba {
     match colouring {
         FacetColouring::ByPose => {
             let pose = stability.pose_of_facet(facet);
@@ -127,7 +128,7 @@ pub fn facet_colour(stability: &Stability, facet: usize, colouring: FacetColouri
                 palette::unstable_colour(pose)
             }
         }
-        FacetColouring::ById => id_colour(facet),
+        FacetColouring::ById => id_colour(facet.0),
     }
 }
 
@@ -162,7 +163,7 @@ fn v3(v: &Vector3) -> [f32; 3] {
 fn block_geometry(
     block: &Block,
     stability: &Stability,
-    facets: &[Option<usize>],
+    facets: &[Option<FacetId>],
     colouring: FacetColouring,
 ) -> Vec<MeshVertex> {
     let mut out = Vec::with_capacity(block.mesh.triangles.len() * 3);
@@ -186,7 +187,7 @@ fn block_geometry(
             n = -n;
         }
         let (colour, facet) = match facets[t] {
-            Some(f) => (facet_colour(stability, f, colouring), f as u32),
+            Some(f) => (facet_colour(stability, f, colouring), f.0 as u32),
             None => (Srgba::hex(0x9AA0A6), NO_FACET),
         };
         for p in [a, b, c] {
@@ -206,18 +207,18 @@ fn block_geometry(
 fn virtual_facets(
     block: &Block,
     stability: &Stability,
-    facets: &[Option<usize>],
+    facets: &[Option<FacetId>],
     colouring: FacetColouring,
 ) -> Vec<MeshVertex> {
     let mut on_mesh = vec![false; block.facets.len()];
     for &f in facets.iter().flatten() {
-        on_mesh[f] = true;
+        on_mesh[f.0] = true;
     }
     let hull = &block.hull;
     let mut out = Vec::new();
     for (t, tri) in hull.triangles.iter().enumerate() {
         let f = hull.facet_of[t];
-        if on_mesh[f] {
+        if on_mesh[f.0] {
             continue;
         }
         let colour = facet_colour(stability, f, colouring);
@@ -227,7 +228,7 @@ fn virtual_facets(
                 position: f3(&hull.vertices[i as usize]),
                 normal: v3(&n),
                 colour,
-                facet: f as u32,
+                facet: f.0 as u32,
             });
         }
     }
@@ -368,7 +369,7 @@ impl SceneBuilder {
     }
 
     /// A camera framing the block resting in `pose` from a named view.
-    pub fn camera(&self, view: NamedView, pose: usize) -> Camera {
+    pub fn camera(&self, view: NamedView, pose: PoseIndex) -> Camera {
         let rest = self.stability.poses[pose].rest;
         let c = rest * self.block.com();
         // Aim a little above the COM so a gripper above the part stays in view.
@@ -430,7 +431,7 @@ impl SceneBuilder {
             FacetColouring::ById => self.by_id.clone(),
         };
         MeshInstance {
-            hover: state.hover.map(|f| f as u32),
+            hover: state.hover.map(|f| f.0 as u32),
             ..MeshInstance::new(geometry, to_matrix(pose))
         }
     }
@@ -490,13 +491,13 @@ impl SceneBuilder {
         if !virtual_facets.vertices.is_empty() {
             view.meshes.push(MeshInstance {
                 tint: palette::WHITE.with_alpha(VIRTUAL_FACET_ALPHA),
-                hover: state.hover.map(|f| f as u32),
+                hover: state.hover.map(|f| f.0 as u32),
                 ..MeshInstance::new(virtual_facets.clone(), to_matrix(&pose))
             });
         }
         // Outlines: every edge once in the outline colour, except that the hovered facet's
         // edges are drawn white and the goal's in the goal colour.
-        let highlighted = |f: usize| Some(f) == state.goal || Some(f) == state.hover;
+        let highlighted = |f: FacetId| Some(f) == state.goal || Some(f) == state.hover;
         // A curved part has hundreds of small facets: lighter, thinner outlines keep its
         // colours readable.
         let (plain, plain_width) = if self.block.facets.len() > MANY_FACETS {
@@ -505,6 +506,7 @@ impl SceneBuilder {
             (palette::OUTLINE, 1.5)
         };
         for (f, segs) in self.outlines.iter().enumerate() {
+            let f = FacetId(f);
             let (colour, width) = if Some(f) == state.goal {
                 (palette::GOAL, 3.5)
             } else if Some(f) == state.hover {
@@ -650,8 +652,8 @@ pub fn grasp_overlay(
     block: &Block,
     stability: &Stability,
     gripper: &Gripper,
-    start: usize,
-    goal: usize,
+    start: FacetId,
+    goal: FacetId,
 ) -> (Vec<Candidate>, Option<[Point3; 2]>) {
     if start == goal || stability.pose_by_facet(goal).is_none() {
         return (Vec::new(), None);

@@ -3,6 +3,7 @@
 //! Colours are sRGB bytes; the renderer converts them to linear light.
 
 use crate::core::grasp::Check;
+use crate::core::ids::PoseIndex;
 
 /// An sRGB colour with straight alpha.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -75,7 +76,8 @@ const POSES: [u32; 10] = [
 ];
 
 /// The colour of stable pose `i` (the pose's index in `Stability::poses`).
-pub fn pose_colour(i: usize) -> Srgba {
+pub fn pose_colour(pose: PoseIndex) -> Srgba {
+    let i = pose.0;
     let base = Srgba::hex(POSES[i % POSES.len()]);
     match (i / POSES.len()) % 3 {
         0 => base,
@@ -89,7 +91,7 @@ pub fn pose_colour(i: usize) -> Srgba {
 pub const UNSTABLE_TINT: f32 = 0.45;
 
 /// The colour of an unstable facet that settles on pose `i`.
-pub fn unstable_colour(i: usize) -> Srgba {
+pub fn unstable_colour(i: PoseIndex) -> Srgba {
     pose_colour(i).mix(WHITE, UNSTABLE_TINT)
 }
 
@@ -102,7 +104,7 @@ pub const MARGINAL_TINT: f32 = 0.75;
 pub const MARGINAL_GREY: Srgba = Srgba::hex(0xA8ACB0);
 
 /// The colour of marginal pose `i`'s facet (`stable`) or of a facet that topples into it.
-pub fn marginal_colour(i: usize, stable: bool) -> Srgba {
+pub fn marginal_colour(i: PoseIndex, stable: bool) -> Srgba {
     let c = pose_colour(i).mix(MARGINAL_GREY, MARGINAL_TINT);
     if stable {
         c
@@ -186,7 +188,10 @@ mod tests {
     fn first_poses_are_distinct() {
         for i in 0..10 {
             for j in i + 1..10 {
-                assert!(pose_colour(i).distance(pose_colour(j)) > 30, "{i} {j}");
+                assert!(
+                    pose_colour(PoseIndex(i)).distance(pose_colour(PoseIndex(j))) > 30,
+                    "{i} {j}"
+                );
             }
         }
     }

@@ -2,6 +2,7 @@
 //! The same camera code that draws gives the ray; the block is hit as its convex hull
 //! (parry3d), the sphere as the unit sphere.
 
+use crate::core::ids::FacetId;
 use parry3d_f64::query::{Ray, RayCast};
 
 use super::camera::Camera;
@@ -37,7 +38,7 @@ pub fn pick_facet(
     camera: &Camera,
     pixel: [Real; 2],
     size: [u32; 2],
-) -> Option<(usize, Real)> {
+) -> Option<(FacetId, Real)> {
     let shape = block.hull_shape()?;
     let (o, d) = camera.ray(pixel, size);
     let inv = pose.inverse();

@@ -3,6 +3,7 @@
 //! into (unstable facets shaded toward white), facet outlines, capture-region outlines (the
 //! core's loops) and the goal region's outline.
 
+use crate::core::ids::PoseIndex;
 use std::sync::Arc;
 
 use nalgebra::Matrix4;
@@ -80,7 +81,7 @@ impl SphereContent {
                     position: f,
                     normal: f,
                     colour,
-                    facet: facet as u32,
+                    facet: facet.0 as u32,
                 });
             };
             for i in 0..n {
@@ -140,7 +141,12 @@ impl SphereContent {
     /// Adds the sphere's fill and outlines to a view; the goal pose's region is outlined in
     /// the goal colour, the hovered pose's in white. A boundary shared by two regions is drawn
     /// once.
-    pub fn fill(&self, view: &mut View, goal_pose: Option<usize>, hover_pose: Option<usize>) {
+    pub fn fill(
+        &self,
+        view: &mut View,
+        goal_pose: Option<PoseIndex>,
+        hover_pose: Option<PoseIndex>,
+    ) {
         view.meshes
             .push(MeshInstance::new(self.fill.clone(), Matrix4::identity()));
         let mut line = |a: &Vector3, b: &Vector3, colour: Srgba, width: f32| {
@@ -166,7 +172,9 @@ impl SphereContent {
         };
         let mut drawn = std::collections::HashSet::new();
         let order = goal_pose.into_iter().chain(hover_pose).chain(
-            (0..self.region_arcs.len()).filter(|p| Some(*p) != goal_pose && Some(*p) != hover_pose),
+            (0..self.region_arcs.len())
+                .map(PoseIndex)
+                .filter(|p| Some(*p) != goal_pose && Some(*p) != hover_pose),
         );
         for p in order {
             let (colour, width) = if Some(p) == goal_pose {
@@ -176,7 +184,7 @@ impl SphereContent {
             } else {
                 (palette::OUTLINE, 2.0)
             };
-            for (a, b) in &self.region_arcs[p] {
+            for (a, b) in &self.region_arcs[p.0] {
                 if drawn.insert(key(a, b)) {
                     line(a, b, colour, width);
                 }

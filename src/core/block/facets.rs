@@ -7,13 +7,14 @@ use serde::Serialize;
 
 use super::hull::Hull;
 use super::{plane_basis, triangle_normal};
+use crate::core::ids::FacetId;
 use crate::core::{Point3, Real, Vector3};
 
 /// One edge of a facet polygon: from `Facet::vertices[i]` to `Facet::vertices[i+1]`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FacetEdge {
     /// The facet across this edge.
-    pub neighbor: usize,
+    pub neighbor: FacetId,
     /// Edge length (m).
     pub length: Real,
 }
@@ -22,7 +23,7 @@ pub struct FacetEdge {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Facet {
     /// Deterministic facet id (index into `Block::facets`).
-    pub id: usize,
+    pub id: FacetId,
     /// Unit outward normal (object frame).
     pub normal: Vector3,
     /// Plane offset: `normal . x = offset`.
@@ -291,14 +292,14 @@ pub(super) fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
         new_id[old] = new;
     }
     for t in 0..nt {
-        hull.facet_of[t] = new_id[owner[t]];
+        hull.facet_of[t] = FacetId(new_id[owner[t]]);
     }
 
     idx.iter()
         .enumerate()
         .map(|(id, &old)| {
             let r = &raws[old];
-            let (boundary, corners, neighbors) = facet_boundary(hull, &r.triangles, id);
+            let (boundary, corners, neighbors) = facet_boundary(hull, &r.triangles, FacetId(id));
             let project =
                 |p: &Point3| -> Point3 { p - r.normal * (r.normal.dot(&p.coords) - r.offset) };
             let vertices: Vec<Point3> = corners
@@ -313,7 +314,7 @@ pub(super) fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
                 })
                 .collect();
             Facet {
-                id,
+                id: FacetId(id),
                 normal: r.normal,
                 offset: r.offset,
                 area: r.area,
@@ -336,7 +337,7 @@ fn tri_centroid(hull: &Hull, t: usize) -> Vector3 {
 /// The boundary loop of a set of hull triangles belonging to facet `id` (the longest loop if
 /// there are several), its corners (vertices where the neighbouring facet changes) and the
 /// neighbour facet along each corner-to-corner edge.
-fn facet_boundary(hull: &Hull, tris: &[u32], id: usize) -> (Vec<u32>, Vec<u32>, Vec<usize>) {
+fn facet_boundary(hull: &Hull, tris: &[u32], id: FacetId) -> (Vec<u32>, Vec<u32>, Vec<FacetId>) {
     let loops = boundary_loops(hull, tris, |t| hull.facet_of[t] == id);
     let lp = loops
         .into_iter()
@@ -370,8 +371,8 @@ pub(crate) fn boundary_loops(
     hull: &Hull,
     tris: &[u32],
     member: impl Fn(usize) -> bool,
-) -> Vec<Vec<(u32, usize)>> {
-    let mut next: HashMap<u32, Vec<(u32, usize)>> = HashMap::new();
+) -> Vec<Vec<(u32, FacetId)>> {
+    let mut next: HashMap<u32, Vec<(u32, FacetId)>> = HashMap::new();
     for &t in tris {
         let t = t as usize;
         let tri = hull.triangles[t];

@@ -3,6 +3,7 @@
 
 use super::mesh_repair::edge_adjacency;
 use super::{bounds, triangle_normal, BlockError};
+use crate::core::ids::FacetId;
 use crate::core::{Point3, Real, Vector3};
 
 /// The convex hull: outward triangles with their planes and adjacency.
@@ -19,7 +20,7 @@ pub struct Hull {
     /// For triangle t and edge i (from vertex i to vertex i+1), the triangle across it.
     pub adjacent: Vec<[u32; 3]>,
     /// Which facet each triangle belongs to.
-    pub facet_of: Vec<usize>,
+    pub facet_of: Vec<FacetId>,
 }
 
 impl Hull {
@@ -147,6 +148,6 @@ pub(super) fn build_hull(vertices: Vec<Point3>, mut triangles: Vec<[u32; 3]>) ->
         normals,
         offsets,
         adjacent,
-        facet_of: vec![0; n],
+        facet_of: vec![FacetId(0); n],
     }
 }

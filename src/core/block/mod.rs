@@ -30,6 +30,7 @@ use parry3d_f64::shape::{ConvexPolyhedron, FeatureId, TriMesh};
 use serde::Serialize;
 use thiserror::Error;
 
+use super::ids::FacetId;
 use super::{Matrix3, Point3, Real, Vector3};
 
 mod facets;
@@ -405,7 +406,7 @@ impl Block {
     }
 
     /// The facet through which the ray from the COM along `dir` leaves the hull.
-    pub fn facet_in_direction(&self, dir: &Vector3) -> usize {
+    pub fn facet_in_direction(&self, dir: &Vector3) -> FacetId {
         let (t, _) = self.exit_triangle(&self.mass.com, dir);
         self.hull.facet_of[t]
     }
@@ -416,20 +417,20 @@ impl Block {
     /// triangle can only be in a neighbouring facet when the exit point is that near an edge).
     pub fn exit_triangle(&self, origin: &Point3, dir: &Vector3) -> (usize, Real) {
         let d = dir.normalize();
-        let mut best_f = (usize::MAX, Real::INFINITY);
+        let mut best_f = (None, Real::INFINITY);
         for f in &self.facets {
             let nd = f.normal.dot(&d);
             if nd > 1e-15 {
                 let s = (f.offset - f.normal.dot(&origin.coords)) / nd;
                 if s < best_f.1 {
-                    best_f = (f.id, s);
+                    best_f = (Some(f.id), s);
                 }
             }
         }
-        if best_f.0 == usize::MAX {
+        let Some(first) = best_f.0 else {
             return self.hull.exit_triangle(origin, dir);
-        }
-        let facet = &self.facets[best_f.0];
+        };
+        let facet = &self.facets[first];
         let mut best = (usize::MAX, Real::INFINITY);
         let near = std::iter::once(facet.id).chain(facet.edges.iter().map(|e| e.neighbor));
         for f in near {
@@ -452,7 +453,8 @@ impl Block {
     }
 
     /// Casts a ray against the part's real surface (the mesh, not the hull). Returns the hit
-    /// point, the distance along the unit direction and the hit triangle's outward normal.
+    /// point, the distance along the unit direction, the hit triangle's outward normal and the
+    /// hit triangle (an index into `mesh.triangles`; never a sliver).
     pub fn cast_surface(
         &self,
         origin: &Point3,
@@ -496,7 +498,7 @@ impl Block {
     /// concavity): the facet of the hull triangle through which the ray from the COM to the
     /// triangle's centroid leaves the hull, when the centroid lies on that hull triangle's plane
     /// within the (absolute) facet tolerance. For a convex part every triangle has a facet.
-    pub fn mesh_triangle_facets(&self) -> Vec<Option<usize>> {
+    pub fn mesh_triangle_facets(&self) -> Vec<Option<FacetId>> {
         let tol = self.facet_tolerance;
         let com = self.com();
         self.mesh
@@ -517,10 +519,10 @@ impl Block {
             .collect()
     }
 
-    /// Facets sorted by how close their outward normal is to `dir` (most aligned first).
-    pub fn facet_nearest_normal(&self, dir: &Vector3) -> usize {
+    /// The facet whose outward normal is nearest to `dir` (the most aligned).
+    pub fn facet_nearest_normal(&self, dir: &Vector3) -> FacetId {
         let d = dir.normalize();
-        let mut best = (0usize, Real::NEG_INFINITY);
+        let mut best = (FacetId(0), Real::NEG_INFINITY);
         for f in &self.facets {
             let c = f.normal.dot(&d);
             if c > best.1 {

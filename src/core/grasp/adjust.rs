@@ -7,8 +7,8 @@ impl GraspPlanner<'_> {
     /// Evaluates a strategy: ideal grasp, checks and adjustments.
     pub fn evaluate(
         &self,
-        start: usize,
-        goal: usize,
+        start: FacetId,
+        goal: FacetId,
         strategy: Strategy,
         rot: &PivotRotation,
     ) -> GraspReport {

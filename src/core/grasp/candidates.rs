@@ -5,7 +5,12 @@ use super::*;
 impl GraspPlanner<'_> {
     /// Candidate grasps on a grid over the block's cross-section perpendicular to the axis of an
     /// option, each evaluated without adjustment.
-    pub fn candidates(&self, start: usize, goal: usize, report: &GraspReport) -> Vec<Candidate> {
+    pub fn candidates(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        report: &GraspReport,
+    ) -> Vec<Candidate> {
         let fr = self.frame(start, goal, report.strategy, &report.rotation);
         let c = self.block.com();
         let (mut lo1, mut hi1, mut lo2, mut hi2) = (

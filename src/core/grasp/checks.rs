@@ -232,7 +232,7 @@ impl GraspPlanner<'_> {
         )
     }
 
-    pub(super) fn capture(&self, fr: &Frame, q: &Point3) -> (CheckResult, Vector3, usize, Real) {
+    pub(super) fn capture(&self, fr: &Frame, q: &Point3) -> (CheckResult, Vector3, FacetId, Real) {
         let c = self.block.com();
         let arm = c - q;
         let arm = arm - fr.n * fr.n.dot(&arm);

@@ -45,6 +45,7 @@ use serde::Serialize;
 
 use super::block::Block;
 use super::gripper::Gripper;
+use super::ids::{FacetId, PoseIndex};
 use super::sphere::angle_between;
 use super::stable::Stability;
 use super::{Point3, Real, Vector3};
@@ -201,7 +202,7 @@ pub struct Grasp {
     /// Direction that points down once the block hangs from the grasp (unit, object frame).
     pub hanging_direction: Vector3,
     /// Stable pose (facet id) whose capture region contains the hanging direction.
-    pub hanging_pose: usize,
+    pub hanging_pose: FacetId,
     /// Signed angular margin of the hanging direction in the target region (rad).
     pub capture_margin: Real,
     /// The contacts with their figures.
@@ -229,7 +230,7 @@ pub enum Strategy {
     /// must carry the block on to the goal.
     ViaIntermediate {
         /// The intermediate stable facet.
-        via: usize,
+        via: FacetId,
     },
     /// 180 degrees: grasp axis below the COM; lifted, the block falls over to goal-side down by
     /// gravity alone (the palm must clear it). `side` is +1 or -1: which way it falls.
@@ -247,7 +248,7 @@ pub struct GraspReport {
     /// The rotation this grasp is evaluated for (axis and total angle, start to goal).
     pub rotation: PivotRotation,
     /// Pose (facet id) the moment arm must point into (goal, or the intermediate).
-    pub target_pose: usize,
+    pub target_pose: FacetId,
     /// Whether a dynamic arm motion is needed after the grasp.
     pub needs_dynamics: bool,
     /// The ideal grasp line point before any adjustment.
@@ -302,9 +303,9 @@ impl Candidate {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PivotAnalysis {
     /// Start stable facet.
-    pub start: usize,
+    pub start: FacetId,
     /// Goal stable facet.
-    pub goal: usize,
+    pub goal: FacetId,
     /// Angle between the down directions (rad).
     pub angle: Real,
     /// The start and goal facets are opposite (180 degrees, axis undefined).
@@ -351,7 +352,7 @@ impl<'a> GraspPlanner<'a> {
     }
 
     /// The rotation taking start facet down to goal facet down, or None for opposite facets.
-    pub fn rotation(&self, start: usize, goal: usize) -> Option<PivotRotation> {
+    pub fn rotation(&self, start: FacetId, goal: FacetId) -> Option<PivotRotation> {
         let ns = self.block.facets[start].normal;
         let ng = self.block.facets[goal].normal;
         let axis = ng.cross(&ns);
@@ -367,7 +368,7 @@ impl<'a> GraspPlanner<'a> {
         })
     }
 
-    fn start_rest(&self, start: usize) -> nalgebra::Isometry3<Real> {
+    fn start_rest(&self, start: FacetId) -> nalgebra::Isometry3<Real> {
         self.stability
             .pose_by_facet(start)
             .map(|p| p.rest)
@@ -379,7 +380,7 @@ impl<'a> GraspPlanner<'a> {
     }
 
     /// Analyses the pivot from stable facet `start` to stable facet `goal`.
-    pub fn analyze(&self, start: usize, goal: usize) -> PivotAnalysis {
+    pub fn analyze(&self, start: FacetId, goal: FacetId) -> PivotAnalysis {
         let ns = self.block.facets[start].normal;
         let ng = self.block.facets[goal].normal;
         let angle = angle_between(&ns, &ng);
@@ -389,7 +390,7 @@ impl<'a> GraspPlanner<'a> {
             options.push(self.evaluate(start, goal, Strategy::Direct, &rot));
         } else {
             // Intermediates: stable facets not parallel to the start, most perpendicular first.
-            let mut via: Vec<usize> = self
+            let mut via: Vec<FacetId> = self
                 .stability
                 .poses
                 .iter()

@@ -12,7 +12,7 @@ pub(super) struct Frame {
     /// Start rest transform rotation (object to world).
     pub(super) rest: UnitQuaternion<Real>,
     pub(super) rest_t: Vector3,
-    pub(super) target_pose: usize,
+    pub(super) target_pose: FacetId,
     /// Signed sweep angle (rad) about the world axis R n, start to goal.
     pub(super) sweep: Real,
 }
@@ -20,8 +20,8 @@ pub(super) struct Frame {
 impl GraspPlanner<'_> {
     pub(super) fn frame(
         &self,
-        start: usize,
-        goal: usize,
+        start: FacetId,
+        goal: FacetId,
         strategy: Strategy,
         rot: &PivotRotation,
     ) -> Frame {
@@ -111,7 +111,7 @@ impl GraspPlanner<'_> {
         }
     }
 
-    pub(super) fn stability_index(&self, facet: usize) -> usize {
+    pub(super) fn stability_index(&self, facet: FacetId) -> PoseIndex {
         self.stability.pose_of_facet(facet)
     }
 
