@@ -834,7 +834,7 @@ fn format_analysis(
     );
     for p in stability.poses.iter().filter(|p| !p.marginal) {
         println!(
-            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  {:?}{}",
+            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  [{}]{}",
             p.facet,
             p.probability,
             p.region.solid_angle,
@@ -842,7 +842,11 @@ fn format_analysis(
             p.com_height * 1e3,
             p.barrier * 1e3,
             p.barrier_fraction * 100.0,
-            p.capture_facets,
+            p.capture_facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             if marginal > 0 {
                 format!(
                     " (with the marginal poses tipping into it: {:.4})",
