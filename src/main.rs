@@ -922,10 +922,7 @@ fn format_analysis(
             None => {
                 let mut reasons: Vec<String> = Vec::new();
                 for o in &p.options {
-                    let failing = o
-                        .checks
-                        .iter()
-                        .filter(|c| !c.passed && !c.detail.starts_with("not evaluated"));
+                    let failing = o.checks.iter().filter(|c| c.evaluated && !c.passed);
                     for c in failing {
                         let r = format!("{}: {}", c.check.name(), c.detail);
                         if !reasons.contains(&r) {

@@ -30,6 +30,9 @@ pub enum ActionError {
     /// The grasp option has no grasp (it failed its checks).
     #[error("the grasp option has no contacts: {0}")]
     NoGrasp(String),
+    /// The start facet is not a stable pose.
+    #[error("facet {0} is not a stable pose")]
+    NotStable(FacetId),
     /// The trajectory's numbers are unusable.
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
@@ -297,7 +300,7 @@ impl PivotSetup {
         let rest = stability
             .pose_by_facet(start)
             .map(|p| p.rest)
-            .ok_or_else(|| ActionError::NoGrasp(format!("facet {start} is not a stable pose")))?;
+            .ok_or(ActionError::NotStable(start))?;
         let n = g.axis;
         let w = rest.rotation * n;
         let e_x = Vector3::z().cross(&w).normalize();
@@ -431,19 +434,42 @@ impl PathParams {
     }
 }
 
-/// Simulates an action: pivot path, set-down, release, fall, outcome.
-#[allow(clippy::too_many_arguments)]
+/// Everything an action simulation is run in: the pivot's planar model, the part and its
+/// poses, the arm, the gripper, the model parameters and the action options.
+#[derive(Debug, Clone, Copy)]
+pub struct ActionContext<'a> {
+    /// The planar model of the grasp.
+    pub setup: &'a PivotSetup,
+    /// The part.
+    pub block: &'a Block,
+    /// Its stable poses.
+    pub stability: &'a Stability,
+    /// The arm's limits.
+    pub robot: &'a Robot,
+    /// The gripper.
+    pub gripper: &'a Gripper,
+    /// Model parameters.
+    pub dynamics: &'a DynamicsParams,
+    /// Action options.
+    pub options: &'a ActionOptions,
+}
+
+/// Simulates an action along `path` under model error `error`: pivot path, set-down, release,
+/// fall, outcome.
 pub fn simulate(
-    setup: &PivotSetup,
-    block: &Block,
-    stability: &Stability,
-    robot: &Robot,
-    gripper: &Gripper,
-    dynamics: &DynamicsParams,
-    options: &ActionOptions,
+    context: &ActionContext<'_>,
     path: &PathParams,
     error: &Perturbation,
 ) -> Result<ActionRun, ActionError> {
+    let ActionContext {
+        setup,
+        block,
+        stability,
+        robot,
+        gripper,
+        dynamics,
+        options,
+    } = *context;
     // Apply model errors to a copy of the planar body: a COM or grasp shift moves the axis
     // relative to the body.
     let mut body = setup.body.clone();

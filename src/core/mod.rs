@@ -7,6 +7,7 @@ pub mod block;
 pub mod dynamics;
 pub mod grasp;
 pub mod gripper;
+pub mod hooks;
 pub mod ids;
 pub mod optimize;
 pub mod plan;

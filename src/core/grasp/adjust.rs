@@ -190,6 +190,7 @@ impl GraspPlanner<'_> {
                 };
                 let na = |check: Check| CheckResult {
                     check,
+                    evaluated: false,
                     passed: false,
                     value: Real::NAN,
                     limit: Real::NAN,

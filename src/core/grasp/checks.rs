@@ -12,6 +12,7 @@ impl GraspPlanner<'_> {
         match contacts {
             Err(e) => CheckResult {
                 check: Check::Dimensions,
+                evaluated: true,
                 passed: false,
                 value: Real::NAN,
                 limit,
@@ -23,6 +24,7 @@ impl GraspPlanner<'_> {
                 if c1.tilt > tol || c2.tilt > tol {
                     CheckResult {
                         check: Check::Dimensions,
+                        evaluated: true,
                         passed: false,
                         value: width,
                         limit,
@@ -36,6 +38,7 @@ impl GraspPlanner<'_> {
                 } else if width > limit {
                     CheckResult {
                         check: Check::Dimensions,
+                        evaluated: true,
                         passed: false,
                         value: width,
                         limit,
@@ -48,6 +51,7 @@ impl GraspPlanner<'_> {
                 } else {
                     CheckResult {
                         check: Check::Dimensions,
+                        evaluated: true,
                         passed: true,
                         value: width,
                         limit,
@@ -67,6 +71,7 @@ impl GraspPlanner<'_> {
         let value = contacts[0].edge_distance.min(contacts[1].edge_distance);
         CheckResult {
             check: Check::Slip,
+            evaluated: true,
             passed: value >= limit,
             value,
             limit,
@@ -96,6 +101,7 @@ impl GraspPlanner<'_> {
         let limit = self.options.table_clearance;
         CheckResult {
             check: Check::Table,
+            evaluated: true,
             passed: lowest >= limit,
             value: lowest,
             limit,
@@ -209,6 +215,7 @@ impl GraspPlanner<'_> {
         (
             CheckResult {
                 check: Check::Rotation,
+                evaluated: true,
                 passed: value >= limit,
                 value,
                 limit,
@@ -242,6 +249,7 @@ impl GraspPlanner<'_> {
             return (
                 CheckResult {
                     check: Check::Capture,
+                    evaluated: true,
                     passed: false,
                     value: Real::NAN,
                     limit,
@@ -264,6 +272,7 @@ impl GraspPlanner<'_> {
         (
             CheckResult {
                 check: Check::Capture,
+                evaluated: true,
                 passed: pose == target && margin > 0.0,
                 value: margin,
                 limit,

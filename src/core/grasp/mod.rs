@@ -141,6 +141,8 @@ impl Check {
 pub struct CheckResult {
     /// Which check.
     pub check: Check,
+    /// Whether the check could be evaluated (false when the grasp has no usable contacts).
+    pub evaluated: bool,
     /// Whether it passed (false also when it could not be evaluated).
     pub passed: bool,
     /// The measured figure: lowest gripper height (table, m), guaranteed clearance to the palm and

@@ -1,0 +1,260 @@
+//! Planning a pivot (paper sections VI-VII): choose the grasp, initialise the arm path with the
+//! quasi-static straight lift, optimise waypoints and segment speeds, predict the outcome, and
+//! measure robustness over sampled model errors.
+//!
+//! Cost (paper eq. 7, plus a time term): `U = alpha |dphi| + beta |omega| + gamma L + delta T`
+//! with `dphi` the angle error and `omega` the rate of the object's final pose, taken when it
+//! touches down after the release (the block keeps swinging after a lift, so the release alone
+//! does not tell where it lands), `L` the pivot path length and
+//! `T` the release time; penalties are added for a jammed block, fingers nearer the table than
+//! the clearance, and a grip that slips. Several starts are optimised (the straight lift at two
+//! speeds, and for dynamic pivots "lift quickly then jerk backwards and down" both ways); the
+//! cheapest wins.
+//!
+//! Robustness: the plan is re-simulated under a fixed, deterministic set of model errors (a
+//! Halton sequence over: damping x0.5-1.5, Coulomb torque 0 to `max_coulomb`, COM +-2 mm and
+//! grasp placement +-1.5 mm in the plane, release instant +-50 ms, controller acceleration
+//! +-30%, every other sample on the jerk-limited time law, table friction 0.3-1.0); the success
+//! fraction is reported over the first `robust_report_samples`. The robust objective adds the
+//! weighted mean shortfall of the capture margin below `required_margin` over `robust_samples`
+//! further samples (distinct from the report's, so the report is not trained on); it runs as a
+//! compass search from the nominal optimum, by default when it fits the simulation budget.
+//!
+//! Files: `pivot` (one pivot: grasp, problem, starts, stages, report), `samples` (the model-error
+//! samples), `matrix` (the plan matrix, sequences and the [`Planner`] the app and the CLI use);
+//! this file holds the options and the plan's types.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::action::{ActionError, ActionOptions, ActionRun, PathParams, PivotSetup};
+use super::dynamics::DynamicsParams;
+use super::grasp::{GraspOptions, GraspReport};
+use super::ids::FacetId;
+use super::optimize::{OptimOptions, StopReason};
+use super::Real;
+
+mod matrix;
+mod pivot;
+mod samples;
+
+pub use matrix::{
+    plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, MatrixEntry, Planner, Route,
+};
+pub use samples::perturbations;
+
+/// Errors planning a pivot.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// Start or goal is not a stable pose.
+    #[error("facet {0} is not a stable pose")]
+    NotStable(FacetId),
+    /// Start and goal are the same.
+    #[error("start and goal are the same stable pose (facet {0}): nothing to pivot")]
+    SamePose(FacetId),
+    /// No feasible grasp.
+    #[error("no feasible pivot grasp from facet {start} to facet {goal}: {reasons}")]
+    NoGrasp {
+        /// Start facet.
+        start: FacetId,
+        /// Goal facet.
+        goal: FacetId,
+        /// Why each option failed.
+        reasons: String,
+    },
+    /// The action could not be simulated.
+    #[error(transparent)]
+    Action(#[from] ActionError),
+    /// The call was cancelled through its hooks.
+    #[error("planning was cancelled")]
+    Cancelled,
+}
+
+/// When the planner optimises the robust objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobustMode {
+    /// When the robust stage fits the simulation budget after the nominal stage (decided by
+    /// count, so output is deterministic).
+    Auto,
+    /// Always.
+    Always,
+    /// Never: the nominal objective only.
+    Never,
+}
+
+/// Cost weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Weights {
+    /// Per radian of angle error at touchdown.
+    pub alpha: Real,
+    /// Per rad/s of rate at touchdown.
+    pub beta: Real,
+    /// Per metre of path.
+    pub gamma: Real,
+    /// Per second of action (to release).
+    pub delta: Real,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self {
+            alpha: 1.0,
+            beta: 0.1,
+            gamma: 0.5,
+            delta: 0.05,
+        }
+    }
+}
+
+/// Planner options.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct PlanOptions {
+    /// Waypoints including the start (the paper uses about five).
+    pub waypoints: usize,
+    /// Cost weights.
+    pub weights: Weights,
+    /// Optimiser options.
+    pub optim: OptimOptions,
+    /// Action options.
+    pub action: ActionOptions,
+    /// Grasp check options.
+    pub grasp: GraspOptions,
+    /// Model parameters of the nominal plan.
+    pub dynamics: DynamicsParams,
+    /// Samples of the robustness report.
+    pub robust_report_samples: usize,
+    /// When to optimise the robust objective.
+    pub robust: RobustMode,
+    /// Model-error samples in the robust objective (distinct from the report's samples).
+    pub robust_samples: usize,
+    /// Cost evaluations of the robust stage (each simulates `1 + robust_samples` actions).
+    pub robust_evaluations: usize,
+    /// Weight of the robust term (per radian of margin shortfall, averaged over samples).
+    pub robust_weight: Real,
+    /// Capture margin the robust term asks of every sample (rad). Default 10 degrees.
+    pub required_margin: Real,
+    /// Simulations a plan may use; `RobustMode::Auto` runs the robust stage only if it fits.
+    pub simulation_budget: usize,
+    /// Largest Coulomb fingertip torque sampled (N m).
+    pub max_coulomb: Real,
+    /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
+    /// long or the short axis of a 180-degree pivot.
+    #[serde(skip)]
+    pub axis: Option<super::Vector3>,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            waypoints: 5,
+            weights: Weights::default(),
+            optim: OptimOptions::default(),
+            action: ActionOptions::default(),
+            grasp: GraspOptions::default(),
+            dynamics: DynamicsParams {
+                step: 1e-3,
+                ..DynamicsParams::default()
+            },
+            robust_report_samples: 32,
+            robust: RobustMode::Auto,
+            robust_samples: 8,
+            robust_evaluations: 120,
+            robust_weight: 2.0,
+            required_margin: 10f64.to_radians(),
+            simulation_budget: 4000,
+            max_coulomb: 2e-3,
+            axis: None,
+        }
+    }
+}
+
+/// The terms of the cost at the plan's solution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CostTerms {
+    /// Angle error at touchdown (rad).
+    pub angle_error: Real,
+    /// Rate at touchdown (rad/s).
+    pub final_rate: Real,
+    /// Pivot path length (m).
+    pub path_length: Real,
+    /// Release time (s).
+    pub duration: Real,
+    /// Penalties (jam, hand clearance, slip).
+    pub penalty: Real,
+    /// The robust objective's value when the robust stage ran.
+    pub robust_mean: Option<Real>,
+    /// Weighted total.
+    pub total: Real,
+}
+
+/// Robustness over sampled model errors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustReport {
+    /// Samples simulated.
+    pub samples: usize,
+    /// Fraction that ended on the goal facet.
+    pub success_fraction: Real,
+    /// Worst signed angular margin over the samples (rad).
+    pub worst_angle_margin: Real,
+    /// Mean signed angular margin (rad).
+    pub mean_angle_margin: Real,
+}
+
+/// What the optimiser did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OptimReport {
+    /// Starts tried.
+    pub starts: usize,
+    /// Which start won (0 = straight lift).
+    pub best_start: usize,
+    /// Iterations of the winning start.
+    pub iterations: usize,
+    /// Cost evaluations of the nominal stage over all starts.
+    pub evaluations: usize,
+    /// Action simulations over both stages.
+    pub simulations: usize,
+    /// Whether the robust stage ran.
+    pub robust_stage: bool,
+    /// Why the winning start stopped.
+    pub stop: StopReason,
+    /// Cost of the initial straight lift.
+    pub initial_cost: Real,
+}
+
+/// A planned pivot.
+#[derive(Debug, Clone)]
+pub struct PivotPlan {
+    /// Start stable facet.
+    pub start: FacetId,
+    /// Goal stable facet.
+    pub goal: FacetId,
+    /// The grasp option used.
+    pub grasp: GraspReport,
+    /// The planar model and frames.
+    pub setup: PivotSetup,
+    /// The optimised path.
+    pub path: PathParams,
+    /// The nominal simulation.
+    pub run: ActionRun,
+    /// Cost terms.
+    pub cost: CostTerms,
+    /// Optimiser report.
+    pub optim: OptimReport,
+    /// Robustness.
+    pub robust: RobustReport,
+    /// Options used.
+    pub options: PlanOptions,
+}
+
+/// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand
+/// keeps its clearance.
+pub fn usable(p: &PivotPlan) -> bool {
+    p.run.outcome.success
+        && p.run.grip_holds
+        && !p.run.jammed
+        && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9
+}

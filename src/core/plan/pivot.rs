@@ -1,0 +1,465 @@
+//! Planning one pivot: choose the grasp, build the optimisation problem, optimise from several
+//! starts, run the robust stage, simulate the result and report its robustness.
+
+use rayon::prelude::*;
+
+use super::samples::perturbations;
+use super::{CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode, RobustReport};
+use crate::core::action::{self, ActionError, ActionRun, PathParams, Perturbation, PivotSetup};
+use crate::core::block::Block;
+use crate::core::dynamics::DynamicsParams;
+use crate::core::grasp::{best_option_index, GraspPlanner, GraspReport};
+use crate::core::gripper::Gripper;
+use crate::core::hooks::{Hooks, SimulationCounter, Stage};
+use crate::core::ids::FacetId;
+use crate::core::optimize::{compass, minimize, Minimum};
+use crate::core::robot::Robot;
+use crate::core::stable::Stability;
+use crate::core::trajectory::TimeLaw;
+use crate::core::Real;
+
+/// The optimisation problem of one pivot: the setup, the bounds of the scaled variables
+/// (waypoint offsets in units of [`POS_SCALE`], then segment speeds) and the model-error samples.
+struct Problem<'a> {
+    block: &'a Block,
+    stability: &'a Stability,
+    robot: &'a Robot,
+    gripper: &'a Gripper,
+    setup: PivotSetup,
+    options: &'a PlanOptions,
+    lo: Vec<Real>,
+    hi: Vec<Real>,
+    k: usize,
+    perturbations: Vec<(Perturbation, DynamicsParams, TimeLaw)>,
+    hooks: Hooks<'a>,
+    counter: SimulationCounter,
+}
+
+/// Waypoint offsets are optimised in units of 10 mm.
+const POS_SCALE: Real = 0.01;
+
+/// Why a simulation gave no run.
+enum SimFailure {
+    /// The action could not be simulated.
+    Action(ActionError),
+    /// Cancelled before it ran.
+    Cancelled,
+}
+
+impl Problem<'_> {
+    fn decode(&self, x: &[Real]) -> PathParams {
+        PathParams {
+            offsets: (0..self.k)
+                .map(|i| [x[2 * i] * POS_SCALE, x[2 * i + 1] * POS_SCALE])
+                .collect(),
+            speeds: (0..self.k).map(|i| x[2 * self.k + i]).collect(),
+        }
+    }
+
+    fn encode(&self, p: &PathParams) -> Vec<Real> {
+        let mut x = Vec::with_capacity(3 * self.k);
+        for o in &p.offsets {
+            x.push(o[0] / POS_SCALE);
+            x.push(o[1] / POS_SCALE);
+        }
+        x.extend(p.speeds.iter().copied());
+        x
+    }
+
+    /// One simulation under model error `e`, `dyn_` and `law`, counted for progress and skipped
+    /// once cancelled.
+    fn simulate(
+        &self,
+        path: &PathParams,
+        e: &Perturbation,
+        dyn_: &DynamicsParams,
+        law: TimeLaw,
+        stage: Stage,
+    ) -> Result<ActionRun, SimFailure> {
+        if !self.counter.tick(&self.hooks, stage) {
+            return Err(SimFailure::Cancelled);
+        }
+        let mut a = self.options.action.clone();
+        a.law = law;
+        let context = action::ActionContext {
+            setup: &self.setup,
+            block: self.block,
+            stability: self.stability,
+            robot: self.robot,
+            gripper: self.gripper,
+            dynamics: dyn_,
+            options: &a,
+        };
+        action::simulate(&context, path, e).map_err(SimFailure::Action)
+    }
+
+    fn nominal(&self, path: &PathParams, stage: Stage) -> Result<ActionRun, SimFailure> {
+        self.simulate(
+            path,
+            &Perturbation::default(),
+            &self.options.dynamics,
+            self.options.action.law,
+            stage,
+        )
+    }
+
+    fn terms(&self, run: &ActionRun) -> CostTerms {
+        let w = &self.options.weights;
+        let o = &self.options.action;
+        let smooth = |v: Real| (v * v + 1e-10).sqrt();
+        // The object's final pose and rate: at touchdown after the release.
+        let angle_error = action::angle_diff(run.outcome.touchdown_phi, self.setup.phi_target);
+        let mut penalty = 0.0;
+        if run.jammed {
+            penalty += 10.0;
+        }
+        penalty += 100.0 * (o.hand_clearance - run.hand_min_height).max(0.0);
+        let capacity = self.gripper.tip_friction * o.grip_force;
+        penalty += ((run.grip_demand - capacity) / capacity).max(0.0);
+        let total = w.alpha * smooth(angle_error)
+            + w.beta * smooth(run.outcome.touchdown_omega)
+            + w.gamma * run.path_length
+            + w.delta * run.release_at
+            + penalty;
+        CostTerms {
+            angle_error,
+            final_rate: run.outcome.touchdown_omega,
+            path_length: run.path_length,
+            duration: run.release_at,
+            penalty,
+            robust_mean: None,
+            total,
+        }
+    }
+
+    /// The nominal objective; a path that cannot be simulated (or a cancelled call) costs 1e6.
+    fn cost(&self, x: &[Real]) -> Real {
+        match self.nominal(&self.decode(x), Stage::Optimising) {
+            Ok(run) => self.terms(&run).total,
+            Err(_) => 1e6,
+        }
+    }
+
+    /// The robust objective: the nominal cost plus the weighted mean shortfall of the capture
+    /// margin below `required_margin` over the objective's own samples.
+    fn robust_cost(&self, x: &[Real]) -> Real {
+        let nominal = self.cost(x);
+        let path = self.decode(x);
+        let samples = &self.perturbations[self.options.robust_report_samples..];
+        if samples.is_empty() {
+            return nominal;
+        }
+        let need = self.options.required_margin;
+        let shortfall: Real = samples
+            .iter()
+            .map(|(e, d, law)| {
+                self.simulate(&path, e, d, *law, Stage::Optimising).map_or(
+                    need + std::f64::consts::PI,
+                    |r| {
+                        let m = if r.jammed {
+                            -std::f64::consts::PI
+                        } else {
+                            r.outcome.angle_margin
+                        };
+                        (need - m).max(0.0)
+                    },
+                )
+            })
+            .sum::<Real>()
+            / samples.len() as Real;
+        nominal + self.options.robust_weight * shortfall
+    }
+}
+
+/// Plans the pivot from stable facet `start` to stable facet `goal`, reporting progress and
+/// checking for cancellation through `hooks`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn plan_pivot_with(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    robot: &Robot,
+    start: FacetId,
+    goal: FacetId,
+    options: &PlanOptions,
+    hooks: Hooks<'_>,
+) -> Result<PivotPlan, PlanError> {
+    if hooks.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    let report = choose_grasp(block, stability, gripper, start, goal, options)?;
+    let setup = PivotSetup::new(block, stability, &report, start, goal, gripper)?;
+    let problem = problem(block, stability, gripper, robot, setup, options, hooks);
+    let starts = initial_paths(&problem, &report);
+    let initial_cost = problem.cost(&problem.encode(&starts[0]));
+    let (best_start, m, evaluations) = optimise_starts(&problem, &starts);
+    let (m, robust_stage, robust_objective, simulations) = robust_stage(&problem, m, evaluations);
+    if hooks.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    let path = problem.decode(&m.x);
+    let run = match problem.nominal(&path, Stage::Optimising) {
+        Ok(run) => run,
+        Err(SimFailure::Action(e)) => return Err(PlanError::Action(e)),
+        Err(SimFailure::Cancelled) => return Err(PlanError::Cancelled),
+    };
+    let mut cost = problem.terms(&run);
+    cost.robust_mean = robust_objective;
+    let robust = robustness(&problem, &path, options.robust_report_samples);
+    if hooks.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    Ok(PivotPlan {
+        start,
+        goal,
+        grasp: report,
+        setup: problem.setup.clone(),
+        path,
+        run,
+        cost,
+        optim: OptimReport {
+            starts: starts.len(),
+            best_start,
+            iterations: m.iterations,
+            evaluations,
+            simulations,
+            robust_stage,
+            stop: m.stop,
+            initial_cost,
+        },
+        robust,
+        options: options.clone(),
+    })
+}
+
+/// The grasp option to plan with: the pivot analysis's best (restricted to `options.axis` when
+/// given), or why there is none.
+fn choose_grasp(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    start: FacetId,
+    goal: FacetId,
+    options: &PlanOptions,
+) -> Result<GraspReport, PlanError> {
+    for f in [start, goal] {
+        if stability.pose_by_facet(f).is_none() {
+            return Err(PlanError::NotStable(f));
+        }
+    }
+    if start == goal {
+        return Err(PlanError::SamePose(start));
+    }
+    let planner = GraspPlanner::new(block, stability, gripper, options.grasp.clone());
+    let mut analysis = planner.analyze(start, goal);
+    if let Some(axis) = options.axis {
+        // Keep only the options whose grasp axis is the one asked for (within 1 degree).
+        let axis = axis.normalize();
+        analysis
+            .options
+            .retain(|o| o.rotation.axis.dot(&axis).abs() > 1f64.to_radians().cos());
+        analysis.best = best_option_index(&analysis.options);
+    }
+    if let Some(report) = analysis.best_option() {
+        return Ok(report.clone());
+    }
+    let mut reasons: Vec<String> = Vec::new();
+    for o in &analysis.options {
+        for c in o.checks.iter().filter(|c| c.evaluated && !c.passed) {
+            if !reasons.contains(&c.detail) {
+                reasons.push(c.detail.clone());
+            }
+        }
+    }
+    Err(PlanError::NoGrasp {
+        start,
+        goal,
+        reasons: reasons.join("; "),
+    })
+}
+
+/// The optimisation problem: bounds (waypoints within 15 cm sideways and 30 cm up, the fingers
+/// above the table; speeds from 2 cm/s to the arm's limit) and the model-error samples (the
+/// report's first, then the robust objective's own).
+#[allow(clippy::too_many_arguments)]
+fn problem<'a>(
+    block: &'a Block,
+    stability: &'a Stability,
+    gripper: &'a Gripper,
+    robot: &'a Robot,
+    setup: PivotSetup,
+    options: &'a PlanOptions,
+    hooks: Hooks<'a>,
+) -> Problem<'a> {
+    let k = options.waypoints.max(2) - 1;
+    let z_floor = (setup.finger_drop + options.action.hand_clearance) - setup.u0[1];
+    let mut lo = Vec::with_capacity(3 * k);
+    let mut hi = Vec::with_capacity(3 * k);
+    for _ in 0..k {
+        lo.extend([-0.15 / POS_SCALE, z_floor / POS_SCALE]);
+        hi.extend([0.15 / POS_SCALE, 0.30 / POS_SCALE]);
+    }
+    lo.extend(std::iter::repeat_n(0.02, k));
+    hi.extend(std::iter::repeat_n(robot.max_tcp_speed, k));
+    Problem {
+        block,
+        stability,
+        robot,
+        gripper,
+        options,
+        lo,
+        hi,
+        k,
+        perturbations: perturbations(
+            options.robust_report_samples + options.robust_samples,
+            &options.dynamics,
+            options.max_coulomb,
+        ),
+        setup,
+        hooks,
+        counter: SimulationCounter::default(),
+    }
+}
+
+/// The optimiser's starts: the paper's straight lift (until the hanging block's lowest point
+/// clears the table by 10 mm) at two speeds, and for dynamic pivots "lift quickly, then jerk
+/// backwards and down" both ways.
+fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<PathParams> {
+    let options = problem.options;
+    let k = problem.k;
+    let lift = (problem.setup.reach() - problem.setup.u0[1] + 0.01).max(0.02);
+    let mut starts = vec![
+        PathParams::straight_lift(options.waypoints, lift, 0.1),
+        PathParams::straight_lift(options.waypoints, lift, 0.5),
+    ];
+    if report.needs_dynamics {
+        for sign in [1.0, -1.0] {
+            let mut offsets = vec![[0.0, lift]];
+            let steps = [[-0.5, 1.0], [-0.8, 0.6], [-0.9, 0.4]];
+            for s in steps.iter().take(k - 1) {
+                offsets.push([sign * s[0] * lift, s[1] * lift]);
+            }
+            while offsets.len() < k {
+                let last = *offsets.last().expect("non-empty");
+                offsets.push([last[0], last[1]]);
+            }
+            starts.push(PathParams {
+                offsets,
+                speeds: vec![2.0; k],
+            });
+        }
+    }
+    starts
+}
+
+/// Optimises every start (in parallel: they are independent) with projected L-BFGS and a
+/// compass polish; the cheapest wins, ties to the first so that the result does not depend on
+/// scheduling. Returns the winner's index, its minimum and the evaluations of all starts (the
+/// initial cost's included).
+fn optimise_starts(problem: &Problem<'_>, starts: &[PathParams]) -> (usize, Minimum, usize) {
+    let options = problem.options;
+    let results: Vec<Minimum> = starts
+        .par_iter()
+        .map(|s| {
+            let mut f = |x: &[Real]| problem.cost(x);
+            let m = minimize(
+                &mut f,
+                &problem.encode(s),
+                &problem.lo,
+                &problem.hi,
+                &options.optim,
+            );
+            // Steps in scaled units: 5 mm of waypoint, 0.05 m/s of speed, down to a twentieth.
+            compass(
+                &mut f,
+                m,
+                &problem.lo,
+                &problem.hi,
+                0.5,
+                0.025,
+                options.optim.polish_budget,
+            )
+        })
+        .collect();
+    let evaluations = 1 + results.iter().map(|m| m.evaluations).sum::<usize>();
+    let mut best: Option<(usize, Minimum)> = None;
+    for (i, m) in results.into_iter().enumerate() {
+        if best.as_ref().is_none_or(|(_, b)| m.cost < b.cost) {
+            best = Some((i, m));
+        }
+    }
+    let (i, m) = best.expect("at least one start");
+    (i, m, evaluations)
+}
+
+/// The robust stage: a compass search on the robust objective from the nominal optimum, when
+/// `options.robust` asks for it (by default when it fits the simulation budget, decided by
+/// count so that output is deterministic). Returns the minimum, whether the stage ran, the
+/// robust objective's value and the simulations of both stages.
+fn robust_stage(
+    problem: &Problem<'_>,
+    m: Minimum,
+    evaluations: usize,
+) -> (Minimum, bool, Option<Real>, usize) {
+    let options = problem.options;
+    let mut simulations = evaluations;
+    let robust_cost_sims = options.robust_evaluations * (1 + options.robust_samples);
+    let run_robust = match options.robust {
+        RobustMode::Always => true,
+        RobustMode::Never => false,
+        RobustMode::Auto => simulations + robust_cost_sims <= options.simulation_budget,
+    } && options.robust_samples > 0;
+    if !run_robust {
+        return (m, false, None, simulations);
+    }
+    let mut fr = |x: &[Real]| problem.robust_cost(x);
+    let start = Minimum {
+        cost: fr(&m.x),
+        ..m.clone()
+    };
+    let polished = compass(
+        &mut fr,
+        Minimum {
+            evaluations: 0,
+            ..start
+        },
+        &problem.lo,
+        &problem.hi,
+        0.5,
+        0.025,
+        options.robust_evaluations.saturating_sub(1),
+    );
+    simulations += (polished.evaluations + 1) * (1 + options.robust_samples);
+    let objective = polished.cost;
+    let m = Minimum {
+        evaluations: m.evaluations + polished.evaluations + 1,
+        ..polished
+    };
+    (m, true, Some(objective), simulations)
+}
+
+/// The robustness report: the plan re-simulated under the first `n` model-error samples.
+fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
+    let n = n.min(problem.perturbations.len());
+    // Samples are independent; rayon keeps their order, so the figures are deterministic.
+    let margins: Vec<(bool, Real)> = problem.perturbations[..n]
+        .par_iter()
+        .map(
+            |(e, d, law)| match problem.simulate(path, e, d, *law, Stage::Robustness) {
+                Ok(r) => (r.outcome.success && !r.jammed, r.outcome.angle_margin),
+                Err(_) => (false, -std::f64::consts::PI),
+            },
+        )
+        .collect();
+    let ok = margins.iter().filter(|m| m.0).count();
+    RobustReport {
+        samples: n,
+        success_fraction: if n > 0 { ok as Real / n as Real } else { 0.0 },
+        worst_angle_margin: margins.iter().map(|m| m.1).fold(Real::INFINITY, Real::min),
+        mean_angle_margin: if n > 0 {
+            margins.iter().map(|m| m.1).sum::<Real>() / n as Real
+        } else {
+            0.0
+        },
+    }
+}
