@@ -86,7 +86,7 @@ impl SimulationCounter {
             return false;
         }
         let n = self.count.fetch_add(1, Ordering::Relaxed) + 1;
-        if n % PROGRESS_EVERY == 0 {
+        if n.is_multiple_of(PROGRESS_EVERY) {
             hooks.report(Progress {
                 stage,
                 simulations: n,
