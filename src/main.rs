@@ -6,22 +6,19 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 
-use pivot::core::baseline::{pick_and_place, BaselineOptions};
 use pivot::core::block::{Block, MassSpec};
-use pivot::core::grasp::{self, GraspOptions, GraspPlanner, PivotAnalysis, Strategy};
+use pivot::core::grasp::{self, GraspOptions, GraspPlanner};
 use pivot::core::gripper::Gripper;
 use pivot::core::ids::FacetId;
 #[cfg(feature = "render")]
 use pivot::core::ids::PoseIndex;
-use pivot::core::plan::{
-    plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, usable, PlanOptions, RobustMode,
-};
+use pivot::core::plan::{PlanOptions, Planner, RobustMode};
 use pivot::core::robot::Robot;
 use pivot::core::stable::PoseSpec;
 use pivot::core::stable::{Stability, StabilityOptions};
-use pivot::core::Point3;
-use pivot::io::blocks::{BlockFile, Overrides};
-use pivot::io::mesh::{load_mesh, Unit};
+use pivot::io::document::{self, BlockRequest, BlockSource};
+use pivot::io::mesh::Unit;
+use pivot::io::text;
 
 /// `--unit` on the command line.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default)]
@@ -307,46 +304,27 @@ fn parse_vec3(text: &str, what: &str) -> Result<[f64; 3]> {
 }
 
 fn load_block(args: &BlockArgs) -> Result<Block> {
-    let scale = if args.mesh.is_some() {
-        Unit::from(args.unit).scale()
-    } else {
-        1.0
-    };
-    let com = match &args.com {
-        Some(text) => {
-            let c = parse_vec3(text, "--com")?;
-            Some(Point3::new(c[0] * scale, c[1] * scale, c[2] * scale))
-        }
-        None => None,
-    };
+    let com = args
+        .com
+        .as_deref()
+        .map(|text| parse_vec3(text, "--com"))
+        .transpose()?;
     let mass = match (args.density, args.mass) {
         (Some(d), _) => Some(MassSpec::Density(d)),
         (None, Some(m)) => Some(MassSpec::Mass(m)),
         _ => None,
     };
-    let overrides = Overrides {
-        mass,
+    let request = BlockRequest {
+        source: match &args.mesh {
+            Some(path) => BlockSource::Mesh(path.clone()),
+            None => BlockSource::Builtin(args.block.clone().unwrap_or_else(|| "rect".into())),
+        },
+        unit: args.unit.into(),
         com,
-        facet_tolerance: Some(args.facet_tol),
+        mass,
+        facet_tolerance: args.facet_tol,
     };
-    let block = if let Some(path) = &args.mesh {
-        let mesh = load_mesh(path, args.unit.into())?;
-        let options = pivot::core::block::BlockOptions {
-            mass: overrides.mass.unwrap_or(MassSpec::Density(700.0)),
-            com: overrides.com,
-            facet_tolerance: args.facet_tol,
-            unit: args.unit.into(),
-        };
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| path.display().to_string());
-        Block::from_mesh(&name, &mesh, &options)
-            .with_context(|| format!("mesh `{}`", path.display()))?
-    } else {
-        let name = args.block.as_deref().unwrap_or("rect");
-        BlockFile::builtin(name)?.build(&overrides)?
-    };
+    let block = document::load_block(&request)?;
     for w in &block.warnings {
         use pivot::core::block::BlockWarning;
         let hint = match (w, args.mesh.is_some(), args.unit) {
@@ -361,48 +339,32 @@ fn load_block(args: &BlockArgs) -> Result<Block> {
     Ok(block)
 }
 
-/// The stable-pose analysis with the marginal-pose options given.
-fn load_stability(block: &Block, args: &BlockArgs) -> Result<Stability> {
+/// The marginal-pose options given.
+fn stability_options(args: &BlockArgs) -> Result<StabilityOptions> {
     if !(args.min_barrier.is_finite() && (0.0..=1.0).contains(&args.min_barrier)) {
         bail!(
             "--min-barrier {} must be a fraction of the block size between 0 and 1",
             args.min_barrier
         );
     }
-    Ok(Stability::with_options(
-        block,
-        StabilityOptions {
-            min_barrier: args.min_barrier,
-            include_marginal: args.include_marginal,
-        },
-    ))
+    Ok(StabilityOptions {
+        min_barrier: args.min_barrier,
+        include_marginal: args.include_marginal,
+    })
+}
+
+/// The stable-pose analysis with the marginal-pose options given.
+fn load_stability(block: &Block, args: &BlockArgs) -> Result<Stability> {
+    Ok(Stability::with_options(block, stability_options(args)?))
 }
 
 fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
-    let g = match path {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read gripper file `{}`", p.display()))?;
-            toml::from_str::<Gripper>(&text)
-                .with_context(|| format!("gripper file `{}` is not valid", p.display()))?
-        }
-        None => Gripper::default(),
-    };
-    g.validate()?;
-    Ok(g)
+    Ok(document::load_gripper(path.as_deref())?)
 }
 
-/// A point in millimetres, one decimal, without "-0.0".
-fn mm(p: &Point3) -> String {
-    let c = |x: f64| {
-        let v = x * 1e3;
-        if v.abs() < 0.05 {
-            0.0
-        } else {
-            v
-        }
-    };
-    format!("({:.1}, {:.1}, {:.1})", c(p.x), c(p.y), c(p.z))
+fn table() -> Result<()> {
+    let rows = pivot::table::table_one(&Gripper::default(), &Robot::default())?;
+    emit(&text::format_table(&rows))
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<()> {
@@ -415,7 +377,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
             text.push('\n');
             return emit(&text);
         }
-        return emit(&format_analysis(&block, &stability, None));
+        return emit(&text::format_analysis(&block, &stability, None));
     }
     let gripper = load_gripper(&args.block.gripper)?;
     let options = GraspOptions::default();
@@ -445,7 +407,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
         text.push('\n');
         return emit(&text);
     }
-    emit(&format_analysis(&block, &stability, Some(&pivots)))
+    emit(&text::format_analysis(&block, &stability, Some(&pivots)))
 }
 
 fn plan(args: &PlanArgs) -> Result<()> {
@@ -470,8 +432,8 @@ fn plan(args: &PlanArgs) -> Result<()> {
         options.robust = RobustMode::Never;
     }
     if args.all {
-        let matrix = plan_matrix(&block, &stability, &gripper, &robot, &options);
-        let mut text = format_matrix(&block, &matrix);
+        let matrix = Planner::new(&block, &stability, &gripper, &robot, &options).matrix()?;
+        let mut text = text::format_matrix(&block, &matrix);
         let left_out = stability.poses.len() - stability.matrix_facets().len();
         if left_out > 0 {
             text.push_str(&format!(
@@ -499,255 +461,37 @@ fn plan(args: &PlanArgs) -> Result<()> {
             p.tips_into.map_or(String::new(), |f| format!(" onto facet {f}"))
         );
     }
-    let direct = plan_pivot(&block, &stability, &gripper, &robot, from, to, &options);
-    let plans = match direct {
-        Ok(p) if usable(&p) => vec![p],
-        other => {
-            // No usable direct pivot: the fastest sequence through intermediate poses.
-            let why = match &other {
-                Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
-                Err(e) => e.to_string(),
+    let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+    let route = planner.route(from, to)?;
+    let mut out = String::new();
+    if let Some(why) = &route.why_not_direct {
+        out.push_str(&format!(
+            "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
+            route
+                .facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(" -> "),
+            route.plans.len(),
+            route.total_time()
+        ));
+    }
+    let sequence = route.plans.len() > 1;
+    for (i, p) in route.plans.iter().enumerate() {
+        out.push_str(&text::describe_plan(&block, &gripper, &robot, p));
+        if let Some(base) = &args.out {
+            // A sequence writes one file per hop: plan.1.json, plan.2.json, ...
+            let path = if sequence {
+                base.with_extension(format!("{}.json", i + 1))
+            } else {
+                base.clone()
             };
-            // Search the route on nominal plans (fast), then re-plan its hops with the options
-            // asked for, keeping a nominal hop where the re-plan is not usable.
-            let search = PlanOptions {
-                robust: RobustMode::Never,
-                ..options.clone()
-            };
-            // Marginal poses are never intermediate hops (unless --include-marginal), but the
-            // start and the goal may be marginal.
-            let pairs = stability.route_pairs(from, to);
-            let matrix = plan_matrix_pairs(&block, &stability, &gripper, &robot, &search, &pairs);
-            match plan_sequence(matrix, from, to) {
-                Some((facets, nominal)) if !nominal.is_empty() => {
-                    let plans: Vec<_> = nominal
-                        .into_iter()
-                        .map(|n| {
-                            match plan_pivot(
-                                &block, &stability, &gripper, &robot, n.start, n.goal, &options,
-                            ) {
-                                Ok(p) if usable(&p) => p,
-                                _ => n,
-                            }
-                        })
-                        .collect();
-                    let mut text = format!(
-                        "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
-                        facets.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(" -> "),
-                        plans.len(),
-                        plans.iter().map(|p| p.run.timeline.total()).sum::<f64>()
-                    );
-                    for (i, p) in plans.iter().enumerate() {
-                        let out = args
-                            .out
-                            .as_ref()
-                            .map(|o| o.with_extension(format!("{}.json", i + 1)));
-                        text.push_str(&describe_plan(&block, &gripper, &robot, p, out.as_deref())?);
-                    }
-                    return emit(&text);
-                }
-                _ => match other {
-                    Err(e) => return Err(e.into()),
-                    Ok(p) => vec![p],
-                },
-            }
-        }
-    };
-    emit(&describe_plan(
-        &block,
-        &gripper,
-        &robot,
-        &plans[0],
-        args.out.as_deref(),
-    )?)
-}
-
-fn describe_plan(
-    block: &Block,
-    gripper: &Gripper,
-    robot: &Robot,
-    p: &pivot::core::plan::PivotPlan,
-    out: Option<&std::path::Path>,
-) -> Result<String> {
-    let g = p.grasp.grasp.as_ref().expect("plans have grasps");
-    let o = &p.run.outcome;
-    let base = pick_and_place(
-        p.grasp.rotation.angle,
-        g.width,
-        gripper,
-        robot,
-        &BaselineOptions::default(),
-    );
-    let mut text = String::new();
-    use std::fmt::Write;
-    let _ = writeln!(
-        text,
-        "Plan {}: facet {} -> facet {} ({:.1} deg), {}",
-        block.name,
-        p.start,
-        p.goal,
-        p.grasp.rotation.angle.to_degrees(),
-        strategy_name(&p.grasp.strategy)
-    );
-    let _ = writeln!(
-        text,
-        "  grasp: p1 {} p2 {} mm, moment arm {:.1} mm",
-        mm(&g.p1),
-        mm(&g.p2),
-        g.moment_arm * 1e3
-    );
-    let _ = writeln!(
-        text,
-        "  feasible: {}; predicted final facet {}{}",
-        if usable(p) { "yes" } else { "no" },
-        o.facet,
-        if o.facet == p.goal {
-            " (the goal)"
-        } else {
-            " (NOT the goal)"
-        }
-    );
-    let _ = writeln!(
-        text,
-        "  margin: {:.1} deg inside the goal's capture region; landing energy {:.2e} J against {:.2e} J to tip over",
-        o.angle_margin.to_degrees(),
-        o.kinetic_energy,
-        o.tip_energy
-    );
-    if !p.run.grip_holds {
-        let _ = writeln!(
-            text,
-            "  slip: the tips must carry {:.1} N each, friction allows {:.1} N",
-            p.run.grip_demand,
-            gripper.tip_friction * p.options.action.grip_force
-        );
-    }
-    if p.run.jammed {
-        let _ = writeln!(
-            text,
-            "  jammed: the block is pressed flat against the table by the arm"
-        );
-    }
-    let _ = writeln!(
-        text,
-        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg)",
-        p.robust.success_fraction * 100.0,
-        p.robust.samples,
-        p.robust.worst_angle_margin.to_degrees()
-    );
-    let _ = writeln!(
-        text,
-        "  time: pivot {:.2} s (closing to release), whole action {:.2} s (approach to retreat); pick-and-place baseline {:.2} s ({}x)",
-        p.run.timeline.pivot_time(),
-        p.run.timeline.total(),
-        base.total,
-        base.pick_places
-    );
-    let _ = writeln!(
-        text,
-        "  optimiser: {} starts, best {} after {} iterations, {} simulations{}, stopped: {:?}; cost {:.4} -> {:.4}",
-        p.optim.starts,
-        p.optim.best_start,
-        p.optim.iterations,
-        p.optim.simulations,
-        if p.optim.robust_stage { " (robust stage ran)" } else { "" },
-        p.optim.stop,
-        p.optim.initial_cost,
-        p.cost.total
-    );
-    if let Some(path) = out {
-        PlanFile::from_plan(p, block, gripper, robot).save(path)?;
-        let _ = writeln!(text, "  wrote {}", path.display());
-    }
-    Ok(text)
-}
-
-fn strategy_name(s: &Strategy) -> String {
-    match s {
-        Strategy::Direct => "quasi-static grasp".to_string(),
-        Strategy::ViaIntermediate { via } => format!("dynamic grasp via facet {via}"),
-        Strategy::BelowCom { .. } => "grasp below the COM (falls over by gravity)".to_string(),
-    }
-}
-
-fn format_matrix(block: &Block, matrix: &[pivot::core::plan::MatrixEntry]) -> String {
-    use std::fmt::Write;
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "Plan matrix of {} ({} ordered pairs of stable poses):",
-        block.name,
-        matrix.len()
-    );
-    let _ = writeln!(
-        o,
-        "  from -> to  result      margin deg  robust  pivot s  action s  strategy"
-    );
-    for e in matrix {
-        match &e.plan {
-            Ok(p) => {
-                let _ = writeln!(
-                    o,
-                    "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>5.0}%  {:>7.2}  {:>8.2}  {}",
-                    e.start,
-                    e.goal,
-                    if usable(p) { "ok" } else { "unreliable" },
-                    p.run.outcome.angle_margin.to_degrees(),
-                    p.robust.success_fraction * 100.0,
-                    p.run.timeline.pivot_time(),
-                    p.run.timeline.total(),
-                    strategy_name(&p.grasp.strategy)
-                );
-            }
-            Err(err) => {
-                let _ = writeln!(o, "  {:>4} -> {:<3} none: {err}", e.start, e.goal);
-            }
+            PlanFile::from_plan(p, &block, &gripper, &robot).save(&path)?;
+            out.push_str(&format!("  wrote {}\n", path.display()));
         }
     }
-    o
-}
-
-fn table() -> Result<()> {
-    use std::fmt::Write;
-    let gripper = Gripper::default();
-    let robot = Robot::default();
-    let mut o = String::new();
-    let _ = writeln!(o, "Table I: execution times (s). Ours: the pivot from closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline; paper: measured means.");
-    let _ = writeln!(
-        o,
-        "  {:<11} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
-        "rotation", "pivot", "action", "baseline", "paper p&p", "paper pivot"
-    );
-    for row in pivot::table::table_one(&gripper, &robot)? {
-        let c = &row.case;
-        match &row.plan {
-            Ok(p) => {
-                let _ = writeln!(
-                    o,
-                    "  {:<11} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%)",
-                    c.label,
-                    p.run.timeline.pivot_time(),
-                    p.run.timeline.total(),
-                    row.baseline.as_ref().map_or(f64::NAN, |b| b.total),
-                    c.paper_pick_place,
-                    c.paper_pivot,
-                    c.note,
-                    strategy_name(&p.grasp.strategy),
-                    if usable(p) { "lands on the goal" } else { "UNRELIABLE" },
-                    p.robust.success_fraction * 100.0
-                );
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    o,
-                    "  {:<11} {:>9} {:>9} {:>9} {:>12.2} {:>11.2}  {}: no plan ({e})",
-                    c.label, "-", "-", "-", c.paper_pick_place, c.paper_pivot, c.note
-                );
-            }
-        }
-    }
-    o.push_str(pivot::table::TABLE_NOTES);
-    emit(&o)
+    emit(&out)
 }
 
 /// Writes the whole output at once; a closed pipe (`| head`) ends quietly.
@@ -758,183 +502,6 @@ fn emit(text: &str) -> Result<()> {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         other => other.context("cannot write to stdout"),
     }
-}
-
-fn format_analysis(
-    block: &Block,
-    stability: &Stability,
-    pivots: Option<&[PivotAnalysis]>,
-) -> String {
-    use std::fmt::Write;
-    let mut o = String::new();
-    // Writing to a String cannot fail.
-    macro_rules! println {
-        ($($arg:tt)*) => { let _ = writeln!(o, $($arg)*); };
-    }
-    let m = &block.mass;
-    let (lo, hi) = block.mesh.bounds();
-    let ext = hi - lo;
-    println!(
-        "Block {}: {:.1} x {:.1} x {:.1} mm, mass {:.1} g, density {:.0} kg/m^3 ({}{})",
-        block.name,
-        ext.x * 1e3,
-        ext.y * 1e3,
-        ext.z * 1e3,
-        m.mass * 1e3,
-        m.density,
-        match m.source {
-            pivot::core::block::MassSource::Solid => "from the closed mesh",
-            pivot::core::block::MassSource::Hull => "from the convex hull",
-        },
-        if m.user_com { ", COM given" } else { "" }
-    );
-    println!("  centre of mass {} mm", mm(&m.com));
-    let slivers = block.sliver.iter().filter(|&&s| s).count();
-    if slivers > 0 {
-        println!(
-            "  {slivers} sliver triangles (no area: kept for closedness and mass, skipped for normals)"
-        );
-    }
-    println!(
-        "\nFacets: {} (merge tolerance {:.3} mm)",
-        block.facets.len(),
-        block.facet_tolerance * 1e3
-    );
-    println!("  id  normal                    area mm^2  stable  margin mm  settles on");
-    for f in &block.facets {
-        let s = &stability.facets[f.id];
-        println!(
-            "  {:>2}  ({:>6.3}, {:>6.3}, {:>6.3})  {:>10.1}  {:>6}  {:>9.2}  {}",
-            f.id,
-            f.normal.x,
-            f.normal.y,
-            f.normal.z,
-            f.area * 1e6,
-            if s.stable { "yes" } else { "no" },
-            s.margin * 1e3,
-            s.settles_on
-        );
-    }
-    let marginal = stability.poses.iter().filter(|p| p.marginal).count();
-    println!(
-        "\nStable poses: {} (probabilities sum to {:.12}){}",
-        stability.poses.len(),
-        stability.total_probability(),
-        if marginal > 0 {
-            format!(
-                "; {marginal} marginal (escape barrier under {}% of the block size)",
-                stability.options.min_barrier * 100.0
-            )
-        } else {
-            String::new()
-        }
-    );
-    println!(
-        "  facet  probability  solid angle sr  margin mm  COM height mm  barrier mm  barrier %  capture facets"
-    );
-    for p in stability.poses.iter().filter(|p| !p.marginal) {
-        println!(
-            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  [{}]{}",
-            p.facet,
-            p.probability,
-            p.region.solid_angle,
-            p.margin * 1e3,
-            p.com_height * 1e3,
-            p.barrier * 1e3,
-            p.barrier_fraction * 100.0,
-            p.capture_facets
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(", "),
-            if marginal > 0 {
-                format!(
-                    " (with the marginal poses tipping into it: {:.4})",
-                    p.basin_probability
-                )
-            } else {
-                String::new()
-            }
-        );
-    }
-    if marginal > 0 {
-        println!(
-            "\nMarginal poses: {marginal} (a touch tips the block off them; left out of the pivot matrix{})",
-            if stability.options.include_marginal {
-                " unless --include-marginal, given here"
-            } else {
-                ", --include-marginal keeps them"
-            }
-        );
-        println!("  facet  probability  COM height mm  barrier mm  barrier %  tips into");
-        for p in stability.poses.iter().filter(|p| p.marginal) {
-            println!(
-                "  {:>5}  {:>11.4}  {:>13.2}  {:>10.3}  {:>9.3}  {}",
-                p.facet,
-                p.probability,
-                p.com_height * 1e3,
-                p.barrier * 1e3,
-                p.barrier_fraction * 100.0,
-                p.tips_into
-                    .map_or("-".to_string(), |f| format!("facet {f}"))
-            );
-        }
-    }
-    let Some(pivots) = pivots else {
-        return o;
-    };
-    println!("\nPivot matrix (from -> to, by facet id):");
-    for p in pivots {
-        let head = format!(
-            "  {:>2} -> {:<2} {:>5.1} deg",
-            p.start,
-            p.goal,
-            p.angle.to_degrees()
-        );
-        match p.best_option() {
-            Some(o) => {
-                let g = o.grasp.as_ref().expect("feasible grasps have contacts");
-                let how = match o.strategy {
-                    Strategy::Direct => "quasi-static".to_string(),
-                    Strategy::ViaIntermediate { via } => format!("dynamic, via facet {via}"),
-                    Strategy::BelowCom { side } => {
-                        format!("axis below COM, falls over by gravity (side {side:+})")
-                    }
-                };
-                let moved: Vec<String> = o
-                    .adjustments
-                    .iter()
-                    .map(|a| format!("{} {:.1} mm", a.check.name(), a.moved * 1e3))
-                    .collect();
-                println!(
-                    "{head}  feasible  {how}; p1 {} p2 {} mm, arm {:.1} mm, capture margin {:.1} deg{}",
-                    mm(&g.p1),
-                    mm(&g.p2),
-                    g.moment_arm * 1e3,
-                    g.capture_margin.to_degrees(),
-                    if moved.is_empty() {
-                        String::new()
-                    } else {
-                        format!("; adjusted: {}", moved.join(", "))
-                    }
-                );
-            }
-            None => {
-                let mut reasons: Vec<String> = Vec::new();
-                for o in &p.options {
-                    let failing = o.checks.iter().filter(|c| c.evaluated && !c.passed);
-                    for c in failing {
-                        let r = format!("{}: {}", c.check.name(), c.detail);
-                        if !reasons.contains(&r) {
-                            reasons.push(r);
-                        }
-                    }
-                }
-                println!("{head}  infeasible: {}", reasons.join("; "));
-            }
-        }
-    }
-    o
 }
 
 #[cfg(feature = "render")]
@@ -1042,17 +609,22 @@ fn load_view(
     to: &Option<String>,
 ) -> Result<ViewInput> {
     let gripper = load_gripper(&block_args.gripper)?;
-    let file = match plan {
-        Some(path) => Some(PlanFile::load(path)?),
-        None => None,
-    };
-    let block = match (&file, plan) {
-        (Some(f), Some(path)) => {
-            let name = path.display().to_string();
-            f.block(&name, &name)?
-        }
-        _ => load_block(block_args)?,
-    };
+    if let Some(path) = plan {
+        // The recorded part and facet ids, checked against each other.
+        let options = stability_options(block_args)?;
+        let doc = document::load_plan(path, options)?;
+        let (start, goal) = (doc.file.start_facet, doc.file.goal_facet);
+        return Ok(ViewInput {
+            pose: doc.stability.pose_of_facet(start),
+            block: doc.block,
+            stability: doc.stability,
+            gripper,
+            start,
+            goal: Some(goal),
+            playback: Some(doc.playback),
+        });
+    }
+    let block = load_block(block_args)?;
     let stability = load_stability(&block, block_args)?;
     let resolve = |text: &str, what: &str| -> Result<FacetId> {
         let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
@@ -1060,22 +632,12 @@ fn load_view(
             .resolve(&block, &spec)
             .with_context(|| format!("--{what} {text}"))
     };
-    let (start, goal) = match (&file, plan) {
-        (Some(f), Some(path)) => {
-            // The recorded facet ids, checked against the rebuilt part.
-            f.check(&block, &stability, &path.display().to_string())?;
-            (f.start_facet, Some(f.goal_facet))
-        }
-        _ => {
-            let start = match from {
-                Some(t) => resolve(t, "from")?,
-                None => stability.default_start(),
-            };
-            (start, to.as_deref().map(|t| resolve(t, "to")).transpose()?)
-        }
+    let start = match from {
+        Some(t) => resolve(t, "from")?,
+        None => stability.default_start(),
     };
+    let goal = to.as_deref().map(|t| resolve(t, "to")).transpose()?;
     let pose = stability.pose_of_facet(start);
-    let playback = file.as_ref().map(|f| f.playback(&block, &stability));
     Ok(ViewInput {
         block,
         stability,
@@ -1083,7 +645,7 @@ fn load_view(
         start,
         goal,
         pose,
-        playback,
+        playback: None,
     })
 }
 

@@ -558,3 +558,88 @@ fn old_plan_files_without_the_new_fields_load_with_defaults() {
             < 1e-12
     );
 }
+
+#[test]
+fn hooks_report_progress_and_cancel() {
+    use pivot::core::hooks::{Hooks, Progress, Stage};
+    use pivot::core::plan::Planner;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Mutex;
+    let (b, s) = builtin("rect");
+    let (g, r) = (Gripper::default(), Robot::default());
+    let options = PlanOptions {
+        robust: pivot::core::plan::RobustMode::Never,
+        ..PlanOptions::default()
+    };
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let plain = Planner::new(&b, &s, &g, &r, &options)
+        .pivot(from, to)
+        .unwrap();
+    // Progress is reported, and the plan is the same as without hooks.
+    let seen: Mutex<Vec<Progress>> = Mutex::new(Vec::new());
+    let record = |p: Progress| seen.lock().unwrap().push(p);
+    let hooks = Hooks {
+        progress: Some(&record),
+        cancel: None,
+    };
+    let watched = Planner::new(&b, &s, &g, &r, &options)
+        .with_hooks(hooks)
+        .pivot(from, to)
+        .unwrap();
+    assert_eq!(watched.cost.total, plain.cost.total);
+    assert_eq!(watched.path, plain.path);
+    let reports = seen.lock().unwrap().clone();
+    assert!(reports.len() >= 10, "{} reports", reports.len());
+    assert!(reports.iter().any(|p| p.stage == Stage::Optimising));
+    assert!(reports.iter().any(|p| p.stage == Stage::Robustness));
+    // Cancelled before it starts, and midway (from the progress callback).
+    let flag = AtomicBool::new(true);
+    let cancelled = Planner::new(&b, &s, &g, &r, &options).with_hooks(Hooks {
+        progress: None,
+        cancel: Some(&flag),
+    });
+    assert!(matches!(
+        cancelled.pivot(from, to),
+        Err(PlanError::Cancelled)
+    ));
+    let flag = AtomicBool::new(false);
+    let stop_after = |p: Progress| {
+        if p.simulations >= 64 {
+            flag.store(true, Ordering::Relaxed);
+        }
+    };
+    let midway = Planner::new(&b, &s, &g, &r, &options).with_hooks(Hooks {
+        progress: Some(&stop_after),
+        cancel: Some(&flag),
+    });
+    assert!(matches!(midway.pivot(from, to), Err(PlanError::Cancelled)));
+    assert!(matches!(midway.route(from, to), Err(PlanError::Cancelled)));
+    // The matrix reports each finished pivot: 1..=n of n.
+    let (tb, ts) = builtin("tri");
+    let done: Mutex<Vec<(usize, usize)>> = Mutex::new(Vec::new());
+    let count = |p: Progress| {
+        if p.stage == Stage::Matrix {
+            done.lock().unwrap().push((p.done, p.total));
+        }
+    };
+    let matrix = Planner::new(&tb, &ts, &g, &r, &options)
+        .with_hooks(Hooks {
+            progress: Some(&count),
+            cancel: None,
+        })
+        .matrix()
+        .unwrap();
+    let mut d = done.lock().unwrap().clone();
+    d.sort();
+    let n = matrix.len();
+    assert_eq!(d, (1..=n).map(|i| (i, n)).collect::<Vec<_>>());
+    let flag = AtomicBool::new(true);
+    let cancelled = Planner::new(&tb, &ts, &g, &r, &options).with_hooks(Hooks {
+        progress: None,
+        cancel: Some(&flag),
+    });
+    assert!(matches!(cancelled.matrix(), Err(PlanError::Cancelled)));
+}

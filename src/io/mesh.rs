@@ -15,7 +15,7 @@ pub use crate::core::block::LengthUnit as Unit;
 #[non_exhaustive]
 pub enum MeshError {
     /// The file could not be read.
-    #[error("cannot read mesh file `{path}`: {source}")]
+    #[error("cannot read mesh file `{path}`")]
     Io {
         /// The path.
         path: String,

@@ -2,6 +2,8 @@
 //! import (STL, OBJ) and the analysis report (JSON).
 
 pub mod blocks;
+pub mod document;
 pub mod mesh;
 pub mod plan;
 pub mod report;
+pub mod text;

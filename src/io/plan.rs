@@ -29,7 +29,7 @@ pub const PLAN_FORMAT: &str = "pivot-plan/1";
 #[non_exhaustive]
 pub enum PlanFileError {
     /// I/O failure.
-    #[error("plan file `{path}`: {source}")]
+    #[error("plan file `{path}`")]
     Io {
         /// The path.
         path: String,

@@ -1,0 +1,185 @@
+//! Loading what a user opens, for the CLI and the app alike: a block (a built-in or a mesh file,
+//! with the mass, centre of mass and facet tolerance asked for), a gripper file, and a plan
+//! document (the plan file, its part rebuilt as recorded, the part's poses, the recorded facet
+//! ids checked against them, and the playback).
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+use crate::core::block::{Block, BlockError, BlockOptions, MassSpec, DEFAULT_FACET_TOLERANCE};
+use crate::core::gripper::{Gripper, GripperError};
+use crate::core::playback::Playback;
+use crate::core::stable::{Stability, StabilityOptions};
+use crate::core::Point3;
+use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
+use crate::io::mesh::{load_mesh, MeshError, Unit};
+use crate::io::plan::{PlanFile, PlanFileError};
+
+/// Where a block comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BlockSource {
+    /// A built-in block by name (`tri`, `square`, `rect`).
+    Builtin(String),
+    /// An STL or OBJ file.
+    Mesh(PathBuf),
+}
+
+/// A block to load, with the user's choices.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockRequest {
+    /// Built-in or file.
+    pub source: BlockSource,
+    /// Unit of the mesh file's coordinates and of `com` (a built-in is in metres).
+    pub unit: Unit,
+    /// A centre of mass in the object frame, in `unit`.
+    pub com: Option<[f64; 3]>,
+    /// Mass or density (default: the block file's, 700 kg/m^3 for meshes).
+    pub mass: Option<MassSpec>,
+    /// Facet merge tolerance relative to the bounding-box diagonal.
+    pub facet_tolerance: f64,
+}
+
+impl Default for BlockRequest {
+    fn default() -> Self {
+        BlockRequest {
+            source: BlockSource::Builtin("rect".into()),
+            unit: Unit::M,
+            com: None,
+            mass: None,
+            facet_tolerance: DEFAULT_FACET_TOLERANCE,
+        }
+    }
+}
+
+/// Errors loading a document. Each names the file or block and the problem.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum DocumentError {
+    /// A built-in block could not be found or built.
+    #[error(transparent)]
+    Builtin(#[from] BlockFileError),
+    /// A mesh file could not be read.
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// A mesh file was read but is not a usable part.
+    #[error("mesh `{path}`")]
+    Part {
+        /// The file.
+        path: String,
+        /// Why.
+        source: BlockError,
+    },
+    /// A gripper file could not be read.
+    #[error("cannot read gripper file `{path}`")]
+    GripperRead {
+        /// The file.
+        path: String,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A gripper file is not a valid gripper.
+    #[error("gripper file `{path}` is not valid")]
+    GripperParse {
+        /// The file.
+        path: String,
+        /// The parser's message.
+        source: toml::de::Error,
+    },
+    /// A gripper's numbers are unusable.
+    #[error(transparent)]
+    Gripper(#[from] GripperError),
+    /// A plan file could not be read, or does not fit its recorded part.
+    #[error(transparent)]
+    Plan(#[from] PlanFileError),
+}
+
+/// Loads a block. Warnings (unit mistakes, an open mesh) are in `Block::warnings`.
+pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
+    let scale = match request.source {
+        BlockSource::Mesh(_) => request.unit.scale(),
+        BlockSource::Builtin(_) => 1.0,
+    };
+    let com = request
+        .com
+        .map(|c| Point3::new(c[0] * scale, c[1] * scale, c[2] * scale));
+    match &request.source {
+        BlockSource::Mesh(path) => {
+            let mesh = load_mesh(path, request.unit)?;
+            let options = BlockOptions {
+                mass: request.mass.unwrap_or(MassSpec::Density(700.0)),
+                com,
+                facet_tolerance: request.facet_tolerance,
+                unit: request.unit,
+            };
+            let name = path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| path.display().to_string());
+            Block::from_mesh(&name, &mesh, &options).map_err(|source| DocumentError::Part {
+                path: path.display().to_string(),
+                source,
+            })
+        }
+        BlockSource::Builtin(name) => {
+            let overrides = Overrides {
+                mass: request.mass,
+                com,
+                facet_tolerance: Some(request.facet_tolerance),
+            };
+            Ok(BlockFile::builtin(name)?.build(&overrides)?)
+        }
+    }
+}
+
+/// Loads a gripper file (TOML, any fields of [`Gripper`]; the rest keep the Robotiq defaults),
+/// or the default gripper for `None`, and checks it.
+pub fn load_gripper(path: Option<&Path>) -> Result<Gripper, DocumentError> {
+    let g = match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).map_err(|source| DocumentError::GripperRead {
+                path: p.display().to_string(),
+                source,
+            })?;
+            toml::from_str::<Gripper>(&text).map_err(|source| DocumentError::GripperParse {
+                path: p.display().to_string(),
+                source,
+            })?
+        }
+        None => Gripper::default(),
+    };
+    g.validate()?;
+    Ok(g)
+}
+
+/// An opened plan: the file, its part rebuilt as recorded, the part's stable poses, and the
+/// playback of the planned action.
+#[derive(Debug, Clone)]
+pub struct PlanDocument {
+    /// The plan file as read.
+    pub file: PlanFile,
+    /// The recorded part.
+    pub block: Block,
+    /// Its stable poses.
+    pub stability: Stability,
+    /// The action's playback.
+    pub playback: Playback,
+}
+
+/// Opens a plan file: reads and validates it, rebuilds its part with the recorded facet
+/// tolerance, checks the recorded facet ids against it ([`PlanFile::check`]) and builds the
+/// playback.
+pub fn load_plan(path: &Path, options: StabilityOptions) -> Result<PlanDocument, DocumentError> {
+    let name = path.display().to_string();
+    let file = PlanFile::load(path)?;
+    let block = file.block(&name, &name)?;
+    let stability = Stability::with_options(&block, options);
+    file.check(&block, &stability, &name)?;
+    let playback = file.playback(&block, &stability);
+    Ok(PlanDocument {
+        file,
+        block,
+        stability,
+        playback,
+    })
+}

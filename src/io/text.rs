@@ -1,0 +1,379 @@
+//! The text reports the CLI prints: the analysis, a plan's summary, the plan matrix and Table I.
+//! Millimetres and degrees here only; the numbers come from the core unchanged.
+
+use crate::core::baseline::{pick_and_place, BaselineOptions};
+use crate::core::block::Block;
+use crate::core::grasp::{PivotAnalysis, Strategy};
+use crate::core::gripper::Gripper;
+use crate::core::plan::{usable, PivotPlan};
+use crate::core::robot::Robot;
+use crate::core::stable::Stability;
+use crate::core::Point3;
+use crate::table::TableRow;
+
+/// A point in millimetres, one decimal, without "-0.0".
+pub fn mm(p: &Point3) -> String {
+    let c = |x: f64| {
+        let v = x * 1e3;
+        if v.abs() < 0.05 {
+            0.0
+        } else {
+            v
+        }
+    };
+    format!("({:.1}, {:.1}, {:.1})", c(p.x), c(p.y), c(p.z))
+}
+
+pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotPlan) -> String {
+    let g = p.grasp.grasp.as_ref().expect("plans have grasps");
+    let o = &p.run.outcome;
+    let base = pick_and_place(
+        p.grasp.rotation.angle,
+        g.width,
+        gripper,
+        robot,
+        &BaselineOptions::default(),
+    );
+    let mut text = String::new();
+    use std::fmt::Write;
+    let _ = writeln!(
+        text,
+        "Plan {}: facet {} -> facet {} ({:.1} deg), {}",
+        block.name,
+        p.start,
+        p.goal,
+        p.grasp.rotation.angle.to_degrees(),
+        strategy_name(&p.grasp.strategy)
+    );
+    let _ = writeln!(
+        text,
+        "  grasp: p1 {} p2 {} mm, moment arm {:.1} mm",
+        mm(&g.p1),
+        mm(&g.p2),
+        g.moment_arm * 1e3
+    );
+    let _ = writeln!(
+        text,
+        "  feasible: {}; predicted final facet {}{}",
+        if usable(p) { "yes" } else { "no" },
+        o.facet,
+        if o.facet == p.goal {
+            " (the goal)"
+        } else {
+            " (NOT the goal)"
+        }
+    );
+    let _ = writeln!(
+        text,
+        "  margin: {:.1} deg inside the goal's capture region; landing energy {:.2e} J against {:.2e} J to tip over",
+        o.angle_margin.to_degrees(),
+        o.kinetic_energy,
+        o.tip_energy
+    );
+    if !p.run.grip_holds {
+        let _ = writeln!(
+            text,
+            "  slip: the tips must carry {:.1} N each, friction allows {:.1} N",
+            p.run.grip_demand,
+            gripper.tip_friction * p.options.action.grip_force
+        );
+    }
+    if p.run.jammed {
+        let _ = writeln!(
+            text,
+            "  jammed: the block is pressed flat against the table by the arm"
+        );
+    }
+    let _ = writeln!(
+        text,
+        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg)",
+        p.robust.success_fraction * 100.0,
+        p.robust.samples,
+        p.robust.worst_angle_margin.to_degrees()
+    );
+    let _ = writeln!(
+        text,
+        "  time: pivot {:.2} s (closing to release), whole action {:.2} s (approach to retreat); pick-and-place baseline {:.2} s ({}x)",
+        p.run.timeline.pivot_time(),
+        p.run.timeline.total(),
+        base.total,
+        base.pick_places
+    );
+    let _ = writeln!(
+        text,
+        "  optimiser: {} starts, best {} after {} iterations, {} simulations{}, stopped: {:?}; cost {:.4} -> {:.4}",
+        p.optim.starts,
+        p.optim.best_start,
+        p.optim.iterations,
+        p.optim.simulations,
+        if p.optim.robust_stage { " (robust stage ran)" } else { "" },
+        p.optim.stop,
+        p.optim.initial_cost,
+        p.cost.total
+    );
+    text
+}
+
+pub fn strategy_name(s: &Strategy) -> String {
+    match s {
+        Strategy::Direct => "quasi-static grasp".to_string(),
+        Strategy::ViaIntermediate { via } => format!("dynamic grasp via facet {via}"),
+        Strategy::BelowCom { .. } => "grasp below the COM (falls over by gravity)".to_string(),
+    }
+}
+
+pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Plan matrix of {} ({} ordered pairs of stable poses):",
+        block.name,
+        matrix.len()
+    );
+    let _ = writeln!(
+        o,
+        "  from -> to  result      margin deg  robust  pivot s  action s  strategy"
+    );
+    for e in matrix {
+        match &e.plan {
+            Ok(p) => {
+                let _ = writeln!(
+                    o,
+                    "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>5.0}%  {:>7.2}  {:>8.2}  {}",
+                    e.start,
+                    e.goal,
+                    if usable(p) { "ok" } else { "unreliable" },
+                    p.run.outcome.angle_margin.to_degrees(),
+                    p.robust.success_fraction * 100.0,
+                    p.run.timeline.pivot_time(),
+                    p.run.timeline.total(),
+                    strategy_name(&p.grasp.strategy)
+                );
+            }
+            Err(err) => {
+                let _ = writeln!(o, "  {:>4} -> {:<3} none: {err}", e.start, e.goal);
+            }
+        }
+    }
+    o
+}
+
+pub fn format_analysis(
+    block: &Block,
+    stability: &Stability,
+    pivots: Option<&[PivotAnalysis]>,
+) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    // Writing to a String cannot fail.
+    macro_rules! println {
+        ($($arg:tt)*) => { let _ = writeln!(o, $($arg)*); };
+    }
+    let m = &block.mass;
+    let (lo, hi) = block.mesh.bounds();
+    let ext = hi - lo;
+    println!(
+        "Block {}: {:.1} x {:.1} x {:.1} mm, mass {:.1} g, density {:.0} kg/m^3 ({}{})",
+        block.name,
+        ext.x * 1e3,
+        ext.y * 1e3,
+        ext.z * 1e3,
+        m.mass * 1e3,
+        m.density,
+        match m.source {
+            crate::core::block::MassSource::Solid => "from the closed mesh",
+            crate::core::block::MassSource::Hull => "from the convex hull",
+        },
+        if m.user_com { ", COM given" } else { "" }
+    );
+    println!("  centre of mass {} mm", mm(&m.com));
+    let slivers = block.sliver.iter().filter(|&&s| s).count();
+    if slivers > 0 {
+        println!(
+            "  {slivers} sliver triangles (no area: kept for closedness and mass, skipped for normals)"
+        );
+    }
+    println!(
+        "\nFacets: {} (merge tolerance {:.3} mm)",
+        block.facets.len(),
+        block.facet_tolerance * 1e3
+    );
+    println!("  id  normal                    area mm^2  stable  margin mm  settles on");
+    for f in &block.facets {
+        let s = &stability.facets[f.id];
+        println!(
+            "  {:>2}  ({:>6.3}, {:>6.3}, {:>6.3})  {:>10.1}  {:>6}  {:>9.2}  {}",
+            f.id,
+            f.normal.x,
+            f.normal.y,
+            f.normal.z,
+            f.area * 1e6,
+            if s.stable { "yes" } else { "no" },
+            s.margin * 1e3,
+            s.settles_on
+        );
+    }
+    let marginal = stability.poses.iter().filter(|p| p.marginal).count();
+    println!(
+        "\nStable poses: {} (probabilities sum to {:.12}){}",
+        stability.poses.len(),
+        stability.total_probability(),
+        if marginal > 0 {
+            format!(
+                "; {marginal} marginal (escape barrier under {}% of the block size)",
+                stability.options.min_barrier * 100.0
+            )
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "  facet  probability  solid angle sr  margin mm  COM height mm  barrier mm  barrier %  capture facets"
+    );
+    for p in stability.poses.iter().filter(|p| !p.marginal) {
+        println!(
+            "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  [{}]{}",
+            p.facet,
+            p.probability,
+            p.region.solid_angle,
+            p.margin * 1e3,
+            p.com_height * 1e3,
+            p.barrier * 1e3,
+            p.barrier_fraction * 100.0,
+            p.capture_facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if marginal > 0 {
+                format!(
+                    " (with the marginal poses tipping into it: {:.4})",
+                    p.basin_probability
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
+    if marginal > 0 {
+        println!(
+            "\nMarginal poses: {marginal} (a touch tips the block off them; left out of the pivot matrix{})",
+            if stability.options.include_marginal {
+                " unless --include-marginal, given here"
+            } else {
+                ", --include-marginal keeps them"
+            }
+        );
+        println!("  facet  probability  COM height mm  barrier mm  barrier %  tips into");
+        for p in stability.poses.iter().filter(|p| p.marginal) {
+            println!(
+                "  {:>5}  {:>11.4}  {:>13.2}  {:>10.3}  {:>9.3}  {}",
+                p.facet,
+                p.probability,
+                p.com_height * 1e3,
+                p.barrier * 1e3,
+                p.barrier_fraction * 100.0,
+                p.tips_into
+                    .map_or("-".to_string(), |f| format!("facet {f}"))
+            );
+        }
+    }
+    let Some(pivots) = pivots else {
+        return o;
+    };
+    println!("\nPivot matrix (from -> to, by facet id):");
+    for p in pivots {
+        let head = format!(
+            "  {:>2} -> {:<2} {:>5.1} deg",
+            p.start,
+            p.goal,
+            p.angle.to_degrees()
+        );
+        match p.best_option() {
+            Some(o) => {
+                let g = o.grasp.as_ref().expect("feasible grasps have contacts");
+                let how = match o.strategy {
+                    Strategy::Direct => "quasi-static".to_string(),
+                    Strategy::ViaIntermediate { via } => format!("dynamic, via facet {via}"),
+                    Strategy::BelowCom { side } => {
+                        format!("axis below COM, falls over by gravity (side {side:+})")
+                    }
+                };
+                let moved: Vec<String> = o
+                    .adjustments
+                    .iter()
+                    .map(|a| format!("{} {:.1} mm", a.check.name(), a.moved * 1e3))
+                    .collect();
+                println!(
+                    "{head}  feasible  {how}; p1 {} p2 {} mm, arm {:.1} mm, capture margin {:.1} deg{}",
+                    mm(&g.p1),
+                    mm(&g.p2),
+                    g.moment_arm * 1e3,
+                    g.capture_margin.to_degrees(),
+                    if moved.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; adjusted: {}", moved.join(", "))
+                    }
+                );
+            }
+            None => {
+                let mut reasons: Vec<String> = Vec::new();
+                for o in &p.options {
+                    let failing = o.checks.iter().filter(|c| c.evaluated && !c.passed);
+                    for c in failing {
+                        let r = format!("{}: {}", c.check.name(), c.detail);
+                        if !reasons.contains(&r) {
+                            reasons.push(r);
+                        }
+                    }
+                }
+                println!("{head}  infeasible: {}", reasons.join("; "));
+            }
+        }
+    }
+    o
+}
+
+/// The paper's Table I with our planned pivots (the text `pivot table` prints).
+pub fn format_table(rows: &[TableRow]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(o, "Table I: execution times (s). Ours: the pivot from closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline; paper: measured means.");
+    let _ = writeln!(
+        o,
+        "  {:<11} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
+        "rotation", "pivot", "action", "baseline", "paper p&p", "paper pivot"
+    );
+    for row in rows {
+        let c = &row.case;
+        match &row.plan {
+            Ok(p) => {
+                let _ = writeln!(
+                    o,
+                    "  {:<11} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%)",
+                    c.label,
+                    p.run.timeline.pivot_time(),
+                    p.run.timeline.total(),
+                    row.baseline.as_ref().map_or(f64::NAN, |b| b.total),
+                    c.paper_pick_place,
+                    c.paper_pivot,
+                    c.note,
+                    strategy_name(&p.grasp.strategy),
+                    if usable(p) { "lands on the goal" } else { "UNRELIABLE" },
+                    p.robust.success_fraction * 100.0
+                );
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    o,
+                    "  {:<11} {:>9} {:>9} {:>9} {:>12.2} {:>11.2}  {}: no plan ({e})",
+                    c.label, "-", "-", "-", c.paper_pick_place, c.paper_pivot, c.note
+                );
+            }
+        }
+    }
+    o.push_str(crate::table::TABLE_NOTES);
+    o
+}
