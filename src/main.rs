@@ -388,7 +388,7 @@ fn analyze(args: &AnalyzeArgs) -> Result<()> {
             pivots
                 .iter()
                 .map(|p| {
-                    let report = p.best_option().or(p.options.first());
+                    let report = p.shown_option();
                     report.map_or_else(Vec::new, |r| planner.candidates(p.start, p.goal, r))
                 })
                 .collect()

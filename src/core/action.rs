@@ -18,6 +18,7 @@ use super::dynamics::{DynamicsParams, PlanarBody, Sample, Simulator, State, G};
 use super::grasp::{GraspReport, Strategy};
 use super::gripper::Gripper;
 use super::ids::FacetId;
+use super::math::{ballistic_height, rotate2};
 use super::robot::Robot;
 use super::stable::Stability;
 use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
@@ -271,11 +272,6 @@ pub fn convex_hull_2d(points: &[P2], tol: Real) -> Vec<P2> {
     lower
 }
 
-fn rot2(phi: Real, v: P2) -> P2 {
-    let (s, c) = phi.sin_cos();
-    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
-}
-
 impl PivotSetup {
     /// Builds the planar model of a grasp option.
     pub fn new(
@@ -316,7 +312,7 @@ impl PivotSetup {
             .hull
             .vertices
             .iter()
-            .map(|v| rot2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
+            .map(|v| rotate2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
             .collect();
         let outline = convex_hull_2d(&projected, 1e-9 * block.size);
         let inertia = (n.transpose() * block.mass.inertia * n)[(0, 0)];
@@ -348,7 +344,7 @@ impl PivotSetup {
             goal,
             start,
             strategy: report.strategy,
-            finger_drop: gripper.tip_radius.max(gripper.finger_tip_extent),
+            finger_drop: gripper.finger_drop(),
         })
     }
 
@@ -480,7 +476,7 @@ pub fn simulate(
             error.com_shift[0] - error.grasp_shift[0],
             error.com_shift[1] - error.grasp_shift[1],
         ];
-        let com_nominal = rot2(setup.phi0, [0.0, -body.arm]);
+        let com_nominal = rotate2(setup.phi0, [0.0, -body.arm]);
         let com = [com_nominal[0] + d[0], com_nominal[1] + d[1]];
         let new_phi0 = com[0].atan2(-com[1]);
         body.arm = com[0].hypot(com[1]);
@@ -488,12 +484,12 @@ pub fn simulate(
             .outline
             .iter()
             .map(|v| {
-                let world = rot2(setup.phi0, *v);
+                let world = rotate2(setup.phi0, *v);
                 let shifted = [
                     world[0] - error.grasp_shift[0],
                     world[1] - error.grasp_shift[1],
                 ];
-                rot2(-new_phi0, shifted)
+                rotate2(-new_phi0, shifted)
             })
             .collect();
         phi0 = new_phi0;
@@ -525,7 +521,7 @@ pub fn simulate(
     let low = body
         .outline
         .iter()
-        .map(|v| rot2(first.last.phi, *v)[1])
+        .map(|v| rotate2(first.last.phi, *v)[1])
         .fold(Real::INFINITY, Real::min);
     let z_release = (options.clearance - low).max(setup.finger_drop + options.hand_clearance);
     let set_down_pts = [end_u, [end_u[0], z_release]];
@@ -627,12 +623,12 @@ fn fall(
     // A hull point's height at time tau after release.
     let lowest = |tau: Real| -> Real {
         let phi = s.phi + s.omega * tau;
-        let cz = c0[1] + v0[1] * tau - 0.5 * G * tau * tau;
+        let cz = ballistic_height(c0[1], v0[1], tau);
         body.outline
             .iter()
             .map(|v| {
-                let r = rot2(phi, *v);
-                let rc = rot2(phi, [0.0, -body.arm]);
+                let r = rotate2(phi, *v);
+                let rc = rotate2(phi, [0.0, -body.arm]);
                 cz + (r[1] - rc[1])
             })
             .fold(Real::INFINITY, Real::min)

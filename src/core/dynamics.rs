@@ -30,6 +30,7 @@
 //!   time law's breakpoints and the sample instants, with events located to 1e-12 s (so costs
 //!   built on simulations are smooth enough to differentiate numerically).
 
+use super::math::rotate2;
 use serde::{Deserialize, Serialize};
 
 use super::scalar::Scalar;
@@ -228,11 +229,6 @@ const SLIDE_SMOOTHING: Real = 1e-4;
 // Tight, so that costs built on simulations are smooth enough for finite differences.
 const EVENT_TIME_TOL: Real = 1e-12;
 
-fn rot(phi: Real, v: P2) -> P2 {
-    let (s, c) = phi.sin_cos();
-    [c * v[0] - s * v[1], s * v[0] + c * v[1]]
-}
-
 impl<'a> Simulator<'a> {
     /// A simulator for a body with model parameters.
     pub fn new(body: &'a PlanarBody, params: &'a DynamicsParams) -> Self {
@@ -261,7 +257,7 @@ impl<'a> Simulator<'a> {
         v: usize,
         k: &Kinematics,
     ) -> Option<(Real, Real)> {
-        let r = rot(phi, self.body.outline[v]);
+        let r = rotate2(phi, self.body.outline[v]);
         if r[0].abs() < SINGULAR_RX {
             return None;
         }
@@ -324,13 +320,13 @@ impl<'a> Simulator<'a> {
     fn project(&self, arm: &dyn ArmMotion, s: &mut State, v: usize) {
         let k = arm.at(s.t);
         for _ in 0..3 {
-            let r = rot(s.phi, self.body.outline[v]);
+            let r = rotate2(s.phi, self.body.outline[v]);
             if r[0].abs() < SINGULAR_RX {
                 return;
             }
             s.phi -= (k.p[1] + r[1]) / r[0];
         }
-        let r = rot(s.phi, self.body.outline[v]);
+        let r = rotate2(s.phi, self.body.outline[v]);
         if r[0].abs() >= SINGULAR_RX {
             s.omega = -k.v[1] / r[0];
         }
@@ -343,7 +339,7 @@ impl<'a> Simulator<'a> {
             .outline
             .iter()
             .enumerate()
-            .map(move |(i, v)| (i, u[1] + rot(phi, *v)[1]))
+            .map(move |(i, v)| (i, u[1] + rotate2(phi, *v)[1]))
     }
 
     /// The lowest outline vertex and its height.
@@ -412,7 +408,7 @@ impl<'a> Simulator<'a> {
         }
         // Vertical velocity and acceleration of outline vertex j for a given phi''.
         let vertical = |j: usize, acc: Real| {
-            let r = rot(s.phi, self.body.outline[j]);
+            let r = rotate2(s.phi, self.body.outline[j]);
             (
                 k.v[1] + r[0] * s.omega,
                 k.a[1] + r[0] * acc - r[1] * s.omega * s.omega,
@@ -541,11 +537,11 @@ impl<'a> Simulator<'a> {
         let kb = arm.at(b.t);
         match a.contact {
             Some(v) => {
-                let r = rot(b.phi, self.body.outline[v]);
+                let r = rotate2(b.phi, self.body.outline[v]);
                 // The contact passes under the axis, or the axis rises beyond its reach.
                 let reach = self.body.outline[v][0].hypot(self.body.outline[v][1]);
                 if r[0].abs() < SINGULAR_RX * 10.0
-                    || r[0] * rot(a.phi, self.body.outline[v])[0] < 0.0
+                    || r[0] * rotate2(a.phi, self.body.outline[v])[0] < 0.0
                     || kb.p[1] > reach
                 {
                     return Some(Pending::Singular);
@@ -592,7 +588,7 @@ impl<'a> Simulator<'a> {
                 });
             }
             Pending::Touch(j) => {
-                let r = rot(s.phi, self.body.outline[j]);
+                let r = rotate2(s.phi, self.body.outline[j]);
                 let vz = k.v[1] + r[0] * s.omega;
                 let m = self.body.axis_inertia();
                 let before = 0.5 * m * s.omega * s.omega;

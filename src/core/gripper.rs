@@ -117,6 +117,12 @@ pub struct GripperShape {
 }
 
 impl Gripper {
+    /// How far the fingers reach below the tip centres (m): the tip's radius or the finger's
+    /// extent below it, whichever is more.
+    pub fn finger_drop(&self) -> Real {
+        self.tip_radius.max(self.finger_tip_extent)
+    }
+
     /// The gripper's solids with the fingertip contacts at `c1 < c2` along the axis (m, from the
     /// grasp midpoint): the contact points are where the tip spheres touch the part.
     pub fn shape(&self, c1: Real, c2: Real) -> GripperShape {
@@ -232,4 +238,16 @@ impl Gripper {
         }
         Ok(())
     }
+}
+
+/// The gripper's orientation at a grasp: x along the grasp `axis`, z along `up` made
+/// perpendicular to it (the palm above the fingers), y = z x x. Both the rotation check (in the
+/// object frame, `up` the world's up carried into it) and playback (in the world) use it.
+pub fn gripper_rotation(axis: &Vector3, up: &Vector3) -> nalgebra::UnitQuaternion<Real> {
+    let x = axis.normalize();
+    let z = (up - x * x.dot(up)).normalize();
+    let y = z.cross(&x);
+    nalgebra::UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_basis_unchecked(&[
+        x, y, z,
+    ]))
 }

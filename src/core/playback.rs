@@ -13,10 +13,10 @@
 //!   rest pose (a display blend, not a simulation of the impact);
 //! - opening and retreat: the fingers open, then the gripper goes up `approach_height`.
 
-use nalgebra::{Matrix3, Rotation3, Translation3, Unit, UnitQuaternion};
+use nalgebra::{Translation3, Unit, UnitQuaternion};
 
 use super::action::Timeline;
-use super::dynamics::G;
+use super::math::{ballistic_height, smoothstep};
 use super::{Isometry3, Point3, Real, Vector3};
 
 /// Length of the display blend from touchdown to the rest pose (s).
@@ -189,7 +189,8 @@ impl Playback {
         let turn =
             UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.world_axis), omega * tau);
         let rot = turn * pose.rotation;
-        let c_t = c + v * tau - Vector3::z() * (0.5 * G * tau * tau);
+        let mut c_t = c + v * tau;
+        c_t.z = ballistic_height(c.z, v.z, tau);
         Isometry3::from_parts(Translation3::from(c_t.coords - rot * self.com.coords), rot)
     }
 
@@ -220,7 +221,7 @@ impl Playback {
             let fin = self.final_pose();
             let w = ((t - self.touchdown_at) / SETTLE_TIME).clamp(0.0, 1.0);
             // Ease the COM and the rotation together.
-            let w = w * w * (3.0 - 2.0 * w);
+            let w = smoothstep(w);
             let c0 = td * self.com;
             let c1 = fin * self.com;
             let rot = td.rotation.slerp(&fin.rotation, w);
@@ -231,7 +232,7 @@ impl Playback {
         let (m, _, _) = self.held_at(t);
         let vertical = |from: Real, to: Real, up: bool| -> Real {
             let w = ((t - from) / (to - from).max(1e-9)).clamp(0.0, 1.0);
-            let w = w * w * (3.0 - 2.0 * w);
+            let w = smoothstep(w);
             self.approach_height * if up { w } else { 1.0 - w }
         };
         let lift = if t < tl.close_start {
@@ -270,12 +271,7 @@ impl Playback {
 /// The gripper frame at a grasp: x along the (horizontal) world grasp axis, z up, origin at the
 /// grasp midpoint.
 pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
-    let x = world_axis.normalize();
-    let z = Vector3::z();
-    let y = z.cross(&x);
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
-        Matrix3::from_columns(&[x, y, z]),
-    ));
+    let rot = super::gripper::gripper_rotation(world_axis, &Vector3::z());
     Isometry3::from_parts(Translation3::from(midpoint.coords), rot)
 }
 

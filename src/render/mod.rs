@@ -1,15 +1,16 @@
 //! The wgpu renderer. It draws a [`crate::scene::Scene`] into any `wgpu::TextureView`: a
 //! window's surface texture and an offscreen texture go through the same
-//! [`Renderer::render`]. Long-lived pipelines ([`pipelines`], one module per primitive) are
-//! separate from per-frame data ([`frame`]), which reuses its buffers, so a static scene
-//! allocates no GPU buffers after its first frame.
+//! [`Renderer::render`]. Long-lived pipelines (`pipelines`, one module per primitive: `mesh`,
+//! `lines`, `markers`) are separate from per-frame data (`frame`), which reuses its buffers, so a
+//! static scene allocates no GPU buffers after its first frame. Those modules are internal;
+//! the public face is the context, the renderer, the targets, the shaders and the window.
 
 pub mod context;
-pub mod frame;
-pub mod lines;
-pub mod markers;
-pub mod mesh;
-pub mod pipelines;
+pub(crate) mod frame;
+pub(crate) mod lines;
+pub(crate) mod markers;
+pub(crate) mod mesh;
+pub(crate) mod pipelines;
 pub mod renderer;
 pub mod shaders;
 pub mod target;

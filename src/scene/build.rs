@@ -287,7 +287,7 @@ fn cube_geometry() -> Vec<MeshVertex> {
 
 /// A unit sphere (icosahedron subdivided twice) with smooth normals.
 fn ball_geometry() -> Vec<MeshVertex> {
-    let mesh = crate::io::blocks::icosphere_mesh(2, [1.0, 1.0, 1.0]);
+    let mesh = crate::core::shapes::icosphere_mesh(2, [1.0, 1.0, 1.0]);
     let mut out = Vec::new();
     for t in &mesh.triangles {
         for &i in t {
@@ -665,7 +665,7 @@ pub fn grasp_overlay(
         crate::core::grasp::GraspOptions::default(),
     );
     let analysis = planner.analyze(start, goal);
-    match analysis.best_option().or(analysis.options.first()) {
+    match analysis.shown_option() {
         Some(r) => (
             planner.candidates(start, goal, r),
             r.grasp

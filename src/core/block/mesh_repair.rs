@@ -247,8 +247,8 @@ pub(super) fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::core::shapes::{box_mesh, icosphere_mesh, prism_mesh};
     use crate::core::Vector3;
-    use crate::io::blocks::{box_mesh, icosphere_mesh, prism_mesh};
 
     fn closed(mesh: &Mesh) -> Mesh {
         let (m, ok) = orient_closed(&weld(mesh, 1e-12));

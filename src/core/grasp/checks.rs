@@ -92,7 +92,7 @@ impl GraspPlanner<'_> {
 
     pub(super) fn table(&self, fr: &Frame, contacts: &[Contact; 2]) -> CheckResult {
         let g = self.gripper;
-        let below = g.tip_radius.max(g.finger_tip_extent);
+        let below = g.finger_drop();
         let lowest = self
             .tip_centres(fr, contacts)
             .iter()
@@ -126,11 +126,10 @@ impl GraspPlanner<'_> {
         let c2 = (contacts[1].point - pg).dot(&fr.n);
         let limit = self.options.collision_clearance;
         // Gripper frame in object coordinates at the start: n, lateral s, approach a (world up).
-        let a = fr.rest.inverse() * Vector3::z();
-        let a = (a - fr.n * fr.n.dot(&a)).normalize();
-        let s = a.cross(&fr.n);
-        let basis = Rotation3::from_basis_unchecked(&[fr.n, s, a]);
-        let grip_rot = UnitQuaternion::from_rotation_matrix(&basis);
+        let grip_rot =
+            crate::core::gripper::gripper_rotation(&fr.n, &(fr.rest.inverse() * Vector3::z()));
+        // Its lateral and approach axes.
+        let (s, a) = (grip_rot * Vector3::y(), grip_rot * Vector3::z());
         let shape = g.shape(c1, c2);
         let inner1 = shape.fingers[0].centre.x + shape.fingers[0].half.x;
         let inner2 = shape.fingers[1].centre.x - shape.fingers[1].half.x;

@@ -38,7 +38,7 @@
 //! After every adjustment the capture check is repeated: the hanging direction must still lie in
 //! the target capture region (goal, or the intermediate pose for a 180 degree pivot), with a
 //! moment arm of at least `min_moment_arm`. An adjustment that loses this gives up.
-use nalgebra::{Isometry3 as Iso, Rotation3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3 as Iso, Translation3, UnitQuaternion};
 use parry3d_f64::query;
 use parry3d_f64::shape::Cuboid;
 use serde::Serialize;
@@ -323,7 +323,13 @@ pub struct PivotAnalysis {
 }
 
 impl PivotAnalysis {
-    /// The best feasible grasp option.
+    /// The option to show (the viewer's grasp, the JSON's candidates): the best feasible one,
+    /// else the first.
+    pub fn shown_option(&self) -> Option<&GraspReport> {
+        self.best_option().or(self.options.first())
+    }
+
+    /// The best feasible option, if any.
     pub fn best_option(&self) -> Option<&GraspReport> {
         self.best.map(|i| &self.options[i])
     }
