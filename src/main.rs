@@ -14,7 +14,6 @@ use pivot::core::ids::FacetId;
 use pivot::core::ids::PoseIndex;
 use pivot::core::plan::{PlanOptions, Planner, RobustMode};
 use pivot::core::robot::Robot;
-use pivot::core::stable::PoseSpec;
 use pivot::core::stable::{Stability, StabilityOptions};
 use pivot::io::document::{self, BlockRequest, BlockSource};
 use pivot::io::mesh::Unit;
@@ -443,9 +442,8 @@ fn plan(args: &PlanArgs) -> Result<()> {
         return emit(&text);
     }
     let pose = |text: &str, what: &str| -> Result<FacetId> {
-        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
         stability
-            .resolve(&block, &spec)
+            .resolve_name(&block, text)
             .with_context(|| format!("--{what} {text}"))
     };
     let (from, to) = (
@@ -627,9 +625,8 @@ fn load_view(
     let block = load_block(block_args)?;
     let stability = load_stability(&block, block_args)?;
     let resolve = |text: &str, what: &str| -> Result<FacetId> {
-        let spec: PoseSpec = text.parse().with_context(|| format!("--{what}"))?;
         stability
-            .resolve(&block, &spec)
+            .resolve_name(&block, text)
             .with_context(|| format!("--{what} {text}"))
     };
     let start = match from {

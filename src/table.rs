@@ -12,7 +12,7 @@ use crate::core::baseline::{pick_and_place, BaselineOptions, BaselineTime};
 use crate::core::gripper::Gripper;
 use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
 use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::stable::{PoseSpec, Stability};
 use crate::core::{Real, Vector3};
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
 
@@ -153,15 +153,15 @@ pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, Bloc
     for case in cases() {
         let block = BlockFile::builtin(case.block)?.build(&Overrides::default())?;
         let stability = Stability::new(&block);
-        let (f, g) = (
-            block.facet_nearest_normal(&case.from),
-            block.facet_nearest_normal(&case.to),
-        );
         let options = PlanOptions {
             axis: case.axis,
             ..PlanOptions::default()
         };
-        let plan = plan_pivot(&block, &stability, gripper, robot, f, g, &options);
+        let resolve = |d| stability.resolve(&block, &PoseSpec::Direction(d));
+        let plan = match (resolve(case.from), resolve(case.to)) {
+            (Ok(f), Ok(g)) => plan_pivot(&block, &stability, gripper, robot, f, g, &options),
+            (Err(e), _) | (_, Err(e)) => Err(PlanError::Pose(e)),
+        };
         let baseline = plan.as_ref().ok().map(|p| {
             let width = p.grasp.grasp.as_ref().map_or(0.0, |g| g.width);
             let angle = case.baseline_angle.unwrap_or(p.grasp.rotation.angle);

@@ -544,6 +544,13 @@ impl std::str::FromStr for PoseSpec {
 }
 
 impl Stability {
+    /// Resolves a pose named in text (`3`, `-z`, `+x`, `0.57,0.82,0`): the one resolver the CLI,
+    /// the table and the app use, with the stability and ambiguity checks of
+    /// [`Stability::resolve`].
+    pub fn resolve_name(&self, block: &Block, text: &str) -> Result<FacetId, PoseError> {
+        self.resolve(block, &text.parse()?)
+    }
+
     /// Resolves a pose name to a stable facet id.
     pub fn resolve(&self, block: &Block, spec: &PoseSpec) -> Result<FacetId, PoseError> {
         match *spec {

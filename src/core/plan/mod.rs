@@ -66,6 +66,9 @@ pub enum PlanError {
     /// The action could not be simulated.
     #[error(transparent)]
     Action(#[from] ActionError),
+    /// A pose name did not resolve.
+    #[error(transparent)]
+    Pose(#[from] super::stable::PoseError),
     /// The call was cancelled through its hooks.
     #[error("planning was cancelled")]
     Cancelled,
