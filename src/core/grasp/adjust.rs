@@ -3,6 +3,57 @@
 
 use super::*;
 
+/// The adjustments made to a grasp: one entry per check in order of first use, each summing
+/// its moves, and which entry was touched last (it gets the blame when the grasp gives up later).
+#[derive(Debug, Default)]
+struct AdjustmentLog {
+    entries: Vec<Adjustment>,
+    last: Option<usize>,
+}
+
+impl AdjustmentLog {
+    /// Records a move of `moved` metres for `check`.
+    fn record(&mut self, check: Check, moved: Real, gave_up: bool, note: String) {
+        let i = match self.entries.iter().position(|a| a.check == check) {
+            Some(i) => i,
+            None => {
+                self.entries.push(Adjustment {
+                    check,
+                    moved: 0.0,
+                    steps: 0,
+                    gave_up: false,
+                    note: String::new(),
+                });
+                self.entries.len() - 1
+            }
+        };
+        let a = &mut self.entries[i];
+        a.moved += moved;
+        a.steps += 1;
+        a.gave_up |= gave_up;
+        a.note = note;
+        self.last = Some(i);
+    }
+
+    /// Marks the last adjustment as given up, adding why.
+    fn give_up_last(&mut self, why: &str) {
+        if let Some(a) = self.last.map(|i| &mut self.entries[i]) {
+            a.gave_up = true;
+            a.note = format!("{}; {why}", a.note);
+        }
+    }
+}
+
+/// What one round of checks did to the grasp line.
+enum Step {
+    /// Every check passed: stop.
+    Done,
+    /// A check failed and the line moved: check again.
+    Moved,
+    /// A check failed and could not be fixed.
+    GaveUp,
+}
+
 impl GraspPlanner<'_> {
     /// Evaluates a strategy: ideal grasp, checks and adjustments.
     pub fn evaluate(
@@ -15,155 +66,144 @@ impl GraspPlanner<'_> {
         let fr = self.frame(start, goal, strategy, rot);
         let ideal = self.ideal(&fr, strategy);
         let mut q = ideal;
-        let mut adjustments: Vec<Adjustment> = Vec::new();
-        let c = self.block.com();
-        // One entry per check, in order of first use; `last` is the entry touched most recently.
-        let last: std::cell::Cell<Option<usize>> = std::cell::Cell::new(None);
-        let record =
-            |adj: &mut Vec<Adjustment>, check: Check, moved: Real, gave_up: bool, note: String| {
-                let i = match adj.iter().position(|a| a.check == check) {
-                    Some(i) => i,
-                    None => {
-                        adj.push(Adjustment {
-                            check,
-                            moved: 0.0,
-                            steps: 0,
-                            gave_up: false,
-                            note: String::new(),
-                        });
-                        adj.len() - 1
-                    }
-                };
-                let a = &mut adj[i];
-                a.moved += moved;
-                a.steps += 1;
-                a.gave_up |= gave_up;
-                a.note = note;
-                last.set(Some(i));
-            };
+        let mut log = AdjustmentLog::default();
         let mut given_up = false;
         for _ in 0..self.options.max_adjustments {
-            let contacts = self.contacts(&fr, &q);
-            let dims = self.dimensions(&fr, &contacts);
-            if !dims.passed {
-                if let Some(a) = last.get().map(|i| &mut adjustments[i]) {
-                    a.gave_up = true;
-                    a.note = format!(
-                        "{}; the adjusted grasp loses its contacts: {}",
-                        a.note, dims.detail
-                    );
-                }
-                given_up = true;
-                break;
-            }
-            let contacts = contacts.expect("dimensions passed");
-            let slip = self.slip(&contacts);
-            if !slip.passed {
-                let start_q = q;
-                match self.slip_adjust(&fr, &q) {
-                    Some(nq) => {
-                        q = nq;
-                        record(
-                            &mut adjustments,
-                            Check::Slip,
-                            (q - start_q).norm(),
-                            false,
-                            "moved toward the COM".into(),
-                        );
-                    }
-                    None => {
-                        record(
-                            &mut adjustments,
-                            Check::Slip,
-                            0.0,
-                            true,
-                            format!(
-                                "{}; no point toward the COM keeps the tips on the faces",
-                                slip.detail
-                            ),
-                        );
-                        given_up = true;
-                        break;
-                    }
-                }
-                if !self.capture(&fr, &q).0.passed {
-                    record(&mut adjustments, Check::Slip, 0.0, true, "the slip adjustment turned the moment arm out of the target capture region".into());
+            match self.adjust_step(&fr, &mut q, &mut log) {
+                Step::Done => break,
+                Step::Moved => continue,
+                Step::GaveUp => {
                     given_up = true;
                     break;
                 }
-                continue;
             }
-            let table = self.table(&fr, &contacts);
-            if !table.passed {
-                let up = fr.rest.inverse() * Vector3::z();
-                let up = (up - fr.n * fr.n.dot(&up)).normalize();
-                let dz = table.limit - table.value + 1e-5;
-                q += up * dz;
-                let ok = self.capture(&fr, &q).0.passed;
-                record(
-                    &mut adjustments,
-                    Check::Table,
-                    dz,
-                    !ok,
-                    if ok {
-                        "moved up".into()
-                    } else {
-                        "moving up turned the moment arm out of the target capture region".into()
-                    },
-                );
-                if !ok {
-                    given_up = true;
-                    break;
-                }
-                continue;
-            }
-            let (rotc, worst) = self.rotation_check(&fr, &contacts);
-            if !rotc.passed {
-                let w = worst - fr.n * fr.n.dot(&(worst - c));
-                let towards = w - q;
-                let dist = towards.norm();
-                let step = (rotc.limit - rotc.value).max(5e-4).min(dist);
-                if dist < 1e-6 {
-                    record(
-                        &mut adjustments,
-                        Check::Rotation,
-                        0.0,
-                        true,
-                        rotc.detail.clone(),
-                    );
-                    given_up = true;
-                    break;
-                }
-                q += towards / dist * step;
-                let ok = self.capture(&fr, &q).0.passed;
-                record(
-                    &mut adjustments,
-                    Check::Rotation,
-                    step,
-                    !ok,
-                    if ok {
-                        "moved toward the worst point".into()
-                    } else {
-                        "moving toward the worst point turned the moment arm out of the target capture region".into()
-                    },
-                );
-                if !ok {
-                    given_up = true;
-                    break;
-                }
-                continue;
-            }
-            break;
         }
-        // Final figures at the final grasp.
-        let contacts = self.contacts(&fr, &q);
-        let dims = self.dimensions(&fr, &contacts);
-        let (cap, hang, hang_pose, margin) = self.capture(&fr, &q);
-        let (checks, grasp) = match contacts {
+        let (checks, grasp) = self.final_checks(&fr, &q);
+        let all_passed = checks.iter().all(|c| c.passed);
+        if !all_passed && !given_up {
+            log.give_up_last("adjustment budget exhausted");
+        }
+        GraspReport {
+            strategy,
+            rotation: rot.clone(),
+            target_pose: self.stability.poses[self.stability_index(fr.target_pose)].facet,
+            needs_dynamics: matches!(strategy, Strategy::ViaIntermediate { .. }),
+            ideal_line_point: ideal,
+            grasp,
+            feasible: all_passed,
+            checks,
+            adjustments: log.entries,
+        }
+    }
+
+    /// One round: the checks in order (dimensions, slip, table, rotation); the first that fails
+    /// moves the line `q` (slip toward the COM, table straight up, rotation toward the worst
+    /// point), after which the capture check must still pass.
+    fn adjust_step(&self, fr: &Frame, q: &mut Point3, log: &mut AdjustmentLog) -> Step {
+        let c = self.block.com();
+        let contacts = match self.contacts(fr, q) {
+            Ok(cs) if self.dimensions(fr, &Ok(cs.clone())).passed => cs,
+            other => {
+                let dims = self.dimensions(fr, &other);
+                log.give_up_last(&format!(
+                    "the adjusted grasp loses its contacts: {}",
+                    dims.detail
+                ));
+                return Step::GaveUp;
+            }
+        };
+        let slip = self.slip(&contacts);
+        if !slip.passed {
+            let start_q = *q;
+            let Some(nq) = self.slip_adjust(fr, q) else {
+                log.record(
+                    Check::Slip,
+                    0.0,
+                    true,
+                    format!(
+                        "{}; no point toward the COM keeps the tips on the faces",
+                        slip.detail
+                    ),
+                );
+                return Step::GaveUp;
+            };
+            *q = nq;
+            log.record(
+                Check::Slip,
+                (*q - start_q).norm(),
+                false,
+                "moved toward the COM".into(),
+            );
+            if !self.capture(fr, q).0.passed {
+                log.record(
+                    Check::Slip,
+                    0.0,
+                    true,
+                    "the slip adjustment turned the moment arm out of the target capture region"
+                        .into(),
+                );
+                return Step::GaveUp;
+            }
+            return Step::Moved;
+        }
+        let table = self.table(fr, &contacts);
+        if !table.passed {
+            let up = fr.rest.inverse() * Vector3::z();
+            let up = (up - fr.n * fr.n.dot(&up)).normalize();
+            let dz = table.limit - table.value + 1e-5;
+            *q += up * dz;
+            let ok = self.capture(fr, q).0.passed;
+            log.record(
+                Check::Table,
+                dz,
+                !ok,
+                if ok {
+                    "moved up".into()
+                } else {
+                    "moving up turned the moment arm out of the target capture region".into()
+                },
+            );
+            return if ok { Step::Moved } else { Step::GaveUp };
+        }
+        let (rotc, worst) = self.rotation_check(fr, &contacts);
+        if !rotc.passed {
+            let w = worst - fr.n * fr.n.dot(&(worst - c));
+            let towards = w - *q;
+            let dist = towards.norm();
+            let step = (rotc.limit - rotc.value).max(5e-4).min(dist);
+            if dist < 1e-6 {
+                log.record(Check::Rotation, 0.0, true, rotc.detail.clone());
+                return Step::GaveUp;
+            }
+            *q += towards / dist * step;
+            let ok = self.capture(fr, q).0.passed;
+            log.record(
+                Check::Rotation,
+                step,
+                !ok,
+                if ok {
+                    "moved toward the worst point".into()
+                } else {
+                    "moving toward the worst point turned the moment arm out of the target capture region".into()
+                },
+            );
+            return if ok { Step::Moved } else { Step::GaveUp };
+        }
+        Step::Done
+    }
+
+    /// Every check's figures at the final line `q`, and the grasp when it has usable contacts;
+    /// without them the table, rotation and slip checks are not evaluated.
+    fn final_checks(&self, fr: &Frame, q: &Point3) -> (Vec<CheckResult>, Option<Grasp>) {
+        let c = self.block.com();
+        let contacts = self.contacts(fr, q);
+        let dims = self.dimensions(fr, &contacts);
+        let (cap, hang, hang_pose, margin) = self.capture(fr, q);
+        match contacts {
             Ok(cs) if dims.passed => {
                 let slip = self.slip(&cs);
-                let table = self.table(&fr, &cs);
-                let (rotc, _) = self.rotation_check(&fr, &cs);
+                let table = self.table(fr, &cs);
+                let (rotc, _) = self.rotation_check(fr, &cs);
                 let pg = Point3::from((cs[0].point.coords + cs[1].point.coords) * 0.5);
                 let arm = c - q;
                 let grasp = Grasp {
@@ -171,7 +211,7 @@ impl GraspPlanner<'_> {
                     p2: cs[1].point,
                     pg,
                     axis: fr.n,
-                    line_point: q,
+                    line_point: *q,
                     width: (cs[1].point - cs[0].point).dot(&fr.n),
                     moment_arm: (arm - fr.n * fr.n.dot(&arm)).norm(),
                     hanging_direction: hang,
@@ -182,7 +222,6 @@ impl GraspPlanner<'_> {
                 (vec![table, rotc, slip, dims, cap], Some(grasp))
             }
             other => {
-                // Without usable contacts the other checks have nothing to measure.
                 let why = if other.is_ok() {
                     "not evaluated: the contacts are unusable"
                 } else {
@@ -207,25 +246,6 @@ impl GraspPlanner<'_> {
                     None,
                 )
             }
-        };
-        let all_passed = checks.iter().all(|c| c.passed);
-        if !all_passed && !given_up {
-            // Ran out of adjustment budget.
-            if let Some(a) = last.get().map(|i| &mut adjustments[i]) {
-                a.gave_up = true;
-                a.note = format!("{}; adjustment budget exhausted", a.note);
-            }
-        }
-        GraspReport {
-            strategy,
-            rotation: rot.clone(),
-            target_pose: self.stability.poses[self.stability_index(fr.target_pose)].facet,
-            needs_dynamics: matches!(strategy, Strategy::ViaIntermediate { .. }),
-            ideal_line_point: ideal,
-            grasp,
-            feasible: all_passed,
-            checks,
-            adjustments,
         }
     }
 
@@ -268,5 +288,24 @@ impl GraspPlanner<'_> {
             prev = s;
         }
         None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_log_sums_moves_per_check_and_blames_the_last() {
+        let mut log = AdjustmentLog::default();
+        log.record(Check::Slip, 0.002, false, "a".into());
+        log.record(Check::Table, 0.001, false, "b".into());
+        log.record(Check::Slip, 0.003, false, "c".into());
+        assert_eq!(log.entries.len(), 2);
+        assert!((log.entries[0].moved - 0.005).abs() < 1e-15);
+        assert_eq!(log.entries[0].steps, 2);
+        log.give_up_last("budget");
+        assert!(log.entries[0].gave_up && !log.entries[1].gave_up);
+        assert_eq!(log.entries[0].note, "c; budget");
     }
 }

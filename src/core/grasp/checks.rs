@@ -6,7 +6,7 @@ impl GraspPlanner<'_> {
     pub(super) fn dimensions(
         &self,
         fr: &Frame,
-        contacts: &Result<[Contact; 2], String>,
+        contacts: &Result<[Contact; 2], ContactError>,
     ) -> CheckResult {
         let limit = self.gripper.max_opening();
         match contacts {
@@ -16,7 +16,7 @@ impl GraspPlanner<'_> {
                 passed: false,
                 value: Real::NAN,
                 limit,
-                detail: e.clone(),
+                detail: e.to_string(),
             },
             Ok([c1, c2]) => {
                 let width = (c2.point - c1.point).dot(&fr.n);
@@ -292,5 +292,70 @@ impl GraspPlanner<'_> {
             hanging,
             margin,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::block::BlockOptions;
+    use crate::core::shapes::box_mesh;
+
+    /// A 70 x 45 x 30 mm box on -z, turned onto +x by a grasp through the COM plane.
+    fn setup() -> (Block, Stability, Gripper) {
+        let block = Block::from_mesh(
+            "box",
+            &box_mesh(0.07, 0.045, 0.03),
+            &BlockOptions::default(),
+        )
+        .unwrap();
+        let stability = Stability::new(&block);
+        (block, stability, Gripper::default())
+    }
+
+    #[test]
+    fn the_table_check_measures_the_fingers_height() {
+        let (block, stability, gripper) = setup();
+        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+        let (s, g) = (
+            block.facet_nearest_normal(&-Vector3::z()),
+            block.facet_nearest_normal(&Vector3::x()),
+        );
+        let rot = planner.rotation(s, g).unwrap();
+        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        // Lines 5 mm and 25 mm above the table (the COM is 15 mm up): the fingers reach
+        // finger_drop below the tip centres, so their lowest point is that much lower.
+        for (z, passes) in [(-0.010, false), (0.010, true)] {
+            let q = Point3::new(-0.02, 0.0, z);
+            let cs = planner.contacts(&fr, &q).unwrap();
+            let table = planner.table(&fr, &cs);
+            let expected = 0.015 + z - gripper.finger_drop();
+            assert!(
+                (table.value - expected).abs() < 1e-9,
+                "{} vs {expected}",
+                table.value
+            );
+            assert_eq!(table.passed, passes);
+            assert!(table.evaluated);
+        }
+    }
+
+    #[test]
+    fn the_capture_check_follows_the_hanging_direction() {
+        let (block, stability, gripper) = setup();
+        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+        let (s, g) = (
+            block.facet_nearest_normal(&-Vector3::z()),
+            block.facet_nearest_normal(&Vector3::x()),
+        );
+        let rot = planner.rotation(s, g).unwrap();
+        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        // Hung from a line on the -x side of the COM the block hangs toward +x: the goal.
+        let (cap, dir, hang, margin) = planner.capture(&fr, &Point3::new(-0.02, 0.0, 0.0));
+        assert!(cap.passed && hang == g && margin > 0.0);
+        assert!((dir - Vector3::x()).norm() < 1e-12);
+        // From the +x side it hangs toward -x: not the goal.
+        let (cap, _, hang, _) = planner.capture(&fr, &Point3::new(0.02, 0.0, 0.0));
+        assert!(!cap.passed && hang != g);
     }
 }

@@ -57,6 +57,15 @@ mod setup;
 
 use setup::Frame;
 
+/// Why a grasp line has no finger contacts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ContactError {
+    /// Fingers closing along the line touch nothing on one side.
+    #[error("the grasp line misses the solid (it runs through empty space of the part)")]
+    Misses,
+}
+
 /// A quasi-static option is preferred over a dynamic one when its capture margin is at least
 /// this (rad, 10 degrees); otherwise the larger margin wins.
 pub const QUASI_STATIC_PREFERENCE: Real = 0.174_532_925_199_432_95;

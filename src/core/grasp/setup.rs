@@ -115,14 +115,14 @@ impl GraspPlanner<'_> {
         self.stability.pose_of_facet(facet)
     }
 
-    pub(super) fn contacts(&self, fr: &Frame, q: &Point3) -> Result<[Contact; 2], String> {
+    pub(super) fn contacts(&self, fr: &Frame, q: &Point3) -> Result<[Contact; 2], ContactError> {
         self.contacts_at(&fr.n, q)
     }
 
     /// Finger contacts for a grasp line through `q` along the unit `axis`: where fingers
     /// closing along the line first touch the part's real surface (the mesh), `-axis` side
-    /// first. Err names why there are none (the line misses the solid).
-    pub fn contacts_at(&self, axis: &Vector3, q: &Point3) -> Result<[Contact; 2], String> {
+    /// first, or why there are none.
+    pub fn contacts_at(&self, axis: &Vector3, q: &Point3) -> Result<[Contact; 2], ContactError> {
         let reach = self.block.size * 2.0 + 1.0;
         let patches = self.block.patches();
         let mut out = Vec::with_capacity(2);
@@ -131,10 +131,7 @@ impl GraspPlanner<'_> {
             let origin = q + side * reach;
             let Some((p, _, _, tri)) = self.block.cast_surface(&origin, &(-side), 2.0 * reach)
             else {
-                return Err(
-                    "the grasp line misses the solid (it runs through empty space of the part)"
-                        .into(),
-                );
+                return Err(ContactError::Misses);
             };
             let patch = patches.patch_of[tri];
             let normal = patches.normals[patch];
@@ -149,5 +146,69 @@ impl GraspPlanner<'_> {
         let c2 = out.pop().expect("two contacts");
         let c1 = out.pop().expect("two contacts");
         Ok([c1, c2])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::block::BlockOptions;
+    use crate::core::shapes::box_mesh;
+
+    #[test]
+    fn contacts_of_a_line_through_a_box_are_on_its_faces() {
+        let block = Block::from_mesh(
+            "box",
+            &box_mesh(0.08, 0.045, 0.03),
+            &BlockOptions::default(),
+        )
+        .unwrap();
+        let stability = Stability::new(&block);
+        let gripper = Gripper::default();
+        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+        let q = Point3::new(0.0, 0.01, -0.005);
+        let [c1, c2] = planner.contacts_at(&Vector3::x(), &q).unwrap();
+        assert!((c1.point - Point3::new(-0.04, 0.01, -0.005)).norm() < 1e-12);
+        assert!((c2.point - Point3::new(0.04, 0.01, -0.005)).norm() < 1e-12);
+        assert!((c1.normal + Vector3::x()).norm() < 1e-12 && c1.tilt < 1e-12);
+        // The contact (y 10 mm, z -5 mm) on the 45 x 30 mm face: the -z edge is 10 mm away,
+        // the +y edge 12.5 mm.
+        assert!(
+            (c1.edge_distance - 0.010).abs() < 1e-12,
+            "{}",
+            c1.edge_distance
+        );
+        // A line beside the box misses it.
+        let beside = Point3::new(0.0, 0.05, 0.0);
+        assert_eq!(
+            planner.contacts_at(&Vector3::x(), &beside).unwrap_err(),
+            ContactError::Misses
+        );
+    }
+
+    #[test]
+    fn the_ideal_quarter_turn_grasp_aims_at_the_goal_centroid() {
+        // A box resting on -z, turned onto +x: the moment arm should point at the +x face's
+        // centre (the direction of largest margin of a symmetric part), so the line lies on the
+        // -x side of the COM, in the COM plane.
+        let block = Block::from_mesh(
+            "box",
+            &box_mesh(0.08, 0.045, 0.03),
+            &BlockOptions::default(),
+        )
+        .unwrap();
+        let stability = Stability::new(&block);
+        let gripper = Gripper::default();
+        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+        let (s, g) = (
+            block.facet_nearest_normal(&-Vector3::z()),
+            block.facet_nearest_normal(&Vector3::x()),
+        );
+        let rot = planner.rotation(s, g).unwrap();
+        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        let aim = planner.aim_direction(&fr);
+        assert!((aim - Vector3::x()).norm() < 1e-3, "{aim:?}");
+        let q = planner.ideal(&fr, Strategy::Direct);
+        assert!(q.x < 0.0 && q.y.abs() < 1e-9 && q.z.abs() < 1e-9, "{q:?}");
     }
 }
