@@ -24,6 +24,13 @@ use super::stable::Stability;
 use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
 use super::{Isometry3, Point3, Real, Vector3};
 
+mod landing;
+mod setup;
+
+pub use landing::angle_diff;
+use landing::fall;
+pub use setup::PivotSetup;
+
 /// Errors setting up or running an action.
 #[derive(Debug, Error, Clone, PartialEq)]
 #[non_exhaustive]
@@ -89,41 +96,6 @@ impl Default for ActionOptions {
             approach_speed: 0.5,
         }
     }
-}
-
-/// The grasp seen in the rotation plane, with the frames that map it back to 3D.
-#[derive(Debug, Clone)]
-pub struct PivotSetup {
-    /// The planar body.
-    pub body: PlanarBody,
-    /// Angle at the start pose.
-    pub phi0: Real,
-    /// Grasp axis position at the start (plane coordinates, m): x along `e_x`, z up.
-    pub u0: P2,
-    /// The target angle: the down direction the plan must end with.
-    pub phi_target: Real,
-    /// Grasp axis, object frame.
-    pub axis: Vector3,
-    /// Grasp axis in the world.
-    pub world_axis: Vector3,
-    /// In-plane horizontal axis `z x world_axis`.
-    pub e_x: Vector3,
-    /// Start rest transform (object to world).
-    pub rest: Isometry3,
-    /// Start facet normal (object frame).
-    pub start_normal: Vector3,
-    /// The grasp line point (object frame).
-    pub line_point: Point3,
-    /// Finger contacts (object frame).
-    pub contacts: [Point3; 2],
-    /// Goal stable facet.
-    pub goal: FacetId,
-    /// Start stable facet.
-    pub start: FacetId,
-    /// The strategy.
-    pub strategy: Strategy,
-    /// Lowest point of the fingers below the grasp axis (m).
-    pub finger_drop: Real,
 }
 
 /// The predicted outcome of an action.
@@ -222,167 +194,6 @@ impl Timeline {
     /// Time of the pivot itself: closing, pivot path, set-down and release (s).
     pub fn pivot_time(&self) -> Real {
         self.release - self.close_start
-    }
-}
-
-fn wrap(a: Real) -> Real {
-    let t = std::f64::consts::TAU;
-    let mut x = a % t;
-    if x > std::f64::consts::PI {
-        x -= t;
-    } else if x <= -std::f64::consts::PI {
-        x += t;
-    }
-    x
-}
-
-/// Convex hull of planar points (Andrew's monotone chain), counter-clockwise, dropping points
-/// within `tol` of a hull edge.
-pub fn convex_hull_2d(points: &[P2], tol: Real) -> Vec<P2> {
-    let mut p: Vec<P2> = points.to_vec();
-    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
-    p.dedup_by(|a, b| (a[0] - b[0]).hypot(a[1] - b[1]) <= tol);
-    if p.len() < 3 {
-        return p;
-    }
-    let cross =
-        |o: &P2, a: &P2, b: &P2| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    let keep = |h: &[P2], q: &P2| {
-        let (a, b) = (h[h.len() - 2], h[h.len() - 1]);
-        let len = (b[0] - a[0]).hypot(b[1] - a[1]).max(Real::MIN_POSITIVE);
-        cross(&a, &b, q) / len > tol
-    };
-    let mut lower: Vec<P2> = Vec::new();
-    for q in &p {
-        while lower.len() >= 2 && !keep(&lower, q) {
-            lower.pop();
-        }
-        lower.push(*q);
-    }
-    let mut upper: Vec<P2> = Vec::new();
-    for q in p.iter().rev() {
-        while upper.len() >= 2 && !keep(&upper, q) {
-            upper.pop();
-        }
-        upper.push(*q);
-    }
-    lower.pop();
-    upper.pop();
-    lower.extend(upper);
-    lower
-}
-
-impl PivotSetup {
-    /// Builds the planar model of a grasp option.
-    pub fn new(
-        block: &Block,
-        stability: &Stability,
-        report: &GraspReport,
-        start: FacetId,
-        goal: FacetId,
-        gripper: &Gripper,
-    ) -> Result<PivotSetup, ActionError> {
-        let g = report.grasp.as_ref().ok_or_else(|| {
-            ActionError::NoGrasp(
-                report
-                    .checks
-                    .iter()
-                    .filter(|c| !c.passed)
-                    .map(|c| c.detail.clone())
-                    .collect::<Vec<_>>()
-                    .join("; "),
-            )
-        })?;
-        let rest = stability
-            .pose_by_facet(start)
-            .map(|p| p.rest)
-            .ok_or(ActionError::NotStable(start))?;
-        let n = g.axis;
-        let w = rest.rotation * n;
-        let e_x = Vector3::z().cross(&w).normalize();
-        let plane = |v: &Vector3| -> P2 { [v.dot(&e_x), v.z] };
-        let q_world = rest * g.line_point;
-        let u0 = plane(&q_world.coords);
-        let com_rel = rest.rotation * (block.com() - g.line_point);
-        let c = plane(&com_rel);
-        let l = c[0].hypot(c[1]);
-        let phi0 = c[0].atan2(-c[1]);
-        // Only the projection's own hull matters in the plane: fewer points per step.
-        let projected: Vec<P2> = block
-            .hull
-            .vertices
-            .iter()
-            .map(|v| rotate2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
-            .collect();
-        let outline = convex_hull_2d(&projected, 1e-9 * block.size);
-        let inertia = (n.transpose() * block.mass.inertia * n)[(0, 0)];
-        let ns = block.facets[start].normal;
-        let target_down = match report.strategy {
-            Strategy::ViaIntermediate { .. } => block.facets[goal].normal,
-            _ => g.hanging_direction,
-        };
-        // Down direction at phi is Rot(n, -(phi - phi0)) n_s: solve for the target.
-        let beta = -(n.dot(&ns.cross(&target_down))).atan2(ns.dot(&target_down));
-        let phi_target = phi0 + beta;
-        Ok(PivotSetup {
-            body: PlanarBody {
-                mass: block.mass.mass,
-                inertia,
-                arm: l,
-                outline,
-            },
-            phi0,
-            u0,
-            phi_target,
-            axis: n,
-            world_axis: w,
-            e_x,
-            rest,
-            start_normal: ns,
-            line_point: g.line_point,
-            contacts: [g.p1, g.p2],
-            goal,
-            start,
-            strategy: report.strategy,
-            finger_drop: gripper.finger_drop(),
-        })
-    }
-
-    /// Down direction (object frame) when the block is at angle `phi`.
-    pub fn down_direction(&self, phi: Real) -> Vector3 {
-        let r =
-            UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.axis), -(phi - self.phi0));
-        r * self.start_normal
-    }
-
-    /// Object-to-world transform with the block at angle `phi` and the grasp axis at `u`
-    /// (plane coordinates; the axis keeps its start position along itself).
-    pub fn object_pose(&self, phi: Real, u: &P2) -> Isometry3 {
-        let turn =
-            UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.world_axis), phi - self.phi0);
-        let rot = turn * self.rest.rotation;
-        let q0 = self.rest * self.line_point;
-        let along = q0.coords.dot(&self.world_axis);
-        let q = self.e_x * u[0] + Vector3::z() * u[1] + self.world_axis * along;
-        // x_world = rot * (x - line_point) + q
-        let t = q - rot * self.line_point.coords;
-        Isometry3::from_parts(nalgebra::Translation3::from(t), rot)
-    }
-
-    /// Plane coordinates to world (the grasp axis point at `u`).
-    pub fn world_point(&self, u: &P2) -> Point3 {
-        let q0 = self.rest * self.line_point;
-        let along = q0.coords.dot(&self.world_axis);
-        Point3::from(self.e_x * u[0] + Vector3::z() * u[1] + self.world_axis * along)
-    }
-
-    /// Largest distance of a hull point from the axis (m).
-    pub fn reach(&self) -> Real {
-        self.body
-            .outline
-            .iter()
-            .map(|v| v[0].hypot(v[1]))
-            .fold(0.0, Real::max)
     }
 }
 
@@ -604,108 +415,9 @@ pub fn simulate(
     })
 }
 
-/// Free fall after release until a hull point touches the table, and the outcome.
-fn fall(
-    setup: &PivotSetup,
-    body: &PlanarBody,
-    block: &Block,
-    stability: &Stability,
-    arm: &Executed,
-    s: &State,
-) -> Outcome {
-    let k = arm.at(s.t);
-    let (sn, cs) = s.phi.sin_cos();
-    let c0 = [k.p[0] + body.arm * sn, k.p[1] - body.arm * cs];
-    let v0 = [
-        k.v[0] + body.arm * s.omega * cs,
-        k.v[1] + body.arm * s.omega * sn,
-    ];
-    // A hull point's height at time tau after release.
-    let lowest = |tau: Real| -> Real {
-        let phi = s.phi + s.omega * tau;
-        let cz = ballistic_height(c0[1], v0[1], tau);
-        body.outline
-            .iter()
-            .map(|v| {
-                let r = rotate2(phi, *v);
-                let rc = rotate2(phi, [0.0, -body.arm]);
-                cz + (r[1] - rc[1])
-            })
-            .fold(Real::INFINITY, Real::min)
-    };
-    let mut tau = 0.0;
-    let dt = 1e-4;
-    if lowest(0.0) > 0.0 {
-        while lowest(tau + dt) > 0.0 && tau < 5.0 {
-            tau += dt;
-        }
-        let (mut lo, mut hi) = (tau, tau + dt);
-        for _ in 0..50 {
-            let mid = 0.5 * (lo + hi);
-            if lowest(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        tau = hi;
-    }
-    let phi = s.phi + s.omega * tau;
-    let down = setup.down_direction(phi);
-    let pose = stability.pose_containing(block, &down);
-    let facet = stability.poses[pose].facet;
-    let goal_pose = stability.pose_of_facet(setup.goal);
-    let angle_margin = stability.region_margin(block, goal_pose, &down);
-    let vx = v0[0];
-    let ke = 0.5 * body.inertia * s.omega * s.omega + 0.5 * body.mass * vx * vx;
-    // Tipping energy over the landing facet's edge in the rolling direction.
-    let f = &block.facets[facet];
-    let st = &stability.facets[facet];
-    let h = st.com_height;
-    let roll = -(s.omega) * setup.axis.cross(&down);
-    let proj = st.com_projection;
-    let mut best = (Real::NEG_INFINITY, Real::INFINITY);
-    let mut min_tip = Real::INFINITY;
-    for i in 0..f.vertices.len() {
-        let a = f.vertices[i];
-        let b = f.vertices[(i + 1) % f.vertices.len()];
-        let ab = (b - a).normalize();
-        let to_p = proj - a;
-        let d = (to_p - ab * to_p.dot(&ab)).norm();
-        let tip = block.mass.mass * G * ((h * h + d * d).sqrt() - h);
-        min_tip = min_tip.min(tip);
-        let align = f.edge_outward(i).dot(&roll);
-        if align > best.0 {
-            best = (align, tip);
-        }
-    }
-    let tip_energy = if s.omega.abs() < 1e-6 {
-        min_tip
-    } else {
-        best.1
-    };
-    Outcome {
-        touchdown_time: s.t + tau,
-        touchdown_phi: phi,
-        touchdown_omega: s.omega,
-        down_direction: down,
-        facet,
-        angle_margin,
-        kinetic_energy: ke,
-        tip_energy,
-        energy_margin: tip_energy - ke,
-        success: pose == goal_pose && ke < tip_energy,
-    }
-}
-
-/// Wraps an angle difference into (-pi, pi].
-pub fn angle_diff(a: Real, b: Real) -> Real {
-    wrap(a - b)
-}
-
 #[cfg(test)]
 mod tests {
-    use super::convex_hull_2d;
+    use super::setup::convex_hull_2d;
 
     #[test]
     fn planar_hull_keeps_corners_only() {

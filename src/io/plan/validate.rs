@@ -1,0 +1,270 @@
+//! Checking a plan file: its own numbers (format, finite values, unit quaternions, times,
+//! counts, ranges), and its recorded facet ids against the rebuilt part.
+
+use super::*;
+
+impl PlanFile {
+    /// Checks the contents; `path` names the file in errors.
+    pub fn validate(&self, path: &str) -> Result<(), PlanFileError> {
+        let bad = |message: String| PlanFileError::Invalid {
+            path: path.to_string(),
+            message,
+        };
+        if self.format != PLAN_FORMAT {
+            return Err(bad(format!(
+                "format is `{}`, expected `{PLAN_FORMAT}`",
+                self.format
+            )));
+        }
+        let mut numbers: Vec<(&str, f64)> = vec![
+            ("object.mass", self.object.mass),
+            ("fingertip_damping", self.fingertip_damping),
+            ("release_at", self.release_at),
+        ];
+        numbers.extend(self.object.com.iter().map(|&v| ("object.com", v)));
+        numbers.extend(
+            self.object
+                .inertia
+                .iter()
+                .flatten()
+                .map(|&v| ("object.inertia", v)),
+        );
+        numbers.extend(
+            self.object
+                .vertices
+                .iter()
+                .flatten()
+                .map(|&v| ("object.vertices", v)),
+        );
+        numbers.extend(
+            self.start_pose
+                .position
+                .iter()
+                .map(|&v| ("start_pose.position", v)),
+        );
+        numbers.extend(
+            self.start_pose
+                .quaternion
+                .iter()
+                .map(|&v| ("start_pose.quaternion", v)),
+        );
+        numbers.extend(
+            self.grasp
+                .p1
+                .iter()
+                .chain(&self.grasp.p2)
+                .map(|&v| ("grasp", v)),
+        );
+        numbers.extend(
+            self.goal_face_normal
+                .iter()
+                .map(|&v| ("goal_face_normal", v)),
+        );
+        for s in &self.trajectory {
+            numbers.push(("trajectory.t", s.t));
+            numbers.extend(s.p.iter().map(|&v| ("trajectory.p", v)));
+        }
+        if let Some(rest) = &self.landing_pose {
+            numbers.extend(rest.position.iter().map(|&v| ("landing_pose.position", v)));
+            numbers.extend(
+                rest.quaternion
+                    .iter()
+                    .map(|&v| ("landing_pose.quaternion", v)),
+            );
+        }
+        numbers.push(("object.facet_tolerance", self.object.facet_tolerance));
+        let a = &self.action;
+        // Action options: finite, and positive or non-negative as each must be.
+        let positive = [
+            ("action.set_down_speed", a.set_down_speed),
+            ("action.accel_fraction", a.accel_fraction),
+            ("action.grip_force", a.grip_force),
+            ("action.sample_dt", a.sample_dt),
+            ("action.approach_speed", a.approach_speed),
+        ];
+        let non_negative = [
+            ("action.clearance", a.clearance),
+            ("action.release_opening", a.release_opening),
+            ("action.hand_clearance", a.hand_clearance),
+            ("action.zone", a.zone),
+            ("action.approach_margin", a.approach_margin),
+            ("action.approach_height", a.approach_height),
+        ];
+        numbers.extend(positive.iter().chain(&non_negative).copied());
+        if let Some((name, v)) = numbers.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(bad(format!("{name} holds a non-finite number ({v})")));
+        }
+        if let Some((name, v)) = positive.iter().find(|(_, v)| *v <= 0.0) {
+            return Err(bad(format!("{name} must be positive, got {v}")));
+        }
+        if let Some((name, v)) = non_negative.iter().find(|(_, v)| *v < 0.0) {
+            return Err(bad(format!("{name} must not be negative, got {v}")));
+        }
+        if !(self.object.facet_tolerance > 0.0 && self.object.facet_tolerance <= 0.1) {
+            return Err(bad(format!(
+                "object.facet_tolerance must be in (0, 0.1], got {}",
+                self.object.facet_tolerance
+            )));
+        }
+        if self.object.vertices.len() < 4 {
+            return Err(bad(format!(
+                "object.vertices has {} points; a solid needs at least 4",
+                self.object.vertices.len()
+            )));
+        }
+        if self.object.mass <= 0.0 {
+            return Err(bad(format!(
+                "object.mass must be positive, got {}",
+                self.object.mass
+            )));
+        }
+        let qn = self
+            .start_pose
+            .quaternion
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt();
+        if (qn - 1.0).abs() > 1e-6 {
+            return Err(bad(format!(
+                "start_pose.quaternion has norm {qn}, not a unit quaternion"
+            )));
+        }
+        if let Some(rest) = &self.landing_pose {
+            let qn = rest.quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if (qn - 1.0).abs() > 1e-6 {
+                return Err(bad(format!(
+                    "landing_pose.quaternion has norm {qn}, not a unit quaternion"
+                )));
+            }
+        }
+        if self.trajectory.len() < 2 {
+            return Err(bad("trajectory needs at least two samples".into()));
+        }
+        for w in self.trajectory.windows(2) {
+            if w[1].t <= w[0].t {
+                return Err(bad(format!(
+                    "trajectory times are not increasing ({} then {})",
+                    w[0].t, w[1].t
+                )));
+            }
+            if w[1].t - w[0].t > 0.005 + 1e-9 {
+                return Err(bad(format!(
+                    "trajectory samples {} s apart at t = {} (at most 5 ms)",
+                    w[1].t - w[0].t,
+                    w[0].t
+                )));
+            }
+        }
+        let (t0, t1) = (
+            self.trajectory[0].t,
+            self.trajectory[self.trajectory.len() - 1].t,
+        );
+        if self.release_at < t0 || self.release_at > t1 + 1e-9 {
+            return Err(bad(format!(
+                "release_at {} lies outside the trajectory ({t0} to {t1})",
+                self.release_at
+            )));
+        }
+        if self.segment_speeds.len() + 1 != self.waypoints.len()
+            || self.zone_radii.len() != self.waypoints.len()
+        {
+            return Err(bad(format!(
+                "{} waypoints need {} segment speeds and {} zone radii, got {} and {}",
+                self.waypoints.len(),
+                self.waypoints.len().saturating_sub(1),
+                self.waypoints.len(),
+                self.segment_speeds.len(),
+                self.zone_radii.len()
+            )));
+        }
+        let n = self.trajectory.len();
+        if self.predicted.phi.len() != n
+            || self.predicted.omega.len() != n
+            || self.predicted.mode.len() != n
+        {
+            return Err(bad(
+                "predicted phi/omega/mode do not match the trajectory samples".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the recorded facet ids against the rebuilt part (from [`PlanFile::block`]): the
+    /// start facet is stable and faces down in `start_pose`, the goal facet is stable and its
+    /// normal is `goal_face_normal`, the landing facet is stable and the recorded landing pose
+    /// rests on it. A mismatch (a file edited by hand, or written by another tool with other
+    /// facet ids) is an error naming the field, never a silent re-match by normals.
+    pub fn check(
+        &self,
+        block: &Block,
+        stability: &Stability,
+        path: &str,
+    ) -> Result<(), PlanFileError> {
+        let bad = |message: String| PlanFileError::Invalid {
+            path: path.to_string(),
+            message,
+        };
+        let v = |a: &[f64; 3]| nalgebra::Vector3::new(a[0], a[1], a[2]);
+        let stable = |field: &str, f: FacetId| -> Result<(), PlanFileError> {
+            if f.0 >= block.facets.len() {
+                return Err(bad(format!(
+                    "{field} {f} does not exist: the recorded part has facets 0 to {}",
+                    block.facets.len() - 1
+                )));
+            }
+            if !stability.facets[f].stable {
+                return Err(bad(format!(
+                    "{field} {f} is not a stable facet of the recorded part"
+                )));
+            }
+            Ok(())
+        };
+        // Normals agree to 1e-6 rad (the file's numbers round-trip exactly; this allows for a
+        // rebuilt hull's rounding).
+        let agree = |a: &nalgebra::Vector3<f64>, b: &nalgebra::Vector3<f64>| {
+            a.normalize().dot(&b.normalize()) > (1e-6f64).cos()
+        };
+        stable("start_facet", self.start_facet)?;
+        let down = self.start_isometry().rotation.inverse() * -nalgebra::Vector3::z();
+        let start_normal = block.facets[self.start_facet].normal;
+        if !agree(&start_normal, &down) {
+            return Err(bad(format!(
+                "start_facet {} (normal {:.6?}) does not face down in start_pose (down is {:.6?})",
+                self.start_facet,
+                start_normal.as_slice(),
+                down.as_slice()
+            )));
+        }
+        stable("goal_facet", self.goal_facet)?;
+        let goal_normal = block.facets[self.goal_facet].normal;
+        if !agree(&goal_normal, &v(&self.goal_face_normal)) {
+            return Err(bad(format!(
+                "goal_facet {} has normal {:.6?}, but goal_face_normal is {:.6?}",
+                self.goal_facet,
+                goal_normal.as_slice(),
+                self.goal_face_normal
+            )));
+        }
+        if let Some(f) = self.landing_facet {
+            stable("landing_facet", f)?;
+            if f != self.predicted.outcome.facet {
+                return Err(bad(format!(
+                    "landing_facet {f} differs from the predicted outcome's facet {}",
+                    self.predicted.outcome.facet
+                )));
+            }
+            if let Some(rest) = &self.landing_pose {
+                let rest = isometry(rest);
+                let n = rest.rotation * block.facets[f].normal;
+                if !agree(&n, &-nalgebra::Vector3::z()) {
+                    return Err(bad(format!(
+                        "landing_pose does not rest on landing_facet {f} (its normal points {:.6?} in the world)",
+                        n.as_slice()
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
