@@ -152,18 +152,7 @@ impl GraspPlanner<'_> {
             let up = (up - fr.n * fr.n.dot(&up)).normalize();
             let dz = table.limit - table.value + 1e-5;
             *q += up * dz;
-            let ok = self.capture(fr, q).0.passed;
-            log.record(
-                Check::Table,
-                dz,
-                !ok,
-                if ok {
-                    "moved up".into()
-                } else {
-                    "moving up turned the moment arm out of the target capture region".into()
-                },
-            );
-            return if ok { Step::Moved } else { Step::GaveUp };
+            return self.after_move(fr, q, log, Check::Table, dz, "moved up");
         }
         let (rotc, worst) = self.rotation_check(fr, &contacts);
         if !rotc.passed {
@@ -176,20 +165,43 @@ impl GraspPlanner<'_> {
                 return Step::GaveUp;
             }
             *q += towards / dist * step;
-            let ok = self.capture(fr, q).0.passed;
-            log.record(
+            return self.after_move(
+                fr,
+                q,
+                log,
                 Check::Rotation,
                 step,
-                !ok,
-                if ok {
-                    "moved toward the worst point".into()
-                } else {
-                    "moving toward the worst point turned the moment arm out of the target capture region".into()
-                },
+                "moved toward the worst point",
             );
-            return if ok { Step::Moved } else { Step::GaveUp };
         }
         Step::Done
+    }
+
+    /// Records a move of the line by `check` (`how`, e.g. "moved up") and whether the capture
+    /// check still passes at the new line `q`: the grasp gives up when it does not.
+    fn after_move(
+        &self,
+        fr: &Frame,
+        q: &Point3,
+        log: &mut AdjustmentLog,
+        check: Check,
+        moved: Real,
+        how: &str,
+    ) -> Step {
+        let ok = self.capture(fr, q).0.passed;
+        let note = if ok {
+            how.to_string()
+        } else {
+            // "moved up" -> "moving up turned ..."
+            let rest = how.strip_prefix("moved ").unwrap_or(how);
+            format!("moving {rest} turned the moment arm out of the target capture region")
+        };
+        log.record(check, moved, !ok, note);
+        if ok {
+            Step::Moved
+        } else {
+            Step::GaveUp
+        }
     }
 
     /// Every check's figures at the final line `q`, and the grasp when it has usable contacts;

@@ -68,27 +68,14 @@ impl GraspPlanner<'_> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::core::block::BlockOptions;
-    use crate::core::shapes::box_mesh;
+    use super::super::fixture::BoxPivot;
 
     #[test]
     fn candidates_cover_the_grid_and_the_best_line_is_feasible() {
-        let block = Block::from_mesh(
-            "box",
-            &box_mesh(0.07, 0.045, 0.03),
-            &BlockOptions::default(),
-        )
-        .unwrap();
-        let stability = Stability::new(&block);
-        let gripper = Gripper::default();
-        let options = GraspOptions::default();
-        let k = options.candidate_grid;
-        let planner = GraspPlanner::new(&block, &stability, &gripper, options);
-        let (s, g) = (
-            block.facet_nearest_normal(&-Vector3::z()),
-            block.facet_nearest_normal(&Vector3::x()),
-        );
+        let f = BoxPivot::new([0.07, 0.045, 0.03]);
+        let planner = f.planner();
+        let k = planner.options.candidate_grid;
+        let (s, g) = f.pivot();
         let analysis = planner.analyze(s, g);
         let report = analysis.shown_option().unwrap();
         let cands = planner.candidates(s, g, report);

@@ -297,39 +297,21 @@ impl GraspPlanner<'_> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixture::BoxPivot;
     use super::*;
-    use crate::core::block::BlockOptions;
-    use crate::core::shapes::box_mesh;
-
-    /// A 70 x 45 x 30 mm box on -z, turned onto +x by a grasp through the COM plane.
-    fn setup() -> (Block, Stability, Gripper) {
-        let block = Block::from_mesh(
-            "box",
-            &box_mesh(0.07, 0.045, 0.03),
-            &BlockOptions::default(),
-        )
-        .unwrap();
-        let stability = Stability::new(&block);
-        (block, stability, Gripper::default())
-    }
 
     #[test]
     fn the_table_check_measures_the_fingers_height() {
-        let (block, stability, gripper) = setup();
-        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
-        let (s, g) = (
-            block.facet_nearest_normal(&-Vector3::z()),
-            block.facet_nearest_normal(&Vector3::x()),
-        );
-        let rot = planner.rotation(s, g).unwrap();
-        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        let f = BoxPivot::new([0.07, 0.045, 0.03]);
+        let planner = f.planner();
+        let fr = f.frame(&planner);
         // Lines 5 mm and 25 mm above the table (the COM is 15 mm up): the fingers reach
         // finger_drop below the tip centres, so their lowest point is that much lower.
         for (z, passes) in [(-0.010, false), (0.010, true)] {
             let q = Point3::new(-0.02, 0.0, z);
             let cs = planner.contacts(&fr, &q).unwrap();
             let table = planner.table(&fr, &cs);
-            let expected = 0.015 + z - gripper.finger_drop();
+            let expected = 0.015 + z - f.gripper.finger_drop();
             assert!(
                 (table.value - expected).abs() < 1e-9,
                 "{} vs {expected}",
@@ -342,14 +324,10 @@ mod tests {
 
     #[test]
     fn the_capture_check_follows_the_hanging_direction() {
-        let (block, stability, gripper) = setup();
-        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
-        let (s, g) = (
-            block.facet_nearest_normal(&-Vector3::z()),
-            block.facet_nearest_normal(&Vector3::x()),
-        );
-        let rot = planner.rotation(s, g).unwrap();
-        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        let f = BoxPivot::new([0.07, 0.045, 0.03]);
+        let planner = f.planner();
+        let fr = f.frame(&planner);
+        let (_, g) = f.pivot();
         // Hung from a line on the -x side of the COM the block hangs toward +x: the goal.
         let (cap, dir, hang, margin) = planner.capture(&fr, &Point3::new(-0.02, 0.0, 0.0));
         assert!(cap.passed && hang == g && margin > 0.0);

@@ -510,3 +510,56 @@ pub fn pivot_matrix(
         .map(|&(s, g)| planner.analyze(s, g))
         .collect()
 }
+
+/// The grasp helper files' unit-test fixture: a box resting on its -z face, to be turned onto
+/// its +x face.
+#[cfg(test)]
+pub(super) mod fixture {
+    use super::*;
+    use crate::core::block::BlockOptions;
+    use crate::core::shapes::box_mesh;
+
+    /// A box of the given size (m) with its poses and the default gripper.
+    pub(in crate::core::grasp) struct BoxPivot {
+        pub block: Block,
+        pub stability: Stability,
+        pub gripper: Gripper,
+    }
+
+    impl BoxPivot {
+        pub fn new(size: [Real; 3]) -> BoxPivot {
+            let mesh = box_mesh(size[0], size[1], size[2]);
+            let block = Block::from_mesh("box", &mesh, &BlockOptions::default()).unwrap();
+            let stability = Stability::new(&block);
+            BoxPivot {
+                block,
+                stability,
+                gripper: Gripper::default(),
+            }
+        }
+
+        pub fn planner(&self) -> GraspPlanner<'_> {
+            GraspPlanner::new(
+                &self.block,
+                &self.stability,
+                &self.gripper,
+                GraspOptions::default(),
+            )
+        }
+
+        /// The start (-z) and goal (+x) facets.
+        pub fn pivot(&self) -> (FacetId, FacetId) {
+            (
+                self.block.facet_nearest_normal(&-Vector3::z()),
+                self.block.facet_nearest_normal(&Vector3::x()),
+            )
+        }
+
+        /// The direct strategy's frame of the quarter turn.
+        pub fn frame(&self, planner: &GraspPlanner<'_>) -> Frame {
+            let (s, g) = self.pivot();
+            let rot = planner.rotation(s, g).unwrap();
+            planner.frame(s, g, Strategy::Direct, &rot)
+        }
+    }
+}

@@ -151,21 +151,13 @@ impl GraspPlanner<'_> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixture::BoxPivot;
     use super::*;
-    use crate::core::block::BlockOptions;
-    use crate::core::shapes::box_mesh;
 
     #[test]
     fn contacts_of_a_line_through_a_box_are_on_its_faces() {
-        let block = Block::from_mesh(
-            "box",
-            &box_mesh(0.08, 0.045, 0.03),
-            &BlockOptions::default(),
-        )
-        .unwrap();
-        let stability = Stability::new(&block);
-        let gripper = Gripper::default();
-        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+        let f = BoxPivot::new([0.08, 0.045, 0.03]);
+        let planner = f.planner();
         let q = Point3::new(0.0, 0.01, -0.005);
         let [c1, c2] = planner.contacts_at(&Vector3::x(), &q).unwrap();
         assert!((c1.point - Point3::new(-0.04, 0.01, -0.005)).norm() < 1e-12);
@@ -188,24 +180,12 @@ mod tests {
 
     #[test]
     fn the_ideal_quarter_turn_grasp_aims_at_the_goal_centroid() {
-        // A box resting on -z, turned onto +x: the moment arm should point at the +x face's
-        // centre (the direction of largest margin of a symmetric part), so the line lies on the
-        // -x side of the COM, in the COM plane.
-        let block = Block::from_mesh(
-            "box",
-            &box_mesh(0.08, 0.045, 0.03),
-            &BlockOptions::default(),
-        )
-        .unwrap();
-        let stability = Stability::new(&block);
-        let gripper = Gripper::default();
-        let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
-        let (s, g) = (
-            block.facet_nearest_normal(&-Vector3::z()),
-            block.facet_nearest_normal(&Vector3::x()),
-        );
-        let rot = planner.rotation(s, g).unwrap();
-        let fr = planner.frame(s, g, Strategy::Direct, &rot);
+        // Turned from -z onto +x, the moment arm should point at the +x face's centre (the
+        // direction of largest margin of a symmetric part), so the line lies on the -x side of
+        // the COM, in the COM plane.
+        let f = BoxPivot::new([0.08, 0.045, 0.03]);
+        let planner = f.planner();
+        let fr = f.frame(&planner);
         let aim = planner.aim_direction(&fr);
         assert!((aim - Vector3::x()).norm() < 1e-3, "{aim:?}");
         let q = planner.ideal(&fr, Strategy::Direct);
