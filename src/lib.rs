@@ -5,7 +5,10 @@
 //! `render -> scene`, the CLI on top):
 //!
 //! - [`core`]: the paper, pure Rust with no graphics imports.
-//!   - [`core::block`]: polyhedral blocks: convex hull, planar facets, mass properties of the solid.
+//!   - [`core::ids`]: typed ids, `FacetId` and `PoseIndex`.
+//!   - [`core::block`]: polyhedral blocks: mesh repair (slivers, orientation), convex hull,
+//!     planar facets, surface patches, mass properties of the solid.
+//!   - [`core::shapes`]: meshes built in code (boxes, prisms, icospheres, tori).
 //!   - [`core::sphere`]: spherical polygons (central projections of facets onto the unit sphere).
 //!   - [`core::stable`]: stable poses, toppling graph, capture regions, drop probabilities, rest poses.
 //!   - [`core::barrier`]: escape barriers of stable poses (lowest passes), marginal poses.
@@ -16,16 +19,22 @@
 //!   - [`core::dynamics`]: the swaying/pendulous hybrid model (paper section V) and its integrator.
 //!   - [`core::action`]: one pivot action end to end: pivot path, set-down, release, outcome.
 //!   - [`core::optimize`]: projected L-BFGS and a compass polish.
-//!   - [`core::plan`]: planning (paper section VI): cost, starts, robust stage, matrix, sequences.
+//!   - [`core::plan`]: planning (paper section VI): cost, starts, robust stage, matrix, sequences,
+//!     and the `Planner` (direct pivot else re-planned hops) the CLI and the app use.
+//!   - [`core::hooks`]: progress reports and cancellation for long planning calls.
+//!   - [`core::math`]: small shared helpers.
 //!   - [`core::baseline`]: the pick-and-place baseline.
 //!   - [`core::playback`]: the block's and gripper's poses at any time of a planned action.
-//! - [`io`]: adapters that only convert: built-in block files, STL/OBJ import, the analysis JSON,
-//!   plan files.
+//! - [`io`]: adapters that only convert: opening documents (blocks, grippers, plans) for the CLI
+//!   and the app, built-in block files, STL/OBJ import and STL export, the analysis JSON, plan
+//!   files, the text reports.
 //! - [`scene`]: what the viewer shows as plain data (palette, cameras, scene description and
 //!   builder, sphere view, picking); no GPU types.
 //! - `render` (feature `render`, on by default): the wgpu renderer drawing a scene into any
 //!   texture view (a window surface or an offscreen texture), headless capture, the window.
 //! - [`table`]: the paper's Table I reproduced with our planner and baseline.
+//! - `app` (to come, `src/app/`): the egui app (state, actions, jobs, ui) on `io::document`,
+//!   `core::plan::Planner` with its hooks, `scene` and `render`.
 //!
 //! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
 

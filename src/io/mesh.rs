@@ -7,7 +7,7 @@ use thiserror::Error;
 use crate::core::block::Mesh;
 use crate::core::Point3;
 
-/// Length unit of a mesh file (the core's [`LengthUnit`]).
+/// Length unit of a mesh file (the core's [`crate::core::block::LengthUnit`]).
 pub use crate::core::block::LengthUnit as Unit;
 
 /// Errors importing a mesh.

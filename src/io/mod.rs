@@ -1,5 +1,6 @@
-//! Adapters that only convert between files and the core's types: built-in block files, mesh
-//! import (STL, OBJ) and the analysis report (JSON).
+//! Adapters that only convert between files and the core's types: opening documents (blocks,
+//! grippers, plans) for the CLI and the app, built-in block files, mesh import (STL, OBJ) and
+//! STL export, the analysis report (JSON), plan files (JSON) and the CLI's text reports.
 
 pub mod blocks;
 pub mod document;
