@@ -176,7 +176,7 @@ impl Table {
                                 continue;
                             }
                             let alpha =
-                                (colour.0[3] as Real * fade * fade * (3.0 - 2.0 * fade)) as u8;
+                                (colour.0[3] as Real * crate::core::math::smoothstep(fade)) as u8;
                             out.push(Line {
                                 a,
                                 b,
