@@ -643,3 +643,89 @@ fn hooks_report_progress_and_cancel() {
     });
     assert!(matches!(cancelled.matrix(), Err(PlanError::Cancelled)));
 }
+
+/// A model-error sample lands as its own body. A COM shift d (in the rotation plane at the
+/// start) turns where a slowly lifted block hangs, and so where it lands, by the angle between
+/// the nominal arm a (grasp axis to COM) and a + d: lifted 100 mm at 10 mm/s (10 s, about
+/// twelve damping times 2 I / b, so the swing left by tipping off the table has died out), the
+/// predicted down directions of the nominal and the shifted sample differ by that angle within
+/// 0.1 deg. Before, every sample landed in the
+/// nominal direction.
+#[test]
+fn a_com_shift_turns_the_landing_by_the_closed_form_angle() {
+    use pivot::core::action::{simulate, ActionContext, PathParams, Perturbation};
+    use pivot::core::math::rotate2;
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let (robot, gripper) = (Robot::default(), Gripper::default());
+    let ctx = ActionContext {
+        setup: &p.setup,
+        block: &b,
+        stability: &s,
+        robot: &robot,
+        gripper: &gripper,
+        dynamics: &p.options.dynamics,
+        options: &p.options.action,
+    };
+    let slow = PathParams::straight_lift(3, 0.1, 0.01);
+    let nominal = simulate(&ctx, &slow, &Perturbation::default()).unwrap();
+    let a = rotate2(p.setup.phi0, [0.0, -p.setup.body.arm]);
+    let l = p.setup.body.arm;
+    // 2 mm across the arm both ways, and 2 mm at 45 degrees to it.
+    let (u, n) = ([a[0] / l, a[1] / l], [-a[1] / l, a[0] / l]);
+    let k = 0.002 * std::f64::consts::FRAC_1_SQRT_2;
+    for d in [
+        [0.002 * n[0], 0.002 * n[1]],
+        [-0.002 * n[0], -0.002 * n[1]],
+        [k * (u[0] + n[0]), k * (u[1] + n[1])],
+    ] {
+        let shifted = simulate(
+            &ctx,
+            &slow,
+            &Perturbation {
+                com_shift: d,
+                ..Perturbation::default()
+            },
+        )
+        .unwrap();
+        let ad = [a[0] + d[0], a[1] + d[1]];
+        let expected = (a[0] * ad[1] - a[1] * ad[0])
+            .atan2(a[0] * ad[0] + a[1] * ad[1])
+            .abs();
+        let got = nominal
+            .outcome
+            .down_direction
+            .angle(&shifted.outcome.down_direction);
+        assert!(
+            expected > 2f64.to_radians() && (got - expected).abs() < 0.1f64.to_radians(),
+            "shift {d:?}: turned {:.3} deg, closed form {:.3} deg",
+            got.to_degrees(),
+            expected.to_degrees()
+        );
+    }
+}
+
+/// The landing is walked with the sample's own COM: a tall box standing on its end stays up
+/// with its COM centred, and topples when the COM lies beyond the end face's edge.
+#[test]
+fn the_landing_walk_uses_the_samples_com() {
+    use pivot::core::Point3;
+    let block = Block::from_mesh(
+        "tall",
+        &pivot::core::shapes::box_mesh(0.02, 0.02, 0.1),
+        &Default::default(),
+    )
+    .unwrap();
+    let s = Stability::new(&block);
+    let end = block.facet_nearest_normal(&-Vector3::z());
+    let side = block.facet_nearest_normal(&Vector3::x());
+    let down = -Vector3::z();
+    assert_eq!(s.settle_from(&block, &block.com(), &down), end);
+    assert_eq!(
+        s.settle_from(&block, &Point3::new(0.009, 0.0, 0.0), &down),
+        end
+    );
+    assert_eq!(
+        s.settle_from(&block, &Point3::new(0.011, 0.0, 0.0), &down),
+        side
+    );
+}

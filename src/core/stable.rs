@@ -27,7 +27,7 @@
 use serde::Serialize;
 
 use super::barrier;
-use super::block::Block;
+use super::block::{Block, Facet};
 use super::ids::{FacetId, PoseIndex};
 use super::sphere::{triangle_solid_angle, SphericalPolygon};
 use super::{Isometry3, Point3, Real, Vector3};
@@ -173,34 +173,7 @@ impl Stability {
             if facets[f.id].stable {
                 continue;
             }
-            let p = facets[f.id].com_projection;
-            let (_, edge, s) = f.nearest_boundary(&p);
-            let n = f.vertices.len();
-            let chosen = if s > 1e-12 && s < 1.0 - 1e-12 {
-                edge
-            } else {
-                // Vertex case: the two edges meeting at the vertex.
-                let (e1, e2, v) = if s <= 1e-12 {
-                    ((edge + n - 1) % n, edge, f.vertices[edge])
-                } else {
-                    (edge, (edge + 1) % n, f.vertices[(edge + 1) % n])
-                };
-                let dir = p - v;
-                let d1 = f.edge_outward(e1).dot(&dir);
-                let d2 = f.edge_outward(e2).dot(&dir);
-                let tol = 1e-12 * dir.norm().max(1e-300);
-                if (d1 - d2).abs() <= tol {
-                    if f.edges[e1].neighbor <= f.edges[e2].neighbor {
-                        e1
-                    } else {
-                        e2
-                    }
-                } else if d1 > d2 {
-                    e1
-                } else {
-                    e2
-                }
-            };
+            let chosen = toppling_edge(f, &facets[f.id].com_projection);
             facets[f.id].toppling_edge = Some(chosen);
             facets[f.id].topples_to = Some(f.edges[chosen].neighbor);
         }
@@ -408,6 +381,62 @@ impl Stability {
     /// Sum of all drop probabilities (1 up to rounding).
     pub fn total_probability(&self) -> Real {
         self.poses.iter().map(|p| p.probability).sum()
+    }
+}
+
+/// The edge an unstable facet `f` topples across when the COM projects to `p` on its plane
+/// (see the module docs): the edge nearest `p`, or at a vertex the one of its two edges whose
+/// outward normal is most aligned with the vertex-to-`p` direction (ties to the lower
+/// neighbouring facet id).
+fn toppling_edge(f: &Facet, p: &Point3) -> usize {
+    let (_, edge, s) = f.nearest_boundary(p);
+    let n = f.vertices.len();
+    if s > 1e-12 && s < 1.0 - 1e-12 {
+        return edge;
+    }
+    // Vertex case: the two edges meeting at the vertex.
+    let (e1, e2, v) = if s <= 1e-12 {
+        ((edge + n - 1) % n, edge, f.vertices[edge])
+    } else {
+        (edge, (edge + 1) % n, f.vertices[(edge + 1) % n])
+    };
+    let dir = p - v;
+    let d1 = f.edge_outward(e1).dot(&dir);
+    let d2 = f.edge_outward(e2).dot(&dir);
+    let tol = 1e-12 * dir.norm().max(1e-300);
+    if (d1 - d2).abs() <= tol {
+        if f.edges[e1].neighbor <= f.edges[e2].neighbor {
+            e1
+        } else {
+            e2
+        }
+    } else if d1 > d2 {
+        e1
+    } else {
+        e2
+    }
+}
+
+impl Stability {
+    /// Where a block comes to rest when it is set free with the object-frame direction `down`
+    /// pointing down and its centre of mass at `com` (a model-error sample's COM, not the
+    /// analysis's): the facet through which the ray from `com` along `down` leaves the hull,
+    /// then the toppling walk of the analysis's rule, judged with `com` (each facet on the way
+    /// is stable when `com` projects strictly inside it). The capture regions are not rebuilt:
+    /// only the landing is re-walked. Capped at the number of facets.
+    pub fn settle_from(&self, block: &Block, com: &Point3, down: &Vector3) -> FacetId {
+        let eps = block.size * 1e-9;
+        let (t, _) = block.exit_triangle(com, down);
+        let mut f = block.hull.facet_of[t];
+        for _ in 0..=block.facets.len() {
+            let facet = &block.facets[f];
+            let p = facet.project(com);
+            if facet.signed_boundary_distance(&p) > eps {
+                return f;
+            }
+            f = facet.edges[toppling_edge(facet, &p)].neighbor;
+        }
+        f
     }
 }
 

@@ -4,7 +4,18 @@
 use super::setup::wrap;
 use super::*;
 
-/// Free fall after release until a hull point touches the table, and the outcome.
+/// The simulated body's own start angle and centre of mass (object frame): a model-error
+/// sample's, or the nominal ones.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Landing {
+    /// The body's angle at the start pose (rad).
+    pub phi0: Real,
+    /// Its centre of mass (object frame, m).
+    pub com: Point3,
+}
+
+/// Free fall after release until a hull point touches the table, and the outcome: the facet the
+/// body settles on from its down direction at touchdown, walked with its own COM.
 pub(super) fn fall(
     setup: &PivotSetup,
     body: &PlanarBody,
@@ -12,6 +23,7 @@ pub(super) fn fall(
     stability: &Stability,
     arm: &Executed,
     s: &State,
+    landing: &Landing,
 ) -> Outcome {
     let k = arm.at(s.t);
     let (sn, cs) = s.phi.sin_cos();
@@ -51,19 +63,23 @@ pub(super) fn fall(
         tau = hi;
     }
     let phi = s.phi + s.omega * tau;
-    let down = setup.down_direction(phi);
-    let pose = stability.pose_containing(block, &down);
-    let facet = stability.poses[pose].facet;
+    let down = setup.down_direction_from(phi, landing.phi0);
+    let facet = stability.settle_from(block, &landing.com, &down);
     let goal_pose = stability.pose_of_facet(setup.goal);
-    let angle_margin = stability.region_margin(block, goal_pose, &down);
+    // The margin's size from the goal's capture region, its sign from where the walk ended.
+    let distance = stability.poses[goal_pose].region.boundary_distance(&down);
+    let angle_margin = if facet == setup.goal {
+        distance
+    } else {
+        -distance
+    };
     let vx = v0[0];
     let ke = 0.5 * body.inertia * s.omega * s.omega + 0.5 * body.mass * vx * vx;
     // Tipping energy over the landing facet's edge in the rolling direction.
     let f = &block.facets[facet];
-    let st = &stability.facets[facet];
-    let h = st.com_height;
+    let h = f.offset - f.normal.dot(&landing.com.coords);
     let roll = -(s.omega) * setup.axis.cross(&down);
-    let proj = st.com_projection;
+    let proj = f.project(&landing.com);
     let mut best = (Real::NEG_INFINITY, Real::INFINITY);
     let mut min_tip = Real::INFINITY;
     for i in 0..f.vertices.len() {
@@ -94,7 +110,7 @@ pub(super) fn fall(
         kinetic_energy: ke,
         tip_energy,
         energy_margin: tip_energy - ke,
-        success: pose == goal_pose && ke < tip_energy,
+        success: facet == setup.goal && ke < tip_energy,
     }
 }
 

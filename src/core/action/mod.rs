@@ -28,7 +28,7 @@ mod landing;
 mod setup;
 
 pub use landing::angle_diff;
-use landing::fall;
+use landing::{fall, Landing};
 pub use setup::PivotSetup;
 
 /// Errors setting up or running an action.
@@ -370,7 +370,21 @@ pub fn simulate(
             name: format!("{:?}", e.kind),
         })
         .collect();
-    let outcome = fall(setup, &body, block, stability, &set_down, &at_release);
+    // The sample lands as its own body: turned from its own start angle, with its own COM.
+    let shift = setup.e_x * error.com_shift[0] + Vector3::z() * error.com_shift[1];
+    let landing = Landing {
+        phi0,
+        com: block.com() + setup.rest.rotation.inverse() * shift,
+    };
+    let outcome = fall(
+        setup,
+        &body,
+        block,
+        stability,
+        &set_down,
+        &at_release,
+        &landing,
+    );
     let grip_demand = first.peak_grip_demand.max(second.peak_grip_demand);
     // Approach and retreat: vertical moves of approach_height on the same time law.
     let vertical = Executed::new(

@@ -163,8 +163,14 @@ impl PivotSetup {
 
     /// Down direction (object frame) when the block is at angle `phi`.
     pub fn down_direction(&self, phi: Real) -> Vector3 {
-        let r =
-            UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.axis), -(phi - self.phi0));
+        self.down_direction_from(phi, self.phi0)
+    }
+
+    /// The down direction (object frame) of a body whose angle was `phi0` at the start pose (a
+    /// model-error sample re-bases its angle: a COM or grasp shift changes where it hangs) and
+    /// is now `phi`: the start normal turned back by `phi - phi0` about the axis.
+    pub fn down_direction_from(&self, phi: Real, phi0: Real) -> Vector3 {
+        let r = UnitQuaternion::from_axis_angle(&Unit::new_normalize(self.axis), -(phi - phi0));
         r * self.start_normal
     }
 
