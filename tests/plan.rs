@@ -729,3 +729,27 @@ fn the_landing_walk_uses_the_samples_com() {
         side
     );
 }
+
+/// A grasp below the COM offset to `side` falls with a negative turn about the axis for
+/// side +1 (gravity's torque about the axis is -0.25 m g h side): the rotation check must sweep
+/// the half turn the block really makes. The square's and the rect's 180-degree plans below the
+/// COM turn, in simulation, the way their check swept.
+#[test]
+fn a_grasp_below_the_com_is_checked_the_way_it_falls() {
+    use pivot::core::grasp::Strategy;
+    for name in ["square", "rect"] {
+        let (b, _, p) = plan(name, -Vector3::z(), Vector3::z());
+        let Strategy::BelowCom { side } = p.grasp.strategy else {
+            panic!("{name}: the 180 plan is {:?}", p.grasp.strategy);
+        };
+        let turned = p.run.outcome.touchdown_phi - p.setup.phi0;
+        assert!(
+            p.grasp.swept * turned > 0.0 && p.grasp.swept.abs() > 3.0,
+            "{name} side {side}: swept {:.2} rad, turned {:.2} rad",
+            p.grasp.swept,
+            turned
+        );
+        assert!(f64::from(side) * p.grasp.swept < 0.0);
+        let _ = b;
+    }
+}

@@ -89,6 +89,7 @@ impl GraspPlanner<'_> {
             target_pose: self.stability.poses[self.stability_index(fr.target_pose)].facet,
             needs_dynamics: matches!(strategy, Strategy::ViaIntermediate { .. }),
             ideal_line_point: ideal,
+            swept: fr.sweep,
             grasp,
             feasible: all_passed,
             checks,

@@ -264,6 +264,10 @@ pub struct GraspReport {
     pub needs_dynamics: bool,
     /// The ideal grasp line point before any adjustment.
     pub ideal_line_point: Point3,
+    /// The signed angle about the axis the rotation check swept from the start (rad): the
+    /// pivot angle, a half turn toward the intermediate pose, or for a grasp below the COM the
+    /// half turn gravity makes (its torque about the axis is `-0.25 m g h side`).
+    pub swept: Real,
     /// The final grasp (None when no contacts could be found).
     pub grasp: Option<Grasp>,
     /// Final figures of every check.

@@ -33,7 +33,9 @@ impl GraspPlanner<'_> {
         let (target_pose, sweep) = match strategy {
             Strategy::Direct => (goal, rot.angle),
             Strategy::ViaIntermediate { via } => (via, std::f64::consts::PI),
-            Strategy::BelowCom { side } => (goal, Real::from(side) * std::f64::consts::PI),
+            // Gravity's torque about the axis is -0.25 m g h side (see `ideal`): the block falls
+            // with a negative turn for side +1.
+            Strategy::BelowCom { side } => (goal, -Real::from(side) * std::f64::consts::PI),
         };
         Frame {
             n,
