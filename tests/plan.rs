@@ -753,3 +753,33 @@ fn a_grasp_below_the_com_is_checked_the_way_it_falls() {
         let _ = b;
     }
 }
+
+/// The rotation check covers what the simulation turns through, not only the pivot angle: the
+/// rect's quarter-turn grasp (28 mm moment arm) clears the palm over 0..90 deg but not when the
+/// block swings back past the start by 50 deg, so a plan that did would not be usable. The
+/// plans of the built-in quarter turns cover their simulated range and pass.
+#[test]
+fn the_rotation_check_covers_the_simulated_turn() {
+    use pivot::core::grasp::{GraspOptions, GraspPlanner};
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    assert!(
+        p.rotation.passed && p.rotation.evaluated,
+        "{}",
+        p.rotation.detail
+    );
+    let g = Gripper::default();
+    let planner = GraspPlanner::new(&b, &s, &g, GraspOptions::default());
+    let swept = p.grasp.swept;
+    let ok = planner
+        .rotation_over(p.start, p.goal, &p.grasp, 0.0, swept)
+        .unwrap();
+    assert!(ok.passed, "{}", ok.detail);
+    let back = planner
+        .rotation_over(p.start, p.goal, &p.grasp, -50f64.to_radians(), swept)
+        .unwrap();
+    assert!(!back.passed, "{}", back.detail);
+    for (name, to) in [("square", -Vector3::x()), ("tri", -Vector3::x())] {
+        let (_, _, p) = plan(name, -Vector3::z(), to);
+        assert!(p.rotation.passed, "{name}: {}", p.rotation.detail);
+    }
+}

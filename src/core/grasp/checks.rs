@@ -113,12 +113,43 @@ impl GraspPlanner<'_> {
         }
     }
 
-    /// Sweeps the hull through the rotation; returns the check and the worst point (object frame).
+    /// The rotation check of a grasp option's final grasp over the turn angles `from..=to`
+    /// (rad about its axis from the start pose), e.g. the range a simulated plan passes
+    /// through: overshoot, or swinging back past the start. `None` when the option has no grasp.
+    pub fn rotation_over(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        report: &GraspReport,
+        from: Real,
+        to: Real,
+    ) -> Option<CheckResult> {
+        let fr = self.frame(start, goal, report.strategy, &report.rotation);
+        let grasp = report.grasp.as_ref()?;
+        Some(self.rotation_sweep(&fr, &grasp.contacts, from, to).0)
+    }
+
+    /// Sweeps the hull through the rotation (0 to the frame's sweep); returns the check and the
+    /// worst point (object frame).
     pub(super) fn rotation_check(
         &self,
         fr: &Frame,
         contacts: &[Contact; 2],
     ) -> (CheckResult, Point3) {
+        self.rotation_sweep(fr, contacts, 0.0, fr.sweep)
+    }
+
+    /// The rotation check over the turn angles `from..=to` (rad about the axis, 0 at the start;
+    /// capped at a full turn either way).
+    pub(super) fn rotation_sweep(
+        &self,
+        fr: &Frame,
+        contacts: &[Contact; 2],
+        from: Real,
+        to: Real,
+    ) -> (CheckResult, Point3) {
+        use std::f64::consts::TAU;
+        let (from, to) = (from.clamp(-TAU, TAU), to.clamp(-TAU, TAU));
         let g = self.gripper;
         let block = self.block;
         let pg = Point3::from((contacts[0].point.coords + contacts[1].point.coords) * 0.5);
@@ -158,8 +189,10 @@ impl GraspPlanner<'_> {
             .fold(Real::NEG_INFINITY, Real::max);
         // Rotation about n preserves n-coordinates: the fingers (outboard slabs) are checked once.
         let finger_gap = (n_min - inner1).min(inner2 - n_max);
-        let steps = (fr.sweep.abs() / self.options.sweep_step).ceil().max(1.0) as usize;
-        let dbeta = fr.sweep / steps as Real;
+        let steps = ((to - from).abs() / self.options.sweep_step)
+            .ceil()
+            .max(1.0) as usize;
+        let dbeta = (to - from) / steps as Real;
         let slack = r_max * dbeta.abs() / 2.0;
         let mut worst = (Real::INFINITY, 0.0);
         let shape = block.hull_shape();
@@ -172,7 +205,7 @@ impl GraspPlanner<'_> {
             Iso::from_parts(Translation3::from(-(rot * pg.coords)), rot)
         };
         for k in 0..=steps {
-            let beta = dbeta * k as Real;
+            let beta = from + dbeta * k as Real;
             let iso = pose_at(beta);
             let mut d = Real::INFINITY;
             if let Some(shape) = shape {

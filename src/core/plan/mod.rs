@@ -29,7 +29,7 @@ use thiserror::Error;
 
 use super::action::{ActionError, ActionOptions, ActionRun, PathParams, PivotSetup};
 use super::dynamics::DynamicsParams;
-use super::grasp::{GraspOptions, GraspReport};
+use super::grasp::{CheckResult, GraspOptions, GraspReport};
 use super::ids::FacetId;
 use super::optimize::{OptimOptions, StopReason};
 use super::Real;
@@ -249,6 +249,10 @@ pub struct PivotPlan {
     pub optim: OptimReport,
     /// Robustness.
     pub robust: RobustReport,
+    /// The rotation check over every angle the nominal simulation turns the block through while
+    /// it is held (and the angles the grasp check swept): a dynamic path's overshoot or a swing
+    /// back past the start must not hit the palm or the fingers either.
+    pub rotation: CheckResult,
     /// Options used.
     pub options: PlanOptions,
 }
@@ -256,7 +260,8 @@ pub struct PivotPlan {
 /// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand
 /// keeps its clearance.
 pub fn usable(p: &PivotPlan) -> bool {
-    p.run.outcome.success
+    p.rotation.passed
+        && p.run.outcome.success
         && p.run.grip_holds
         && !p.run.jammed
         && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9

@@ -8,7 +8,7 @@ use super::{CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMod
 use crate::core::action::{self, ActionError, ActionRun, PathParams, Perturbation, PivotSetup};
 use crate::core::block::Block;
 use crate::core::dynamics::DynamicsParams;
-use crate::core::grasp::{best_option_index, GraspPlanner, GraspReport};
+use crate::core::grasp::{best_option_index, CheckResult, GraspPlanner, GraspReport};
 use crate::core::gripper::Gripper;
 use crate::core::hooks::{Hooks, SimulationCounter, Stage};
 use crate::core::ids::FacetId;
@@ -209,6 +209,15 @@ pub(super) fn plan_pivot_with(
     if hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
+    let rotation = simulated_rotation(
+        block,
+        stability,
+        gripper,
+        options,
+        &problem.setup,
+        &report,
+        &run,
+    );
     Ok(PivotPlan {
         start,
         goal,
@@ -228,8 +237,39 @@ pub(super) fn plan_pivot_with(
             initial_cost,
         },
         robust,
+        rotation,
         options: options.clone(),
     })
+}
+
+/// The rotation check over the turn the nominal simulation makes while the block is held
+/// (from the start angle), joined with the angles the grasp check swept.
+fn simulated_rotation(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    options: &PlanOptions,
+    setup: &PivotSetup,
+    report: &GraspReport,
+    run: &ActionRun,
+) -> CheckResult {
+    let (mut lo, mut hi) = (report.swept.min(0.0), report.swept.max(0.0));
+    for s in run.samples.iter().filter(|s| s.t <= run.release_at) {
+        let turned = s.phi - setup.phi0;
+        lo = lo.min(turned);
+        hi = hi.max(turned);
+    }
+    let planner = GraspPlanner::new(block, stability, gripper, options.grasp.clone());
+    planner
+        .rotation_over(setup.start, setup.goal, report, lo, hi)
+        .unwrap_or_else(|| CheckResult {
+            check: crate::core::grasp::Check::Rotation,
+            evaluated: false,
+            passed: false,
+            value: Real::NAN,
+            limit: Real::NAN,
+            detail: "not evaluated: the grasp has no contacts".into(),
+        })
 }
 
 /// The grasp option to plan with: the pivot analysis's best (restricted to `options.axis` when
