@@ -272,13 +272,7 @@ impl<'a> Simulator<'a> {
         } else {
             drive - tc * omega.signum()
         };
-        let sigma = match self.params.table_friction {
-            Some(mu) => {
-                let slide = k.v[0] - r[1] * omega;
-                mu * (slide / SLIDE_SMOOTHING).tanh()
-            }
-            None => 0.0,
-        };
+        let sigma = self.friction_ratio(phi, omega, v, k);
         let lever = r[0] + sigma * r[1];
         let n = if lever.abs() < 1e-12 {
             0.0
@@ -286,6 +280,33 @@ impl<'a> Simulator<'a> {
             (self.body.axis_inertia() * acc - f) / lever
         };
         Some((acc, n))
+    }
+
+    /// The table's friction force over its normal force at contact vertex `v` (sliding
+    /// Coulomb friction, smoothed near zero slip): the friction on the block is `-ratio * n`
+    /// along x.
+    fn friction_ratio(&self, phi: Real, omega: Real, v: usize, k: &Kinematics) -> Real {
+        let r = rotate2(phi, self.body.outline[v]);
+        match self.params.table_friction {
+            Some(mu) => {
+                let slide = k.v[0] - r[1] * omega;
+                mu * (slide / SLIDE_SMOOTHING).tanh()
+            }
+            None => 0.0,
+        }
+    }
+
+    /// The table's force on the block in a state (N; x, z): the normal force up and the sliding
+    /// friction against the slip, zero when free.
+    pub fn table_force(&self, arm: &dyn ArmMotion, s: &State) -> [Real; 2] {
+        let Some(v) = s.contact else {
+            return [0.0, 0.0];
+        };
+        let k = arm.at(s.t);
+        match self.contact_accel(s.phi, s.omega, v, &k) {
+            Some((_, n)) => [-self.friction_ratio(s.phi, s.omega, v, &k) * n, n],
+            None => [0.0, 0.0],
+        }
     }
 
     fn accel(&self, phi: Real, omega: Real, contact: Option<usize>, k: &Kinematics) -> Real {
@@ -363,7 +384,8 @@ impl<'a> Simulator<'a> {
     }
 
     /// Friction force the fingertips must transmit to carry the block (N): the force the grasp
-    /// exerts on the block, `m (a_com - g) - table force`, resolved per contact (two tips share it).
+    /// exerts on the block, `m (a_com - g) - table force` (the table's normal force and, while
+    /// the contact slides, its friction), resolved per contact (two tips share it).
     pub fn grip_demand(&self, arm: &dyn ArmMotion, s: &State) -> Real {
         let b = self.body;
         let k = arm.at(s.t);
@@ -372,9 +394,9 @@ impl<'a> Simulator<'a> {
         // COM = u + l (sin, -cos): acceleration u'' + l phi'' (cos, sin) + l phi'^2 (-sin, cos).
         let ax = k.a[0] + b.arm * (a * cs - s.omega * s.omega * sn);
         let az = k.a[1] + b.arm * (a * sn + s.omega * s.omega * cs);
-        let n = self.normal_force(arm, s);
-        let fx = b.mass * ax;
-        let fz = b.mass * (az + G) - n;
+        let table = self.table_force(arm, s);
+        let fx = b.mass * ax - table[0];
+        let fz = b.mass * (az + G) - table[1];
         0.5 * fx.hypot(fz)
     }
 
@@ -657,4 +679,78 @@ pub fn rk4_step<S: Scalar>(f: impl Fn(S, S, S) -> S, t: S, p: S, w: S, h: S) -> 
         p + h * sixth * (k1p + two * k2p + two * k3p + k4p),
         w + h * sixth * (k1w + two * k2w + two * k3w + k4w),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::trajectory::Kinematics;
+
+    /// An arm moving sideways at a constant speed (no acceleration).
+    struct Drag(Real);
+
+    impl ArmMotion for Drag {
+        fn at(&self, t: Real) -> Kinematics {
+            Kinematics {
+                p: [self.0 * t, 0.05],
+                v: [self.0, 0.0],
+                a: [0.0, 0.0],
+            }
+        }
+        fn breakpoints(&self) -> Vec<Real> {
+            Vec::new()
+        }
+    }
+
+    /// A block resting on a corner while the arm drags it: the grip carries what the table does
+    /// not, the sliding friction included. Newton's second law for the block, m a_com = grip +
+    /// table + m g, holds to 1e-12 N, with the table's friction mu times its normal force
+    /// against the slip.
+    #[test]
+    fn the_grip_carries_the_table_friction_of_a_sliding_contact() {
+        let body = PlanarBody {
+            mass: 0.07,
+            inertia: 3e-5,
+            arm: 0.02,
+            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
+        };
+        let params = DynamicsParams {
+            table_friction: Some(0.5),
+            ..DynamicsParams::default()
+        };
+        let sim = Simulator::new(&body, &params);
+        let arm = Drag(0.2);
+        let k = arm.at(0.0);
+        // A corner that presses on the table (turned either way, either lower corner).
+        let (s, acc, n) = [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)]
+            .into_iter()
+            .find_map(|(phi, v)| {
+                let (acc, n) = sim.contact_accel(phi, 0.0, v, &k)?;
+                (n > 0.0).then_some((
+                    State {
+                        t: 0.0,
+                        phi,
+                        omega: 0.0,
+                        contact: Some(v),
+                    },
+                    acc,
+                    n,
+                ))
+            })
+            .expect("one corner presses on the table");
+        let table = sim.table_force(&arm, &s);
+        assert!((table[1] - n).abs() < 1e-15);
+        // Sliding fast against the smoothing: friction is mu n against the slip (+x here).
+        assert!((table[0] + 0.5 * n).abs() < 1e-9 * n, "{table:?}");
+        // The grip force from Newton's law, with the COM's acceleration in closed form.
+        let (sn, cs) = s.phi.sin_cos();
+        let ax = k.a[0] + body.arm * acc * cs;
+        let az = k.a[1] + body.arm * acc * sn;
+        let grip = [body.mass * ax - table[0], body.mass * (az + G) - table[1]];
+        let demand = sim.grip_demand(&arm, &s);
+        assert!((2.0 * demand - grip[0].hypot(grip[1])).abs() < 1e-12);
+        // Without the friction term the demand would be smaller by a clear margin.
+        let without = [body.mass * ax, grip[1]];
+        assert!(2.0 * demand - without[0].hypot(without[1]) > 1e-3);
+    }
 }
