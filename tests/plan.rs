@@ -534,9 +534,10 @@ fn old_plan_files_without_the_new_fields_load_with_defaults() {
     let (b, _, p) = plan("rect", -Vector3::z(), Vector3::x());
     let good = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
     let mut v: serde_json::Value = serde_json::to_value(&good).unwrap();
-    for key in ["action", "landing_facet", "landing_pose"] {
+    for key in ["action", "landing_facet", "landing_pose", "error_model"] {
         v.as_object_mut().unwrap().remove(key);
     }
+    v["robust"].as_object_mut().unwrap().remove("outcomes");
     for key in ["facet_tolerance", "unit"] {
         v["object"].as_object_mut().unwrap().remove(key);
     }
@@ -782,4 +783,58 @@ fn the_rotation_check_covers_the_simulated_turn() {
         let (_, _, p) = plan(name, -Vector3::z(), to);
         assert!(p.rotation.passed, "{name}: {}", p.rotation.detail);
     }
+}
+
+/// One error model behind the robust figures, recorded in the plan file with every report
+/// sample's draw and outcome; replaying a recorded draw gives the recorded outcome.
+#[test]
+fn plan_files_record_the_error_model_and_every_draw() {
+    use pivot::core::action::{simulate, ActionContext};
+    use pivot::core::dynamics::DynamicsParams;
+    use pivot::core::plan::ErrorModel;
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let (robot, gripper) = (Robot::default(), Gripper::default());
+    let file = PlanFile::from_plan(&p, &b, &gripper, &robot);
+    assert_eq!(file.error_model, ErrorModel::default());
+    let outcomes = &file.robust.outcomes;
+    assert_eq!(outcomes.len(), p.options.robust_report_samples);
+    let ok = outcomes.iter().filter(|o| o.success).count();
+    assert!((file.robust.success_fraction - ok as f64 / outcomes.len() as f64).abs() < 1e-15);
+    // The draws span the model's ranges.
+    let m = &file.error_model;
+    for o in outcomes {
+        let e = &o.sample;
+        assert!(e
+            .perturbation
+            .com_shift
+            .iter()
+            .all(|c| c.abs() <= m.com_shift));
+        assert!(e.table_friction >= m.table_friction[0] && e.table_friction <= m.table_friction[1]);
+    }
+    for o in outcomes.iter().step_by(7) {
+        let e = &o.sample;
+        let dynamics = DynamicsParams {
+            damping: e.damping,
+            coulomb: e.coulomb,
+            table_friction: Some(e.table_friction),
+            ..p.options.dynamics.clone()
+        };
+        let mut action = p.options.action.clone();
+        action.law = e.law;
+        let ctx = ActionContext {
+            setup: &p.setup,
+            block: &b,
+            stability: &s,
+            robot: &robot,
+            gripper: &gripper,
+            dynamics: &dynamics,
+            options: &action,
+        };
+        let run = simulate(&ctx, &p.path, &e.perturbation).unwrap();
+        assert_eq!(Some(run.outcome.facet), o.facet);
+        assert!((run.outcome.angle_margin - o.angle_margin).abs() < 1e-12);
+    }
+    // Through the file and back.
+    let back = PlanFile::parse(&serde_json::to_string(&file).unwrap(), "mem").unwrap();
+    assert_eq!(back.robust.outcomes, file.robust.outcomes);
 }

@@ -12,7 +12,7 @@
 //! cheapest wins.
 //!
 //! Robustness: the plan is re-simulated under a fixed, deterministic set of model errors (a
-//! Halton sequence over: damping x0.5-1.5, Coulomb torque 0 to `max_coulomb`, COM +-2 mm and
+//! Halton sequence, [`ErrorModel`], over: damping x0.5-1.5, Coulomb torque 0 to 2 mN m, COM +-2 mm and
 //! grasp placement +-1.5 mm in the plane, release instant +-50 ms, controller acceleration
 //! +-30%, every other sample on the jerk-limited time law, table friction 0.3-1.0); the success
 //! fraction is reported over the first `robust_report_samples`. The robust objective adds the
@@ -41,7 +41,7 @@ mod samples;
 pub use matrix::{
     plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, MatrixEntry, Planner, Route,
 };
-pub use samples::perturbations;
+pub use samples::{perturbations, ErrorModel, ErrorSample};
 
 /// Errors planning a pivot.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -142,8 +142,8 @@ pub struct PlanOptions {
     pub required_margin: Real,
     /// Simulations a plan may use; `RobustMode::Auto` runs the robust stage only if it fits.
     pub simulation_budget: usize,
-    /// Largest Coulomb fingertip torque sampled (N m).
-    pub max_coulomb: Real,
+    /// The model-error distribution of the robustness report and the robust objective.
+    pub errors: ErrorModel,
     /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
     /// long or the short axis of a 180-degree pivot.
     #[serde(skip)]
@@ -169,7 +169,7 @@ impl Default for PlanOptions {
             robust_weight: 2.0,
             required_margin: 10f64.to_radians(),
             simulation_budget: 4000,
-            max_coulomb: 2e-3,
+            errors: ErrorModel::default(),
             axis: None,
         }
     }
@@ -205,6 +205,22 @@ pub struct RobustReport {
     pub worst_angle_margin: Real,
     /// Mean signed angular margin (rad).
     pub mean_angle_margin: Real,
+    /// Every sample's draw and outcome, in order (so another tool can replay the same draws).
+    #[serde(default)]
+    pub outcomes: Vec<SampleOutcome>,
+}
+
+/// One robustness sample: the model errors drawn and what happened.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SampleOutcome {
+    /// The draw.
+    pub sample: ErrorSample,
+    /// Whether it landed on the goal (grip holding, nothing jammed).
+    pub success: bool,
+    /// The facet it landed on (None when the action could not be simulated).
+    pub facet: Option<FacetId>,
+    /// Signed angular margin inside the goal's capture region (rad).
+    pub angle_margin: Real,
 }
 
 /// What the optimiser did.

@@ -3,8 +3,11 @@
 
 use rayon::prelude::*;
 
-use super::samples::perturbations;
-use super::{CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode, RobustReport};
+use super::samples::{perturbations, ErrorSample};
+use super::{
+    CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode, RobustReport,
+    SampleOutcome,
+};
 use crate::core::action::{self, ActionError, ActionRun, PathParams, Perturbation, PivotSetup};
 use crate::core::block::Block;
 use crate::core::dynamics::DynamicsParams;
@@ -31,6 +34,8 @@ struct Problem<'a> {
     hi: Vec<Real>,
     k: usize,
     perturbations: Vec<(Perturbation, DynamicsParams, TimeLaw)>,
+    /// The same samples as the error model draws them (for the report's record).
+    samples: Vec<ErrorSample>,
     hooks: Hooks<'a>,
     counter: SimulationCounter,
 }
@@ -353,7 +358,11 @@ fn problem<'a>(
         perturbations: perturbations(
             options.robust_report_samples + options.robust_samples,
             &options.dynamics,
-            options.max_coulomb,
+            &options.errors,
+        ),
+        samples: options.errors.samples(
+            options.robust_report_samples + options.robust_samples,
+            &options.dynamics,
         ),
         setup,
         hooks,
@@ -482,14 +491,30 @@ fn robust_stage(
 fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
     let n = n.min(problem.perturbations.len());
     // Samples are independent; rayon keeps their order, so the figures are deterministic.
-    let margins: Vec<(bool, Real)> = problem.perturbations[..n]
+    let outcomes: Vec<SampleOutcome> = problem.perturbations[..n]
         .par_iter()
-        .map(
-            |(e, d, law)| match problem.simulate(path, e, d, *law, Stage::Robustness) {
-                Ok(r) => (r.outcome.success && !r.jammed, r.outcome.angle_margin),
-                Err(_) => (false, -std::f64::consts::PI),
-            },
-        )
+        .zip(&problem.samples[..n])
+        .map(|((e, d, law), sample)| {
+            let (success, facet, angle_margin) =
+                match problem.simulate(path, e, d, *law, Stage::Robustness) {
+                    Ok(r) => (
+                        r.outcome.success && !r.jammed,
+                        Some(r.outcome.facet),
+                        r.outcome.angle_margin,
+                    ),
+                    Err(_) => (false, None, -std::f64::consts::PI),
+                };
+            SampleOutcome {
+                sample: sample.clone(),
+                success,
+                facet,
+                angle_margin,
+            }
+        })
+        .collect();
+    let margins: Vec<(bool, Real)> = outcomes
+        .iter()
+        .map(|o| (o.success, o.angle_margin))
         .collect();
     let ok = margins.iter().filter(|m| m.0).count();
     RobustReport {
@@ -501,5 +526,6 @@ fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustRepor
         } else {
             0.0
         },
+        outcomes,
     }
 }

@@ -1,6 +1,8 @@
 //! The deterministic model-error samples of the robustness report and the robust objective
 //! (see the module docs of [`super`]).
 
+use serde::{Deserialize, Serialize};
+
 use crate::core::action::Perturbation;
 use crate::core::dynamics::DynamicsParams;
 use crate::core::trajectory::TimeLaw;
@@ -19,35 +21,115 @@ fn halton(mut i: usize, b: usize) -> Real {
     r
 }
 
-/// The deterministic model-error samples (see the module docs).
+/// The model-error distribution behind every robust figure: the robustness report, the robust
+/// objective, and (later) the 3D check draw from it. Each parameter is uniform over its range;
+/// the samples are the points of a Halton sequence (bases 2, 3, 5, ... 23, one per parameter),
+/// from `first_sample` on, so the draws are deterministic and another tool can replay them
+/// (the plan file records this model and every report sample's draw and outcome).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ErrorModel {
+    /// Fingertip damping as a factor of the nominal, [lo, hi].
+    pub damping_scale: [Real; 2],
+    /// Coulomb fingertip torque (N m), [lo, hi].
+    pub coulomb: [Real; 2],
+    /// Table friction coefficient, [lo, hi].
+    pub table_friction: [Real; 2],
+    /// COM error in the rotation plane at the start (m): each of the two coordinates within
+    /// +- this.
+    pub com_shift: Real,
+    /// Grasp placement error in the plane (m), each coordinate within +- this.
+    pub grasp_shift: Real,
+    /// Release instant error (s), within +- this.
+    pub release_shift: Real,
+    /// Controller acceleration error, a fraction within +- this.
+    pub accel_scale: Real,
+    /// Every other sample runs on the jerk-limited time law instead of the trapezoid.
+    pub alternate_time_law: bool,
+    /// Index of the first Halton point (the seed).
+    pub first_sample: usize,
+}
+
+impl Default for ErrorModel {
+    fn default() -> Self {
+        ErrorModel {
+            damping_scale: [0.5, 1.5],
+            coulomb: [0.0, 2e-3],
+            table_friction: [0.3, 1.0],
+            com_shift: 0.002,
+            grasp_shift: 0.0015,
+            release_shift: 0.05,
+            accel_scale: 0.3,
+            alternate_time_law: true,
+            first_sample: 0,
+        }
+    }
+}
+
+/// One model-error sample: the errors applied and the model parameters simulated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorSample {
+    /// COM, grasp, release and acceleration errors.
+    pub perturbation: Perturbation,
+    /// Fingertip damping (N m s/rad).
+    pub damping: Real,
+    /// Coulomb fingertip torque (N m).
+    pub coulomb: Real,
+    /// Table friction coefficient.
+    pub table_friction: Real,
+    /// The controller's time law.
+    pub law: TimeLaw,
+}
+
+impl ErrorModel {
+    /// `n` samples around the nominal model parameters.
+    pub fn samples(&self, n: usize, nominal: &DynamicsParams) -> Vec<ErrorSample> {
+        const PRIMES: [usize; 9] = [2, 3, 5, 7, 11, 13, 17, 19, 23];
+        let lerp = |r: [Real; 2], u: Real| r[0] + (r[1] - r[0]) * u;
+        (0..n)
+            .map(|j| {
+                let i = self.first_sample + j;
+                let u = |k: usize| halton(i, PRIMES[k]);
+                let sym = |k: usize| 2.0 * u(k) - 1.0;
+                ErrorSample {
+                    perturbation: Perturbation {
+                        com_shift: [self.com_shift * sym(3), self.com_shift * sym(4)],
+                        grasp_shift: [self.grasp_shift * sym(5), self.grasp_shift * sym(6)],
+                        release_shift: self.release_shift * sym(7),
+                        accel_scale: self.accel_scale * sym(8),
+                    },
+                    damping: nominal.damping * lerp(self.damping_scale, u(0)),
+                    coulomb: lerp(self.coulomb, u(1)),
+                    table_friction: lerp(self.table_friction, u(2)),
+                    law: if self.alternate_time_law && i % 2 == 1 {
+                        TimeLaw::JerkLimited
+                    } else {
+                        TimeLaw::Trapezoid
+                    },
+                }
+            })
+            .collect()
+    }
+}
+
+/// The deterministic model-error samples of `model` (see [`ErrorModel`]) as the simulator takes
+/// them.
 pub fn perturbations(
     n: usize,
     nominal: &DynamicsParams,
-    max_coulomb: Real,
+    model: &ErrorModel,
 ) -> Vec<(Perturbation, DynamicsParams, TimeLaw)> {
-    const PRIMES: [usize; 9] = [2, 3, 5, 7, 11, 13, 17, 19, 23];
-    (0..n)
-        .map(|i| {
-            let u = |k: usize| halton(i, PRIMES[k]);
-            let sym = |k: usize| 2.0 * u(k) - 1.0;
+    model
+        .samples(n, nominal)
+        .into_iter()
+        .map(|s| {
             let d = DynamicsParams {
-                damping: nominal.damping * (0.5 + u(0)),
-                coulomb: max_coulomb * u(1),
-                table_friction: Some(0.3 + 0.7 * u(2)),
+                damping: s.damping,
+                coulomb: s.coulomb,
+                table_friction: Some(s.table_friction),
                 step: nominal.step,
             };
-            let e = Perturbation {
-                com_shift: [0.002 * sym(3), 0.002 * sym(4)],
-                grasp_shift: [0.0015 * sym(5), 0.0015 * sym(6)],
-                release_shift: 0.05 * sym(7),
-                accel_scale: 0.3 * sym(8),
-            };
-            let law = if i % 2 == 1 {
-                TimeLaw::JerkLimited
-            } else {
-                TimeLaw::Trapezoid
-            };
-            (e, d, law)
+            (s.perturbation, d, s.law)
         })
         .collect()
 }

@@ -15,7 +15,7 @@ use crate::core::block::{
 use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::gripper::Gripper;
 use crate::core::ids::FacetId;
-use crate::core::plan::{CostTerms, OptimReport, PivotPlan, RobustReport};
+use crate::core::plan::{CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport};
 use crate::core::playback::{HeldSample, Playback};
 use crate::core::robot::Robot;
 use crate::core::stable::Stability;
@@ -204,6 +204,10 @@ pub struct PlanFile {
     /// The stable facet the block is predicted to land on (the predicted outcome's).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub landing_facet: Option<FacetId>,
+    /// The model-error distribution the robustness report (`robust`, with every sample's draw
+    /// and outcome in `robust.outcomes`) was drawn from. Old files: the default.
+    #[serde(default)]
+    pub error_model: ErrorModel,
     /// The block's predicted final rest pose, object frame to world: the touchdown pose tilted
     /// onto the landing facet (heading kept), COM at its rest height below the touchdown COM.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -337,6 +341,7 @@ impl PlanFile {
             total_time: plan.run.timeline.total(),
             approved: false,
             action: plan.options.action.clone(),
+            error_model: plan.options.errors.clone(),
             landing_facet: Some(plan.run.outcome.facet),
             landing_pose: None,
         };
