@@ -22,6 +22,16 @@ fn builtin(name: &str) -> (Block, Stability) {
 }
 
 fn plan(name: &str, from: Vector3, to: Vector3) -> (Block, Stability, PivotPlan) {
+    plan_with(name, from, to, &PlanOptions::default())
+}
+
+/// Plans a built-in block between the stable facets nearest two directions.
+fn plan_with(
+    name: &str,
+    from: Vector3,
+    to: Vector3,
+    options: &PlanOptions,
+) -> (Block, Stability, PivotPlan) {
     let (b, s) = builtin(name);
     let (f, g) = (b.facet_nearest_normal(&from), b.facet_nearest_normal(&to));
     let p = plan_pivot(
@@ -31,7 +41,7 @@ fn plan(name: &str, from: Vector3, to: Vector3) -> (Block, Stability, PivotPlan)
         &Robot::default(),
         f,
         g,
-        &PlanOptions::default(),
+        options,
     )
     .unwrap();
     (b, s, p)
@@ -382,26 +392,12 @@ fn playback_pose_keeps_the_contacts_on_the_grasp_axis() {
 
 #[test]
 fn fly_by_zones_are_planned_and_recorded_as_executed() {
-    let (b, s) = builtin("rect");
     let mut options = PlanOptions {
         robust: pivot::core::plan::RobustMode::Never,
         ..PlanOptions::default()
     };
     options.action.zone = 0.005;
-    let (f, g) = (
-        b.facet_nearest_normal(&-Vector3::z()),
-        b.facet_nearest_normal(&-Vector3::y()),
-    );
-    let p = plan_pivot(
-        &b,
-        &s,
-        &Gripper::default(),
-        &Robot::default(),
-        f,
-        g,
-        &options,
-    )
-    .unwrap();
+    let (b, _, p) = plan_with("rect", -Vector3::z(), -Vector3::y(), &options);
     assert!(pivot::core::plan::usable(&p));
     let file = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
     file.validate("memory").unwrap();
@@ -416,23 +412,9 @@ fn fly_by_zones_are_planned_and_recorded_as_executed() {
 #[test]
 fn plan_files_carry_what_replaying_them_needs() {
     // Planned with a non-default action option, to see that the file records what was used.
-    let (b, s) = builtin("rect");
     let mut options = PlanOptions::default();
     options.action.approach_height = 0.08;
-    let (f, g) = (
-        b.facet_nearest_normal(&-Vector3::z()),
-        b.facet_nearest_normal(&Vector3::x()),
-    );
-    let p = plan_pivot(
-        &b,
-        &s,
-        &Gripper::default(),
-        &Robot::default(),
-        f,
-        g,
-        &options,
-    )
-    .unwrap();
+    let (b, _, p) = plan_with("rect", -Vector3::z(), Vector3::x(), &options);
     let file = PlanFile::from_plan(&p, &b, &Gripper::default(), &Robot::default());
     assert_eq!(file.action, p.options.action);
     assert_eq!(file.object.facet_tolerance, b.relative_facet_tolerance);
