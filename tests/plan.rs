@@ -721,7 +721,7 @@ fn the_landing_walk_uses_the_samples_com() {
 fn a_grasp_below_the_com_is_checked_the_way_it_falls() {
     use pivot::core::grasp::Strategy;
     for name in ["square", "rect"] {
-        let (b, _, p) = plan(name, -Vector3::z(), Vector3::z());
+        let (_, _, p) = plan(name, -Vector3::z(), Vector3::z());
         let Strategy::BelowCom { side } = p.grasp.strategy else {
             panic!("{name}: the 180 plan is {:?}", p.grasp.strategy);
         };
@@ -733,7 +733,6 @@ fn a_grasp_below_the_com_is_checked_the_way_it_falls() {
             turned
         );
         assert!(f64::from(side) * p.grasp.swept < 0.0);
-        let _ = b;
     }
 }
 
