@@ -48,10 +48,10 @@ pub struct Barrier {
 /// when resting, i.e. the support function) on their shared boundary, and where it is.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pass {
-    /// One pose (index into the pose list).
-    pub a: usize,
+    /// One pose.
+    pub a: PoseIndex,
     /// The other pose.
-    pub b: usize,
+    pub b: PoseIndex,
     /// COM height at the pass (m).
     pub height: Real,
     /// Down direction at the pass (object frame, unit).
@@ -60,7 +60,7 @@ pub struct Pass {
 
 /// Every pass between adjacent capture regions. `region_of_triangle[t]` is the pose (index) whose
 /// capture region holds hull triangle `t`.
-pub fn passes(block: &Block, region_of_triangle: &[usize]) -> Vec<Pass> {
+pub fn passes(block: &Block, region_of_triangle: &[PoseIndex]) -> Vec<Pass> {
     let hull = &block.hull;
     let com = block.com();
     let rel: Vec<Vector3> = hull.vertices.iter().map(|v| v - com).collect();
@@ -69,7 +69,7 @@ pub fn passes(block: &Block, region_of_triangle: &[usize]) -> Vec<Pass> {
     for (t, tri) in hull.triangles.iter().enumerate() {
         for i in 0..3 {
             let o = hull.adjacent[t][i] as usize;
-            let (ra, rb) = (region_of_triangle[t], region_of_triangle[o]);
+            let (ra, rb) = (region_of_triangle[t].0, region_of_triangle[o].0);
             if o <= t || ra == rb {
                 continue;
             }
@@ -85,8 +85,8 @@ pub fn passes(block: &Block, region_of_triangle: &[usize]) -> Vec<Pass> {
     let mut out: Vec<Pass> = best
         .into_iter()
         .map(|((a, b), (height, direction))| Pass {
-            a,
-            b,
+            a: PoseIndex(a),
+            b: PoseIndex(b),
             height,
             direction,
         })
@@ -133,7 +133,7 @@ pub fn barriers(
         x
     }
     for pass in passes {
-        let (ca, cb) = (find(&mut parent, pass.a), find(&mut parent, pass.b));
+        let (ca, cb) = (find(&mut parent, pass.a.0), find(&mut parent, pass.b.0));
         if ca == cb {
             continue;
         }
@@ -383,14 +383,14 @@ mod tests {
         // Three poses in a row: 0 (1.0) - pass 1.5 - 1 (1.2) - pass 1.3 - 2 (0.5).
         let passes = [
             Pass {
-                a: 1,
-                b: 2,
+                a: PoseIndex(1),
+                b: PoseIndex(2),
                 height: 1.3,
                 direction: Vector3::x(),
             },
             Pass {
-                a: 0,
-                b: 1,
+                a: PoseIndex(0),
+                b: PoseIndex(1),
                 height: 1.5,
                 direction: Vector3::y(),
             },

@@ -246,11 +246,8 @@ impl Stability {
         if !(options.min_barrier.is_finite() && options.min_barrier >= 0.0) {
             options.min_barrier = DEFAULT_MIN_BARRIER;
         }
-        let region_of_triangle: Vec<usize> = hull
-            .facet_of
-            .iter()
-            .map(|&f| pose_of_facet[f.0].0)
-            .collect();
+        let region_of_triangle: Vec<PoseIndex> =
+            hull.facet_of.iter().map(|&f| pose_of_facet[f.0]).collect();
         let passes = barrier::passes(block, &region_of_triangle);
         let heights: Vec<Real> = poses.iter().map(|p| p.com_height).collect();
         let threshold = options.min_barrier * block.size;
