@@ -771,7 +771,6 @@ fn the_rotation_check_covers_the_simulated_turn() {
 #[test]
 fn plan_files_record_the_error_model_and_every_draw() {
     use pivot::core::action::{simulate, ActionContext};
-    use pivot::core::dynamics::DynamicsParams;
     use pivot::core::plan::ErrorModel;
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
@@ -794,12 +793,7 @@ fn plan_files_record_the_error_model_and_every_draw() {
     }
     for o in outcomes.iter().step_by(7) {
         let e = &o.sample;
-        let dynamics = DynamicsParams {
-            damping: e.damping,
-            coulomb: e.coulomb,
-            table_friction: Some(e.table_friction),
-            ..p.options.dynamics.clone()
-        };
+        let dynamics = e.dynamics(&p.options.dynamics);
         let mut action = p.options.action.clone();
         action.law = e.law;
         let ctx = ActionContext {

@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use super::samples::{perturbations, ErrorSample};
+use super::samples::ErrorSample;
 use super::{
     CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode, RobustReport,
     SampleOutcome,
@@ -33,8 +33,7 @@ struct Problem<'a> {
     lo: Vec<Real>,
     hi: Vec<Real>,
     k: usize,
-    perturbations: Vec<(Perturbation, DynamicsParams, TimeLaw)>,
-    /// The same samples as the error model draws them (for the report's record).
+    /// The model-error samples: the report's first, then the robust objective's own.
     samples: Vec<ErrorSample>,
     hooks: Hooks<'a>,
     counter: SimulationCounter,
@@ -150,25 +149,24 @@ impl Problem<'_> {
     fn robust_cost(&self, x: &[Real]) -> Real {
         let nominal = self.cost(x);
         let path = self.decode(x);
-        let samples = &self.perturbations[self.options.robust_report_samples..];
+        let samples = &self.samples[self.options.robust_report_samples..];
         if samples.is_empty() {
             return nominal;
         }
         let need = self.options.required_margin;
         let shortfall: Real = samples
             .iter()
-            .map(|(e, d, law)| {
-                self.simulate(&path, e, d, *law, Stage::Optimising).map_or(
-                    need + std::f64::consts::PI,
-                    |r| {
+            .map(|e| {
+                let d = e.dynamics(&self.options.dynamics);
+                self.simulate(&path, &e.perturbation, &d, e.law, Stage::Optimising)
+                    .map_or(need + std::f64::consts::PI, |r| {
                         let m = if r.jammed {
                             -std::f64::consts::PI
                         } else {
                             r.outcome.angle_margin
                         };
                         (need - m).max(0.0)
-                    },
-                )
+                    })
             })
             .sum::<Real>()
             / samples.len() as Real;
@@ -355,11 +353,6 @@ fn problem<'a>(
         lo,
         hi,
         k,
-        perturbations: perturbations(
-            options.robust_report_samples + options.robust_samples,
-            &options.dynamics,
-            &options.errors,
-        ),
         samples: options.errors.samples(
             options.robust_report_samples + options.robust_samples,
             &options.dynamics,
@@ -489,21 +482,26 @@ fn robust_stage(
 
 /// The robustness report: the plan re-simulated under the first `n` model-error samples.
 fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
-    let n = n.min(problem.perturbations.len());
+    let n = n.min(problem.samples.len());
     // Samples are independent; rayon keeps their order, so the figures are deterministic.
-    let outcomes: Vec<SampleOutcome> = problem.perturbations[..n]
+    let outcomes: Vec<SampleOutcome> = problem.samples[..n]
         .par_iter()
-        .zip(&problem.samples[..n])
-        .map(|((e, d, law), sample)| {
-            let (success, facet, angle_margin) =
-                match problem.simulate(path, e, d, *law, Stage::Robustness) {
-                    Ok(r) => (
-                        r.outcome.success && !r.jammed,
-                        Some(r.outcome.facet),
-                        r.outcome.angle_margin,
-                    ),
-                    Err(_) => (false, None, -std::f64::consts::PI),
-                };
+        .map(|sample| {
+            let d = sample.dynamics(&problem.options.dynamics);
+            let (success, facet, angle_margin) = match problem.simulate(
+                path,
+                &sample.perturbation,
+                &d,
+                sample.law,
+                Stage::Robustness,
+            ) {
+                Ok(r) => (
+                    r.outcome.success && !r.jammed,
+                    Some(r.outcome.facet),
+                    r.outcome.angle_margin,
+                ),
+                Err(_) => (false, None, -std::f64::consts::PI),
+            };
             SampleOutcome {
                 sample: sample.clone(),
                 success,

@@ -81,6 +81,18 @@ pub struct ErrorSample {
     pub law: TimeLaw,
 }
 
+impl ErrorSample {
+    /// The model parameters this sample simulates, around the `nominal` ones (same step).
+    pub fn dynamics(&self, nominal: &DynamicsParams) -> DynamicsParams {
+        DynamicsParams {
+            damping: self.damping,
+            coulomb: self.coulomb,
+            table_friction: Some(self.table_friction),
+            step: nominal.step,
+        }
+    }
+}
+
 impl ErrorModel {
     /// `n` samples around the nominal model parameters.
     pub fn samples(&self, n: usize, nominal: &DynamicsParams) -> Vec<ErrorSample> {
@@ -110,26 +122,4 @@ impl ErrorModel {
             })
             .collect()
     }
-}
-
-/// The deterministic model-error samples of `model` (see [`ErrorModel`]) as the simulator takes
-/// them.
-pub fn perturbations(
-    n: usize,
-    nominal: &DynamicsParams,
-    model: &ErrorModel,
-) -> Vec<(Perturbation, DynamicsParams, TimeLaw)> {
-    model
-        .samples(n, nominal)
-        .into_iter()
-        .map(|s| {
-            let d = DynamicsParams {
-                damping: s.damping,
-                coulomb: s.coulomb,
-                table_friction: Some(s.table_friction),
-                step: nominal.step,
-            };
-            (s.perturbation, d, s.law)
-        })
-        .collect()
 }
