@@ -85,6 +85,7 @@ fn finite_differences_match_automatic_differentiation() {
         coulomb: 0.0,
         table_friction: Some(0.5),
         step: 1e-3,
+        ..DynamicsParams::default()
     };
     // Speeds low enough that every segment cruises (a triangle profile ignores its speed).
     let p = [0.04, -0.03, 0.6, 0.8, 0.5];

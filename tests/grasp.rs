@@ -184,7 +184,11 @@ fn rotation_collision_rejected_with_a_shallow_hand() {
         "{:?}",
         r.adjustments
     );
-    assert!(r.adjustments.last().unwrap().gave_up);
+    assert!(
+        r.adjustments.iter().any(|a| a.gave_up),
+        "{:?}",
+        r.adjustments
+    );
     assert!(a.best.is_none());
 }
 

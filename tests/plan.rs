@@ -632,21 +632,25 @@ fn hooks_report_progress_and_cancel() {
 /// the nominal arm a (grasp axis to COM) and a + d: lifted 100 mm at 10 mm/s (10 s, about
 /// twelve damping times 2 I / b, so the swing left by tipping off the table has died out), the
 /// predicted down directions of the nominal and the shifted sample differ by that angle within
-/// 0.1 deg. Before, every sample landed in the
-/// nominal direction.
+/// 0.1 deg (frictionless tips: the Coulomb dead band would stop the hang short of plumb).
+/// Before, every sample landed in the nominal direction.
 #[test]
 fn a_com_shift_turns_the_landing_by_the_closed_form_angle() {
     use pivot::core::action::{simulate, ActionContext, PathParams, Perturbation};
     use pivot::core::math::rotate2;
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
+    let frictionless = pivot::core::dynamics::DynamicsParams {
+        coulomb: 0.0,
+        ..p.options.dynamics.clone()
+    };
     let ctx = ActionContext {
         setup: &p.setup,
         block: &b,
         stability: &s,
         robot: &robot,
         gripper: &gripper,
-        dynamics: &p.options.dynamics,
+        dynamics: &frictionless,
         options: &p.options.action,
     };
     let slow = PathParams::straight_lift(3, 0.1, 0.01);

@@ -46,6 +46,14 @@ pub struct Gripper {
     pub grip_force_max: Real,
     /// Coulomb friction between the steel tips and the part. Chosen: 0.4 (steel on wood).
     pub tip_friction: Real,
+    /// Effective elastic modulus of a tip pressed on the part, `E* = 1 / ((1 - nu1^2) / E1 +
+    /// (1 - nu2^2) / E2)` (Pa), for the Hertz contact behind the fingertip Coulomb torque
+    /// ([`Gripper::spin_torque`]). Default 12 GPa: steel (200 GPa, nu 0.3) on hardwood loaded
+    /// along the grain (E_L about 12.6 GPa, nu 0.4; USDA Wood Handbook FPL-GTR-282, ch. 5).
+    /// Across the grain (E_R, E_T are 5-15% of E_L) E* is about 1.4 GPa and the torque twice as
+    /// large, but the paper's 25 of 25 successes bound it: at that torque the tips' dead band
+    /// (45 degrees) would swallow the triangle's 90-degree capture margin (45 degrees).
+    pub contact_modulus: Real,
     /// Time to open and then close over the full stroke (s). Measured in the paper: 4.84 s.
     pub full_cycle_time: Real,
     /// Closing speed range (m/s). Robotiq 2F-85: 20-150 mm/s.
@@ -72,6 +80,7 @@ impl Default for Gripper {
             grip_force_min: 20.0,
             grip_force_max: 235.0,
             tip_friction: 0.4,
+            contact_modulus: 12e9,
             full_cycle_time: 4.84,
             closing_speed_min: 0.020,
             closing_speed_max: 0.150,
@@ -171,6 +180,26 @@ impl Gripper {
         stroke_used.abs() / self.travel_speed()
     }
 
+    /// Radius of one tip's Hertz contact on the part at grip force `force` (m): a sphere of
+    /// radius R on a flat, `a = (3 F R / (4 E*))^(1/3)` (K. L. Johnson, Contact Mechanics, 1985,
+    /// eq. 4.22).
+    pub fn contact_radius(&self, force: Real) -> Real {
+        (3.0 * force.max(0.0) * self.tip_radius / (4.0 * self.contact_modulus)).cbrt()
+    }
+
+    /// Fingertip Coulomb torque about the grasp axis at grip force `force` (N m, both tips
+    /// together). The block turns about the tips' common normal, so each Hertz contact spins on
+    /// its own axis: Coulomb friction `mu p` over the Hertz pressure `p0 sqrt(1 - r^2 / a^2)`
+    /// (with `F = 2/3 pi a^2 p0`) resists with `M = 3 pi mu F a / 16` (Johnson 1985, sec. 7.2,
+    /// the torsion of a Hertz contact at full slip). It grows as `F^(4/3)`: 1.7 mN m at the
+    /// Robotiq's 20 N minimum, 7.5 mN m at 60 N for the default tips.
+    pub fn spin_torque(&self, force: Real) -> Real {
+        2.0 * 3.0 * std::f64::consts::PI / 16.0
+            * self.tip_friction
+            * force.max(0.0)
+            * self.contact_radius(force)
+    }
+
     /// Largest part width the fingertips can close on (m).
     pub fn max_opening(&self) -> Real {
         self.stroke - 2.0 * self.tip_protrusion
@@ -178,7 +207,7 @@ impl Gripper {
 
     /// Checks every dimension.
     pub fn validate(&self) -> Result<(), GripperError> {
-        let positive: [(&'static str, Real); 13] = [
+        let positive: [(&'static str, Real); 14] = [
             ("stroke", self.stroke),
             ("tip_radius", self.tip_radius),
             ("finger_width", self.finger_width),
@@ -189,6 +218,7 @@ impl Gripper {
             ("grip_force_min", self.grip_force_min),
             ("grip_force_max", self.grip_force_max),
             ("tip_friction", self.tip_friction),
+            ("contact_modulus", self.contact_modulus),
             ("full_cycle_time", self.full_cycle_time),
             ("closing_speed_min", self.closing_speed_min),
             ("closing_speed_max", self.closing_speed_max),

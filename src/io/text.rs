@@ -65,10 +65,23 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
     );
     let _ = writeln!(
         text,
-        "  margin: {:.1} deg inside the goal's capture region; landing energy {:.2e} J against {:.2e} J to tip over",
+        "  margin: {:.1} deg inside the goal's capture region; touchdown energy {:.2e} J, {} bounce(s), {} impact(s) rolling to rest; closest pass {:.2e} J short of tipping over ({:.2e} J barrier)",
         o.angle_margin.to_degrees(),
         o.kinetic_energy,
+        o.bounces,
+        o.impacts,
+        o.energy_margin,
         o.tip_energy
+    );
+    let _ = writeln!(
+        text,
+        "  grip: {:.0} N (the tips carry at most {:.2} N each, friction allows {:.1} N); Coulomb torque {:.2} mN m: dead band {:.1} deg; table impacts while held {:.2e} J",
+        p.options.action.grip_force,
+        p.run.grip_demand,
+        gripper.tip_friction * p.options.action.grip_force,
+        p.options.dynamics.coulomb * 1e3,
+        p.dead_band().to_degrees(),
+        p.run.impact_energy
     );
     if !p.run.grip_holds {
         let _ = writeln!(
@@ -352,7 +365,7 @@ pub fn format_table(rows: &[TableRow]) -> String {
             Ok(p) => {
                 let _ = writeln!(
                     o,
-                    "  {:<11} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%)",
+                    "  {:<11} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N)",
                     c.label,
                     p.run.timeline.pivot_time(),
                     p.run.timeline.total(),
@@ -362,7 +375,10 @@ pub fn format_table(rows: &[TableRow]) -> String {
                     c.note,
                     strategy_name(&p.grasp.strategy),
                     if usable(p) { "lands on the goal" } else { "UNRELIABLE" },
-                    p.robust.success_fraction * 100.0
+                    p.robust.success_fraction * 100.0,
+                    p.run.outcome.angle_margin.to_degrees(),
+                    p.dead_band().to_degrees(),
+                    p.options.action.grip_force
                 );
             }
             Err(e) => {

@@ -14,11 +14,12 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::block::Block;
-use super::dynamics::{DynamicsParams, PlanarBody, Sample, Simulator, State, G};
+use super::dynamics::touchdown::{self, Flight};
+use super::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State};
 use super::grasp::{GraspReport, Strategy};
 use super::gripper::Gripper;
 use super::ids::FacetId;
-use super::math::{ballistic_height, rotate2};
+use super::math::rotate2;
 use super::robot::Robot;
 use super::stable::Stability;
 use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
@@ -113,12 +114,21 @@ pub struct Outcome {
     pub facet: FacetId,
     /// Signed angular margin inside the goal's capture region (rad; negative outside).
     pub angle_margin: Real,
-    /// Rotational plus horizontal kinetic energy at touchdown (J).
+    /// Kinetic energy at the first touchdown, rotation and translation (vertical included, J).
     pub kinetic_energy: Real,
-    /// Energy to tip over the landing facet's edge in the rolling direction (J).
+    /// The closest pass of the roll to rest: the energy to lift the COM over the vertex it came
+    /// nearest to passing, from where it turned back (or from rest, when an impact stopped it;
+    /// J).
     pub tip_energy: Real,
-    /// `tip_energy - kinetic_energy` (J).
+    /// `tip_energy` less the kinetic energy the block had there (J): how much more it would
+    /// take to tip over.
     pub energy_margin: Real,
+    /// Bounces at the touchdown (impacts above the cut-off speed with restitution).
+    #[serde(default)]
+    pub bounces: usize,
+    /// Inelastic impacts while it rolled to rest (the landing's included).
+    #[serde(default)]
+    pub impacts: usize,
     /// Whether the block ends on the goal facet.
     pub success: bool,
 }
@@ -155,6 +165,9 @@ pub struct ActionRun {
     pub hand_min_height: Real,
     /// Whether the simulation ended jammed against the table.
     pub jammed: bool,
+    /// Kinetic energy lost in table impacts while the block is held (J): a plan that swings the
+    /// block into the table depends on how the impact really goes.
+    pub impact_energy: Real,
     /// Events: dynamics mode switches and the action's phases.
     pub events: Vec<ActionEvent>,
     /// Path length of the pivot path (m).
@@ -202,6 +215,12 @@ impl Timeline {
 pub struct Perturbation {
     /// COM shift in the plane (m), body coordinates at the start pose: (along e_x, up).
     pub com_shift: P2,
+    /// COM shift along the grasp axis (m): no torque about it, but the landing's 3D walk sees it.
+    #[serde(default)]
+    pub com_along: Real,
+    /// Relative mass error (0.1 = 10% heavier); the inertia scales with it.
+    #[serde(default)]
+    pub mass_scale: Real,
     /// Grasp placement error in the plane (m).
     pub grasp_shift: P2,
     /// Release instant error (s).
@@ -271,15 +290,17 @@ pub fn simulate(
     let ActionContext {
         setup,
         block,
-        stability,
         robot,
         gripper,
         dynamics,
         options,
+        ..
     } = *context;
     // Apply model errors to a copy of the planar body: a COM or grasp shift moves the axis
     // relative to the body.
     let mut body = setup.body.clone();
+    body.mass *= 1.0 + error.mass_scale;
+    body.inertia *= 1.0 + error.mass_scale;
     let mut phi0 = setup.phi0;
     if error.com_shift != [0.0; 2] || error.grasp_shift != [0.0; 2] {
         // Start-pose offsets relative to the nominal axis.
@@ -357,6 +378,19 @@ pub fn simulate(
     samples.extend(second.samples.iter().copied());
     let jammed = first.jammed || second.jammed;
     let at_release = second.last;
+    let impact_energy: Real = first
+        .events
+        .iter()
+        .chain(if first.jammed {
+            [].iter()
+        } else {
+            second.events.iter()
+        })
+        .map(|e| match e.kind {
+            EventKind::Impact { energy_lost, .. } => energy_lost,
+            _ => 0.0,
+        })
+        .sum();
     let events: Vec<ActionEvent> = first
         .events
         .iter()
@@ -371,20 +405,14 @@ pub fn simulate(
         })
         .collect();
     // The sample lands as its own body: turned from its own start angle, with its own COM.
-    let shift = setup.e_x * error.com_shift[0] + Vector3::z() * error.com_shift[1];
+    let shift = setup.e_x * error.com_shift[0]
+        + Vector3::z() * error.com_shift[1]
+        + setup.world_axis * error.com_along;
     let landing = Landing {
         phi0,
         com: block.com() + setup.rest.rotation.inverse() * shift,
     };
-    let outcome = fall(
-        setup,
-        &body,
-        block,
-        stability,
-        &set_down,
-        &at_release,
-        &landing,
-    );
+    let outcome = fall(context, &body, &set_down, &at_release, &landing);
     let grip_demand = first.peak_grip_demand.max(second.peak_grip_demand);
     // Approach and retreat: vertical moves of approach_height on the same time law.
     let vertical = Executed::new(
@@ -424,6 +452,7 @@ pub fn simulate(
         grip_holds: grip_demand <= gripper.tip_friction * options.grip_force,
         hand_min_height,
         jammed,
+        impact_energy,
         events,
         timeline,
     })

@@ -33,6 +33,7 @@
 use super::math::rotate2;
 
 mod free;
+pub mod touchdown;
 
 pub use free::{free_acceleration, free_drive, free_swing, pendulum_energy};
 use serde::{Deserialize, Serialize};
@@ -72,6 +73,7 @@ impl PlanarBody {
 
 /// Model parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct DynamicsParams {
     /// Viscous fingertip damping b (N m s/rad).
     pub damping: Real,
@@ -81,6 +83,12 @@ pub struct DynamicsParams {
     pub table_friction: Option<Real>,
     /// Integration step (s).
     pub step: Real,
+    /// Coefficient of restitution of the block on the table (Newton's law at the impacting
+    /// vertex): 0 is inelastic.
+    pub restitution: Real,
+    /// Normal approach speed below which an impact is inelastic whatever the restitution (m/s),
+    /// so that a contact settles instead of chattering.
+    pub bounce_cutoff: Real,
 }
 
 impl Default for DynamicsParams {
@@ -92,6 +100,10 @@ impl Default for DynamicsParams {
             coulomb: 0.0,
             table_friction: Some(0.5),
             step: 5e-4,
+            // Wood on a table: the error model samples 0-0.3; nominally a soft 0.1.
+            restitution: 0.1,
+            // Below 5 cm/s (a drop of 0.13 mm) impacts are inelastic.
+            bounce_cutoff: 0.05,
         }
     }
 }
@@ -445,7 +457,8 @@ impl<'a> Simulator<'a> {
             v > 1e-6 || (v >= -1e-6 && a >= -1e-6)
         };
         let mut best: Option<(usize, Real)> = None;
-        for &c in &support {
+        // A vertex leaving the table (a bounce) cannot be the contact.
+        for &c in support.iter().filter(|&&c| vertical(c, 0.0).0 <= 1e-6) {
             let Some((acc, n)) = self.contact_accel(s.phi, s.omega, c, &k) else {
                 continue;
             };
@@ -618,9 +631,15 @@ impl<'a> Simulator<'a> {
                 let vz = k.v[1] + r[0] * s.omega;
                 let m = self.body.axis_inertia();
                 let before = 0.5 * m * s.omega * s.omega;
-                // Inelastic impact: the new contact's vertical velocity drops to zero.
+                // Newton's impact law at the vertex (the arm holds the axis): its vertical
+                // velocity becomes -e vz, or zero below the cut-off.
                 if r[0].abs() >= SINGULAR_RX && vz < 0.0 {
-                    s.omega = -k.v[1] / r[0];
+                    let after = if -vz > self.params.bounce_cutoff {
+                        -self.params.restitution * vz
+                    } else {
+                        0.0
+                    };
+                    s.omega = (after - k.v[1]) / r[0];
                 }
                 let after = 0.5 * m * s.omega * s.omega;
                 events.push(Event {

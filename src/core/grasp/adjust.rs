@@ -140,7 +140,7 @@ impl GraspPlanner<'_> {
                     Check::Slip,
                     0.0,
                     true,
-                    "the slip adjustment turned the moment arm out of the target capture region"
+                    "the slip adjustment turned the moment arm out of the target capture region or into the tips' dead band"
                         .into(),
                 );
                 return Step::GaveUp;
@@ -195,7 +195,7 @@ impl GraspPlanner<'_> {
         } else {
             // "moved up" -> "moving up turned ..."
             let rest = how.strip_prefix("moved ").unwrap_or(how);
-            format!("moving {rest} turned the moment arm out of the target capture region")
+            format!("moving {rest} turned the moment arm out of the target capture region or into the tips' dead band")
         };
         log.record(check, moved, !ok, note);
         if ok {

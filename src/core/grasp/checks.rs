@@ -271,6 +271,18 @@ impl GraspPlanner<'_> {
         )
     }
 
+    /// The quasi-static Coulomb dead band with moment arm `l` (rad): the tips' torque at the
+    /// gripper's minimum force against gravity's `m g l` ([`Gripper::spin_torque`]).
+    pub(super) fn dead_band(&self, l: Real) -> Real {
+        let tau = self.gripper.spin_torque(self.gripper.grip_force_min);
+        let ratio = tau / (self.block.mass.mass * crate::core::dynamics::G * l);
+        if ratio.is_finite() && ratio < 1.0 {
+            ratio.asin()
+        } else {
+            std::f64::consts::FRAC_PI_2
+        }
+    }
+
     pub(super) fn capture(&self, fr: &Frame, q: &Point3) -> (CheckResult, Vector3, FacetId, Real) {
         let c = self.block.com();
         let arm = c - q;
@@ -301,23 +313,45 @@ impl GraspPlanner<'_> {
         let target = self.stability_index(fr.target_pose);
         let margin = self.stability.region_margin(self.block, target, &d);
         let hanging = self.stability.poses[pose].facet;
+        // The tips' Coulomb torque stops the swing anywhere within the dead band of the hang;
+        // a block grasped below its COM must also start to fall over against it.
+        let dead = self.dead_band(l);
+        // Below the COM: gravity's torque at the start, with the COM the placement tolerance
+        // nearer plumb over the axis, against the tips' Coulomb torque.
+        let offset = (l * d.dot(&fr.e2)).abs();
+        let hold = self.gripper.spin_torque(self.gripper.grip_force_min)
+            / (self.block.mass.mass * crate::core::dynamics::G);
+        let starts = !fr.falls_over || offset - self.options.placement_tolerance > hold;
+        let target_facet = self.stability.poses[target].facet;
         (
             CheckResult {
                 check: Check::Capture,
                 evaluated: true,
-                passed: pose == target && margin > 0.0,
+                passed: pose == target && margin > dead && starts,
                 value: margin,
-                limit,
-                detail: if pose == target {
+                limit: dead,
+                detail: if pose != target {
                     format!(
-                        "hanging direction {:.1} deg inside the capture region of facet {}",
+                        "hanging direction falls in the capture region of facet {hanging}, not {target_facet}"
+                    )
+                } else if margin <= dead {
+                    format!(
+                        "hanging direction {:.1} deg inside the capture region of facet {target_facet}, within the tips' {:.1} deg Coulomb dead band",
                         margin.to_degrees(),
-                        self.stability.poses[target].facet
+                        dead.to_degrees()
+                    )
+                } else if !starts {
+                    format!(
+                        "the COM lies {:.1} mm beside the axis: less the {:.1} mm placement tolerance, gravity cannot beat the tips' Coulomb torque ({:.1} mm of lever needed) to start the fall",
+                        offset * 1e3,
+                        self.options.placement_tolerance * 1e3,
+                        hold * 1e3
                     )
                 } else {
                     format!(
-                        "hanging direction falls in the capture region of facet {hanging}, not {}",
-                        self.stability.poses[target].facet
+                        "hanging direction {:.1} deg inside the capture region of facet {target_facet} (Coulomb dead band {:.1} deg)",
+                        margin.to_degrees(),
+                        dead.to_degrees()
                     )
                 },
             },

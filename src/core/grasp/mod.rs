@@ -90,6 +90,10 @@ pub struct GraspOptions {
     pub max_adjustments: usize,
     /// Candidate grid size per side (candidates = up to side^2). Default 11.
     pub candidate_grid: usize,
+    /// How far the COM may lie from where the grasp assumes it, grasp placement included (m):
+    /// a block grasped below its COM must still start to fall over with the COM this much
+    /// nearer the axis. Default 3.5 mm (the error model's 2 mm COM and 1.5 mm grasp errors).
+    pub placement_tolerance: Real,
 }
 
 impl Default for GraspOptions {
@@ -103,6 +107,7 @@ impl Default for GraspOptions {
             min_moment_arm: 0.003,
             max_adjustments: 40,
             candidate_grid: 11,
+            placement_tolerance: 0.0035,
         }
     }
 }

@@ -15,6 +15,8 @@ pub(super) struct Frame {
     pub(super) target_pose: FacetId,
     /// Signed sweep angle (rad) about the world axis R n, start to goal.
     pub(super) sweep: Real,
+    /// The block falls over from above the axis (a below-COM grasp).
+    pub(super) falls_over: bool,
 }
 
 impl GraspPlanner<'_> {
@@ -45,6 +47,7 @@ impl GraspPlanner<'_> {
             rest_t: rest.translation.vector,
             target_pose,
             sweep,
+            falls_over: matches!(strategy, Strategy::BelowCom { .. }),
         }
     }
 
@@ -54,7 +57,9 @@ impl GraspPlanner<'_> {
         match strategy {
             Strategy::BelowCom { side } => {
                 // Halfway from the COM to the start facet, offset sideways by a quarter of the
-                // COM height so that the block falls to the chosen side.
+                // COM height so that the block falls to the chosen side, or further when the
+                // tips' Coulomb torque would hold it up: gravity's torque at the start must beat
+                // 1.5 times the nominal one with the placement errors against it.
                 let h = self
                     .stability
                     .facets
@@ -62,7 +67,10 @@ impl GraspPlanner<'_> {
                     .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
                     .map(|f| f.com_height)
                     .unwrap_or_else(|| self.block.exit_triangle(&c, &fr.e1).1);
-                c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * 0.25 * h)
+                let hold = 1.5 * self.gripper.spin_torque(self.gripper.grip_force_min)
+                    / (self.block.mass.mass * crate::core::dynamics::G);
+                let sideways = (0.25 * h).max(self.options.placement_tolerance + hold);
+                c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * sideways)
             }
             _ => {
                 let aim = self.aim_direction(fr);

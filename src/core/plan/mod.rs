@@ -99,6 +99,8 @@ pub struct Weights {
     pub gamma: Real,
     /// Per second of action (to release).
     pub delta: Real,
+    /// Per joule of kinetic energy lost in table impacts while the block is held.
+    pub impact: Real,
 }
 
 impl Default for Weights {
@@ -108,6 +110,9 @@ impl Default for Weights {
             beta: 0.1,
             gamma: 0.5,
             delta: 0.05,
+            // 1 mJ of impact (a 70 g block hitting the table at 0.17 m/s) costs as much as
+            // 1.1 degrees of angle error.
+            impact: 20.0,
         }
     }
 }
@@ -144,6 +149,17 @@ pub struct PlanOptions {
     pub simulation_budget: usize,
     /// The model-error distribution of the robustness report and the robust objective.
     pub errors: ErrorModel,
+    /// Grip force (N); `None`: the planner chooses it, the least force from the gripper's
+    /// minimum up that carries `grip_safety` times the nominal plan's peak tip friction (more
+    /// force holds the block better but widens the Coulomb dead band, as `F^(4/3)`). The force
+    /// used is recorded in the plan's `action.grip_force`.
+    pub grip_force: Option<Real>,
+    /// Safety factor of the chosen grip force over the peak friction the tips must carry
+    /// (covers the error model's mass and acceleration errors). Default 2.
+    pub grip_safety: Real,
+    /// Take the nominal fingertip Coulomb torque from the grip force and the tips' Hertz
+    /// contact (`Gripper::spin_torque`); false keeps `dynamics.coulomb` as given.
+    pub coulomb_from_grip: bool,
     /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
     /// long or the short axis of a 180-degree pivot.
     #[serde(skip)]
@@ -170,6 +186,9 @@ impl Default for PlanOptions {
             required_margin: 10f64.to_radians(),
             simulation_budget: 4000,
             errors: ErrorModel::default(),
+            grip_force: None,
+            grip_safety: 2.0,
+            coulomb_from_grip: true,
             axis: None,
         }
     }
@@ -188,6 +207,9 @@ pub struct CostTerms {
     pub duration: Real,
     /// Penalties (jam, hand clearance, slip).
     pub penalty: Real,
+    /// Kinetic energy lost in table impacts while held (J).
+    #[serde(default)]
+    pub impact_energy: Real,
     /// The robust objective's value when the robust stage ran.
     pub robust_mean: Option<Real>,
     /// Weighted total.
@@ -269,8 +291,24 @@ pub struct PivotPlan {
     /// it is held (and the angles the grasp check swept): a dynamic path's overshoot or a swing
     /// back past the start must not hit the palm or the fingers either.
     pub rotation: CheckResult,
-    /// Options used.
+    /// Options used, with the grip force and the nominal Coulomb torque the planner chose.
     pub options: PlanOptions,
+}
+
+impl PivotPlan {
+    /// The Coulomb dead band of the quasi-static hang (rad): the block stops where gravity's
+    /// torque `m g l sin(delta)` no longer overcomes the fingertip torque, so a slowly lifted
+    /// block can hang up to `asin(tau_c / (m g l))` off plumb. 90 degrees when the tips hold it
+    /// at any angle.
+    pub fn dead_band(&self) -> Real {
+        let b = &self.setup.body;
+        let ratio = self.options.dynamics.coulomb / (b.mass * super::dynamics::G * b.arm);
+        if ratio >= 1.0 || !ratio.is_finite() {
+            std::f64::consts::FRAC_PI_2
+        } else {
+            ratio.asin()
+        }
+    }
 }
 
 /// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand

@@ -124,6 +124,7 @@ impl Problem<'_> {
             + w.beta * smooth(run.outcome.touchdown_omega)
             + w.gamma * run.path_length
             + w.delta * run.release_at
+            + w.impact * run.impact_energy
             + penalty;
         CostTerms {
             angle_error,
@@ -131,6 +132,7 @@ impl Problem<'_> {
             path_length: run.path_length,
             duration: run.release_at,
             penalty,
+            impact_energy: run.impact_energy,
             robust_mean: None,
             total,
         }
@@ -175,9 +177,62 @@ impl Problem<'_> {
 }
 
 /// Plans the pivot from stable facet `start` to stable facet `goal`, reporting progress and
-/// checking for cancellation through `hooks`.
+/// checking for cancellation through `hooks`. Unless the options fix it, the grip force starts
+/// at the gripper's minimum; when the plan's tips must carry more than that holds with
+/// `grip_safety`, it is planned once more at the force that does (capped at the maximum).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn plan_pivot_with(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    robot: &Robot,
+    start: FacetId,
+    goal: FacetId,
+    options: &PlanOptions,
+    hooks: Hooks<'_>,
+) -> Result<PivotPlan, PlanError> {
+    let at = |force: Real| {
+        let mut o = options.clone();
+        o.action.grip_force = force;
+        if options.coulomb_from_grip {
+            o.dynamics.coulomb = gripper.spin_torque(force);
+        }
+        o
+    };
+    let force = options.grip_force.unwrap_or(gripper.grip_force_min);
+    let first = plan_at_grip(
+        block,
+        stability,
+        gripper,
+        robot,
+        start,
+        goal,
+        &at(force),
+        hooks,
+    )?;
+    if options.grip_force.is_some() {
+        return Ok(first);
+    }
+    let need = options.grip_safety * first.run.grip_demand / gripper.tip_friction;
+    if need <= force || force >= gripper.grip_force_max {
+        return Ok(first);
+    }
+    let force = need.min(gripper.grip_force_max);
+    plan_at_grip(
+        block,
+        stability,
+        gripper,
+        robot,
+        start,
+        goal,
+        &at(force),
+        hooks,
+    )
+}
+
+/// Plans the pivot at the grip force and Coulomb torque `options` hold.
+#[allow(clippy::too_many_arguments)]
+fn plan_at_grip(
     block: &Block,
     stability: &Stability,
     gripper: &Gripper,

@@ -23,7 +23,7 @@ fn halton(mut i: usize, b: usize) -> Real {
 
 /// The model-error distribution behind every robust figure: the robustness report, the robust
 /// objective, and (later) the 3D check draw from it. Each parameter is uniform over its range;
-/// the samples are the points of a Halton sequence (bases 2, 3, 5, ... 23, one per parameter),
+/// the samples are the points of a Halton sequence (bases 2, 3, 5, ... 37, one per parameter),
 /// from `first_sample` on, so the draws are deterministic and another tool can replay them
 /// (the plan file records this model and every report sample's draw and outcome).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,13 +31,18 @@ fn halton(mut i: usize, b: usize) -> Real {
 pub struct ErrorModel {
     /// Fingertip damping as a factor of the nominal, [lo, hi].
     pub damping_scale: [Real; 2],
-    /// Coulomb fingertip torque (N m), [lo, hi].
-    pub coulomb: [Real; 2],
+    /// Fingertip Coulomb torque as a factor of the nominal (the Hertz estimate at the plan's
+    /// grip force), [lo, hi]: the tip friction and the part's modulus are known to a factor.
+    pub coulomb_scale: [Real; 2],
     /// Table friction coefficient, [lo, hi].
     pub table_friction: [Real; 2],
-    /// COM error in the rotation plane at the start (m): each of the two coordinates within
-    /// +- this.
+    /// COM error (m): each of its three coordinates (two in the rotation plane, one along the
+    /// grasp axis) within +- this, a box.
     pub com_shift: Real,
+    /// Mass error, a fraction within +- this (the inertia scales with it).
+    pub mass_scale: Real,
+    /// Coefficient of restitution on the table, [lo, hi].
+    pub restitution: [Real; 2],
     /// Grasp placement error in the plane (m), each coordinate within +- this.
     pub grasp_shift: Real,
     /// Release instant error (s), within +- this.
@@ -54,9 +59,11 @@ impl Default for ErrorModel {
     fn default() -> Self {
         ErrorModel {
             damping_scale: [0.5, 1.5],
-            coulomb: [0.0, 2e-3],
+            coulomb_scale: [0.5, 1.5],
             table_friction: [0.3, 1.0],
             com_shift: 0.002,
+            mass_scale: 0.1,
+            restitution: [0.0, 0.3],
             grasp_shift: 0.0015,
             release_shift: 0.05,
             accel_scale: 0.3,
@@ -77,6 +84,9 @@ pub struct ErrorSample {
     pub coulomb: Real,
     /// Table friction coefficient.
     pub table_friction: Real,
+    /// Coefficient of restitution on the table.
+    #[serde(default)]
+    pub restitution: Real,
     /// The controller's time law.
     pub law: TimeLaw,
 }
@@ -88,7 +98,8 @@ impl ErrorSample {
             damping: self.damping,
             coulomb: self.coulomb,
             table_friction: Some(self.table_friction),
-            step: nominal.step,
+            restitution: self.restitution,
+            ..nominal.clone()
         }
     }
 }
@@ -96,7 +107,7 @@ impl ErrorSample {
 impl ErrorModel {
     /// `n` samples around the nominal model parameters.
     pub fn samples(&self, n: usize, nominal: &DynamicsParams) -> Vec<ErrorSample> {
-        const PRIMES: [usize; 9] = [2, 3, 5, 7, 11, 13, 17, 19, 23];
+        const PRIMES: [usize; 12] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37];
         let lerp = |r: [Real; 2], u: Real| r[0] + (r[1] - r[0]) * u;
         (0..n)
             .map(|j| {
@@ -106,13 +117,16 @@ impl ErrorModel {
                 ErrorSample {
                     perturbation: Perturbation {
                         com_shift: [self.com_shift * sym(3), self.com_shift * sym(4)],
+                        com_along: self.com_shift * sym(10),
+                        mass_scale: self.mass_scale * sym(9),
                         grasp_shift: [self.grasp_shift * sym(5), self.grasp_shift * sym(6)],
                         release_shift: self.release_shift * sym(7),
                         accel_scale: self.accel_scale * sym(8),
                     },
                     damping: nominal.damping * lerp(self.damping_scale, u(0)),
-                    coulomb: lerp(self.coulomb, u(1)),
+                    coulomb: nominal.coulomb * lerp(self.coulomb_scale, u(1)),
                     table_friction: lerp(self.table_friction, u(2)),
+                    restitution: lerp(self.restitution, u(11)),
                     law: if self.alternate_time_law && i % 2 == 1 {
                         TimeLaw::JerkLimited
                     } else {
