@@ -262,3 +262,56 @@ fn contact_force_is_never_negative_and_nothing_tunnels() {
         assert_eq!(run.jammed, jam, "{:?}", run.events);
     }
 }
+
+/// A held block swung into the table: the impact obeys Newton's law at the corner. The arm
+/// holds still, so the corner's vertical velocity `r_x w` reverses with the restitution e:
+/// `w+ = -e w-`, and the energy lost is `(1 - e^2)` of the kinetic energy, to 1e-6. Below the
+/// bounce cut-off the impact is inelastic: the corner stops on the table (`w+ = 0`).
+#[test]
+fn a_held_block_hitting_the_table_rebounds_with_the_restitution() {
+    let (body, _) = box_body(0.0, 0.01);
+    let swing = |e: f64, omega0: f64, hold: f64| {
+        let params = DynamicsParams {
+            damping: 0.0,
+            coulomb: 0.0,
+            restitution: e,
+            bounce_cutoff: 0.05,
+            ..Default::default()
+        };
+        let sim = Simulator::new(&body, &params);
+        let arm = Hold([0.0, hold]);
+        let start = State {
+            omega: omega0,
+            ..free(0.0)
+        };
+        let run = sim.run(&arm, start, 0.5, 1e-3);
+        let (t, lost) = run
+            .events
+            .iter()
+            .find_map(|ev| match ev.kind {
+                EventKind::Impact { energy_lost, .. } => Some((ev.t, energy_lost)),
+                _ => None,
+            })
+            .expect("the corner hits the table");
+        let before = sim.run(&arm, start, t - 1e-9, 1e-3).last;
+        let after = sim.run(&arm, start, t + 1e-9, 1e-3).last;
+        (before, after, lost)
+    };
+    for e in [0.0, 0.15, 0.3] {
+        // 6 rad/s at the bottom, the axis 30 mm up: a corner (39 mm from the axis) hits fast.
+        let (before, after, lost) = swing(e, 6.0, 0.03);
+        let ke = 0.5 * body.axis_inertia() * before.omega * before.omega;
+        assert_relative_eq!(
+            after.omega,
+            -e * before.omega,
+            max_relative = 1e-6,
+            epsilon = 1e-7
+        );
+        assert_relative_eq!(lost, (1.0 - e * e) * ke, max_relative = 1e-6);
+    }
+    // Barely reaching the table: the corner arrives slower than the cut-off and stops.
+    let (before, after, _) = swing(0.3, 1.2, 0.026);
+    let corner_speed = before.omega.abs() * 0.039;
+    assert!(corner_speed < 0.05, "{corner_speed}");
+    assert!(after.omega.abs() < 1e-9, "{after:?}");
+}

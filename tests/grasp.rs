@@ -346,3 +346,35 @@ fn contacts_lie_on_the_real_surface_of_a_non_convex_part() {
     let notch = pivot::core::Point3::new(0.06, 0.0, 0.05);
     assert!(planner.contacts_at(&Vector3::y(), &notch).is_err());
 }
+
+/// The capture check holds the tips' Coulomb dead band against the margin: the block may hang
+/// anywhere within `asin(tau_c / (m g l))` of plumb, so the hanging direction must lie that far
+/// inside the target region. The triangle's leg-to-leg grasp (45 degrees of margin) passes with
+/// the default tips (dead band from the Hertz torque at 20 N) and fails with tips on wood
+/// across the grain (E* 1.4 GPa: twice the torque).
+#[test]
+fn the_capture_check_keeps_the_coulomb_dead_band_inside_the_margin() {
+    let mesh = tri_mesh();
+    let g = Gripper::default();
+    let (b, a) = pivot(&mesh, &g, -Vector3::z(), -Vector3::x());
+    let best = a.best_option().expect("feasible with the default tips");
+    let cap = check(best, Check::Capture);
+    let l = best.grasp.as_ref().unwrap().moment_arm;
+    let dead = (g.spin_torque(g.grip_force_min) / (b.mass.mass * 9.81 * l)).asin();
+    assert_relative_eq!(cap.limit, dead, epsilon = 1e-12);
+    assert!(cap.value > cap.limit && cap.passed, "{cap:?}");
+    let soft = Gripper {
+        contact_modulus: 1.4e9,
+        ..Gripper::default()
+    };
+    let (_, a) = pivot(&mesh, &soft, -Vector3::z(), -Vector3::x());
+    assert!(a.best_option().is_none());
+    assert!(
+        a.options
+            .iter()
+            .flat_map(|o| o.checks.iter())
+            .any(|c| c.check == Check::Capture && !c.passed && c.detail.contains("dead band")),
+        "{:?}",
+        a.options
+    );
+}

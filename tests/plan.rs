@@ -457,7 +457,12 @@ fn plan_files_carry_what_replaying_them_needs() {
         .fold(f64::INFINITY, f64::min);
     assert!(lowest.abs() < 1e-12, "{lowest}");
     let n = rest.rotation * rebuilt.facets[p.run.outcome.facet].normal;
-    assert!((n + Vector3::z()).norm() < 1e-12);
+    // Rounding of the composed rotations: 1e-10.
+    assert!(
+        (n + Vector3::z()).norm() < 1e-10,
+        "{n:?} facet {}",
+        p.run.outcome.facet
+    );
 }
 
 #[test]
@@ -816,4 +821,55 @@ fn plan_files_record_the_error_model_and_every_draw() {
     // Through the file and back.
     let back = PlanFile::parse(&serde_json::to_string(&file).unwrap(), "mem").unwrap();
     assert_eq!(back.robust.outcomes, file.robust.outcomes);
+}
+
+/// The grip force is part of the plan: a wooden block is held at the gripper's 20 N minimum
+/// (its tips carry well under what 20 N holds), a steel one of the same size needs more, and
+/// the planner raises the force until the tips' friction holds the safety factor times the
+/// plan's own peak demand. The nominal Coulomb torque follows the force (Hertz).
+#[test]
+fn the_grip_force_is_chosen_against_the_slip_check() {
+    use pivot::core::block::MassSpec;
+    let gripper = Gripper::default();
+    let options = PlanOptions::default();
+    for density in [700.0, 8000.0] {
+        let b = BlockFile::builtin("rect")
+            .unwrap()
+            .build(&pivot::io::blocks::Overrides {
+                mass: Some(MassSpec::Density(density)),
+                ..Default::default()
+            })
+            .unwrap();
+        let s = Stability::new(&b);
+        let (f, g) = (
+            b.facet_nearest_normal(&-Vector3::z()),
+            b.facet_nearest_normal(&Vector3::x()),
+        );
+        let p = plan_pivot(&b, &s, &gripper, &Robot::default(), f, g, &options).unwrap();
+        let force = p.options.action.grip_force;
+        let holds = gripper.tip_friction * force;
+        assert!(
+            holds >= options.grip_safety * p.run.grip_demand - 1e-9,
+            "{density}: {force} N for {} N",
+            p.run.grip_demand
+        );
+        assert_eq!(p.options.dynamics.coulomb, gripper.spin_torque(force));
+        if density < 1000.0 {
+            assert_eq!(force, gripper.grip_force_min, "wood: the minimum");
+        } else {
+            assert!(force > 1.5 * gripper.grip_force_min, "steel: {force} N");
+            // Not more than the rule asks (5% over the need of the plan before the last).
+            assert!(holds < 2.0 * options.grip_safety * p.run.grip_demand);
+        }
+    }
+}
+
+/// The Coulomb dead band of a plan is `asin(tau_c / (m g l))`, and a plan states it.
+#[test]
+fn the_dead_band_is_the_closed_form_of_the_tips_torque() {
+    let (_, _, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let b = &p.setup.body;
+    let expected = (p.options.dynamics.coulomb / (b.mass * 9.81 * b.arm)).asin();
+    assert!((p.dead_band() - expected).abs() < 1e-12);
+    assert!(p.dead_band() > 1f64.to_radians(), "{}", p.dead_band());
 }

@@ -281,3 +281,44 @@ pub fn gripper_rotation(axis: &Vector3, up: &Vector3) -> nalgebra::UnitQuaternio
         x, y, z,
     ]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The spin torque against the integral it stands for: Coulomb friction `mu p(r)` at radius
+    /// r over the Hertz pressure `p0 sqrt(1 - r^2 / a^2)`, `F = 2/3 pi a^2 p0`, summed over the
+    /// contact disc by the midpoint rule (1e-6 relative), for both tips; and the contact radius
+    /// grows as `F^(1/3)` (so the torque as `F^(4/3)`).
+    #[test]
+    fn the_spin_torque_is_the_integral_of_hertz_pressure_friction() {
+        let g = Gripper::default();
+        for force in [20.0, 60.0, 235.0] {
+            let a = g.contact_radius(force);
+            let p0 = 3.0 * force / (2.0 * std::f64::consts::PI * a * a);
+            let n = 20000;
+            let dr = a / n as Real;
+            let one_tip: Real = (0..n)
+                .map(|i| {
+                    let r = (i as Real + 0.5) * dr;
+                    let p = p0 * (1.0 - r * r / (a * a)).sqrt();
+                    g.tip_friction * p * r * 2.0 * std::f64::consts::PI * r * dr
+                })
+                .sum();
+            let torque = g.spin_torque(force);
+            assert!(
+                (torque - 2.0 * one_tip).abs() < 1e-6 * torque,
+                "{force} N: {torque} vs {}",
+                2.0 * one_tip
+            );
+        }
+        let ratio = g.contact_radius(160.0) / g.contact_radius(20.0);
+        assert!((ratio - 2.0).abs() < 1e-12);
+        // The stated default: 1.7 mN m at the Robotiq's 20 N minimum.
+        assert!(
+            (g.spin_torque(20.0) - 1.74e-3).abs() < 0.01e-3,
+            "{}",
+            g.spin_torque(20.0)
+        );
+    }
+}

@@ -5,7 +5,7 @@ use crate::core::baseline::{pick_and_place, BaselineOptions};
 use crate::core::block::Block;
 use crate::core::grasp::{PivotAnalysis, Strategy};
 use crate::core::gripper::Gripper;
-use crate::core::plan::{usable, PivotPlan};
+use crate::core::plan::{robust, usable, PivotPlan};
 use crate::core::robot::Robot;
 use crate::core::stable::Stability;
 use crate::core::Point3;
@@ -99,10 +99,18 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
     }
     let _ = writeln!(
         text,
-        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg)",
+        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg){}",
         p.robust.success_fraction * 100.0,
         p.robust.samples,
-        p.robust.worst_angle_margin.to_degrees()
+        p.robust.worst_angle_margin.to_degrees(),
+        if usable(p) && !robust(p) {
+            format!(
+                "; FRAGILE: below the {:.0}% target",
+                100.0 * crate::core::plan::ROBUST_TARGET
+            )
+        } else {
+            String::new()
+        }
     );
     let _ = writeln!(
         text,
@@ -156,7 +164,13 @@ pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -
                     "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>5.0}%  {:>7.2}  {:>8.2}  {}",
                     e.start,
                     e.goal,
-                    if usable(p) { "ok" } else { "unreliable" },
+                    if robust(p) {
+                        "ok"
+                    } else if usable(p) {
+                        "fragile"
+                    } else {
+                        "unreliable"
+                    },
                     p.run.outcome.angle_margin.to_degrees(),
                     p.robust.success_fraction * 100.0,
                     p.run.timeline.pivot_time(),
@@ -374,7 +388,13 @@ pub fn format_table(rows: &[TableRow]) -> String {
                     c.paper_pivot,
                     c.note,
                     strategy_name(&p.grasp.strategy),
-                    if usable(p) { "lands on the goal" } else { "UNRELIABLE" },
+                    if robust(p) {
+                        "lands on the goal"
+                    } else if usable(p) {
+                        "lands on the goal, FRAGILE"
+                    } else {
+                        "UNRELIABLE"
+                    },
                     p.robust.success_fraction * 100.0,
                     p.run.outcome.angle_margin.to_degrees(),
                     p.dead_band().to_degrees(),

@@ -83,7 +83,7 @@ pub struct ActionOptions {
 impl Default for ActionOptions {
     fn default() -> Self {
         Self {
-            clearance: 0.003,
+            clearance: 0.005,
             set_down_speed: 0.1,
             release_opening: 0.002,
             accel_fraction: 1.0,

@@ -241,6 +241,9 @@ pub struct Simulator<'a> {
 }
 
 const SINGULAR_RX: Real = 1e-5;
+/// Largest lever (contact distance over its horizontal offset from the axis) through which the
+/// arm may drive the block's contact into the table at an impact (see `transition`).
+const LEVER_JAM: Real = 10.0;
 const SLIDE_SMOOTHING: Real = 1e-4;
 // Tight, so that costs built on simulations are smooth enough for finite differences.
 const EVENT_TIME_TOL: Real = 1e-12;
@@ -279,10 +282,13 @@ impl<'a> Simulator<'a> {
         }
         let acc = (r[1] * omega * omega - k.a[1]) / r[0];
         let (drive, tc) = self.free_torque(phi, omega, k);
-        let f = if omega == 0.0 {
+        // The tips' Coulomb torque opposes the block's turn in the fingers: its rate, or at
+        // rest the acceleration the contact imposes (kinetic from the onset of slip).
+        let turning = if omega != 0.0 { omega } else { acc };
+        let f = if turning == 0.0 {
             drive
         } else {
-            drive - tc * omega.signum()
+            drive - tc * turning.signum()
         };
         let sigma = self.friction_ratio(phi, omega, v, k);
         let lever = r[0] + sigma * r[1];
@@ -649,6 +655,19 @@ impl<'a> Simulator<'a> {
                         energy_lost: (before - after).max(0.0),
                     },
                 });
+                // The arm driving a contact nearly plumb below the axis into the table: only a
+                // lever of more than LEVER_JAM would let the block turn out of the way, at that
+                // multiple of the arm's speed. It jams (in a cell the tips slip or the arm
+                // stalls), rather than be flung round by the position-controlled axis.
+                let reach = r[0].hypot(r[1]);
+                if after > before && reach > LEVER_JAM * r[0].abs() {
+                    s.contact = None;
+                    events.push(Event {
+                        t: s.t,
+                        kind: EventKind::Jammed,
+                    });
+                    return s;
+                }
                 match self.select_contact(arm, &s, 1e-9) {
                     Selection::Contact(c) => {
                         s.contact = Some(c);

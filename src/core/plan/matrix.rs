@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use rayon::prelude::*;
 
 use super::pivot::plan_pivot_with;
-use super::{usable, PivotPlan, PlanError, PlanOptions, RobustMode};
+use super::{robust, usable, PivotPlan, PlanError, PlanOptions, RobustMode};
 use crate::core::block::Block;
 use crate::core::gripper::Gripper;
 use crate::core::hooks::{Hooks, Progress, Stage};
@@ -145,15 +145,17 @@ impl<'a> Planner<'a> {
         Ok(entries)
     }
 
-    /// A direct pivot when it is usable; otherwise the fastest sequence of usable pivots
-    /// through intermediate poses (marginal poses only as the start or the goal, unless the
-    /// analysis includes them), found on nominal plans (fast) and then re-planned hop by hop
-    /// with the options asked for, keeping a nominal hop where its re-plan is not usable. With
-    /// no sequence either, the unusable direct plan is returned (or its error).
+    /// A direct pivot when it is usable and robust; otherwise the fastest sequence of usable
+    /// pivots through intermediate poses (marginal poses only as the start or the goal, unless
+    /// the analysis includes them), found on nominal plans (fast) and then re-planned hop by hop
+    /// with the options asked for, keeping a nominal hop where its re-plan is not usable. A
+    /// usable but fragile direct plan (below [`super::ROBUST_TARGET`]) gives way only to a
+    /// sequence whose every hop is robust. With no sequence either, the direct plan is returned
+    /// (or its error).
     pub fn route(&self, start: FacetId, goal: FacetId) -> Result<Route, PlanError> {
         let direct = self.pivot(start, goal);
         let why = match &direct {
-            Ok(p) if usable(p) => {
+            Ok(p) if robust(p) => {
                 return Ok(Route {
                     facets: vec![start, goal],
                     plans: vec![direct?],
@@ -161,9 +163,14 @@ impl<'a> Planner<'a> {
                 })
             }
             Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
+            Ok(p) if usable(p) => format!(
+                "the direct plan lands on the goal, but only {:.0}% of its model-error samples do",
+                100.0 * p.robust.success_fraction
+            ),
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
             Err(e) => e.to_string(),
         };
+        let fragile = matches!(&direct, Ok(p) if usable(p));
         let nominal = PlanOptions {
             robust: RobustMode::Never,
             ..self.options.clone()
@@ -178,6 +185,13 @@ impl<'a> Planner<'a> {
                         Ok(p) if usable(&p) => p,
                         Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
                         _ => hop,
+                    });
+                }
+                if fragile && !plans.iter().all(robust) {
+                    return Ok(Route {
+                        facets: vec![start, goal],
+                        plans: vec![direct?],
+                        why_not_direct: None,
                     });
                 }
                 Ok(Route {

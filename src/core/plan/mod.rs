@@ -180,7 +180,7 @@ impl Default for PlanOptions {
             },
             robust_report_samples: 32,
             robust: RobustMode::Auto,
-            robust_samples: 8,
+            robust_samples: 16,
             robust_evaluations: 120,
             robust_weight: 2.0,
             required_margin: 10f64.to_radians(),
@@ -309,6 +309,15 @@ impl PivotPlan {
             ratio.asin()
         }
     }
+}
+
+/// The share of model-error samples a plan must land for it to be reported robust.
+pub const ROBUST_TARGET: Real = 0.95;
+
+/// Whether a usable plan is also robust: at least [`ROBUST_TARGET`] of its report's samples
+/// land on the goal.
+pub fn robust(p: &PivotPlan) -> bool {
+    usable(p) && p.robust.samples > 0 && p.robust.success_fraction >= ROBUST_TARGET
 }
 
 /// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand

@@ -179,7 +179,8 @@ impl Problem<'_> {
 /// Plans the pivot from stable facet `start` to stable facet `goal`, reporting progress and
 /// checking for cancellation through `hooks`. Unless the options fix it, the grip force starts
 /// at the gripper's minimum; when the plan's tips must carry more than that holds with
-/// `grip_safety`, it is planned once more at the force that does (capped at the maximum).
+/// `grip_safety`, it is planned again at 5% above the force that does (capped at the maximum),
+/// for at most three rounds.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn plan_pivot_with(
     block: &Block,
@@ -199,35 +200,33 @@ pub(super) fn plan_pivot_with(
         }
         o
     };
-    let force = options.grip_force.unwrap_or(gripper.grip_force_min);
-    let first = plan_at_grip(
-        block,
-        stability,
-        gripper,
-        robot,
-        start,
-        goal,
-        &at(force),
-        hooks,
-    )?;
+    let mut force = options.grip_force.unwrap_or(gripper.grip_force_min);
+    let run = |force: Real| {
+        plan_at_grip(
+            block,
+            stability,
+            gripper,
+            robot,
+            start,
+            goal,
+            &at(force),
+            hooks,
+        )
+    };
+    let mut plan = run(force)?;
     if options.grip_force.is_some() {
-        return Ok(first);
+        return Ok(plan);
     }
-    let need = options.grip_safety * first.run.grip_demand / gripper.tip_friction;
-    if need <= force || force >= gripper.grip_force_max {
-        return Ok(first);
+    // A plan at a higher force may ask more of the tips (another path): at most three rounds.
+    for _ in 0..3 {
+        let need = options.grip_safety * plan.run.grip_demand / gripper.tip_friction;
+        if need <= force || force >= gripper.grip_force_max {
+            break;
+        }
+        force = (1.05 * need).min(gripper.grip_force_max);
+        plan = run(force)?;
     }
-    let force = need.min(gripper.grip_force_max);
-    plan_at_grip(
-        block,
-        stability,
-        gripper,
-        robot,
-        start,
-        goal,
-        &at(force),
-        hooks,
-    )
+    Ok(plan)
 }
 
 /// Plans the pivot at the grip force and Coulomb torque `options` hold.

@@ -137,3 +137,46 @@ impl ErrorModel {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every parameter of the default model is drawn within its stated range and spreads over
+    /// most of it (64 Halton points), the new ones included: restitution 0-0.3, mass +-10%, the
+    /// COM along the axis +-2 mm, the Coulomb torque 0.5-1.5 of the nominal.
+    #[test]
+    fn the_default_model_draws_every_parameter_over_its_range() {
+        let model = ErrorModel::default();
+        let nominal = DynamicsParams {
+            coulomb: 2e-3,
+            ..DynamicsParams::default()
+        };
+        let draws = model.samples(64, &nominal);
+        let span = |f: &dyn Fn(&ErrorSample) -> Real, lo: Real, hi: Real| {
+            let v: Vec<Real> = draws.iter().map(f).collect();
+            let (a, b) = v
+                .iter()
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            assert!(a >= lo && b <= hi, "{a} {b} outside [{lo}, {hi}]");
+            assert!(
+                b - a > 0.8 * (hi - lo),
+                "{a} {b} cover too little of [{lo}, {hi}]"
+            );
+        };
+        span(&|s| s.restitution, 0.0, 0.3);
+        span(&|s| s.perturbation.mass_scale, -0.1, 0.1);
+        span(&|s| s.perturbation.com_along, -0.002, 0.002);
+        span(&|s| s.perturbation.com_shift[0], -0.002, 0.002);
+        span(&|s| s.coulomb, 1e-3, 3e-3);
+        span(&|s| s.table_friction, 0.3, 1.0);
+        span(&|s| s.damping / nominal.damping, 0.5, 1.5);
+        // The model parameters a draw simulates carry its restitution and Coulomb torque.
+        let d = draws[5].dynamics(&nominal);
+        assert_eq!(d.restitution, draws[5].restitution);
+        assert_eq!(d.coulomb, draws[5].coulomb);
+        assert_eq!(d.bounce_cutoff, nominal.bounce_cutoff);
+    }
+}
