@@ -315,3 +315,51 @@ fn a_held_block_hitting_the_table_rebounds_with_the_restitution() {
     assert!(corner_speed < 0.05, "{corner_speed}");
     assert!(after.omega.abs() < 1e-9, "{after:?}");
 }
+
+/// Set down onto a corner nearly plumb below the axis, the arm would have to fling the block
+/// round at (arm speed) / r_x to keep the corner out of the table: beyond a lever of 10 it
+/// jams instead (a real cell's tips slip or its arm stalls). A corner further out is pushed
+/// into a turn at the closed-form rate `-(1 + e) u_z' / r_x`.
+#[test]
+fn a_contact_driven_into_the_table_nearly_plumb_jams() {
+    let params = DynamicsParams {
+        damping: 0.0,
+        coulomb: 0.0,
+        ..Default::default()
+    };
+    let down = Executed::new(
+        &[[0.0, 0.04], [0.0, 0.0]],
+        &[0.1],
+        2.5,
+        20.0,
+        TimeLaw::Trapezoid,
+        0.0,
+    )
+    .unwrap();
+    for (x, jams) in [(0.001, true), (0.01, false)] {
+        let body = PlanarBody {
+            mass: 0.05,
+            inertia: 1e-5,
+            arm: 0.01,
+            outline: vec![[x, -0.03], [0.03, 0.0], [-0.03, 0.0]],
+        };
+        let sim = Simulator::new(&body, &params);
+        // The corner reaches the table at 0.1025 s; look just past it.
+        let run = sim.run(&down, free(0.0), 0.11, 1e-3);
+        assert_eq!(run.jammed, jams, "corner at x = {x}: {:?}", run.events);
+        if !jams {
+            let t = run
+                .events
+                .iter()
+                .find(|e| matches!(e.kind, EventKind::Impact { .. }))
+                .expect("the corner reaches the table")
+                .t;
+            let after = sim.run(&down, free(0.0), t + 1e-9, 1e-3).last;
+            let v = down.at(t).v[1];
+            let r = pivot::core::math::rotate2(after.phi, [x, -0.03]);
+            // Newton's law at the corner (restitution e, arriving at the arm's speed v).
+            let e = params.restitution;
+            assert_relative_eq!(after.omega, -(1.0 + e) * v / r[0], max_relative = 1e-6);
+        }
+    }
+}

@@ -434,6 +434,12 @@ fn plan_files_carry_what_replaying_them_needs() {
     }
     assert!(v["object"].get("facet_tolerance").is_some() && v["object"].get("unit").is_some());
     assert!(v.get("landing_facet").is_some() && v.get("landing_pose").is_some());
+    // The verdicts: the simulated-range rotation check, the dead band, usable and robust.
+    let verdict = file.verdict.as_ref().expect("recorded");
+    assert_eq!(verdict.rotation_passed, p.rotation.passed);
+    assert_eq!(verdict.dead_band, p.dead_band());
+    assert_eq!(verdict.robust, pivot::core::plan::robust(&p));
+    assert!(v["verdict"].get("rotation_detail").is_some());
 
     // Rebuilt from the file, the ids check out and playback uses the recorded options.
     let rebuilt = file.block("rect", "memory").unwrap();

@@ -791,4 +791,53 @@ mod tests {
         let without = [body.mass * ax, grip[1]];
         assert!(2.0 * demand - without[0].hypot(without[1]) > 1e-3);
     }
+
+    /// An arm that starts lifting from rest at a constant acceleration.
+    struct Lift(Real);
+
+    impl ArmMotion for Lift {
+        fn at(&self, t: Real) -> Kinematics {
+            Kinematics {
+                p: [0.0, 0.05 + 0.5 * self.0 * t * t],
+                v: [0.0, self.0 * t],
+                a: [0.0, self.0],
+            }
+        }
+        fn breakpoints(&self) -> Vec<Real> {
+            Vec::new()
+        }
+    }
+
+    /// At rest on a corner while the arm starts to lift, the block is made to turn in the
+    /// fingers (the contact fixes its acceleration), and the tips' Coulomb torque resists that
+    /// turn from its onset: the normal force is `(M phi'' - f + tau_c sign(phi'')) / (r_x + sigma
+    /// r_z)`. Without it (the torque left out at zero rate) the contact and the free mode
+    /// disagreed about lift-off and the block chattered on the table.
+    #[test]
+    fn coulomb_torque_resists_the_turn_a_contact_imposes_from_rest() {
+        let body = PlanarBody {
+            mass: 0.07,
+            inertia: 3e-5,
+            arm: 0.02,
+            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
+        };
+        let params = DynamicsParams {
+            coulomb: 2e-3,
+            table_friction: None,
+            ..DynamicsParams::default()
+        };
+        let sim = Simulator::new(&body, &params);
+        let arm = Lift(2.0);
+        let k = arm.at(0.0);
+        for (phi, v) in [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)] {
+            let Some((acc, n)) = sim.contact_accel(phi, 0.0, v, &k) else {
+                continue;
+            };
+            let r = rotate2(phi, body.outline[v]);
+            let drive = free_drive(&body, &params, phi, 0.0, &k);
+            let expected = (body.axis_inertia() * acc - drive + 2e-3 * acc.signum()) / r[0];
+            assert!(acc != 0.0);
+            assert!((n - expected).abs() < 1e-12, "{phi} {v}: {n} vs {expected}");
+        }
+    }
 }

@@ -212,6 +212,28 @@ pub struct PlanFile {
     /// onto the landing facet (heading kept), COM at its rest height below the touchdown COM.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub landing_pose: Option<PoseSection>,
+    /// The verdicts behind the plan's figures: the rotation check over the simulated turn, the
+    /// tips' Coulomb dead band, and whether the plan is usable and robust. Old files: absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verdict: Option<Verdict>,
+}
+
+/// The verdicts recorded with a plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// The rotation check over every angle the nominal simulation turns the block through
+    /// while held: passed, and what it found.
+    pub rotation_passed: bool,
+    /// See `rotation_passed`.
+    pub rotation_detail: String,
+    /// Quasi-static Coulomb dead band of the hang (rad), `asin(tau_c / (m g l))`.
+    pub dead_band: f64,
+    /// Lands on the goal nominally with the grip holding, nothing jammed, the hand clear.
+    pub usable: bool,
+    /// Usable, and at least `robust_target` of the model-error samples land.
+    pub robust: bool,
+    /// The share of samples a robust plan must land.
+    pub robust_target: f64,
 }
 
 fn isometry(p: &PoseSection) -> nalgebra::Isometry3<f64> {
@@ -344,6 +366,14 @@ impl PlanFile {
             error_model: plan.options.errors.clone(),
             landing_facet: Some(plan.run.outcome.facet),
             landing_pose: None,
+            verdict: Some(Verdict {
+                rotation_passed: plan.rotation.passed,
+                rotation_detail: plan.rotation.detail.clone(),
+                dead_band: plan.dead_band(),
+                usable: crate::core::plan::usable(plan),
+                robust: crate::core::plan::robust(plan),
+                robust_target: crate::core::plan::ROBUST_TARGET,
+            }),
         };
         let landing = &block.facets[plan.run.outcome.facet];
         let height = landing.offset - landing.normal.dot(&m.com.coords);
