@@ -879,3 +879,30 @@ fn the_dead_band_is_the_closed_form_of_the_tips_torque() {
     assert!((p.dead_band() - expected).abs() < 1e-12);
     assert!(p.dead_band() > 1f64.to_radians(), "{}", p.dead_band());
 }
+
+/// A direct plan that lands nominally but fails most of its model-error samples (the rect's
+/// dynamic end-to-end flip) is fragile: `Planner::route` goes through another pose instead,
+/// every hop robust, and says why.
+#[test]
+fn routes_go_around_a_fragile_direct_plan() {
+    use pivot::core::plan::{robust, usable, Planner};
+    let (b, s) = builtin("rect");
+    let (g, r) = (Gripper::default(), Robot::default());
+    let options = PlanOptions::default();
+    let planner = Planner::new(&b, &s, &g, &r, &options);
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::x()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let direct = planner.pivot(from, to).unwrap();
+    assert!(
+        usable(&direct) && !robust(&direct),
+        "{}",
+        direct.robust.success_fraction
+    );
+    let route = planner.route(from, to).unwrap();
+    assert!(route.plans.len() >= 2, "{:?}", route.facets);
+    assert!(route.plans.iter().all(robust));
+    let why = route.why_not_direct.expect("says why");
+    assert!(why.contains("model-error samples"), "{why}");
+}

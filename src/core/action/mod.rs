@@ -390,7 +390,7 @@ pub fn simulate(
             EventKind::Impact { energy_lost, .. } => energy_lost,
             _ => 0.0,
         })
-        .sum();
+        .fold(0.0, |a, b| a + b);
     let events: Vec<ActionEvent> = first
         .events
         .iter()

@@ -176,7 +176,9 @@ impl<'a> Planner<'a> {
             ..self.options.clone()
         };
         let search = self.with_options(&nominal);
-        let matrix = search.matrix_pairs(&self.stability.route_pairs(start, goal))?;
+        // The direct pivot is what failed: the sequence goes through another pose.
+        let mut matrix = search.matrix_pairs(&self.stability.route_pairs(start, goal))?;
+        matrix.retain(|e| !(e.start == start && e.goal == goal));
         match plan_sequence(matrix, start, goal) {
             Some((facets, hops)) if !hops.is_empty() => {
                 let mut plans = Vec::with_capacity(hops.len());
