@@ -378,3 +378,43 @@ fn the_capture_check_keeps_the_coulomb_dead_band_inside_the_margin() {
         a.options
     );
 }
+
+/// A grasp below the COM must start to fall over against the tips' Coulomb torque with the COM
+/// the placement tolerance nearer plumb: the rect's 180s below the COM sit far enough beside the
+/// COM, `offset - 3.5 mm > tau_c / (m g)` (2.7 mm for the rect at 20 N). With tips on wood across
+/// the grain (twice the torque) no grasp below the COM is left: placed far enough out to start
+/// the fall, its hang leaves the goal's region or lies within the wider dead band.
+#[test]
+fn a_grasp_below_the_com_leaves_gravity_the_torque_to_start_the_fall() {
+    let mesh = box_mesh(0.07, 0.045, 0.03);
+    let g = Gripper::default();
+    let (b, a) = pivot(&mesh, &g, -Vector3::z(), Vector3::z());
+    let hold = g.spin_torque(g.grip_force_min) / (b.mass.mass * 9.81);
+    assert!((hold - 0.0027).abs() < 1e-4, "{hold}");
+    let below = |a: &PivotAnalysis| -> Vec<GraspReport> {
+        a.options
+            .iter()
+            .filter(|o| matches!(o.strategy, Strategy::BelowCom { .. }))
+            .cloned()
+            .collect()
+    };
+    let feasible: Vec<_> = below(&a).into_iter().filter(|o| o.feasible).collect();
+    assert!(!feasible.is_empty());
+    let ns = b.facets[b.facet_nearest_normal(&-Vector3::z())].normal;
+    for o in feasible {
+        let gr = o.grasp.as_ref().unwrap();
+        let side = gr.axis.cross(&ns).normalize();
+        let offset = (b.com() - gr.line_point).dot(&side).abs();
+        assert!(offset - 0.0035 > hold, "offset {offset} hold {hold}");
+    }
+    let soft = Gripper {
+        contact_modulus: 1.4e9,
+        ..Gripper::default()
+    };
+    let (_, a) = pivot(&mesh, &soft, -Vector3::z(), Vector3::z());
+    for o in below(&a) {
+        assert!(!o.feasible);
+        let d = &check(&o, Check::Capture).detail;
+        assert!(d.contains("dead band") || d.contains("not 5"), "{d}");
+    }
+}
