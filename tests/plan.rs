@@ -906,3 +906,35 @@ fn routes_go_around_a_fragile_direct_plan() {
     let why = route.why_not_direct.expect("says why");
     assert!(why.contains("model-error samples"), "{why}");
 }
+
+/// Open loop: the plan commands one set-down height (the one its nominal run found), and every
+/// model-error sample replays that command, whatever its block does; a sample whose block hangs
+/// lower does not get a set-down of its own.
+#[test]
+fn samples_replay_the_plans_commanded_set_down() {
+    use pivot::core::action::{simulate, ActionContext, Perturbation};
+    let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
+    let (robot, gripper) = (Robot::default(), Gripper::default());
+    let ctx = ActionContext {
+        setup: &p.setup,
+        block: &b,
+        stability: &s,
+        robot: &robot,
+        gripper: &gripper,
+        dynamics: &p.options.dynamics,
+        options: &p.options.action,
+    };
+    assert_eq!(p.path.set_down, Some(p.run.set_down_height));
+    let e = Perturbation {
+        com_shift: [0.002, -0.002],
+        grasp_shift: [0.0, 0.0015],
+        ..Perturbation::default()
+    };
+    let sample = simulate(&ctx, &p.path, &e).unwrap();
+    assert_eq!(sample.set_down_height, p.run.set_down_height);
+    // Left to itself the sample would have lowered its own block to the clearance.
+    let mut adaptive = p.path.clone();
+    adaptive.set_down = None;
+    let own = simulate(&ctx, &adaptive, &e).unwrap();
+    assert!((own.set_down_height - p.run.set_down_height).abs() > 1e-4);
+}

@@ -163,6 +163,8 @@ pub struct ActionRun {
     pub grip_holds: bool,
     /// Lowest finger height above the table along the path (m).
     pub hand_min_height: Real,
+    /// The set-down's height relative to the start (m): what [`PathParams::set_down`] fixes.
+    pub set_down_height: Real,
     /// Whether the simulation ended jammed against the table.
     pub jammed: bool,
     /// Kinetic energy lost in table impacts while the block is held (J): a plan that swings the
@@ -237,6 +239,12 @@ pub struct PathParams {
     pub offsets: Vec<P2>,
     /// Segment speeds (m/s), one per offset.
     pub speeds: Vec<Real>,
+    /// The set-down's commanded height, relative to the start like the offsets (m). `None`:
+    /// lowered until the simulated block's lowest point is `clearance` up (how the nominal plan
+    /// fixes it); a model-error sample replays the plan's commanded height, as the controller
+    /// would, whatever its block does.
+    #[serde(default)]
+    pub set_down: Option<Real>,
 }
 
 impl PathParams {
@@ -249,6 +257,7 @@ impl PathParams {
                 .map(|i| [0.0, height * i as Real / k as Real])
                 .collect(),
             speeds: vec![speed; k],
+            set_down: None,
         }
     }
 
@@ -355,7 +364,10 @@ pub fn simulate(
         .iter()
         .map(|v| rotate2(first.last.phi, *v)[1])
         .fold(Real::INFINITY, Real::min);
-    let z_release = (options.clearance - low).max(setup.finger_drop + options.hand_clearance);
+    let z_release = match path.set_down {
+        Some(z) => u0[1] + z,
+        None => (options.clearance - low).max(setup.finger_drop + options.hand_clearance),
+    };
     let set_down_pts = [end_u, [end_u[0], z_release]];
     let set_down = Executed::new(
         &set_down_pts,
@@ -441,6 +453,7 @@ pub fn simulate(
         .map(|s| s.u[1] - setup.finger_drop)
         .fold(Real::INFINITY, Real::min);
     Ok(ActionRun {
+        set_down_height: z_release - u0[1],
         path_length: pivot.length(),
         pivot,
         set_down,

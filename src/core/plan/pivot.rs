@@ -57,6 +57,7 @@ impl Problem<'_> {
                 .map(|i| [x[2 * i] * POS_SCALE, x[2 * i + 1] * POS_SCALE])
                 .collect(),
             speeds: (0..self.k).map(|i| x[2 * self.k + i]).collect(),
+            set_down: None,
         }
     }
 
@@ -149,8 +150,15 @@ impl Problem<'_> {
     /// The robust objective: the nominal cost plus the weighted mean shortfall of the capture
     /// margin below `required_margin` over the objective's own samples.
     fn robust_cost(&self, x: &[Real]) -> Real {
-        let nominal = self.cost(x);
-        let path = self.decode(x);
+        let mut path = self.decode(x);
+        let nominal = match self.nominal(&path, Stage::Optimising) {
+            Ok(run) => {
+                // The samples replay the commanded set-down of this plan.
+                path.set_down = Some(run.set_down_height);
+                self.terms(&run).total
+            }
+            Err(_) => return 1e6,
+        };
         let samples = &self.samples[self.options.robust_report_samples..];
         if samples.is_empty() {
             return nominal;
@@ -254,12 +262,14 @@ fn plan_at_grip(
     if hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
-    let path = problem.decode(&m.x);
+    let mut path = problem.decode(&m.x);
     let run = match problem.nominal(&path, Stage::Optimising) {
         Ok(run) => run,
         Err(SimFailure::Action(e)) => return Err(PlanError::Action(e)),
         Err(SimFailure::Cancelled) => return Err(PlanError::Cancelled),
     };
+    // The plan commands the set-down its nominal run found; the samples replay that command.
+    path.set_down = Some(run.set_down_height);
     let mut cost = problem.terms(&run);
     cost.robust_mean = robust_objective;
     let robust = robustness(&problem, &path, options.robust_report_samples);
@@ -442,6 +452,7 @@ fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<PathParams>
             starts.push(PathParams {
                 offsets,
                 speeds: vec![2.0; k],
+                set_down: None,
             });
         }
     }
