@@ -60,6 +60,9 @@ enum Command {
     /// The paper's Table I: our planned pivots and pick-and-place baseline beside the paper's
     /// measured times.
     Table,
+    /// Replay a plan in 3D rigid-body physics (rapier3d): nominally and under the plan's own
+    /// recorded model-error draws, beside the planar prediction.
+    Verify(VerifyArgs),
     /// Render the scene and/or the capture-region sphere to a PNG, without a window (Mesa's
     /// software adapter where there is no GPU).
     #[cfg(feature = "render")]
@@ -68,6 +71,21 @@ enum Command {
     /// play a plan back (space, arrows).
     #[cfg(feature = "render")]
     View(ViewArgs),
+}
+
+#[derive(Args, Debug)]
+struct VerifyArgs {
+    /// The plan file (pivot-plan/1).
+    plan: PathBuf,
+    /// Fresh draws of the plan's error model to replay after its recorded ones.
+    #[arg(long, default_value_t = 0)]
+    samples: usize,
+    /// Print the verification as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Write the verification into the plan file (atomically).
+    #[arg(long)]
+    record: bool,
 }
 
 #[cfg(feature = "render")]
@@ -270,6 +288,7 @@ fn main() -> ExitCode {
         Command::Analyze(a) => analyze(&a),
         Command::Plan(a) => plan(&a),
         Command::Table => table(),
+        Command::Verify(a) => verify(&a),
         #[cfg(feature = "render")]
         Command::Render(a) => render(&a),
         #[cfg(feature = "render")]
@@ -359,6 +378,24 @@ fn load_stability(block: &Block, args: &BlockArgs) -> Result<Stability> {
 
 fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
     Ok(document::load_gripper(path.as_deref())?)
+}
+
+fn verify(args: &VerifyArgs) -> Result<()> {
+    let mut doc = document::load_plan(&args.plan, Default::default())?;
+    let settings = pivot::core::verify::ReplaySettings::default();
+    let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, args.samples)?;
+    if args.json {
+        let mut out = serde_json::to_string_pretty(&v)?;
+        out.push('\n');
+        emit(&out)?;
+    } else {
+        emit(&text::format_verification(&doc.file, &v))?;
+    }
+    if args.record {
+        doc.file.verification = Some(pivot::io::plan::VerificationRecord::from(&v));
+        doc.file.save(&args.plan)?;
+    }
+    Ok(())
 }
 
 fn table() -> Result<()> {

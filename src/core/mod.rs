@@ -19,6 +19,7 @@ pub mod shapes;
 pub mod sphere;
 pub mod stable;
 pub mod trajectory;
+pub mod verify;
 
 /// Scalar type used throughout the core: geometry and physics are both in f64.
 pub type Real = f64;

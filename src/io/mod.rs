@@ -8,3 +8,4 @@ pub mod mesh;
 pub mod plan;
 pub mod report;
 pub mod text;
+pub mod verify;

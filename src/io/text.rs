@@ -413,3 +413,100 @@ pub fn format_table(rows: &[TableRow]) -> String {
     o.push_str(crate::table::TABLE_NOTES);
     o
 }
+
+/// The text `pivot verify` prints: the nominal replay, the 3D success fraction beside the
+/// predicted one, the agreement, and every failure or disagreement with its reason.
+pub fn format_verification(
+    file: &crate::io::plan::PlanFile,
+    v: &crate::io::verify::Verification,
+) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let n = &v.nominal;
+    let verdict = |s: &crate::io::verify::SampleReplay| {
+        let r = &s.replay;
+        let mut why = Vec::new();
+        if r.facet != file.goal_facet {
+            why.push(format!(
+                "ends on facet {}, not the goal {}",
+                r.facet, file.goal_facet
+            ));
+        }
+        if r.driven {
+            why.push(format!(
+                "the hand drove it {:.1} mm into the table",
+                r.held_penetration * 1e3
+            ));
+        }
+        if !r.settled {
+            why.push("still moving at the end of the replay".to_string());
+        }
+        if !s.grip_holds {
+            why.push(format!("the grasp carried {:.1} N", r.peak_joint_force));
+        }
+        why
+    };
+    let _ = writeln!(
+        o,
+        "3D replay (rapier3d, step {:.1} ms, {} solver iterations, length unit {} m):",
+        v.settings.dt * 1e3,
+        v.settings.solver_iterations,
+        v.settings.length_unit
+    );
+    let _ = writeln!(
+        o,
+        "  nominal: facet {} ({}), settled {:.2} s after release, deepest penetration {:.2} mm, peak grasp force {:.2} N",
+        n.replay.facet,
+        if n.success { "the goal" } else { "FAILS" },
+        n.replay.settle_time,
+        n.replay.max_penetration * 1e3,
+        n.replay.peak_joint_force
+    );
+    for w in verdict(n) {
+        let _ = writeln!(o, "    {w}");
+    }
+    let _ = writeln!(
+        o,
+        "  turn about the grasp axis while held: planar and 3D differ by at most {:.2} deg",
+        v.max_turn_difference.to_degrees()
+    );
+    let recorded = v.samples.iter().filter(|s| s.recorded.is_some()).count();
+    let _ = writeln!(
+        o,
+        "  recorded draws: {recorded}, predicted {:.0}% succeed, 3D {:.0}%; agreement {:.0}%",
+        v.predicted_fraction * 100.0,
+        v.replay_fraction_recorded * 100.0,
+        v.agreement * 100.0
+    );
+    if v.samples.len() > recorded {
+        let _ = writeln!(
+            o,
+            "  all {} draws (with fresh ones): 3D {:.0}% succeed",
+            v.samples.len(),
+            v.replay_fraction * 100.0
+        );
+    }
+    for (i, s) in v.samples.iter().enumerate() {
+        let disagree = s.predicted_success.is_some_and(|p| p != s.success);
+        if s.success && !disagree {
+            continue;
+        }
+        let label = s
+            .recorded
+            .map_or(format!("fresh {i}"), |k| format!("draw {k}"));
+        let pred = match s.predicted_success {
+            Some(true) => "predicted to land",
+            Some(false) => "predicted to fail",
+            None => "no prediction",
+        };
+        let why = verdict(s);
+        let _ = writeln!(
+            o,
+            "    {label}: {pred}; 3D {}{}{}",
+            if s.success { "lands" } else { "fails" },
+            if why.is_empty() { "" } else { ": " },
+            why.join("; ")
+        );
+    }
+    o
+}

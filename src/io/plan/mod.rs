@@ -216,6 +216,49 @@ pub struct PlanFile {
     /// tips' Coulomb dead band, and whether the plan is usable and robust. Old files: absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verdict: Option<Verdict>,
+    /// The 3D verification (`pivot verify --record`): settings and results. Old files and
+    /// unverified plans: absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub verification: Option<VerificationRecord>,
+}
+
+/// What `pivot verify --record` writes into a plan file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VerificationRecord {
+    /// The physics settings.
+    pub settings: crate::core::verify::ReplaySettings,
+    /// The nominal replay's landing facet and verdict.
+    pub nominal_facet: FacetId,
+    /// See `nominal_facet`.
+    pub nominal_success: bool,
+    /// Whether the hand drove the block into the table in the nominal replay.
+    pub nominal_driven: bool,
+    /// Draws replayed (recorded and fresh).
+    pub samples: usize,
+    /// 3D success fraction over all replayed draws.
+    pub replay_fraction: f64,
+    /// Planar prediction's success fraction over the recorded draws.
+    pub predicted_fraction: f64,
+    /// Share of recorded draws where the prediction and the replay agree.
+    pub agreement: f64,
+    /// Largest planar-vs-3D difference of the turn while held, nominal (rad).
+    pub max_turn_difference: f64,
+}
+
+impl From<&crate::io::verify::Verification> for VerificationRecord {
+    fn from(v: &crate::io::verify::Verification) -> Self {
+        VerificationRecord {
+            settings: v.settings.clone(),
+            nominal_facet: v.nominal.replay.facet,
+            nominal_success: v.nominal.success,
+            nominal_driven: v.nominal.replay.driven,
+            samples: v.samples.len(),
+            replay_fraction: v.replay_fraction,
+            predicted_fraction: v.predicted_fraction,
+            agreement: v.agreement,
+            max_turn_difference: v.max_turn_difference,
+        }
+    }
 }
 
 /// The verdicts recorded with a plan.
@@ -374,6 +417,7 @@ impl PlanFile {
                 robust: crate::core::plan::robust(plan),
                 robust_target: crate::core::plan::ROBUST_TARGET,
             }),
+            verification: None,
         };
         let landing = &block.facets[plan.run.outcome.facet];
         let height = landing.offset - landing.normal.dot(&m.com.coords);

@@ -1,0 +1,338 @@
+//! An independent check of a plan: the action replayed in full 3D rigid-body physics (rapier3d),
+//! not in the planner's planar model.
+//!
+//! The scene (SI units, world frame, z up, the table top at z = 0):
+//! - The table: a fixed cuboid collider.
+//! - The block: a dynamic body in the object frame, its collider the convex hull (a convex
+//!   decomposition of the mesh for a part that is not convex) with no density of its own; its
+//!   mass, COM and inertia set explicitly from the part (a model-error sample's shifted COM and
+//!   scaled mass included).
+//! - The hand: a kinematic, position-based body (no collider) moved along the arm's executed
+//!   path, interpolated at every physics step; it only translates.
+//! - The grasp: an *impulse* revolute joint between the hand and the block along the grasp axis
+//!   at the grasp point. An impulse joint, not a multibody one: the hand is kinematic, so the
+//!   joint's only job is to hold one point and one axis of the block to it, which the impulse
+//!   solver does with the contacts in one system; a multibody chain rooted in a kinematic body
+//!   would need its root's motion fed as a reduced coordinate.
+//! - The fingertip torques are explicit torques on the block about the axis: viscous `-b w` and
+//!   Coulomb `-tau_c tanh(w / w_s)` (`w` the rate relative to the hand; `w_s` = 0.01 rad/s
+//!   smooths the sign). rapier's joint motors are acceleration-based by default, so a motor's
+//!   damping would not be in N m s/rad.
+//! - At the release the joint goes; the block falls and settles.
+//!
+//! rapier's defaults are tuned for games at metre scale; [`ReplaySettings`] states ours.
+
+use rapier3d_f64::prelude::*;
+
+use super::block::Block;
+use super::dynamics::{DynamicsParams, G};
+use super::ids::FacetId;
+use super::{Isometry3, Point3, Real, Vector3};
+
+/// The physics settings of a replay.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct ReplaySettings {
+    /// Physics step (s). Default 1 ms.
+    pub dt: Real,
+    /// Solver iterations per step (rapier runs them as substeps of `dt / iterations`). Default 8
+    /// (rapier: 4).
+    pub solver_iterations: usize,
+    /// rapier's `length_unit` (m): its allowed penetration (1e-3) and prediction distance
+    /// (2e-3) scale with it. Default 0.01: 10 um and 20 um, well inside a 5 mm set-down
+    /// clearance (rapier's 1 m default would allow 1 mm and predict contacts 2 mm early).
+    pub length_unit: Real,
+    /// Smoothing rate of the Coulomb torque's sign (rad/s). Default 0.01.
+    pub coulomb_smoothing: Real,
+    /// Longest settling after the release (s). Default 3.
+    pub settle_limit: Real,
+    /// Penetration of the table while held above which the hand is judged to drive the block
+    /// into the table (m). Default 1 mm.
+    pub driven_depth: Real,
+}
+
+impl Default for ReplaySettings {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            solver_iterations: 8,
+            length_unit: 0.01,
+            coulomb_smoothing: 0.01,
+            settle_limit: 3.0,
+            driven_depth: 1e-3,
+        }
+    }
+}
+
+/// The block as held: where it starts, where the hand holds it, its own mass properties.
+#[derive(Debug, Clone)]
+pub struct HeldBlock<'a> {
+    /// The part.
+    pub block: &'a Block,
+    /// Object to world at the start.
+    pub start: Isometry3,
+    /// The grasp axis in the world (unit).
+    pub axis: Vector3,
+    /// Where the hand holds the block (object frame): a point on the grasp axis.
+    pub anchor: Point3,
+    /// The block's centre of mass (object frame).
+    pub com: Point3,
+    /// Mass factor (1 = nominal); the inertia scales with it.
+    pub mass_scale: Real,
+}
+
+/// What the replay found.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Replay {
+    /// The facet that ends down (its outward normal nearest -z).
+    pub facet: FacetId,
+    /// Time from the release until the block came to rest (s); the limit if it did not.
+    pub settle_time: Real,
+    /// Whether it came to rest within the limit.
+    pub settled: bool,
+    /// Deepest penetration of the table over the whole replay (m).
+    pub max_penetration: Real,
+    /// Deepest penetration while held (m).
+    pub held_penetration: Real,
+    /// Whether the hand drove the block into the table while holding it.
+    pub driven: bool,
+    /// Peak force the grasp joint carried (N): what the fingers' friction must hold.
+    pub peak_joint_force: Real,
+    /// The block's turn about the grasp axis while held, from the start (rad), every step:
+    /// `(t, angle)` (not written to files).
+    #[serde(skip)]
+    pub turn: Vec<(Real, Real)>,
+}
+
+/// The hand's path: the world position of the grasp anchor at time t (the action clock).
+pub type HandPath<'a> = &'a dyn Fn(Real) -> Point3;
+
+/// Signed turn of rotation `r` about the unit axis `w` (rad, in (-pi, pi]).
+pub fn turn_about(r: &nalgebra::UnitQuaternion<Real>, w: &Vector3) -> Real {
+    let q = r.quaternion();
+    let s = q.imag().dot(w);
+    let mut a = 2.0 * s.atan2(q.w);
+    if a > std::f64::consts::PI {
+        a -= std::f64::consts::TAU;
+    } else if a <= -std::f64::consts::PI {
+        a += std::f64::consts::TAU;
+    }
+    a
+}
+
+fn hull_volume(block: &Block) -> Real {
+    let h = &block.hull;
+    h.triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| h.vertices[i as usize].coords);
+            a.dot(&b.cross(&c)) / 6.0
+        })
+        .sum()
+}
+
+/// The block's collider: its hull, or a convex decomposition of its mesh when the solid is
+/// not convex (its volume below the hull's by more than 1e-6).
+fn block_collider(block: &Block) -> Collider {
+    let hv = hull_volume(block);
+    let convex = !block.closed || (hv - block.mass.volume).abs() <= 1e-6 * hv.abs();
+    let builder = if convex {
+        ColliderBuilder::convex_hull(&block.hull.vertices)
+    } else {
+        None
+    };
+    builder
+        .unwrap_or_else(|| {
+            ColliderBuilder::convex_decomposition(&block.mesh.vertices, &block.mesh.triangles)
+        })
+        .density(0.0)
+        .build()
+}
+
+/// Replays a held block: the hand moves it along `hand` until `release_at`, then it falls and
+/// settles. `dynamics` gives the fingertip torques, the table friction and the restitution.
+pub fn replay(
+    held: &HeldBlock<'_>,
+    hand: HandPath<'_>,
+    release_at: Real,
+    dynamics: &DynamicsParams,
+    settings: &ReplaySettings,
+) -> Replay {
+    let block = held.block;
+    let mut bodies = RigidBodySet::new();
+    let mut colliders = ColliderSet::new();
+    let mut joints = ImpulseJointSet::new();
+    let mut multibody = MultibodyJointSet::new();
+    let mu = dynamics.table_friction.unwrap_or(0.0);
+    // The table: both coefficients equal to the model's, combined by Min and Max, so the
+    // effective friction is mu and the restitution e.
+    let table = colliders.insert(
+        ColliderBuilder::cuboid(1.0, 1.0, 0.05)
+            .translation(vector![0.0, 0.0, -0.05])
+            .friction(mu)
+            .friction_combine_rule(CoefficientCombineRule::Min)
+            .restitution(dynamics.restitution)
+            .restitution_combine_rule(CoefficientCombineRule::Max),
+    );
+    let scale = held.mass_scale;
+    let mass = block.mass.mass * scale;
+    let inertia = block.mass.inertia * scale;
+    let body = bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .pose(held.start)
+            .additional_mass_properties(MassProperties::with_inertia_matrix(
+                held.com, mass, inertia,
+            ))
+            .can_sleep(false),
+    );
+    let mut collider = block_collider(block);
+    collider.set_friction(mu);
+    collider.set_friction_combine_rule(CoefficientCombineRule::Min);
+    collider.set_restitution(dynamics.restitution);
+    collider.set_restitution_combine_rule(CoefficientCombineRule::Max);
+    let block_collider = colliders.insert_with_parent(collider, body, &mut bodies);
+    // The hand turns with nothing: its frame is the block's start orientation, so the joint's
+    // axis reads the same (object frame) in both bodies.
+    let rot = held.start.rotation;
+    let hand_pose = |t: Real| Isometry3::from_parts(hand(t).coords.into(), rot);
+    let hand_body =
+        bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_pose(0.0)));
+    let axis_object = rot.inverse() * held.axis;
+    let joint = RevoluteJointBuilder::new(nalgebra::Unit::new_normalize(axis_object))
+        .local_anchor1(Point3::origin())
+        .local_anchor2(held.anchor)
+        .contacts_enabled(false);
+    let mut joint_handle = Some(joints.insert(hand_body, body, joint, true));
+
+    let params = IntegrationParameters {
+        dt: settings.dt,
+        num_solver_iterations: settings.solver_iterations,
+        length_unit: settings.length_unit,
+        friction_model: FrictionModel::Coulomb,
+        ..IntegrationParameters::default()
+    };
+    let gravity = vector![0.0, 0.0, -G];
+    let mut pipeline = PhysicsPipeline::new();
+    let mut islands = IslandManager::new();
+    let mut broad = BroadPhaseBvh::new();
+    let mut narrow = NarrowPhase::new();
+    let mut ccd = CCDSolver::new();
+
+    let mut out = Replay {
+        facet: FacetId(0),
+        settle_time: settings.settle_limit,
+        settled: false,
+        max_penetration: 0.0,
+        held_penetration: 0.0,
+        driven: false,
+        peak_joint_force: 0.0,
+        turn: Vec::new(),
+    };
+    let steps_held = (release_at / settings.dt).round().max(0.0) as usize;
+    let steps_settle = (settings.settle_limit / settings.dt).ceil() as usize;
+    let mut still_for = 0.0;
+    for k in 0..steps_held + steps_settle {
+        let t = k as Real * settings.dt;
+        let held_now = k < steps_held;
+        if !held_now {
+            if let Some(h) = joint_handle.take() {
+                joints.remove(h, true);
+            }
+        }
+        {
+            let hb = &mut bodies[hand_body];
+            hb.set_next_kinematic_position(hand_pose(t + settings.dt));
+        }
+        {
+            let b = &mut bodies[body];
+            b.reset_torques(true);
+            if held_now {
+                let w = b.angvel().dot(&held.axis);
+                let tau = -dynamics.damping * w
+                    - dynamics.coulomb * (w / settings.coulomb_smoothing).tanh();
+                b.add_torque(held.axis * tau, true);
+            }
+        }
+        pipeline.step(
+            &gravity,
+            &params,
+            &mut islands,
+            &mut broad,
+            &mut narrow,
+            &mut bodies,
+            &mut colliders,
+            &mut joints,
+            &mut multibody,
+            &mut ccd,
+            &(),
+            &(),
+        );
+        let depth = narrow
+            .contact_pair(table, block_collider)
+            .map(|pair| {
+                pair.manifolds
+                    .iter()
+                    .flat_map(|m| m.points.iter())
+                    .map(|p| -p.dist)
+                    .fold(0.0, Real::max)
+            })
+            .unwrap_or(0.0);
+        out.max_penetration = out.max_penetration.max(depth);
+        let b = &bodies[body];
+        if held_now {
+            out.held_penetration = out.held_penetration.max(depth);
+            if let Some(h) = joint_handle {
+                if let Some(j) = joints.get(h) {
+                    // rapier's solver iterations are substeps; the joint keeps the last
+                    // substep's impulse, over dt / iterations.
+                    let substep = settings.dt / settings.solver_iterations.max(1) as Real;
+                    let f = j.impulses.fixed_rows::<3>(0).norm() / substep;
+                    out.peak_joint_force = out.peak_joint_force.max(f);
+                }
+            }
+            out.turn.push((
+                t + settings.dt,
+                turn_about(&(b.rotation() * rot.inverse()), &held.axis),
+            ));
+        } else {
+            let still = b.linvel().norm() < 2e-3 && b.angvel().norm() < 2e-2;
+            still_for = if still { still_for + settings.dt } else { 0.0 };
+            if still_for >= 0.1 {
+                out.settled = true;
+                out.settle_time = t + settings.dt - release_at;
+                break;
+            }
+        }
+    }
+    out.driven = out.held_penetration > settings.driven_depth;
+    // The facet that ends down.
+    let r = bodies[body].rotation();
+    let down = -Vector3::z();
+    out.facet = FacetId(
+        block
+            .facets
+            .iter()
+            .enumerate()
+            .max_by(|a, b| {
+                (r * a.1.normal)
+                    .dot(&down)
+                    .total_cmp(&(r * b.1.normal).dot(&down))
+            })
+            .map_or(0, |(i, _)| i),
+    );
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turn_about_reads_back_a_rotation() {
+        let w = Vector3::new(0.0, 1.0, 0.0);
+        for a in [-3.0, -0.5, 0.0, 0.7, 3.1] {
+            let r = nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(w), a);
+            assert!((turn_about(&r, &w) - a).abs() < 1e-12);
+        }
+    }
+}
