@@ -317,9 +317,9 @@ fn a_held_block_hitting_the_table_rebounds_with_the_restitution() {
 }
 
 /// Set down onto a corner nearly plumb below the axis, the arm would have to fling the block
-/// round at (arm speed) / r_x to keep the corner out of the table: beyond a lever of 10 it
-/// jams instead (a real cell's tips slip or its arm stalls). A corner further out is pushed
-/// into a turn at the closed-form rate `-(1 + e) u_z' / r_x`.
+/// round at (arm speed) / r_x to keep the corner out of the table: when that adds more than
+/// 0.1 mJ it jams instead (a real cell's tips slip or its arm stalls). A corner further out,
+/// set down slowly, is pushed into a turn at the closed-form rate `-(1 + e) u_z' / r_x`.
 #[test]
 fn a_contact_driven_into_the_table_nearly_plumb_jams() {
     let params = DynamicsParams {
@@ -327,16 +327,19 @@ fn a_contact_driven_into_the_table_nearly_plumb_jams() {
         coulomb: 0.0,
         ..Default::default()
     };
-    let down = Executed::new(
-        &[[0.0, 0.04], [0.0, 0.0]],
-        &[0.1],
-        2.5,
-        20.0,
-        TimeLaw::Trapezoid,
-        0.0,
-    )
-    .unwrap();
-    for (x, jams) in [(0.001, true), (0.01, false)] {
+    let path = |speed: f64| {
+        Executed::new(
+            &[[0.0, 0.04], [0.0, 0.0]],
+            &[speed],
+            2.5,
+            20.0,
+            TimeLaw::Trapezoid,
+            0.0,
+        )
+        .unwrap()
+    };
+    for (x, speed, jams) in [(0.001, 0.1, true), (0.03, 0.06, false)] {
+        let down = path(speed);
         let body = PlanarBody {
             mass: 0.05,
             inertia: 1e-5,
@@ -344,8 +347,9 @@ fn a_contact_driven_into_the_table_nearly_plumb_jams() {
             outline: vec![[x, -0.03], [0.03, 0.0], [-0.03, 0.0]],
         };
         let sim = Simulator::new(&body, &params);
-        // The corner reaches the table at 0.1025 s; look just past it.
-        let run = sim.run(&down, free(0.0), 0.11, 1e-3);
+        // The corner reaches the table after 0.01 m of travel; look just past it.
+        let reach = 0.01 / speed + speed / 20.0;
+        let run = sim.run(&down, free(0.0), reach + 0.005, 1e-3);
         assert_eq!(run.jammed, jams, "corner at x = {x}: {:?}", run.events);
         if !jams {
             let t = run

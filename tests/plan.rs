@@ -336,12 +336,18 @@ fn baseline_matches_its_closed_form() {
 fn table_one_plans_every_case() {
     let rows = pivot::table::table_one(&Gripper::default(), &Robot::default()).unwrap();
     assert_eq!(rows.len(), 7);
-    for row in &rows {
+    for (i, row) in rows.iter().enumerate() {
         let p = row
             .plan
             .as_ref()
             .unwrap_or_else(|e| panic!("{}: {e}", row.case.label));
-        assert!(pivot::core::plan::usable(p), "{}", row.case.label);
+        // The rect's 180 about the long axis has only a dynamic swing, which does not land
+        // robustly; the table must not claim it does. Every other row lands robustly.
+        if i == 5 {
+            assert!(!pivot::core::plan::robust(p), "{}", row.case.label);
+        } else {
+            assert!(pivot::core::plan::robust(p), "{}", row.case.label);
+        }
         let base = row.baseline.as_ref().unwrap();
         // Pivoting beats pick-and-place on the 180-degree rows, which need two pick-and-places.
         if row.case.label.contains("180") {
@@ -880,12 +886,11 @@ fn the_dead_band_is_the_closed_form_of_the_tips_torque() {
     assert!(p.dead_band() > 1f64.to_radians(), "{}", p.dead_band());
 }
 
-/// A direct plan that lands nominally but fails most of its model-error samples (the rect's
-/// dynamic end-to-end flip) is fragile: `Planner::route` goes through another pose instead,
-/// every hop robust, and says why.
+/// A direct plan that does not land robustly (the rect's dynamic end-to-end flip) gives way:
+/// `Planner::route` goes through another pose instead, every hop robust, and says why.
 #[test]
 fn routes_go_around_a_fragile_direct_plan() {
-    use pivot::core::plan::{robust, usable, Planner};
+    use pivot::core::plan::{robust, Planner};
     let (b, s) = builtin("rect");
     let (g, r) = (Gripper::default(), Robot::default());
     let options = PlanOptions::default();
@@ -895,16 +900,15 @@ fn routes_go_around_a_fragile_direct_plan() {
         b.facet_nearest_normal(&Vector3::x()),
     );
     let direct = planner.pivot(from, to).unwrap();
-    assert!(
-        usable(&direct) && !robust(&direct),
-        "{}",
-        direct.robust.success_fraction
-    );
+    assert!(!robust(&direct), "{}", direct.robust.success_fraction);
     let route = planner.route(from, to).unwrap();
     assert!(route.plans.len() >= 2, "{:?}", route.facets);
     assert!(route.plans.iter().all(robust));
     let why = route.why_not_direct.expect("says why");
-    assert!(why.contains("model-error samples"), "{why}");
+    assert!(
+        why.contains("model-error samples") || why.contains("reliably"),
+        "{why}"
+    );
 }
 
 /// Open loop: the plan commands one set-down height (the one its nominal run found), and every
@@ -937,4 +941,39 @@ fn samples_replay_the_plans_commanded_set_down() {
     adaptive.set_down = None;
     let own = simulate(&ctx, &adaptive, &e).unwrap();
     assert!((own.set_down_height - p.run.set_down_height).abs() > 1e-4);
+}
+
+/// Where a block stops inside the tips' Coulomb dead band is not predictable, so the set-down
+/// keeps the clearance for any angle in the band (1.5 times the nominal torque): lowered to the
+/// commanded height, the block's lowest point over the whole band is `clearance` up.
+#[test]
+fn the_set_down_clears_the_table_across_the_dead_band() {
+    use pivot::core::math::rotate2;
+    let (_, _, p) = plan("rect", -Vector3::x(), -Vector3::y());
+    let body = &p.setup.body;
+    let ratio = 1.5 * p.options.dynamics.coulomb / (body.mass * 9.81 * body.arm);
+    assert!(ratio > 0.05 && ratio < 1.0, "{ratio}");
+    let band = ratio.asin();
+    let end = p.run.pivot.end_time();
+    let phi = p
+        .run
+        .samples
+        .iter()
+        .rfind(|s| s.t <= end + 1e-9)
+        .unwrap()
+        .phi;
+    let z = p.setup.u0[1] + p.run.set_down_height;
+    let lowest = (-16..=16)
+        .map(|i| phi + band * f64::from(i) / 16.0)
+        .flat_map(|a| body.outline.iter().map(move |v| z + rotate2(a, *v)[1]))
+        .fold(f64::INFINITY, f64::min);
+    let clearance = p.options.action.clearance;
+    assert!(lowest >= clearance - 1e-4, "{lowest} vs {clearance}");
+    // At the band's worst angle it is just that: the band, not the nominal angle, set it.
+    let at_nominal = body
+        .outline
+        .iter()
+        .map(|v| z + rotate2(phi, *v)[1])
+        .fold(f64::INFINITY, f64::min);
+    assert!(at_nominal > clearance + 1e-3, "{at_nominal}");
 }

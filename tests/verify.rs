@@ -209,3 +209,41 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
     assert!(v.nominal.replay.peak_joint_force > b.mass.mass * G);
     assert_eq!(v.samples.len(), p.robust.outcomes.len());
 }
+
+/// The settings are converged: halving the physics step changes no outcome of the rect's
+/// quasi-static 90 (its nominal replay and all 32 recorded draws: the same facet, the same
+/// verdict).
+#[test]
+fn halving_the_step_changes_no_outcome() {
+    use pivot::core::gripper::Gripper;
+    use pivot::core::plan::{plan_pivot, PlanOptions};
+    use pivot::core::robot::Robot;
+    use pivot::core::stable::Stability;
+    use pivot::io::plan::PlanFile;
+    let b = pivot::io::blocks::BlockFile::builtin("rect")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let s = Stability::new(&b);
+    let (f, g) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let (gr, r) = (Gripper::default(), Robot::default());
+    let p = plan_pivot(&b, &s, &gr, &r, f, g, &PlanOptions::default()).unwrap();
+    let file = PlanFile::from_plan(&p, &b, &gr, &r);
+    let coarse = ReplaySettings::default();
+    let fine = ReplaySettings {
+        dt: 0.5 * coarse.dt,
+        ..coarse.clone()
+    };
+    let a = pivot::io::verify::verify_file(&file, &b, &coarse, 0).unwrap();
+    let c = pivot::io::verify::verify_file(&file, &b, &fine, 0).unwrap();
+    let outcome = |v: &pivot::io::verify::Verification| {
+        std::iter::once(&v.nominal)
+            .chain(&v.samples)
+            .map(|s| (s.replay.facet, s.success))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(outcome(&a), outcome(&c));
+}

@@ -2,7 +2,9 @@
 //! not in the planner's planar model.
 //!
 //! The scene (SI units, world frame, z up, the table top at z = 0):
-//! - The table: a fixed cuboid collider.
+//! - The table: a fixed half-space collider, z <= 0 (a cuboid table gave parry's polyhedral
+//!   contact a bogus manifold, 1.43 m deep at the cuboid's corner, for a hull face lying flat
+//!   on it).
 //! - The block: a dynamic body in the object frame, its collider the convex hull (a convex
 //!   decomposition of the mesh for a part that is not convex) with no density of its own; its
 //!   mass, COM and inertia set explicitly from the part (a model-error sample's shifted COM and
@@ -14,10 +16,12 @@
 //!   joint's only job is to hold one point and one axis of the block to it, which the impulse
 //!   solver does with the contacts in one system; a multibody chain rooted in a kinematic body
 //!   would need its root's motion fed as a reduced coordinate.
-//! - The fingertip torques are explicit torques on the block about the axis: viscous `-b w` and
-//!   Coulomb `-tau_c tanh(w / w_s)` (`w` the rate relative to the hand; `w_s` = 0.01 rad/s
-//!   smooths the sign). rapier's joint motors are acceleration-based by default, so a motor's
-//!   damping would not be in N m s/rad.
+//! - The fingertip torques: viscous `-b w` an explicit torque on the block about the axis (`w`
+//!   the rate relative to the hand; rapier's joint motors are acceleration-based by default, so
+//!   a motor's damping would not be in N m s/rad); Coulomb `tau_c` the joint's force-based
+//!   velocity motor, target rate 0, torque capped at `tau_c`: it sticks below the cap and slips
+//!   at it, as the planar model's Coulomb torque does (a smoothed sign would let the block
+//!   creep where it should stick).
 //! - At the release the joint goes; the block falls and settles.
 //!
 //! rapier's defaults are tuned for games at metre scale; [`ReplaySettings`] states ours.
@@ -28,6 +32,10 @@ use super::block::Block;
 use super::dynamics::{DynamicsParams, G};
 use super::ids::FacetId;
 use super::{Isometry3, Point3, Real, Vector3};
+
+/// Damping of the joint motor that carries the Coulomb torque (N m s/rad): five orders above
+/// the fingertips' viscous damping, so the motor sticks until its torque cap.
+const STICK_DAMPING: Real = 10.0;
 
 /// The physics settings of a replay.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -42,8 +50,6 @@ pub struct ReplaySettings {
     /// (2e-3) scale with it. Default 0.01: 10 um and 20 um, well inside a 5 mm set-down
     /// clearance (rapier's 1 m default would allow 1 mm and predict contacts 2 mm early).
     pub length_unit: Real,
-    /// Smoothing rate of the Coulomb torque's sign (rad/s). Default 0.01.
-    pub coulomb_smoothing: Real,
     /// Longest settling after the release (s). Default 3.
     pub settle_limit: Real,
     /// Penetration of the table while held above which the hand is judged to drive the block
@@ -57,7 +63,6 @@ impl Default for ReplaySettings {
             dt: 1e-3,
             solver_iterations: 8,
             length_unit: 0.01,
-            coulomb_smoothing: 0.01,
             settle_limit: 3.0,
             driven_depth: 1e-3,
         }
@@ -167,8 +172,7 @@ pub fn replay(
     // The table: both coefficients equal to the model's, combined by Min and Max, so the
     // effective friction is mu and the restitution e.
     let table = colliders.insert(
-        ColliderBuilder::cuboid(1.0, 1.0, 0.05)
-            .translation(vector![0.0, 0.0, -0.05])
+        ColliderBuilder::halfspace(Vector::z_axis())
             .friction(mu)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .restitution(dynamics.restitution)
@@ -198,10 +202,16 @@ pub fn replay(
     let hand_body =
         bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_pose(0.0)));
     let axis_object = rot.inverse() * held.axis;
+    // The tips' Coulomb torque as the joint's velocity motor: target rate 0, force-based with
+    // a damping far above the block's (rigid), its torque capped at tau_c: it holds the block
+    // still against any smaller torque and slips at tau_c, Coulomb's law with sticking.
     let joint = RevoluteJointBuilder::new(nalgebra::Unit::new_normalize(axis_object))
         .local_anchor1(Point3::origin())
         .local_anchor2(held.anchor)
-        .contacts_enabled(false);
+        .contacts_enabled(false)
+        .motor_model(MotorModel::ForceBased)
+        .motor_velocity(0.0, STICK_DAMPING)
+        .motor_max_force(dynamics.coulomb.max(0.0));
     let mut joint_handle = Some(joints.insert(hand_body, body, joint, true));
 
     let params = IntegrationParameters {
@@ -248,9 +258,7 @@ pub fn replay(
             b.reset_torques(true);
             if held_now {
                 let w = b.angvel().dot(&held.axis);
-                let tau = -dynamics.damping * w
-                    - dynamics.coulomb * (w / settings.coulomb_smoothing).tanh();
-                b.add_torque(held.axis * tau, true);
+                b.add_torque(held.axis * (-dynamics.damping * w), true);
             }
         }
         pipeline.step(
@@ -290,10 +298,12 @@ pub fn replay(
                     out.peak_joint_force = out.peak_joint_force.max(f);
                 }
             }
-            out.turn.push((
-                t + settings.dt,
-                turn_about(&(b.rotation() * rot.inverse()), &held.axis),
-            ));
+            // Unwrapped: continuous past a half turn.
+            let raw = turn_about(&(b.rotation() * rot.inverse()), &held.axis);
+            let prev = out.turn.last().map_or(0.0, |p| p.1);
+            let k = ((prev - raw) / std::f64::consts::TAU).round();
+            out.turn
+                .push((t + settings.dt, raw + k * std::f64::consts::TAU));
         } else {
             let still = b.linvel().norm() < 2e-3 && b.angvel().norm() < 2e-2;
             still_for = if still { still_for + settings.dt } else { 0.0 };

@@ -15,7 +15,7 @@ use thiserror::Error;
 
 use super::block::Block;
 use super::dynamics::touchdown::{self, Flight};
-use super::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State};
+use super::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State, G};
 use super::grasp::{GraspReport, Strategy};
 use super::gripper::Gripper;
 use super::ids::FacetId;
@@ -167,8 +167,9 @@ pub struct ActionRun {
     pub set_down_height: Real,
     /// Whether the simulation ended jammed against the table.
     pub jammed: bool,
-    /// Kinetic energy lost in table impacts while the block is held (J): a plan that swings the
-    /// block into the table depends on how the impact really goes.
+    /// Kinetic energy changed in table impacts while the block is held, lost or (the arm
+    /// driving a contact into the table) gained (J): a plan that swings the block into the
+    /// table, or kicks it off the table, depends on how the impact really goes.
     pub impact_energy: Real,
     /// Events: dynamics mode switches and the action's phases.
     pub events: Vec<ActionEvent>,
@@ -358,11 +359,22 @@ pub fn simulate(
     };
     let first = sim.run(&pivot, start, pivot.end_time(), options.sample_dt);
     let end_u = pivot.at(pivot.end_time()).p;
-    // Set-down: lower until the block's lowest point (at its current angle) is `clearance` up.
-    let low = body
-        .outline
-        .iter()
-        .map(|v| rotate2(first.last.phi, *v)[1])
+    // Set-down: lower until the block's lowest point is `clearance` up, at its current angle;
+    // a block that hangs at rest in the tips' grip may sit anywhere in their Coulomb dead
+    // band about plumb (1.5 times the nominal torque, the top of the error model's range), so
+    // then the lowest point over the band (where a block stops inside it is not predictable).
+    let ratio = 1.5 * dynamics.coulomb / (body.mass * G * body.arm);
+    let band = if first.last.omega.abs() > 0.05 || first.last.contact.is_some() {
+        0.0
+    } else if ratio.is_finite() && ratio < 1.0 {
+        ratio.asin()
+    } else {
+        std::f64::consts::FRAC_PI_2
+    };
+    let low = (-8..=8)
+        .map(|i| band * Real::from(i) / 8.0)
+        .chain(std::iter::once(first.last.phi))
+        .flat_map(|phi| body.outline.iter().map(move |v| rotate2(phi, *v)[1]))
         .fold(Real::INFINITY, Real::min);
     let z_release = match path.set_down {
         Some(z) => u0[1] + z,
@@ -399,7 +411,11 @@ pub fn simulate(
             second.events.iter()
         })
         .map(|e| match e.kind {
-            EventKind::Impact { energy_lost, .. } => energy_lost,
+            EventKind::Impact {
+                energy_lost,
+                energy_gained,
+                ..
+            } => energy_lost + energy_gained,
             _ => 0.0,
         })
         .fold(0.0, |a, b| a + b);

@@ -158,6 +158,10 @@ pub enum EventKind {
         vertex: usize,
         /// Energy lost (J).
         energy_lost: Real,
+        /// Energy gained (J): the position-controlled arm drove the contact into the table and
+        /// kicked the block round.
+        #[serde(default)]
+        energy_gained: Real,
     },
     /// The block lay flat against the arm's motion; the simulation stopped.
     Jammed,
@@ -241,9 +245,9 @@ pub struct Simulator<'a> {
 }
 
 const SINGULAR_RX: Real = 1e-5;
-/// Largest lever (contact distance over its horizontal offset from the axis) through which the
-/// arm may drive the block's contact into the table at an impact (see `transition`).
-const LEVER_JAM: Real = 10.0;
+/// Most kinetic energy the arm may add to the block through an impact before the block counts
+/// as jammed (J; see `transition`): 0.1 mJ, about 2 rad/s for the built-in blocks.
+const GAIN_JAM: Real = 1e-4;
 const SLIDE_SMOOTHING: Real = 1e-4;
 // Tight, so that costs built on simulations are smooth enough for finite differences.
 const EVENT_TIME_TOL: Real = 1e-12;
@@ -653,14 +657,15 @@ impl<'a> Simulator<'a> {
                     kind: EventKind::Impact {
                         vertex: j,
                         energy_lost: (before - after).max(0.0),
+                        energy_gained: (after - before).max(0.0),
                     },
                 });
-                // The arm driving a contact nearly plumb below the axis into the table: only a
-                // lever of more than LEVER_JAM would let the block turn out of the way, at that
-                // multiple of the arm's speed. It jams (in a cell the tips slip or the arm
-                // stalls), rather than be flung round by the position-controlled axis.
-                let reach = r[0].hypot(r[1]);
-                if after > before && reach > LEVER_JAM * r[0].abs() {
+                // The arm driving a contact into the table: the block would have to be flung
+                // round by the position-controlled axis to get out of the way (near plumb below
+                // the axis, at many times the arm's speed). Beyond a small kick (GAIN_JAM, and a
+                // tenth of what it had) it jams: in a cell the tips slip, the part is crushed or
+                // the arm stalls, and no plan should count on which.
+                if after - before > GAIN_JAM + 0.1 * before {
                     s.contact = None;
                     events.push(Event {
                         t: s.t,
