@@ -75,8 +75,13 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct VerifyArgs {
-    /// The plan file (pivot-plan/1).
-    plan: PathBuf,
+    /// The plan file (pivot-plan/1); with --report, any number of them.
+    #[arg(required = true)]
+    plans: Vec<PathBuf>,
+    /// One row per plan: predicted and 3D success fractions, per-sample agreement, the largest
+    /// planar-vs-3D turn difference; then the agreement over all recorded draws.
+    #[arg(long, conflicts_with_all = ["json", "record"])]
+    report: bool,
     /// Fresh draws of the plan's error model to replay after its recorded ones.
     #[arg(long, default_value_t = 0)]
     samples: usize,
@@ -381,8 +386,21 @@ fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
 }
 
 fn verify(args: &VerifyArgs) -> Result<()> {
-    let mut doc = document::load_plan(&args.plan, Default::default())?;
     let settings = pivot::core::verify::ReplaySettings::default();
+    if args.report {
+        let mut rows = Vec::new();
+        for path in &args.plans {
+            let doc = document::load_plan(path, Default::default())?;
+            let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, args.samples)?;
+            rows.push((path.display().to_string(), v));
+        }
+        return emit(&text::format_verification_report(&rows));
+    }
+    if args.plans.len() != 1 {
+        bail!("give one plan file (or --report for several)");
+    }
+    let path = &args.plans[0];
+    let mut doc = document::load_plan(path, Default::default())?;
     let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, args.samples)?;
     if args.json {
         let mut out = serde_json::to_string_pretty(&v)?;
@@ -393,7 +411,7 @@ fn verify(args: &VerifyArgs) -> Result<()> {
     }
     if args.record {
         doc.file.verification = Some(pivot::io::plan::VerificationRecord::from(&v));
-        doc.file.save(&args.plan)?;
+        doc.file.save(path)?;
     }
     Ok(())
 }

@@ -510,3 +510,52 @@ pub fn format_verification(
     }
     o
 }
+
+/// The calibration table `pivot verify --report` prints: per plan the predicted success
+/// fraction (its recorded draws), the 3D fraction over those draws and over all replayed ones,
+/// the per-sample agreement and the largest turn difference while held; then the agreement
+/// over every recorded draw and the largest gap between predicted and 3D fractions.
+pub fn format_verification_report(rows: &[(String, crate::io::verify::Verification)]) -> String {
+    use std::fmt::Write;
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "  {:<32} {:>9} {:>8} {:>9} {:>7} {:>8} {:>9}",
+        "plan", "predicted", "3D rec.", "3D all", "agree", "nominal", "turn deg"
+    );
+    let (mut n, mut agree) = (0usize, 0usize);
+    let mut gap: f64 = 0.0;
+    for (name, v) in rows {
+        let rec: Vec<_> = v.samples.iter().filter(|s| s.recorded.is_some()).collect();
+        n += rec.len();
+        agree += rec
+            .iter()
+            .filter(|s| s.predicted_success == Some(s.success))
+            .count();
+        gap = gap.max((v.predicted_fraction - v.replay_fraction).abs());
+        let short = if name.len() > 32 {
+            &name[name.len() - 32..]
+        } else {
+            name
+        };
+        let _ = writeln!(
+            o,
+            "  {:<32} {:>8.0}% {:>7.0}% {:>8.0}% {:>6.0}% {:>8} {:>9.2}",
+            short,
+            100.0 * v.predicted_fraction,
+            100.0 * v.replay_fraction_recorded,
+            100.0 * v.replay_fraction,
+            100.0 * v.agreement,
+            if v.nominal.success { "lands" } else { "FAILS" },
+            v.max_turn_difference.to_degrees()
+        );
+    }
+    let _ = writeln!(
+        o,
+        "{} plans; per-sample agreement {:.1}% over {n} recorded draws; largest gap between predicted and 3D fractions {:.0} points",
+        rows.len(),
+        if n > 0 { 100.0 * agree as f64 / n as f64 } else { 0.0 },
+        100.0 * gap
+    );
+    o
+}
