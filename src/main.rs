@@ -59,7 +59,7 @@ enum Command {
     Plan(PlanArgs),
     /// The paper's Table I: our planned pivots and pick-and-place baseline beside the paper's
     /// measured times.
-    Table,
+    Table(TableArgs),
     /// Replay a plan in 3D rigid-body physics (rapier3d): nominally and under the plan's own
     /// recorded model-error draws, beside the planar prediction.
     Verify(VerifyArgs),
@@ -71,6 +71,13 @@ enum Command {
     /// play a plan back (space, arrows).
     #[cfg(feature = "render")]
     View(ViewArgs),
+}
+
+#[derive(Args, Debug)]
+struct TableArgs {
+    /// Also replay every row's plan in 3D physics: its recorded draws and this many fresh ones.
+    #[arg(long)]
+    verify: Option<usize>,
 }
 
 #[derive(Args, Debug)]
@@ -222,6 +229,10 @@ struct PlanArgs {
     /// Write the plan (pivot-plan/1 JSON) here.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Also replay each plan in 3D physics (as `pivot verify`), print the result and record it
+    /// in the written file.
+    #[arg(long, conflicts_with = "all")]
+    verify: bool,
 }
 
 /// Which block to load (shared by every command that takes a block).
@@ -292,7 +303,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Analyze(a) => analyze(&a),
         Command::Plan(a) => plan(&a),
-        Command::Table => table(),
+        Command::Table(a) => table(&a),
         Command::Verify(a) => verify(&a),
         #[cfg(feature = "render")]
         Command::Render(a) => render(&a),
@@ -385,6 +396,23 @@ fn load_gripper(path: &Option<PathBuf>) -> Result<Gripper> {
     Ok(document::load_gripper(path.as_deref())?)
 }
 
+/// Verifies a plan file in 3D, appends the report to `out` and records it in the file.
+fn verify_into(
+    file: &mut PlanFile,
+    block: &pivot::core::block::Block,
+    out: &mut String,
+) -> Result<()> {
+    let settings = pivot::core::verify::ReplaySettings::default();
+    let v = pivot::io::verify::verify_file(file, block, &settings, 0)?;
+    for line in text::format_verification(file, &v).lines() {
+        out.push_str("  ");
+        out.push_str(line);
+        out.push('\n');
+    }
+    file.verification = Some(pivot::io::plan::VerificationRecord::from(&v));
+    Ok(())
+}
+
 fn verify(args: &VerifyArgs) -> Result<()> {
     let settings = pivot::core::verify::ReplaySettings::default();
     if args.report {
@@ -416,9 +444,31 @@ fn verify(args: &VerifyArgs) -> Result<()> {
     Ok(())
 }
 
-fn table() -> Result<()> {
-    let rows = pivot::table::table_one(&Gripper::default(), &Robot::default())?;
-    emit(&text::format_table(&rows))
+fn table(args: &TableArgs) -> Result<()> {
+    let (gripper, robot) = (Gripper::default(), Robot::default());
+    let rows = pivot::table::table_one(&gripper, &robot)?;
+    let mut out = text::format_table(&rows);
+    if let Some(extra) = args.verify {
+        let settings = pivot::core::verify::ReplaySettings::default();
+        let mut checked = Vec::new();
+        for row in &rows {
+            let Ok(p) = &row.plan else { continue };
+            let block =
+                pivot::io::blocks::BlockFile::builtin(row.case.block)?.build(&Default::default())?;
+            let file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            let v = pivot::io::verify::verify_file(&file, &block, &settings, extra)?;
+            let a = p.grasp.rotation.axis;
+            let axis = ["x", "y", "z"][a.iamax()];
+            let name = format!(
+                "{} {} {}->{} about {axis}",
+                row.case.label, row.case.block, p.start, p.goal
+            );
+            checked.push((name, v));
+        }
+        out.push_str("\n3D replay of every row (pivot verify):\n");
+        out.push_str(&text::format_verification_report(&checked));
+    }
+    emit(&out)
 }
 
 fn analyze(args: &AnalyzeArgs) -> Result<()> {
@@ -540,8 +590,15 @@ fn plan(args: &PlanArgs) -> Result<()> {
             } else {
                 base.clone()
             };
-            PlanFile::from_plan(p, &block, &gripper, &robot).save(&path)?;
+            let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            if args.verify {
+                verify_into(&mut file, &block, &mut out)?;
+            }
+            file.save(&path)?;
             out.push_str(&format!("  wrote {}\n", path.display()));
+        } else if args.verify {
+            let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            verify_into(&mut file, &block, &mut out)?;
         }
     }
     emit(&out)

@@ -235,3 +235,37 @@ fn planning_to_a_marginal_pose_warns() {
         "{err}"
     );
 }
+
+/// `pivot plan --verify` replays the plan in 3D and records it; `pivot verify` reads it back,
+/// `--report` tabulates; a corrupt plan file is refused with exit code 2 and the reason.
+#[test]
+fn plans_are_verified_in_3d_from_the_cli() {
+    let dir = std::env::temp_dir().join(format!("pivot-verify-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = dir.join("r.json");
+    let p = plan.to_str().unwrap();
+    let (code, out, err) = run(&[
+        "plan", "--block", "rect", "--from", "-z", "--to", "+x", "--verify", "--out", p,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("3D replay") && out.contains("facet 3 (the goal)"),
+        "{out}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert_eq!(v["verification"]["nominal_success"], true);
+    assert_eq!(v["verification"]["samples"], 32);
+    let (code, out, _) = run(&["verify", p, "--samples", "4"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("all 36 draws"), "{out}");
+    let (code, out, _) = run(&["verify", "--report", p, p]);
+    assert_eq!(code, 0);
+    assert!(out.contains("2 plans; per-sample agreement"), "{out}");
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"format\": \"pivot-plan/1\"").unwrap();
+    let (code, _, err) = run(&["verify", bad.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("bad.json"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
