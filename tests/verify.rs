@@ -247,3 +247,41 @@ fn halving_the_step_changes_no_outcome() {
     };
     assert_eq!(outcome(&a), outcome(&c));
 }
+
+/// Held plumb (the axis straight above the COM) a block stays still; and a part that is not
+/// convex (an L-shaped prism, its collider a convex decomposition) hangs plumb like any other:
+/// the COM straight below the axis after a critically damped swing (1e-4 rad).
+#[test]
+fn held_plumb_nothing_turns_and_a_non_convex_part_hangs_plumb() {
+    let block = box_block();
+    let (h, p) = held(&block, 0.02, 0.0);
+    let hand = move |_t: Real| p;
+    let r = replay(&h, &hand, 1.0, &params(2e-4), &ReplaySettings::default());
+    let worst = r.turn.iter().map(|s| s.1.abs()).fold(0.0, Real::max);
+    assert!(worst < 1e-6, "{worst}");
+    // An L profile (60 x 40 mm, 20 mm thick legs), 30 mm long along y.
+    let profile = [
+        [0.0, 0.0],
+        [0.06, 0.0],
+        [0.06, 0.02],
+        [0.02, 0.02],
+        [0.02, 0.04],
+        [0.0, 0.04],
+    ];
+    let mesh = pivot::core::shapes::prism_mesh(&profile, 0.03);
+    let l_block = Block::from_mesh("L", &mesh, &Default::default()).unwrap();
+    let (h, p) = held(&l_block, 0.015, 0.2);
+    let m = l_block.mass.mass;
+    let ia = l_block.mass.inertia[(1, 1)] + m * 0.015 * 0.015;
+    let critical = 2.0 * (m * G * 0.015 * ia).sqrt();
+    let hand = move |_t: Real| p;
+    let r = replay(
+        &h,
+        &hand,
+        3.0,
+        &params(critical),
+        &ReplaySettings::default(),
+    );
+    let last = r.turn.last().unwrap().1;
+    assert!((last + 0.2).abs() < 1e-4, "{last}");
+}
