@@ -47,6 +47,26 @@ fn plan_with(
     (b, s, p)
 }
 
+/// The action context plan `p` ran in, with the given model parameters and action options.
+fn context<'a>(
+    p: &'a PivotPlan,
+    b: &'a Block,
+    s: &'a Stability,
+    hardware: (&'a Robot, &'a Gripper),
+    dynamics: &'a pivot::core::dynamics::DynamicsParams,
+    options: &'a pivot::core::action::ActionOptions,
+) -> pivot::core::action::ActionContext<'a> {
+    pivot::core::action::ActionContext {
+        setup: &p.setup,
+        block: b,
+        stability: s,
+        robot: hardware.0,
+        gripper: hardware.1,
+        dynamics,
+        options,
+    }
+}
+
 #[test]
 fn quasi_static_pivots_land_on_the_goal_robustly() {
     for (name, to) in [
@@ -653,7 +673,7 @@ fn hooks_report_progress_and_cancel() {
 /// Before, every sample landed in the nominal direction.
 #[test]
 fn a_com_shift_turns_the_landing_by_the_closed_form_angle() {
-    use pivot::core::action::{simulate, ActionContext, PathParams, Perturbation};
+    use pivot::core::action::{simulate, PathParams, Perturbation};
     use pivot::core::math::rotate2;
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
@@ -661,15 +681,14 @@ fn a_com_shift_turns_the_landing_by_the_closed_form_angle() {
         coulomb: 0.0,
         ..p.options.dynamics.clone()
     };
-    let ctx = ActionContext {
-        setup: &p.setup,
-        block: &b,
-        stability: &s,
-        robot: &robot,
-        gripper: &gripper,
-        dynamics: &frictionless,
-        options: &p.options.action,
-    };
+    let ctx = context(
+        &p,
+        &b,
+        &s,
+        (&robot, &gripper),
+        &frictionless,
+        &p.options.action,
+    );
     let slow = PathParams::straight_lift(3, 0.1, 0.01);
     let nominal = simulate(&ctx, &slow, &Perturbation::default()).unwrap();
     let a = rotate2(p.setup.phi0, [0.0, -p.setup.body.arm]);
@@ -791,7 +810,7 @@ fn the_rotation_check_covers_the_simulated_turn() {
 /// sample's draw and outcome; replaying a recorded draw gives the recorded outcome.
 #[test]
 fn plan_files_record_the_error_model_and_every_draw() {
-    use pivot::core::action::{simulate, ActionContext};
+    use pivot::core::action::simulate;
     use pivot::core::plan::ErrorModel;
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
@@ -817,15 +836,7 @@ fn plan_files_record_the_error_model_and_every_draw() {
         let dynamics = e.dynamics(&p.options.dynamics);
         let mut action = p.options.action.clone();
         action.law = e.law;
-        let ctx = ActionContext {
-            setup: &p.setup,
-            block: &b,
-            stability: &s,
-            robot: &robot,
-            gripper: &gripper,
-            dynamics: &dynamics,
-            options: &action,
-        };
+        let ctx = context(&p, &b, &s, (&robot, &gripper), &dynamics, &action);
         let run = simulate(&ctx, &p.path, &e.perturbation).unwrap();
         assert_eq!(Some(run.outcome.facet), o.facet);
         assert!((run.outcome.angle_margin - o.angle_margin).abs() < 1e-12);
@@ -916,18 +927,17 @@ fn routes_go_around_a_fragile_direct_plan() {
 /// lower does not get a set-down of its own.
 #[test]
 fn samples_replay_the_plans_commanded_set_down() {
-    use pivot::core::action::{simulate, ActionContext, Perturbation};
+    use pivot::core::action::{simulate, Perturbation};
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
-    let ctx = ActionContext {
-        setup: &p.setup,
-        block: &b,
-        stability: &s,
-        robot: &robot,
-        gripper: &gripper,
-        dynamics: &p.options.dynamics,
-        options: &p.options.action,
-    };
+    let ctx = context(
+        &p,
+        &b,
+        &s,
+        (&robot, &gripper),
+        &p.options.dynamics,
+        &p.options.action,
+    );
     assert_eq!(p.path.set_down, Some(p.run.set_down_height));
     let e = Perturbation {
         com_shift: [0.002, -0.002],

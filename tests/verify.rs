@@ -176,16 +176,16 @@ fn a_hand_that_rams_the_block_into_the_table_is_flagged() {
     );
 }
 
-/// A quasi-static 90-degree pivot (the rect's largest face to its smaller side), through its
-/// plan file: the nominal 3D replay lands on the goal, the turn while held stays within 3
-/// degrees of the planar model's, and the grasp force is the block's weight at least.
-#[test]
-fn a_planned_quasi_static_pivot_lands_in_3d() {
+/// The rect's quasi-static 90 (largest face to its smaller side), planned, as a plan file.
+fn rect_90_file() -> (
+    Block,
+    pivot::io::plan::PlanFile,
+    Vec<pivot::core::ids::FacetId>,
+) {
     use pivot::core::gripper::Gripper;
     use pivot::core::plan::{plan_pivot, PlanOptions};
     use pivot::core::robot::Robot;
     use pivot::core::stable::Stability;
-    use pivot::io::plan::PlanFile;
     let b = pivot::io::blocks::BlockFile::builtin("rect")
         .unwrap()
         .build(&Default::default())
@@ -197,7 +197,17 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
     );
     let (gr, r) = (Gripper::default(), Robot::default());
     let p = plan_pivot(&b, &s, &gr, &r, f, g, &PlanOptions::default()).unwrap();
-    let file = PlanFile::from_plan(&p, &b, &gr, &r);
+    let file = pivot::io::plan::PlanFile::from_plan(&p, &b, &gr, &r);
+    (b, file, vec![f, g])
+}
+
+/// A quasi-static 90-degree pivot (the rect's largest face to its smaller side), through its
+/// plan file: the nominal 3D replay lands on the goal, the turn while held stays within 3
+/// degrees of the planar model's, and the grasp force is the block's weight at least.
+#[test]
+fn a_planned_quasi_static_pivot_lands_in_3d() {
+    let (b, file, facets) = rect_90_file();
+    let g = facets[1];
     let v = pivot::io::verify::verify_file(&file, &b, &ReplaySettings::default(), 0).unwrap();
     assert!(v.nominal.success, "{:?}", v.nominal);
     assert_eq!(v.nominal.replay.facet, g);
@@ -207,7 +217,7 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
         v.max_turn_difference
     );
     assert!(v.nominal.replay.peak_joint_force > b.mass.mass * G);
-    assert_eq!(v.samples.len(), p.robust.outcomes.len());
+    assert_eq!(v.samples.len(), file.robust.outcomes.len());
 }
 
 /// The settings are converged: halving the physics step changes no outcome of the rect's
@@ -215,23 +225,7 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
 /// verdict).
 #[test]
 fn halving_the_step_changes_no_outcome() {
-    use pivot::core::gripper::Gripper;
-    use pivot::core::plan::{plan_pivot, PlanOptions};
-    use pivot::core::robot::Robot;
-    use pivot::core::stable::Stability;
-    use pivot::io::plan::PlanFile;
-    let b = pivot::io::blocks::BlockFile::builtin("rect")
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let s = Stability::new(&b);
-    let (f, g) = (
-        b.facet_nearest_normal(&-Vector3::z()),
-        b.facet_nearest_normal(&Vector3::x()),
-    );
-    let (gr, r) = (Gripper::default(), Robot::default());
-    let p = plan_pivot(&b, &s, &gr, &r, f, g, &PlanOptions::default()).unwrap();
-    let file = PlanFile::from_plan(&p, &b, &gr, &r);
+    let (b, file, _) = rect_90_file();
     let coarse = ReplaySettings::default();
     let fine = ReplaySettings {
         dt: 0.5 * coarse.dt,

@@ -402,14 +402,15 @@ pub fn simulate(
     samples.extend(second.samples.iter().copied());
     let jammed = first.jammed || second.jammed;
     let at_release = second.last;
-    let impact_energy: Real = first
-        .events
-        .iter()
-        .chain(if first.jammed {
+    // The dynamics' events while held: the set-down's only when the pivot did not jam.
+    let held_events = || {
+        first.events.iter().chain(if first.jammed {
             [].iter()
         } else {
             second.events.iter()
         })
+    };
+    let impact_energy: Real = held_events()
         .map(|e| match e.kind {
             EventKind::Impact {
                 energy_lost,
@@ -419,14 +420,7 @@ pub fn simulate(
             _ => 0.0,
         })
         .fold(0.0, |a, b| a + b);
-    let events: Vec<ActionEvent> = first
-        .events
-        .iter()
-        .chain(if first.jammed {
-            [].iter()
-        } else {
-            second.events.iter()
-        })
+    let events: Vec<ActionEvent> = held_events()
         .map(|e| ActionEvent {
             t: e.t,
             name: format!("{:?}", e.kind),
