@@ -279,3 +279,12 @@ fn held_plumb_nothing_turns_and_a_non_convex_part_hangs_plumb() {
     let last = r.turn.last().unwrap().1;
     assert!((last + 0.2).abs() < 1e-4, "{last}");
 }
+
+/// A plan file whose path is cut short is refused with the reason, not a panic.
+#[test]
+fn a_plan_without_its_path_is_refused() {
+    let (b, mut file, _) = rect_90_file();
+    file.waypoints.truncate(1);
+    let e = pivot::io::verify::verify_file(&file, &b, &ReplaySettings::default(), 0).unwrap_err();
+    assert!(e.to_string().contains("1 waypoints"), "{e}");
+}

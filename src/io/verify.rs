@@ -208,6 +208,9 @@ pub fn verify_file(
     settings: &ReplaySettings,
     extra: usize,
 ) -> Result<Verification, VerifyError> {
+    if file.waypoints.len() < 3 {
+        return Err(VerifyError::Waypoints(file.waypoints.len()));
+    }
     let plane = Plane::new(file);
     let nominal = replay_draw(file, block, &plane, None, settings)?;
     let recorded: Vec<ErrorSample> = file
