@@ -104,10 +104,18 @@ fn a_held_block_decays_with_its_damping_and_hangs_plumb() {
         ((a2 - expected) / expected).abs() < 0.03,
         "{a2} vs {expected}"
     );
-    // Critically damped (b = 2 sqrt(m g l I)): it comes to hang plumb, a turn of -0.1 from the
-    // start's tilt of 0.1.
+    // Critically damped: it comes to hang plumb, a turn of -0.1 from the start's tilt of 0.1.
+    let last = hang_critically_damped(&block, l, 0.1);
+    assert!((last + 0.1).abs() < 1e-4, "{last}");
+}
+
+/// Held `l` above its COM, tilted by `tilt`, critically damped (`b = 2 sqrt(m g l I_axis)`):
+/// the turn after 3 s.
+fn hang_critically_damped(block: &Block, l: Real, tilt: Real) -> Real {
+    let m = block.mass.mass;
+    let ia = block.mass.inertia[(1, 1)] + m * l * l;
     let critical = 2.0 * (m * G * l * ia).sqrt();
-    let (h, p) = held(&block, l, 0.1);
+    let (h, p) = held(block, l, tilt);
     let hand = move |_t: Real| p;
     let r = replay(
         &h,
@@ -116,8 +124,7 @@ fn a_held_block_decays_with_its_damping_and_hangs_plumb() {
         &params(critical),
         &ReplaySettings::default(),
     );
-    let last = r.turn.last().unwrap().1;
-    assert!((last + 0.1).abs() < 1e-4, "{last}");
+    r.turn.last().unwrap().1
 }
 
 /// The same input gives the same result, bit for bit.
@@ -264,19 +271,7 @@ fn held_plumb_nothing_turns_and_a_non_convex_part_hangs_plumb() {
     ];
     let mesh = pivot::core::shapes::prism_mesh(&profile, 0.03);
     let l_block = Block::from_mesh("L", &mesh, &Default::default()).unwrap();
-    let (h, p) = held(&l_block, 0.015, 0.2);
-    let m = l_block.mass.mass;
-    let ia = l_block.mass.inertia[(1, 1)] + m * 0.015 * 0.015;
-    let critical = 2.0 * (m * G * 0.015 * ia).sqrt();
-    let hand = move |_t: Real| p;
-    let r = replay(
-        &h,
-        &hand,
-        3.0,
-        &params(critical),
-        &ReplaySettings::default(),
-    );
-    let last = r.turn.last().unwrap().1;
+    let last = hang_critically_damped(&l_block, 0.015, 0.2);
     assert!((last + 0.2).abs() < 1e-4, "{last}");
 }
 
