@@ -729,19 +729,36 @@ mod tests {
     use super::*;
     use crate::core::trajectory::Kinematics;
 
-    /// An arm moving sideways at a constant speed (no acceleration).
-    struct Drag(Real);
+    /// An arm from (0, 5 cm) at velocity `v` and constant acceleration `a` (m/s, m/s^2).
+    struct Steady {
+        v: P2,
+        a: P2,
+    }
 
-    impl ArmMotion for Drag {
+    impl ArmMotion for Steady {
         fn at(&self, t: Real) -> Kinematics {
+            let (v, a) = (self.v, self.a);
             Kinematics {
-                p: [self.0 * t, 0.05],
-                v: [self.0, 0.0],
-                a: [0.0, 0.0],
+                p: [
+                    v[0] * t + 0.5 * a[0] * t * t,
+                    0.05 + v[1] * t + 0.5 * a[1] * t * t,
+                ],
+                v: [v[0] + a[0] * t, v[1] + a[1] * t],
+                a,
             }
         }
         fn breakpoints(&self) -> Vec<Real> {
             Vec::new()
+        }
+    }
+
+    /// The 60 x 60 mm block the tests below hold 20 mm above its COM.
+    fn test_body() -> PlanarBody {
+        PlanarBody {
+            mass: 0.07,
+            inertia: 3e-5,
+            arm: 0.02,
+            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
         }
     }
 
@@ -751,18 +768,16 @@ mod tests {
     /// against the slip.
     #[test]
     fn the_grip_carries_the_table_friction_of_a_sliding_contact() {
-        let body = PlanarBody {
-            mass: 0.07,
-            inertia: 3e-5,
-            arm: 0.02,
-            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
-        };
+        let body = test_body();
         let params = DynamicsParams {
             table_friction: Some(0.5),
             ..DynamicsParams::default()
         };
         let sim = Simulator::new(&body, &params);
-        let arm = Drag(0.2);
+        let arm = Steady {
+            v: [0.2, 0.0],
+            a: [0.0, 0.0],
+        };
         let k = arm.at(0.0);
         // A corner that presses on the table (turned either way, either lower corner).
         let (s, acc, n) = [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)]
@@ -797,22 +812,6 @@ mod tests {
         assert!(2.0 * demand - without[0].hypot(without[1]) > 1e-3);
     }
 
-    /// An arm that starts lifting from rest at a constant acceleration.
-    struct Lift(Real);
-
-    impl ArmMotion for Lift {
-        fn at(&self, t: Real) -> Kinematics {
-            Kinematics {
-                p: [0.0, 0.05 + 0.5 * self.0 * t * t],
-                v: [0.0, self.0 * t],
-                a: [0.0, self.0],
-            }
-        }
-        fn breakpoints(&self) -> Vec<Real> {
-            Vec::new()
-        }
-    }
-
     /// At rest on a corner while the arm starts to lift, the block is made to turn in the
     /// fingers (the contact fixes its acceleration), and the tips' Coulomb torque resists that
     /// turn from its onset: the normal force is `(M phi'' - f + tau_c sign(phi'')) / (r_x + sigma
@@ -820,19 +819,17 @@ mod tests {
     /// disagreed about lift-off and the block chattered on the table.
     #[test]
     fn coulomb_torque_resists_the_turn_a_contact_imposes_from_rest() {
-        let body = PlanarBody {
-            mass: 0.07,
-            inertia: 3e-5,
-            arm: 0.02,
-            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
-        };
+        let body = test_body();
         let params = DynamicsParams {
             coulomb: 2e-3,
             table_friction: None,
             ..DynamicsParams::default()
         };
         let sim = Simulator::new(&body, &params);
-        let arm = Lift(2.0);
+        let arm = Steady {
+            v: [0.0, 0.0],
+            a: [0.0, 2.0],
+        };
         let k = arm.at(0.0);
         for (phi, v) in [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)] {
             let Some((acc, n)) = sim.contact_accel(phi, 0.0, v, &k) else {
