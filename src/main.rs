@@ -19,6 +19,8 @@ use pivot::io::document::{self, BlockRequest, BlockSource};
 use pivot::io::mesh::Unit;
 use pivot::io::text;
 
+mod cli_export;
+
 /// `--unit` on the command line.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, Default)]
 enum UnitArg {
@@ -63,6 +65,13 @@ enum Command {
     /// Replay a plan in 3D rigid-body physics (rapier3d): nominally and under the plan's own
     /// recorded model-error draws, beside the planar prediction.
     Verify(VerifyArgs),
+    /// Approve a plan for export (who, when, a hash of its content), or revoke the approval.
+    Approve(cli_export::ApproveArgs),
+    /// Write approved plans as ABB RAPID modules for the IRB 140 on an IRC5 controller.
+    Export(cli_export::ExportArgs),
+    /// Rebuild a plan from a RAPID module it was exported as (or an edited copy), with the
+    /// original plan's grasp, part and models: the planner's prediction of the program.
+    ImportRapid(cli_export::ImportArgs),
     /// Render the scene and/or the capture-region sphere to a PNG, without a window (Mesa's
     /// software adapter where there is no GPU).
     #[cfg(feature = "render")]
@@ -305,6 +314,9 @@ fn main() -> ExitCode {
         Command::Plan(a) => plan(&a),
         Command::Table(a) => table(&a),
         Command::Verify(a) => verify(&a),
+        Command::Approve(a) => cli_export::approve(&a).and_then(|t| emit(&t)),
+        Command::Export(a) => cli_export::export(&a).and_then(|t| emit(&t)),
+        Command::ImportRapid(a) => cli_export::import_rapid(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
         Command::Render(a) => render(&a),
         #[cfg(feature = "render")]
@@ -409,7 +421,7 @@ fn verify_into(
         out.push_str(line);
         out.push('\n');
     }
-    file.verification = Some(pivot::io::plan::VerificationRecord::from(&v));
+    file.record_verification(&v);
     Ok(())
 }
 
@@ -438,7 +450,7 @@ fn verify(args: &VerifyArgs) -> Result<()> {
         emit(&text::format_verification(&doc.file, &v))?;
     }
     if args.record {
-        doc.file.verification = Some(pivot::io::plan::VerificationRecord::from(&v));
+        doc.file.record_verification(&v);
         doc.file.save(path)?;
     }
     Ok(())

@@ -62,6 +62,14 @@ pub struct Gripper {
     pub closing_speed_max: Real,
     /// Gripper mass (kg). Robotiq 2F-85: about 0.9 kg.
     pub mass: Real,
+    /// Distance from the arm's flange to the TCP, the midpoint between the fingertip centres,
+    /// along the flange's z axis (m). Default 0.150: the 2F-85's closed-finger length from its
+    /// base (`hardware.md`), coupling and acorn nuts taken as flush; measure your own.
+    pub tcp_offset: Real,
+    /// Centre of gravity of the gripper in the flange frame (m), for RAPID's `tooldata`.
+    /// Default (0, 0, 0.055): on the tool axis a little above the middle of the 2F-85's body
+    /// (an estimate; Robotiq gives 76 mm for the 2F-85 with its FT 300 sensor).
+    pub cog: [Real; 3],
 }
 
 impl Default for Gripper {
@@ -85,6 +93,8 @@ impl Default for Gripper {
             closing_speed_min: 0.020,
             closing_speed_max: 0.150,
             mass: 0.9,
+            tcp_offset: 0.150,
+            cog: [0.0, 0.0, 0.055],
         }
     }
 }
@@ -207,7 +217,7 @@ impl Gripper {
 
     /// Checks every dimension.
     pub fn validate(&self) -> Result<(), GripperError> {
-        let positive: [(&'static str, Real); 14] = [
+        let positive: [(&'static str, Real); 15] = [
             ("stroke", self.stroke),
             ("tip_radius", self.tip_radius),
             ("finger_width", self.finger_width),
@@ -222,6 +232,7 @@ impl Gripper {
             ("full_cycle_time", self.full_cycle_time),
             ("closing_speed_min", self.closing_speed_min),
             ("closing_speed_max", self.closing_speed_max),
+            ("tcp_offset", self.tcp_offset),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -242,6 +253,15 @@ impl Gripper {
                     name,
                     value,
                     why: "must be a finite number >= 0",
+                });
+            }
+        }
+        for (i, &c) in self.cog.iter().enumerate() {
+            if !(c.is_finite() && c.abs() <= 1.0) {
+                return Err(GripperError {
+                    name: ["cog[0]", "cog[1]", "cog[2]"][i],
+                    value: c,
+                    why: "must be a finite offset from the flange within 1 m",
                 });
             }
         }

@@ -9,6 +9,7 @@ pub mod grasp;
 pub mod gripper;
 pub mod hooks;
 pub mod ids;
+pub mod kinematics;
 pub mod math;
 pub mod optimize;
 pub mod plan;
@@ -31,3 +32,5 @@ pub type Vector3 = nalgebra::Vector3<Real>;
 pub type Matrix3 = nalgebra::Matrix3<Real>;
 /// A rigid transform (object frame to world frame).
 pub type Isometry3 = nalgebra::Isometry3<Real>;
+/// A unit quaternion (rotations).
+pub type UnitQuaternion = nalgebra::UnitQuaternion<Real>;

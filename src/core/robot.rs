@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::kinematics::ArmGeometry;
 use super::Real;
 
 /// Limits of the arm that the time law respects (SI units).
@@ -21,6 +22,9 @@ pub struct Robot {
     pub payload: Real,
     /// Wrist axis 4-5 speed (rad/s). IRB 140: 360 deg/s.
     pub wrist_speed: Real,
+    /// Link lengths, axis ranges and axis speeds for the inverse kinematics of the RAPID
+    /// export. Old files: the IRB 140's.
+    pub arm: ArmGeometry,
 }
 
 impl Default for Robot {
@@ -32,6 +36,7 @@ impl Default for Robot {
             reach: 0.81,
             payload: 6.0,
             wrist_speed: 360f64.to_radians(),
+            arm: ArmGeometry::default(),
         }
     }
 }

@@ -2,10 +2,12 @@
 //! grippers, plans) for the CLI and the app, built-in block files, mesh import (STL, OBJ) and
 //! STL export, the analysis report (JSON), plan files (JSON) and the CLI's text reports.
 
+pub mod approval;
 pub mod blocks;
 pub mod document;
 pub mod mesh;
 pub mod plan;
+pub mod rapid;
 pub mod report;
 pub mod text;
 pub mod verify;

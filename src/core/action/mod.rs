@@ -30,7 +30,7 @@ mod setup;
 
 pub use landing::angle_diff;
 use landing::{fall, Landing};
-pub use setup::PivotSetup;
+pub use setup::{GraspLine, PivotSetup};
 
 /// Errors setting up or running an action.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -246,6 +246,11 @@ pub struct PathParams {
     /// would, whatever its block does.
     #[serde(default)]
     pub set_down: Option<Real>,
+    /// Fly-by zone radius at each interior waypoint (m, one per waypoint between segments;
+    /// 0 = `fine`). `None`: the action options' `zone` everywhere (how the planner runs); a
+    /// program read back from RAPID gives its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub zones: Option<Vec<Real>>,
 }
 
 impl PathParams {
@@ -259,6 +264,7 @@ impl PathParams {
                 .collect(),
             speeds: vec![speed; k],
             set_down: None,
+            zones: None,
         }
     }
 
@@ -340,7 +346,10 @@ pub fn simulate(
     u0[0] += error.grasp_shift[0];
     u0[1] += error.grasp_shift[1];
     let accel = robot.max_tcp_accel * options.accel_fraction * (1.0 + error.accel_scale);
-    let zones = vec![options.zone; path.speeds.len().saturating_sub(1)];
+    let zones = path
+        .zones
+        .clone()
+        .unwrap_or_else(|| vec![options.zone; path.speeds.len().saturating_sub(1)]);
     let pivot = Executed::with_zones(
         &path.points(&u0),
         &path.speeds,

@@ -3,6 +3,27 @@
 
 use super::*;
 
+/// A grasp given by its line: what [`PivotSetup::from_contacts`] needs.
+#[derive(Debug, Clone, Copy)]
+pub struct GraspLine {
+    /// The start rest pose (object to world).
+    pub rest: Isometry3,
+    /// Start stable facet.
+    pub start: FacetId,
+    /// Goal stable facet.
+    pub goal: FacetId,
+    /// The strategy.
+    pub strategy: Strategy,
+    /// A point of the grasp line (object frame).
+    pub line_point: Point3,
+    /// Finger contacts (object frame), finger 1 first.
+    pub contacts: [Point3; 2],
+    /// The grasp axis (object frame, unit, from finger 1 to finger 2).
+    pub axis: Vector3,
+    /// The down direction (object frame) the plan aims for (sets the cost's target angle).
+    pub target_down: Vector3,
+}
+
 /// The grasp seen in the rotation plane, with the frames that map it back to 3D.
 #[derive(Debug, Clone)]
 pub struct PivotSetup {
@@ -110,13 +131,45 @@ impl PivotSetup {
             .pose_by_facet(start)
             .map(|p| p.rest)
             .ok_or(ActionError::NotStable(start))?;
-        let n = g.axis;
+        let target_down = match report.strategy {
+            Strategy::ViaIntermediate { .. } => block.facets[goal].normal,
+            _ => g.hanging_direction,
+        };
+        Ok(PivotSetup::from_contacts(
+            block,
+            &GraspLine {
+                rest,
+                start,
+                goal,
+                strategy: report.strategy,
+                line_point: g.line_point,
+                contacts: [g.p1, g.p2],
+                axis: g.axis,
+                target_down,
+            },
+            gripper,
+        ))
+    }
+
+    /// Builds the planar model of a grasp given by its line and contacts (a plan file's
+    /// recorded grasp).
+    pub fn from_contacts(block: &Block, line: &GraspLine, gripper: &Gripper) -> PivotSetup {
+        let GraspLine {
+            rest,
+            start,
+            goal,
+            strategy,
+            line_point,
+            contacts,
+            axis: n,
+            target_down,
+        } = *line;
         let w = rest.rotation * n;
         let e_x = Vector3::z().cross(&w).normalize();
         let plane = |v: &Vector3| -> P2 { [v.dot(&e_x), v.z] };
-        let q_world = rest * g.line_point;
+        let q_world = rest * line_point;
         let u0 = plane(&q_world.coords);
-        let com_rel = rest.rotation * (block.com() - g.line_point);
+        let com_rel = rest.rotation * (block.com() - line_point);
         let c = plane(&com_rel);
         let l = c[0].hypot(c[1]);
         let phi0 = c[0].atan2(-c[1]);
@@ -125,19 +178,15 @@ impl PivotSetup {
             .hull
             .vertices
             .iter()
-            .map(|v| rotate2(-phi0, plane(&(rest.rotation * (v - g.line_point)))))
+            .map(|v| rotate2(-phi0, plane(&(rest.rotation * (v - line_point)))))
             .collect();
         let outline = convex_hull_2d(&projected, 1e-9 * block.size);
         let inertia = (n.transpose() * block.mass.inertia * n)[(0, 0)];
         let ns = block.facets[start].normal;
-        let target_down = match report.strategy {
-            Strategy::ViaIntermediate { .. } => block.facets[goal].normal,
-            _ => g.hanging_direction,
-        };
         // Down direction at phi is Rot(n, -(phi - phi0)) n_s: solve for the target.
         let beta = -(n.dot(&ns.cross(&target_down))).atan2(ns.dot(&target_down));
         let phi_target = phi0 + beta;
-        Ok(PivotSetup {
+        PivotSetup {
             body: PlanarBody {
                 mass: block.mass.mass,
                 inertia,
@@ -152,13 +201,13 @@ impl PivotSetup {
             e_x,
             rest,
             start_normal: ns,
-            line_point: g.line_point,
-            contacts: [g.p1, g.p2],
+            line_point,
+            contacts,
             goal,
             start,
-            strategy: report.strategy,
+            strategy,
             finger_drop: gripper.finger_drop(),
-        })
+        }
     }
 
     /// Down direction (object frame) when the block is at angle `phi`.

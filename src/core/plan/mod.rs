@@ -41,6 +41,7 @@ mod samples;
 pub use matrix::{
     plan_matrix, plan_matrix_pairs, plan_pivot, plan_sequence, MatrixEntry, Planner, Route,
 };
+pub use pivot::evaluate_path;
 pub use samples::{ErrorModel, ErrorSample};
 
 /// Errors planning a pivot.

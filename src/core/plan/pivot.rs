@@ -58,6 +58,7 @@ impl Problem<'_> {
                 .collect(),
             speeds: (0..self.k).map(|i| x[2 * self.k + i]).collect(),
             set_down: None,
+            zones: None,
         }
     }
 
@@ -453,6 +454,7 @@ fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<PathParams>
                 offsets,
                 speeds: vec![2.0; k],
                 set_down: None,
+                zones: None,
             });
         }
     }
@@ -553,42 +555,80 @@ fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustRepor
         .par_iter()
         .map(|sample| {
             let d = sample.dynamics(&problem.options.dynamics);
-            let (success, facet, angle_margin) = match problem.simulate(
+            let run = problem.simulate(
                 path,
                 &sample.perturbation,
                 &d,
                 sample.law,
                 Stage::Robustness,
-            ) {
-                Ok(r) => (
-                    r.outcome.success && !r.jammed,
-                    Some(r.outcome.facet),
-                    r.outcome.angle_margin,
-                ),
-                Err(_) => (false, None, -std::f64::consts::PI),
-            };
-            SampleOutcome {
-                sample: sample.clone(),
-                success,
-                facet,
-                angle_margin,
-            }
+            );
+            sample_outcome(sample, run.ok().as_ref())
         })
         .collect();
-    let margins: Vec<(bool, Real)> = outcomes
-        .iter()
-        .map(|o| (o.success, o.angle_margin))
-        .collect();
-    let ok = margins.iter().filter(|m| m.0).count();
+    robust_report(outcomes)
+}
+
+/// What one model-error sample did (`None`: it could not be simulated).
+fn sample_outcome(sample: &ErrorSample, run: Option<&ActionRun>) -> SampleOutcome {
+    let (success, facet, angle_margin) = match run {
+        Some(r) => (
+            r.outcome.success && !r.jammed,
+            Some(r.outcome.facet),
+            r.outcome.angle_margin,
+        ),
+        None => (false, None, -std::f64::consts::PI),
+    };
+    SampleOutcome {
+        sample: sample.clone(),
+        success,
+        facet,
+        angle_margin,
+    }
+}
+
+/// The report over the samples' outcomes.
+fn robust_report(outcomes: Vec<SampleOutcome>) -> RobustReport {
+    let n = outcomes.len();
+    let ok = outcomes.iter().filter(|o| o.success).count();
+    let margins = || outcomes.iter().map(|o| o.angle_margin);
     RobustReport {
         samples: n,
         success_fraction: if n > 0 { ok as Real / n as Real } else { 0.0 },
-        worst_angle_margin: margins.iter().map(|m| m.1).fold(Real::INFINITY, Real::min),
+        worst_angle_margin: margins().fold(Real::INFINITY, Real::min),
         mean_angle_margin: if n > 0 {
-            margins.iter().map(|m| m.1).sum::<Real>() / n as Real
+            margins().sum::<Real>() / n as Real
         } else {
             0.0
         },
         outcomes,
     }
+}
+
+/// A given path judged as the planner judges its own: the nominal simulation in `context`, then
+/// every draw in `draws` (the path's commanded set-down replayed as the controller would).
+/// Used for programs read back from RAPID, whose path is not the optimiser's.
+pub fn evaluate_path(
+    context: &action::ActionContext<'_>,
+    path: &PathParams,
+    draws: &[ErrorSample],
+) -> Result<(ActionRun, RobustReport), action::ActionError> {
+    let run = action::simulate(context, path, &Perturbation::default())?;
+    let mut fixed = path.clone();
+    fixed.set_down = Some(run.set_down_height);
+    let outcomes = draws
+        .par_iter()
+        .map(|sample| {
+            let dynamics = sample.dynamics(context.dynamics);
+            let mut options = context.options.clone();
+            options.law = sample.law;
+            let c = action::ActionContext {
+                dynamics: &dynamics,
+                options: &options,
+                ..*context
+            };
+            let r = action::simulate(&c, &fixed, &sample.perturbation);
+            sample_outcome(sample, r.ok().as_ref())
+        })
+        .collect();
+    Ok((run, robust_report(outcomes)))
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::core::action::{ActionOptions, Outcome, Timeline};
+use crate::core::action::{ActionOptions, ActionRun, Outcome, PathParams, PivotSetup, Timeline};
 use crate::core::block::{
     Block, BlockOptions, LengthUnit, MassSpec, Mesh, DEFAULT_FACET_TOLERANCE,
 };
@@ -59,6 +59,9 @@ pub enum PlanFileError {
 /// The part (convex hull vertices and mass properties; the mesh for non-convex parts).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectSection {
+    /// The part's name (a built-in's, or the mesh file's stem). Old files: empty.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub name: String,
     /// Convex hull vertices (m).
     pub vertices: Vec<[f64; 3]>,
     /// Mass (kg).
@@ -195,8 +198,17 @@ pub struct PlanFile {
     pub pivot_time: f64,
     /// See `pivot_time`.
     pub total_time: f64,
-    /// Whether an engineer approved this plan for export.
+    /// Whether the file carries an approval record (a mirror of `approval`, for readers that
+    /// want a flag; whether the approval still holds is [`crate::io::approval::status`]).
     pub approved: bool,
+    /// Who approved the plan for export, when, and the hash of what they approved
+    /// (`pivot approve`). Absent: not approved.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub approval: Option<crate::io::approval::Approval>,
+    /// Where the plan came from when it was rebuilt from a RAPID module (`pivot import-rapid`):
+    /// its cost and optimiser report are then the original plan's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imported: Option<ImportRecord>,
     /// Every option of the action as executed (approach height and speed, approach margin,
     /// grip force, set-down clearance and speed, release opening, ...). Old files: defaults.
     #[serde(default)]
@@ -243,6 +255,21 @@ pub struct VerificationRecord {
     pub agreement: f64,
     /// Largest planar-vs-3D difference of the turn while held, nominal (rad).
     pub max_turn_difference: f64,
+    /// The content hash ([`crate::io::approval::content_hash`]) of the plan that was verified:
+    /// a later change to the plan makes the verification stale. Old files: absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_hash: Option<String>,
+}
+
+/// Where an imported plan came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ImportRecord {
+    /// The RAPID module's path as given.
+    pub module: String,
+    /// The routine read.
+    pub routine: String,
+    /// The content hash of the original plan.
+    pub original_hash: String,
 }
 
 impl From<&crate::io::verify::Verification> for VerificationRecord {
@@ -257,6 +284,7 @@ impl From<&crate::io::verify::Verification> for VerificationRecord {
             predicted_fraction: v.predicted_fraction,
             agreement: v.agreement,
             max_turn_difference: v.max_turn_difference,
+            plan_hash: None,
         }
     }
 }
@@ -322,38 +350,13 @@ impl PlanFile {
                 .mass())
             .abs()
                 <= 1e-9 * block.mass.volume;
-        // The grasp midpoint sits on the axis, offset from the line point along it.
         let g = plan.grasp.grasp.as_ref().expect("a plan has a grasp");
-        let along = (g.pg - g.line_point).dot(&setup.axis);
-        let midpoint = |u: &[f64; 2]| setup.world_point(u) + setup.world_axis * along;
-        let trajectory = plan
-            .run
-            .samples
-            .iter()
-            .map(|s| TrajectorySample {
-                t: s.t,
-                p: p3(&midpoint(&s.u)),
-            })
-            .collect();
-        let mut waypoints: Vec<[f64; 3]> = plan
-            .path
-            .points(&setup.u0)
-            .iter()
-            .map(|u| p3(&midpoint(u)))
-            .collect();
-        let sd = plan.run.set_down.at(plan.run.set_down.end_time()).p;
-        waypoints.push(p3(&midpoint(&sd)));
-        let mut segment_speeds = plan.path.speeds.clone();
-        segment_speeds.push(plan.options.action.set_down_speed);
         let q = setup.rest.rotation;
         let t = setup.rest.translation.vector;
-        // The pivot path's zones as executed (reduced where they did not fit), then the
-        // set-down's end, a stop.
-        let mut zone_radii = plan.run.pivot.zones().to_vec();
-        zone_radii.push(0.0);
         let mut file = PlanFile {
             format: PLAN_FORMAT.into(),
             object: ObjectSection {
+                name: block.name.clone(),
                 vertices: block.hull.vertices.iter().map(p3).collect(),
                 mass: m.mass,
                 com: p3(&m.com),
@@ -374,22 +377,22 @@ impl PlanFile {
                 p2: p3(&g.p2),
             },
             fingertip_damping: plan.options.dynamics.damping,
-            trajectory,
-            release_at: plan.run.release_at,
+            trajectory: Vec::new(),
+            release_at: 0.0,
             goal_face_normal: a3(&block.facets[plan.goal].normal),
             start_facet: plan.start,
             goal_facet: plan.goal,
             strategy: plan.grasp.strategy,
             grasp_axis_world: a3(&setup.world_axis),
-            waypoints,
-            segment_speeds,
-            zone_radii,
-            acceleration: robot.max_tcp_accel * plan.options.action.accel_fraction,
+            waypoints: Vec::new(),
+            segment_speeds: Vec::new(),
+            zone_radii: Vec::new(),
+            acceleration: 0.0,
             time_law: plan.options.action.law,
             predicted: Prediction {
-                phi: plan.run.samples.iter().map(|s| s.phi).collect(),
-                omega: plan.run.samples.iter().map(|s| s.omega).collect(),
-                mode: plan.run.samples.iter().map(|s| s.mode).collect(),
+                phi: Vec::new(),
+                omega: Vec::new(),
+                mode: Vec::new(),
                 outcome: plan.run.outcome.clone(),
             },
             cost: plan.cost.clone(),
@@ -399,15 +402,17 @@ impl PlanFile {
             gripper: gripper.clone(),
             robot: robot.clone(),
             events: plan.run.timeline.clone(),
-            dynamics_events: plan.run.events.clone(),
-            grip_demand: plan.run.grip_demand,
-            grip_holds: plan.run.grip_holds,
-            pivot_time: plan.run.timeline.pivot_time(),
-            total_time: plan.run.timeline.total(),
+            dynamics_events: Vec::new(),
+            grip_demand: 0.0,
+            grip_holds: false,
+            pivot_time: 0.0,
+            total_time: 0.0,
             approved: false,
+            approval: None,
+            imported: None,
             action: plan.options.action.clone(),
             error_model: plan.options.errors.clone(),
-            landing_facet: Some(plan.run.outcome.facet),
+            landing_facet: None,
             landing_pose: None,
             verdict: Some(Verdict {
                 rotation_passed: plan.rotation.passed,
@@ -419,11 +424,76 @@ impl PlanFile {
             }),
             verification: None,
         };
-        let landing = &block.facets[plan.run.outcome.facet];
-        let height = landing.offset - landing.normal.dot(&m.com.coords);
-        let rest = file.playback_on(landing.normal, height).final_pose();
-        file.landing_pose = Some(pose_section(&rest));
+        file.apply_run(
+            block,
+            setup,
+            &plan.path,
+            &plan.run,
+            &plan.options.action,
+            robot,
+        );
         file
+    }
+
+    /// Writes everything that follows from one nominal simulation of `path` (the trajectory,
+    /// the commanded waypoints, speeds and zones, the prediction, the timeline, the landing) into
+    /// the file.
+    pub fn apply_run(
+        &mut self,
+        block: &Block,
+        setup: &PivotSetup,
+        path: &PathParams,
+        run: &ActionRun,
+        action: &ActionOptions,
+        robot: &Robot,
+    ) {
+        // The grasp midpoint sits on the axis, offset from the line point along it.
+        let mid = nalgebra::center(&setup.contacts[0], &setup.contacts[1]);
+        let along = (mid - setup.line_point).dot(&setup.axis);
+        let midpoint = |u: &[f64; 2]| setup.world_point(u) + setup.world_axis * along;
+        self.trajectory = run
+            .samples
+            .iter()
+            .map(|s| TrajectorySample {
+                t: s.t,
+                p: p3(&midpoint(&s.u)),
+            })
+            .collect();
+        let mut waypoints: Vec<[f64; 3]> = path
+            .points(&setup.u0)
+            .iter()
+            .map(|u| p3(&midpoint(u)))
+            .collect();
+        let sd = run.set_down.at(run.set_down.end_time()).p;
+        waypoints.push(p3(&midpoint(&sd)));
+        self.waypoints = waypoints;
+        self.segment_speeds = path.speeds.clone();
+        self.segment_speeds.push(action.set_down_speed);
+        // The pivot path's zones as executed (reduced where they did not fit), then the
+        // set-down's end, a stop.
+        self.zone_radii = run.pivot.zones().to_vec();
+        self.zone_radii.push(0.0);
+        self.release_at = run.release_at;
+        self.acceleration = robot.max_tcp_accel * action.accel_fraction;
+        self.time_law = action.law;
+        self.predicted = Prediction {
+            phi: run.samples.iter().map(|s| s.phi).collect(),
+            omega: run.samples.iter().map(|s| s.omega).collect(),
+            mode: run.samples.iter().map(|s| s.mode).collect(),
+            outcome: run.outcome.clone(),
+        };
+        self.events = run.timeline.clone();
+        self.dynamics_events = run.events.clone();
+        self.grip_demand = run.grip_demand;
+        self.grip_holds = run.grip_holds;
+        self.pivot_time = run.timeline.pivot_time();
+        self.total_time = run.timeline.total();
+        self.action = action.clone();
+        self.landing_facet = Some(run.outcome.facet);
+        let landing = &block.facets[run.outcome.facet];
+        let height = landing.offset - landing.normal.dot(&block.mass.com.coords);
+        let rest = self.playback_on(landing.normal, height).final_pose();
+        self.landing_pose = Some(pose_section(&rest));
     }
 
     /// Rebuilds the part from the file (its mesh when recorded, else the hull vertices), with
@@ -509,6 +579,14 @@ impl PlanFile {
             finger_speed: 0.5 * self.gripper.travel_speed(),
             approach_height: self.action.approach_height,
         }
+    }
+
+    /// Records a 3D verification of this content (with its hash, so a later change to the
+    /// plan shows the verification as stale).
+    pub fn record_verification(&mut self, v: &crate::io::verify::Verification) {
+        let mut record = VerificationRecord::from(v);
+        record.plan_hash = Some(crate::io::approval::content_hash(self));
+        self.verification = Some(record);
     }
 
     /// Writes the plan atomically (temporary file, then rename).
