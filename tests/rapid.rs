@@ -299,6 +299,16 @@ fn an_edited_program_is_judged_as_edited() {
         back.release_at,
         f.release_at
     );
+    // A longer wait after closing holds the arm still: the action takes that much longer,
+    // the pivot itself is the same.
+    let text = files[0].text.replacen(
+        "WaitTime 0.57;\n    ! The pivot",
+        "WaitTime 1.57;\n    ! The pivot",
+        1,
+    );
+    let back = import(&text, "edited", f, &block, &stability, &ImportOptions::default()).unwrap();
+    assert!((back.total_time - f.total_time - 1.0).abs() < 2e-3);
+    assert!((back.release_at - f.release_at).abs() < 1e-3);
     // A predefined speed and zone work as well.
     let text = files[0]
         .text

@@ -262,7 +262,9 @@ impl ArmGeometry {
 
     /// ABB's configuration data of a solution.
     pub fn configuration(&self, q: &Joints) -> Confdata {
-        let quadrant = |a: Real| (a / std::f64::consts::FRAC_PI_2).floor() as i32;
+        // A nanoradian of slack: an axis at exactly 0 or 90 degrees (a pure translation of a
+        // tool pointing straight down) keeps one quadrant however the arithmetic rounds.
+        let quadrant = |a: Real| ((a + 1e-9) / std::f64::consts::FRAC_PI_2).floor() as i32;
         let wc = self.wrist_centre(q);
         let ahead = wc.x * q[0].cos() + wc.y * q[0].sin();
         let behind_axis1 = ahead < 0.0;

@@ -404,6 +404,21 @@ pub fn import(
     })?;
     let mut file = original.clone();
     file.apply_run(block, &setup, &path, &run, &action, robot);
+    // Waits longer than the gripper needs hold the arm still: the pivot starts later after the
+    // close, the retreat later after the open (the block does not move meanwhile).
+    let extra_close = (close_wait - close_time).max(0.0);
+    let extra_open = if o < moves.len() {
+        (open_wait - open_time).max(0.0)
+    } else {
+        0.0
+    };
+    let e = &mut file.events;
+    e.close_start -= extra_close;
+    e.approach_start -= extra_close;
+    e.open_end += extra_open;
+    e.retreat_end += extra_open;
+    file.pivot_time = e.pivot_time();
+    file.total_time = e.total();
     let rotation_passed = original.verdict.as_ref().is_none_or(|v| v.rotation_passed);
     let usable = rotation_passed
         && run.outcome.success
