@@ -306,7 +306,15 @@ fn an_edited_program_is_judged_as_edited() {
         "WaitTime 1.57;\n    ! The pivot",
         1,
     );
-    let back = import(&text, "edited", f, &block, &stability, &ImportOptions::default()).unwrap();
+    let back = import(
+        &text,
+        "edited",
+        f,
+        &block,
+        &stability,
+        &ImportOptions::default(),
+    )
+    .unwrap();
     assert!((back.total_time - f.total_time - 1.0).abs() < 2e-3);
     assert!((back.release_at - f.release_at).abs() < 1e-3);
     // A predefined speed and zone work as well.

@@ -89,9 +89,7 @@ impl VerificationState {
             VerificationState::Passed => "verified".into(),
             VerificationState::NotRun => "3D verification not run".into(),
             VerificationState::Failed(why) => format!("3D verification failed: {why}"),
-            VerificationState::Stale => {
-                "3D verification is stale: the plan changed after it was verified".into()
-            }
+            VerificationState::Stale => "3D verification is stale: the plan changed after it was verified (or the record predates content hashes); run `pivot verify --record` again".into(),
         }
     }
 }
