@@ -402,6 +402,10 @@ fn every_refusal_names_its_reason() {
         ),
         "{e}"
     );
+    // A tilted grasp axis.
+    let mut p = base.clone();
+    p.file.grasp_axis_world = [0.0, 0.8, 0.6];
+    refuse(&p, &forced(), "is not horizontal");
     // Too few waypoints.
     let mut p = base.clone();
     p.file.waypoints.truncate(2);
@@ -438,6 +442,37 @@ fn joint_speeds_and_reach_are_checked_along_lines() {
         let p = arm.forward(q);
         assert!((p.translation.vector.z - 0.45).abs() < 1e-9);
     }
+}
+
+#[test]
+fn wrist_singularities_and_flips_are_refused() {
+    let arm = pivot::core::kinematics::ArmGeometry::default();
+    // Arm tipped forward, axis 5 at 0: the wrist singular (the other solutions of this pose are
+    // outside the axis ranges).
+    let zero = reach::Pose {
+        name: "pZero".into(),
+        flange: arm.forward(&[0.0, 0.8, 0.5, 0.0, 0.0, 0.0]),
+    };
+    let e = reach::solve(&arm, std::slice::from_ref(&zero), &[]).unwrap_err();
+    assert_eq!(e.target, "pZero");
+    assert!(e.reason.contains("singular"), "{e:?}");
+    // A line over axis 1, the flange facing up: where the wrist centre crosses axis 1 the arm
+    // must turn axis 1 half a turn at once (or change its configuration).
+    let up = nalgebra::UnitQuaternion::identity();
+    let at = |x: f64| reach::Pose {
+        name: format!("p{x}"),
+        flange: nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, 0.0, 0.8), up),
+    };
+    let poses = [at(0.05), at(-0.05)];
+    let legs = [reach::Leg {
+        from: 0,
+        to: 1,
+        speed: 0.01,
+        linear: true,
+    }];
+    let e = reach::solve(&arm, &poses, &legs).unwrap_err();
+    assert_eq!(e.target, "p0.05 -> p-0.05");
+    assert!(e.reason.contains("flip"), "{e:?}");
 }
 
 #[test]

@@ -485,6 +485,13 @@ fn check_numbers(e: &ExportPlan) -> Result<(), ExportError> {
             a.approach_height
         )));
     }
+    let w = Vector3::from(f.grasp_axis_world);
+    if !(w.norm() > 0.5 && w.z.abs() < 1e-6 * w.norm()) {
+        return Err(bad(format!(
+            "the grasp axis {:?} is not horizontal: the gripper points down along a horizontal axis in a pivot",
+            f.grasp_axis_world
+        )));
+    }
     let sd = f.waypoints[n - 1];
     let last = f.waypoints[n - 2];
     if (sd[0] - last[0]).hypot(sd[1] - last[1]) > 1e-7 {
