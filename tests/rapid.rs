@@ -279,20 +279,23 @@ fn an_edited_program_is_judged_as_edited() {
     let f = &plan.file;
     let block = f.block("fixture", "fixture").unwrap();
     let stability = Stability::new(&block);
+    let read = |text: &str| {
+        import(
+            text,
+            "edited",
+            f,
+            &block,
+            &stability,
+            &ImportOptions::default(),
+        )
+        .unwrap()
+    };
     // The slow segment of the pivot made faster by hand.
     let text = files[0]
         .text
         .replace("vW3 := [20,500,5000,1000]", "vW3 := [200,500,5000,1000]");
     assert_ne!(text, files[0].text, "the fixture's slow segment moved");
-    let back = import(
-        &text,
-        "edited",
-        f,
-        &block,
-        &stability,
-        &ImportOptions::default(),
-    )
-    .unwrap();
+    let back = read(&text);
     assert!(
         back.release_at < f.release_at - 0.05,
         "{} vs {}",
@@ -306,30 +309,14 @@ fn an_edited_program_is_judged_as_edited() {
         "WaitTime 1.57;\n    ! The pivot",
         1,
     );
-    let back = import(
-        &text,
-        "edited",
-        f,
-        &block,
-        &stability,
-        &ImportOptions::default(),
-    )
-    .unwrap();
+    let back = read(&text);
     assert!((back.total_time - f.total_time - 1.0).abs() < 2e-3);
     assert!((back.release_at - f.release_at).abs() < 1e-3);
     // A predefined speed and zone work as well.
     let text = files[0]
         .text
         .replace("MoveL pW2, vW2, fine", "MoveL pW2, v100, z1");
-    let back = import(
-        &text,
-        "edited",
-        f,
-        &block,
-        &stability,
-        &ImportOptions::default(),
-    )
-    .unwrap();
+    let back = read(&text);
     assert_ne!(back.segment_speeds, f.segment_speeds);
     assert!((back.segment_speeds[1] - 0.1).abs() < 1e-12);
     assert!(back.zone_radii[2] > 0.0);

@@ -25,6 +25,28 @@ pub fn mm(x: Real) -> String {
     num(x * 1e3, 3)
 }
 
+/// A frame literal `[[x,y,z],[q1,q2,q3,q4]]`: millimetres and a unit quaternion, scalar first,
+/// 6 decimals.
+fn frame(p: &[Real; 3], q: &crate::core::UnitQuaternion) -> String {
+    format!(
+        "[[{},{},{}],[{},{},{},{}]]",
+        mm(p[0]),
+        mm(p[1]),
+        mm(p[2]),
+        num(q.w, 6),
+        num(q.i, 6),
+        num(q.j, 6),
+        num(q.k, 6)
+    )
+}
+
+/// A list literal's items without its outer brackets.
+fn inner(list: &str) -> &str {
+    list.strip_prefix('[')
+        .and_then(|l| l.strip_suffix(']'))
+        .unwrap_or(list)
+}
+
 /// Splits `text` into comment lines of at most 78 characters after `! ` (a longer word keeps
 /// its own line).
 fn comment_lines(text: &str, indent: &str) -> Vec<String> {
@@ -72,32 +94,18 @@ pub fn write_module(m: &Module) -> String {
         ));
     }
     if let Some(w) = &m.wobj {
-        let q = w.rotation;
         out.push(format!(
-            "  LOCAL PERS wobjdata {} := [FALSE,TRUE,\"\",[[{},{},{}],[{},{},{},{}]],[[0,0,0],[1,0,0,0]]];",
+            "  LOCAL PERS wobjdata {} := [FALSE,TRUE,\"\",{},[[0,0,0],[1,0,0,0]]];",
             w.name,
-            mm(w.position[0]),
-            mm(w.position[1]),
-            mm(w.position[2]),
-            num(q.w, 6),
-            num(q.i, 6),
-            num(q.j, 6),
-            num(q.k, 6),
+            frame(&w.position, &w.rotation),
         ));
     }
     for r in &m.routines {
         for t in &r.targets {
-            let q = t.rotation;
             out.push(format!(
-                "  LOCAL CONST robtarget {} := [[{},{},{}],[{},{},{},{}],[{},{},{},{}],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];",
+                "  LOCAL CONST robtarget {} := [{},[{},{},{},{}],[9E+09,9E+09,9E+09,9E+09,9E+09,9E+09]];",
                 t.name,
-                mm(t.position[0]),
-                mm(t.position[1]),
-                mm(t.position[2]),
-                num(q.w, 6),
-                num(q.i, 6),
-                num(q.j, 6),
-                num(q.k, 6),
+                inner(&frame(&t.position, &t.rotation)),
                 t.conf.cf1,
                 t.conf.cf4,
                 t.conf.cf6,
