@@ -51,6 +51,7 @@ fn bench(c: &mut Criterion) {
         sphere_camera: None,
         mode: ViewMode::Both,
         colouring: FacetColouring::ByPose,
+        gripper: Default::default(),
     };
     let full = SceneState {
         pose,

@@ -33,11 +33,13 @@
 //! - `render` (feature `render`, on by default): the wgpu renderer drawing a scene into any
 //!   texture view (a window surface or an offscreen texture), headless capture, the window.
 //! - [`table`]: the paper's Table I reproduced with our planner and baseline.
-//! - `app` (to come, `src/app/`): the egui app (state, actions, jobs, ui) on `io::document`,
-//!   `core::plan::Planner` with its hooks, `scene` and `render`.
+//! - `app` (feature `render`): the egui app (state, actions, jobs, view, ui) on
+//!   `io::document`, `core::plan::Planner` with its hooks, `scene` and `render`.
 //!
 //! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
 
+#[cfg(feature = "render")]
+pub mod app;
 pub mod core;
 pub mod io;
 #[cfg(feature = "render")]

@@ -50,7 +50,16 @@ use pivot::io::report::{analysis_report, GraspPart};
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// With no command (the app): write a screenshot of the whole window to this PNG after
+    /// --exit-after-frames frames, then exit.
+    #[cfg(feature = "render")]
+    #[arg(long, requires = "exit_after_frames")]
+    screenshot: Option<PathBuf>,
+    /// With no command (the app): close after this many frames (each one forced).
+    #[cfg(feature = "render")]
+    #[arg(long)]
+    exit_after_frames: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -76,10 +85,11 @@ enum Command {
     /// software adapter where there is no GPU).
     #[cfg(feature = "render")]
     Render(RenderArgs),
-    /// Open the 3D viewer window: orbit, hover and click a goal facet (grasp and candidates),
-    /// play a plan back (space, arrows).
+    /// Open the app (the default with no command; `view` is the same): click a goal face to
+    /// plan, scrub and play the pivot back.
     #[cfg(feature = "render")]
-    View(ViewArgs),
+    #[command(alias = "view")]
+    App(ViewArgs),
 }
 
 #[derive(Args, Debug)]
@@ -114,27 +124,24 @@ struct VerifyArgs {
 struct ViewArgs {
     #[command(flatten)]
     block: BlockArgs,
-    /// A plan file to play back.
+    /// A plan file to open and play.
     #[arg(long, conflicts_with_all = ["from", "to", "block", "mesh"])]
     plan: Option<PathBuf>,
     /// Start pose (facet id or direction).
     #[arg(long, allow_hyphen_values = true)]
     from: Option<String>,
-    /// Goal pose.
+    /// Goal pose: planned as the app opens.
     #[arg(long, allow_hyphen_values = true)]
     to: Option<String>,
-    /// Which views.
-    #[arg(long, value_enum, default_value = "both")]
-    view: ViewArg,
-    /// Window size WIDTHxHEIGHT.
-    #[arg(long, default_value = "1280x720")]
+    /// Window size WIDTHxHEIGHT (points).
+    #[arg(long, default_value = "1280x800")]
     size: String,
-    /// Close after this many frames (for scripted screenshots and smoke tests).
-    #[arg(long)]
-    frames: Option<u64>,
-    /// With --frames: write the last frame to this PNG, read back from the window's surface.
-    #[arg(long, requires = "frames")]
+    /// Write a screenshot of the whole window to this PNG after --exit-after-frames frames.
+    #[arg(long, requires = "exit_after_frames")]
     screenshot: Option<PathBuf>,
+    /// Close after this many frames (each one forced).
+    #[arg(long)]
+    exit_after_frames: Option<u64>,
 }
 
 #[cfg(feature = "render")]
@@ -310,17 +317,31 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Analyze(a) => analyze(&a),
-        Command::Plan(a) => plan(&a),
-        Command::Table(a) => table(&a),
-        Command::Verify(a) => verify(&a),
-        Command::Approve(a) => cli_export::approve(&a).and_then(|t| emit(&t)),
-        Command::Export(a) => cli_export::export(&a).and_then(|t| emit(&t)),
-        Command::ImportRapid(a) => cli_export::import_rapid(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
-        Command::Render(a) => render(&a),
+        None => {
+            // The app with every default, as `pivot app` would parse it.
+            let Some(Command::App(mut a)) = Cli::parse_from(["pivot", "app"]).command else {
+                unreachable!("`pivot app` parses as the app")
+            };
+            a.screenshot = cli.screenshot;
+            a.exit_after_frames = cli.exit_after_frames;
+            app(&a)
+        }
+        #[cfg(not(feature = "render"))]
+        None => Err(anyhow::anyhow!(
+            "this build has no app (feature `render`): give a command, e.g. `pivot analyze`"
+        )),
+        Some(Command::Analyze(a)) => analyze(&a),
+        Some(Command::Plan(a)) => plan(&a),
+        Some(Command::Table(a)) => table(&a),
+        Some(Command::Verify(a)) => verify(&a),
+        Some(Command::Approve(a)) => cli_export::approve(&a).and_then(|t| emit(&t)),
+        Some(Command::Export(a)) => cli_export::export(&a).and_then(|t| emit(&t)),
+        Some(Command::ImportRapid(a)) => cli_export::import_rapid(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
-        Command::View(a) => view(&a),
+        Some(Command::Render(a)) => render(&a),
+        #[cfg(feature = "render")]
+        Some(Command::App(a)) => app(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -689,6 +710,7 @@ fn render(args: &RenderArgs) -> Result<()> {
         sphere_camera: None,
         mode: args.view.into(),
         colouring: FacetColouring::ByPose,
+        gripper: Default::default(),
     };
     let scene = builder.scene(&state);
     let ctx = GpuContext::headless()?;
@@ -721,6 +743,7 @@ struct ViewInput {
     goal: Option<FacetId>,
     pose: PoseIndex,
     playback: Option<pivot::core::playback::Playback>,
+    plan_file: Option<PlanFile>,
 }
 
 #[cfg(feature = "render")]
@@ -744,6 +767,7 @@ fn load_view(
             start,
             goal: Some(goal),
             playback: Some(doc.playback),
+            plan_file: Some(doc.file),
         });
     }
     let block = load_block(block_args)?;
@@ -767,25 +791,40 @@ fn load_view(
         goal,
         pose,
         playback: None,
+        plan_file: None,
     })
 }
 
 #[cfg(feature = "render")]
-fn view(args: &ViewArgs) -> Result<()> {
-    use pivot::scene::SceneBuilder;
+fn app(args: &ViewArgs) -> Result<()> {
+    use pivot::app::{AppOptions, AppState, Document};
     let size = parse_size(&args.size)?;
     let input = load_view(&args.block, &args.plan, &args.from, &args.to)?;
-    let setup = pivot::render::window::ViewerSetup {
-        builder: SceneBuilder::new(&input.block, &input.stability, &input.gripper),
-        gripper: input.gripper,
-        pose: input.pose,
-        goal: input.goal,
-        playback: input.playback,
-        mode: args.view.into(),
-        size,
-        frames: args.frames,
-        screenshot: args.screenshot.clone(),
+    let source = match (&args.plan, &args.block.mesh) {
+        (Some(p), _) => format!("from {}", p.display()),
+        (None, Some(m)) => format!("mesh {}", m.display()),
+        (None, None) => "built-in".into(),
     };
-    pivot::render::window::run(setup)?;
-    Ok(())
+    let doc = Document::new(input.block, input.stability, input.gripper, source);
+    let mut state = AppState::new(doc);
+    state.pose = input.pose;
+    state.camera = state
+        .doc
+        .builder
+        .camera(pivot::scene::NamedView::Iso, state.pose);
+    match (&args.plan, input.plan_file) {
+        (Some(_), Some(file)) => state.show_file(file),
+        _ => state.pending_goal = input.goal,
+    }
+    let screenshot = args
+        .screenshot
+        .clone()
+        .zip(args.exit_after_frames)
+        .or(args.exit_after_frames.map(|n| (PathBuf::new(), n)));
+    pivot::app::run(AppOptions {
+        state,
+        size: [size[0] as f32, size[1] as f32],
+        screenshot,
+    })
+    .map_err(anyhow::Error::msg)
 }

@@ -113,13 +113,15 @@ fn a_missing_adapter_names_the_package_to_install() {
 }
 
 #[test]
-fn view_without_a_display_says_so() {
-    let (code, err) = run_env(
-        &["view", "--block", "tri", "--frames", "1"],
-        &[("DISPLAY", ""), ("WAYLAND_DISPLAY", "")],
-    );
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("display") || err.contains("DISPLAY"), "{err}");
+fn the_app_without_a_display_says_so() {
+    for args in [
+        vec!["view", "--block", "tri", "--exit-after-frames", "1"],
+        vec!["--exit-after-frames", "1"],
+    ] {
+        let (code, err) = run_env(&args, &[("DISPLAY", ""), ("WAYLAND_DISPLAY", "")]);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains("DISPLAY"), "{err}");
+    }
 }
 
 fn xvfb() -> bool {
@@ -133,66 +135,56 @@ fn xvfb() -> bool {
     have
 }
 
-/// The window and the offscreen target go through the same renderer: the window's last frame,
-/// read back from its surface, matches `pivot render` of the same view (sRGB in both).
+/// The real binary under Xvfb, as CI runs it: `pivot --screenshot PATH --exit-after-frames N`
+/// opens the app on the default block, forces N repaints, writes the whole 1280x800 window and
+/// exits 0. The 3D view is drawn (the block's colours are in the middle of the window), and when
+/// tesseract is installed (CI installs it) the main controls read as text at egui's size.
 #[test]
-fn the_window_shows_what_offscreen_capture_writes() {
+fn the_app_window_opens_draws_and_reads_under_xvfb() {
     if !xvfb() || !adapter_available() {
         return;
     }
-    let shot = tmp("window.png");
-    let off = tmp("offscreen.png");
-    let common = [
-        "--block", "rect", "--from", "-z", "--to", "+x", "--size", "640x400",
-    ];
+    let shot = tmp("app.png");
     let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1024x700x24"])
-        .arg(env!("CARGO_BIN_EXE_pivot"))
-        .arg("view")
-        .args(common)
-        .args(["--frames", "3", "--screenshot", shot.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    if err.contains("cannot be read back") {
-        // wgpu's GL backend offers no COPY_SRC on surfaces; lavapipe (CI) does.
-        eprintln!("SKIPPED (this backend cannot read a surface back): {err}");
-        return;
-    }
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    let mut args = vec!["render"];
-    args.extend(common);
-    args.extend(["--candidates", "--out", off.to_str().unwrap()]);
-    let (code, err) = run_env(&args, &[]);
-    assert_eq!(code, 0, "{err}");
-    let a = image::open(&shot).unwrap().to_rgba8();
-    let b = image::open(&off).unwrap().to_rgba8();
-    assert_eq!(a.dimensions(), b.dimensions());
-    let differ = a
-        .pixels()
-        .zip(b.pixels())
-        .filter(|(p, q)| (0..3).any(|i| p.0[i].abs_diff(q.0[i]) > 4))
-        .count();
-    assert!(
-        differ * 1000 <= (a.width() * a.height()) as usize,
-        "{differ} pixels differ between the window and offscreen capture"
-    );
-}
-
-#[test]
-fn view_opens_a_window_and_draws_frames_under_xvfb() {
-    if !xvfb() {
-        return;
-    }
-    let out = Command::new("xvfb-run")
-        .args(["-a", "-s", "-screen 0 1024x700x24"])
+        .args(["-a", "-s", "-screen 0 1280x800x24"])
         .arg(env!("CARGO_BIN_EXE_pivot"))
         .args([
-            "view", "--block", "rect", "--from", "-z", "--to", "+x", "--size", "800x500",
-            "--frames", "3",
+            "--screenshot",
+            shot.to_str().unwrap(),
+            "--exit-after-frames",
+            "3",
         ])
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
+    let img = image::open(&shot).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (1280, 800));
+    // The rect's top face (pose colour of facet 5, yellow) in the 3D view.
+    let yellowish = img
+        .pixels()
+        .filter(|p| p.0[0] > 200 && p.0[1] > 170 && p.0[2] < 110)
+        .count();
+    assert!(
+        yellowish > 5000,
+        "{yellowish} yellow pixels: the 3D view is not drawn"
+    );
+    let ocr = Command::new("tesseract").arg(&shot).arg("-").output();
+    match ocr {
+        Ok(o) if o.status.success() => {
+            let text = String::from_utf8_lossy(&o.stdout);
+            for word in ["Plan", "Play", "Part", "poses", "Timeline"] {
+                assert!(
+                    text.contains(word),
+                    "`{word}` not legible in the screenshot:\n{text}"
+                );
+            }
+        }
+        _ => {
+            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+                panic!("CI=true and tesseract is missing (.ci/run installs tesseract-ocr)");
+            }
+            eprintln!("SKIPPED the legibility check (no tesseract)");
+        }
+    }
 }

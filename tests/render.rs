@@ -64,6 +64,7 @@ fn state<'a>(builder: &SceneBuilder, pose: PoseIndex, mode: ViewMode) -> SceneSt
         sphere_camera: None,
         mode,
         colouring: FacetColouring::ByPose,
+        gripper: Default::default(),
     }
 }
 

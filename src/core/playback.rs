@@ -202,6 +202,19 @@ impl Playback {
         landing_pose(&td, &self.com, &self.landing_normal, self.landing_height)
     }
 
+    /// The same action moved by a rigid motion `t` of the world that keeps the table (a turn
+    /// about z and a shift along the table): a sequence's later hop played where the hop before
+    /// it left the block.
+    pub fn moved(&self, t: &Isometry3) -> Playback {
+        let mut p = self.clone();
+        p.start_pose = t * self.start_pose;
+        p.world_axis = t.rotation * self.world_axis;
+        for s in &mut p.samples {
+            s.midpoint = t * s.midpoint;
+        }
+        p
+    }
+
     /// The grasp midpoint's path while held (world), one point per sample.
     pub fn grasp_path(&self) -> Vec<Point3> {
         self.samples.iter().map(|s| s.midpoint).collect()

@@ -3,7 +3,8 @@
 //! [`Renderer::render`]. Long-lived pipelines (`pipelines`, one module per primitive: `mesh`,
 //! `lines`, `markers`) are separate from per-frame data (`frame`), which reuses its buffers, so a
 //! static scene allocates no GPU buffers after its first frame. Those modules are internal;
-//! the public face is the context, the renderer, the targets, the shaders and the window.
+//! the public face is the context, the renderer, the targets and the shaders (the app shows the
+//! scene through an egui texture, `crate::app::view`).
 
 pub mod context;
 pub(crate) mod frame;
@@ -14,7 +15,6 @@ pub(crate) mod pipelines;
 pub mod renderer;
 pub mod shaders;
 pub mod target;
-pub mod window;
 
 pub use context::{GpuContext, RenderError};
 pub use renderer::{RenderStats, Renderer};

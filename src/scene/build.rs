@@ -72,6 +72,18 @@ impl ViewMode {
     }
 }
 
+/// How the gripper is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GripperStyle {
+    /// Opaque.
+    #[default]
+    Solid,
+    /// See-through, so it does not hide the block.
+    Translucent,
+    /// Not drawn.
+    Hidden,
+}
+
 /// The per-frame state a scene shows.
 #[derive(Debug, Clone)]
 pub struct SceneState<'a> {
@@ -95,6 +107,8 @@ pub struct SceneState<'a> {
     pub mode: ViewMode,
     /// Facet colouring.
     pub colouring: FacetColouring,
+    /// How the gripper is drawn.
+    pub gripper: GripperStyle,
 }
 
 /// Long-lived geometry of one block, and the per-frame scene assembly.
@@ -438,12 +452,18 @@ impl SceneBuilder {
 
     fn gripper_instances(
         &self,
+        style: GripperStyle,
         frame: &Isometry3,
         shape: &GripperShape,
         out: &mut Vec<MeshInstance>,
     ) {
+        let alpha = match style {
+            GripperStyle::Hidden => return,
+            GripperStyle::Translucent => 80,
+            GripperStyle::Solid => 255,
+        };
         let solid = |m: Matrix4<Real>, tint: Srgba| MeshInstance {
-            tint,
+            tint: tint.with_alpha(alpha.min(tint.0[3])),
             ..MeshInstance::new(self.cube.clone(), m)
         };
         out.push(solid(
@@ -459,7 +479,7 @@ impl SceneBuilder {
         let r = shape.tip_radius;
         for tip in &shape.tips {
             out.push(MeshInstance {
-                tint: palette::TIPS,
+                tint: palette::TIPS.with_alpha(alpha.min(palette::TIPS.0[3])),
                 ..MeshInstance::new(
                     self.ball.clone(),
                     box_matrix(frame, tip, &Vector3::new(r, r, r)),
@@ -553,7 +573,7 @@ impl SceneBuilder {
                 let shape = self
                     .gripper
                     .shape(frame.finger_positions[0], frame.finger_positions[1]);
-                self.gripper_instances(&frame.gripper, &shape, &mut view.meshes);
+                self.gripper_instances(state.gripper, &frame.gripper, &shape, &mut view.meshes);
                 let path = pb.grasp_path();
                 for w in path.windows(2) {
                     view.lines.push(Line {
@@ -576,7 +596,7 @@ impl SceneBuilder {
                     let x = rest.rotation * n;
                     let frame = gripper_frame(&x, &(rest * mid));
                     let shape = self.gripper.shape((p1 - mid).dot(&n), (p2 - mid).dot(&n));
-                    self.gripper_instances(&frame, &shape, &mut view.meshes);
+                    self.gripper_instances(state.gripper, &frame, &shape, &mut view.meshes);
                 }
             }
         }
@@ -655,8 +675,37 @@ pub fn grasp_overlay(
     start: FacetId,
     goal: FacetId,
 ) -> (Vec<Candidate>, Option<[Point3; 2]>) {
+    match grasp_option(block, stability, gripper, start, goal) {
+        Some(r) => {
+            let planner = crate::core::grasp::GraspPlanner::new(
+                block,
+                stability,
+                gripper,
+                crate::core::grasp::GraspOptions::default(),
+            );
+            (
+                planner.candidates(start, goal, &r),
+                r.grasp
+                    .as_ref()
+                    .filter(|_| r.feasible)
+                    .map(|g| [g.p1, g.p2]),
+            )
+        }
+        None => (Vec::new(), None),
+    }
+}
+
+/// The grasp option a pivot shows (the analysis's best, else its most promising), whose axis
+/// the candidates lie on.
+pub fn grasp_option(
+    block: &Block,
+    stability: &Stability,
+    gripper: &Gripper,
+    start: FacetId,
+    goal: FacetId,
+) -> Option<crate::core::grasp::GraspReport> {
     if start == goal || stability.pose_by_facet(goal).is_none() {
-        return (Vec::new(), None);
+        return None;
     }
     let planner = crate::core::grasp::GraspPlanner::new(
         block,
@@ -664,15 +713,5 @@ pub fn grasp_overlay(
         gripper,
         crate::core::grasp::GraspOptions::default(),
     );
-    let analysis = planner.analyze(start, goal);
-    match analysis.shown_option() {
-        Some(r) => (
-            planner.candidates(start, goal, r),
-            r.grasp
-                .as_ref()
-                .filter(|_| r.feasible)
-                .map(|g| [g.p1, g.p2]),
-        ),
-        None => (Vec::new(), None),
-    }
+    planner.analyze(start, goal).shown_option().cloned()
 }

@@ -9,7 +9,7 @@ pub mod palette;
 pub mod pick;
 pub mod sphere;
 
-pub use build::{FacetColouring, SceneBuilder, SceneState, ViewMode};
+pub use build::{FacetColouring, GripperStyle, SceneBuilder, SceneState, ViewMode};
 pub use camera::{Camera, NamedView, Projection};
 pub use description::{
     Lighting, Line, Marker, MarkerShape, MeshGeometry, MeshInstance, MeshVertex, Scene, Table,

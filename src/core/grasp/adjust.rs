@@ -97,6 +97,27 @@ impl GraspPlanner<'_> {
         }
     }
 
+    /// A grasp option's checks with its line through `q` (object frame) as it is: no
+    /// adjustment (a candidate the user picked).
+    pub fn evaluate_line(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        option: &GraspReport,
+        q: &Point3,
+    ) -> GraspReport {
+        let fr = self.frame(start, goal, option.strategy, &option.rotation);
+        let (checks, grasp) = self.final_checks(&fr, q);
+        GraspReport {
+            feasible: checks.iter().all(|c| c.passed),
+            ideal_line_point: *q,
+            grasp,
+            checks,
+            adjustments: Vec::new(),
+            ..option.clone()
+        }
+    }
+
     /// One round: the checks in order (dimensions, slip, table, rotation); the first that fails
     /// moves the line `q` (slip toward the COM, table straight up, rotation toward the worst
     /// point), after which the capture check must still pass.

@@ -165,6 +165,11 @@ pub struct PlanOptions {
     /// long or the short axis of a 180-degree pivot.
     #[serde(skip)]
     pub axis: Option<super::Vector3>,
+    /// Plan with the grasp line through this point (object frame, e.g. a candidate the user
+    /// clicked) on the grasp option whose axis is `axis`, checked as it is, without the
+    /// planner's adjustments; it fails with the checks' reasons when infeasible.
+    #[serde(skip)]
+    pub line_point: Option<super::Point3>,
 }
 
 impl Default for PlanOptions {
@@ -191,6 +196,7 @@ impl Default for PlanOptions {
             grip_safety: 2.0,
             coulomb_from_grip: true,
             axis: None,
+            line_point: None,
         }
     }
 }

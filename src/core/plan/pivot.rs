@@ -368,6 +368,24 @@ fn choose_grasp(
             .retain(|o| o.rotation.axis.dot(&axis).abs() > 1f64.to_radians().cos());
         analysis.best = best_option_index(&analysis.options);
     }
+    if let (Some(q), Some(option)) = (options.line_point, analysis.best_option()) {
+        // The given line on that option, as it is.
+        let report = planner.evaluate_line(start, goal, option, &q);
+        if report.feasible {
+            return Ok(report);
+        }
+        let reasons: Vec<String> = report
+            .checks
+            .iter()
+            .filter(|c| c.evaluated && !c.passed)
+            .map(|c| c.detail.clone())
+            .collect();
+        return Err(PlanError::NoGrasp {
+            start,
+            goal,
+            reasons: reasons.join("; "),
+        });
+    }
     if let Some(report) = analysis.best_option() {
         return Ok(report.clone());
     }

@@ -1,0 +1,351 @@
+//! What a click, drag, key or button does to the state. The egui panels and the tests send the
+//! same actions, so what the tests drive is what a user drives.
+
+use super::jobs::{Jobs, PlanRequest};
+use super::state::{AppState, Hovered, Planning, ShownPlan};
+use crate::core::ids::FacetId;
+use crate::core::Real;
+use crate::scene::build::{grasp_option, grasp_overlay};
+use crate::scene::{GripperStyle, NamedView, ViewMode};
+
+/// One user action.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// The pointer is over this (or nothing).
+    Hover(Option<Hovered>),
+    /// A click on a facet (or its region on the sphere) or a candidate.
+    Click(Hovered),
+    /// Plan the chosen pivot again.
+    Replan,
+    /// Cancel the running plan.
+    Cancel,
+    /// Start from another stable pose.
+    SetStart(FacetId),
+    /// Play or pause.
+    TogglePlay,
+    /// Go to this time of the plan's clock (s).
+    Seek(Real),
+    /// Step by frames (1/30 s each, negative back).
+    Step(i32),
+    /// Playback speed (0.1 to 2).
+    SetSpeed(Real),
+    /// Loop or not.
+    SetLoop(bool),
+    /// Orbit the scene by a pixel drag.
+    Orbit(Real, Real),
+    /// Turn the sphere by a pixel drag.
+    TurnSphere(Real, Real),
+    /// Pan the scene by a pixel drag (pixels of a view `height` pixels high).
+    Pan(Real, Real, Real),
+    /// Zoom by a factor toward a world point (the one under the cursor) or the target.
+    Zoom(Real, Option<crate::core::Point3>),
+    /// A named view.
+    View(NamedView),
+    /// Frame the part (and the plan's path).
+    Fit,
+    /// Solid, translucent, hidden gripper.
+    CycleGripper,
+    /// Show or hide the candidates.
+    ToggleCandidates,
+    /// Scene, sphere, both.
+    CycleViews,
+    /// Show or hide the plots.
+    TogglePlots,
+    /// Show or hide the help.
+    ToggleHelp,
+    /// Dismiss the message and the error.
+    Dismiss,
+    /// Advance the playing clock by wall time (s).
+    Tick(Real),
+}
+
+/// One frame of stepping: 1/30 s.
+pub const FRAME: Real = 1.0 / 30.0;
+
+/// Applies an action.
+pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
+    match action {
+        Action::Hover(h) => state.hover = h,
+        Action::Click(Hovered::Facet(f)) => choose_goal(state, jobs, f),
+        Action::Click(Hovered::Candidate(i)) => pick_candidate(state, jobs, i),
+        Action::Replan => {
+            if let Some(g) = state.goal {
+                start_plan(state, jobs, g, None);
+            }
+        }
+        Action::Cancel => {
+            jobs.cancel();
+            if state.planning.take().is_some() {
+                state.message = Some("planning cancelled".into());
+            }
+        }
+        Action::SetStart(f) => {
+            if state.doc.stability.pose_by_facet(f).is_some() {
+                state.pose = state.doc.stability.pose_of_facet(f);
+                state.plan = None;
+                state.clock = Default::default();
+                state.candidates.clear();
+                state.grasp = None;
+                state.goal = None;
+                jobs.cancel();
+                state.planning = None;
+                state.camera = state.doc.builder.camera(NamedView::Iso, state.pose);
+            }
+        }
+        Action::TogglePlay => {
+            if let Some(p) = &state.plan {
+                if !state.clock.playing && state.clock.t >= p.duration() - 1e-9 {
+                    state.clock.t = 0.0;
+                }
+                state.clock.playing = !state.clock.playing;
+            }
+        }
+        Action::Seek(t) => {
+            if let Some(p) = &state.plan {
+                state.clock.t = t.clamp(0.0, p.duration());
+            }
+        }
+        Action::Step(n) => {
+            if let Some(p) = &state.plan {
+                state.clock.playing = false;
+                state.clock.t = (state.clock.t + Real::from(n) * FRAME).clamp(0.0, p.duration());
+            }
+        }
+        Action::SetSpeed(s) => state.clock.speed = s.clamp(0.1, 2.0),
+        Action::SetLoop(l) => state.clock.looping = l,
+        Action::Orbit(dx, dy) => state.camera.drag(dx, dy),
+        Action::TurnSphere(dx, dy) => {
+            let mut c = state.sphere_camera.unwrap_or_else(|| {
+                let s = state.scene_state();
+                state
+                    .doc
+                    .builder
+                    .scene(&s)
+                    .views
+                    .last()
+                    .map_or(state.camera, |v| v.camera)
+            });
+            c.drag_free(dx, dy);
+            state.sphere_camera = Some(c);
+        }
+        Action::Pan(dx, dy, height) => {
+            let c = &mut state.camera;
+            let eye = c.eye_direction();
+            let right = crate::core::Vector3::z().cross(&eye).normalize();
+            let up = eye.cross(&right);
+            // The view's height covers 2 d tan(fov / 2) metres at the target.
+            let metres = 2.0 * c.distance * (22.5f64.to_radians()).tan() / height.max(1.0);
+            c.target += (-right * dx + up * dy) * metres;
+        }
+        Action::Zoom(f, toward) => {
+            let f = f.clamp(0.2, 5.0);
+            let c = &mut state.camera;
+            if let Some(p) = toward {
+                // Zoom about the point under the cursor: it stays where it is on screen.
+                c.target = p + (c.target - p) * f;
+            }
+            c.zoom(f);
+        }
+        Action::View(v) => {
+            state.camera = match state.shown_hop() {
+                Some((_, h, _)) => state.doc.builder.playback_camera(v, &h.playback),
+                None => state.doc.builder.camera(v, state.pose),
+            };
+        }
+        Action::Fit => apply(state, jobs, Action::View(NamedView::Iso)),
+        Action::CycleGripper => {
+            state.gripper_style = match state.gripper_style {
+                GripperStyle::Solid => GripperStyle::Translucent,
+                GripperStyle::Translucent => GripperStyle::Hidden,
+                GripperStyle::Hidden => GripperStyle::Solid,
+            }
+        }
+        Action::ToggleCandidates => state.show_candidates = !state.show_candidates,
+        Action::CycleViews => {
+            state.mode = match state.mode {
+                ViewMode::Both => ViewMode::Scene,
+                ViewMode::Scene => ViewMode::Sphere,
+                ViewMode::Sphere => ViewMode::Both,
+            }
+        }
+        Action::TogglePlots => state.show_plots = !state.show_plots,
+        Action::ToggleHelp => state.show_help = !state.show_help,
+        Action::Dismiss => {
+            state.message = None;
+            state.error = None;
+        }
+        Action::Tick(dt) => {
+            if let (true, Some(p)) = (state.clock.playing, &state.plan) {
+                let end = p.duration();
+                state.clock.t += dt * state.clock.speed;
+                if state.clock.t >= end {
+                    if state.clock.looping {
+                        state.clock.t = 0.0;
+                    } else {
+                        state.clock.t = end;
+                        state.clock.playing = false;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// A click on facet `f`: a stable facet becomes the goal and is planned at once; a marginal one
+/// plans with a warning; an unstable one says why it cannot be a goal.
+fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
+    let stab = &state.doc.stability;
+    let start = state.start();
+    let Some(pose) = stab.pose_by_facet(f) else {
+        let into = stab.facets[f]
+            .topples_to
+            .map_or_else(String::new, |t| format!(" onto facet {t}"));
+        state.message = Some(format!(
+            "facet {f} is not a stable pose: a block set down on it topples{into}; click a stable facet"
+        ));
+        return;
+    };
+    if f == start {
+        state.message = Some(format!(
+            "facet {f} is already down: click another face to pivot onto"
+        ));
+        return;
+    }
+    state.message = pose.marginal.then(|| {
+        format!(
+            "facet {f} is a marginal pose (escape barrier {:.2} mm): a touch may tip the block off it",
+            pose.barrier * 1e3
+        )
+    });
+    state.goal = Some(f);
+    state.goal_chosen = true;
+    let (candidates, grasp) = grasp_overlay(
+        &state.doc.block,
+        &state.doc.stability,
+        &state.doc.gripper,
+        start,
+        f,
+    );
+    state.candidates = candidates;
+    state.grasp = grasp;
+    state.candidate_option = grasp_option(
+        &state.doc.block,
+        &state.doc.stability,
+        &state.doc.gripper,
+        start,
+        f,
+    );
+    start_plan(state, jobs, f, None);
+}
+
+/// A click on candidate `i`: a feasible one is planned with; an infeasible one says why.
+fn pick_candidate(state: &mut AppState, jobs: &mut Jobs, i: usize) {
+    let Some(c) = state.candidates.get(i).cloned() else {
+        return;
+    };
+    let Some(goal) = state.goal else { return };
+    if let Some(first) = c.failures.first() {
+        state.message = Some(format!(
+            "this grasp fails the {} check{}: it cannot be planned",
+            first.name(),
+            if c.failures.len() > 1 {
+                format!(
+                    " (and {})",
+                    c.failures[1..]
+                        .iter()
+                        .map(|f| f.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            } else {
+                String::new()
+            }
+        ));
+        return;
+    }
+    state.grasp = Some([c.p1, c.p2]);
+    start_plan(state, jobs, goal, Some(c.line_point));
+}
+
+fn start_plan(
+    state: &mut AppState,
+    jobs: &mut Jobs,
+    goal: FacetId,
+    line_point: Option<crate::core::Point3>,
+) {
+    let mut options = state.options.clone();
+    if let Some(q) = line_point {
+        options.axis = state.candidate_option.as_ref().map(|o| o.rotation.axis);
+        options.line_point = Some(q);
+    }
+    let request = PlanRequest {
+        block: state.doc.block.clone(),
+        stability: state.doc.stability.clone(),
+        gripper: state.doc.gripper.clone(),
+        robot: state.doc.robot.clone(),
+        options,
+        start: state.start(),
+        goal,
+    };
+    let id = jobs.plan(request);
+    state.planning = Some(Planning {
+        id,
+        pivot: (state.start(), goal),
+        simulations: 0,
+        seconds: 0.0,
+    });
+    state.plan = None;
+    state.clock = super::state::Clock {
+        speed: state.clock.speed,
+        looping: state.clock.looping,
+        ..Default::default()
+    };
+    state.error = None;
+    picked(state, line_point.is_some());
+}
+
+fn picked(state: &mut AppState, yes: bool) {
+    if yes {
+        state.message = Some("planning with the grasp you picked".into());
+    }
+}
+
+/// Takes the running job's progress and, when it has finished, its plan. Returns whether
+/// anything changed.
+pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
+    if let Some(f) = jobs.poll() {
+        let current = state.planning.as_ref().is_some_and(|p| p.id == f.id);
+        if !current {
+            return false;
+        }
+        let picked = state
+            .message
+            .as_deref()
+            .is_some_and(|m| m.starts_with("planning with the grasp"));
+        state.planning = None;
+        match f.result {
+            Ok(route) => {
+                let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                state.camera = state
+                    .doc
+                    .builder
+                    .playback_camera(NamedView::Iso, &plan.hops[0].playback);
+                state.plan = Some(plan);
+                state.clock.t = 0.0;
+            }
+            Err(e) => state.error = Some(e),
+        }
+        return true;
+    }
+    match (jobs.running(), &mut state.planning) {
+        (Some(r), Some(p)) if r.id == p.id => {
+            let changed = p.simulations != r.simulations;
+            p.simulations = r.simulations;
+            p.seconds = r.seconds;
+            // The progress line shows the time too: it changes every frame while planning.
+            let _ = changed;
+            true
+        }
+        _ => false,
+    }
+}

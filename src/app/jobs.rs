@@ -1,0 +1,188 @@
+//! Planning off the UI thread: one job at a time on a small pool that leaves a core for the UI,
+//! cancellable, superseded by a newer request (the old one is cancelled and its result
+//! dropped), reporting progress (simulations run, time taken).
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc::{channel, Receiver, TryRecvError};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::core::block::Block;
+use crate::core::gripper::Gripper;
+use crate::core::hooks::{Hooks, Progress};
+use crate::core::ids::FacetId;
+use crate::core::plan::{PlanOptions, Planner, Route};
+use crate::core::robot::Robot;
+use crate::core::stable::Stability;
+
+/// What to plan.
+#[derive(Debug, Clone)]
+pub struct PlanRequest {
+    /// The part.
+    pub block: Arc<Block>,
+    /// Its poses.
+    pub stability: Arc<Stability>,
+    /// The gripper.
+    pub gripper: Gripper,
+    /// The arm.
+    pub robot: Robot,
+    /// Planner options (a given grasp line included).
+    pub options: PlanOptions,
+    /// Start facet.
+    pub start: FacetId,
+    /// Goal facet.
+    pub goal: FacetId,
+}
+
+/// A finished job.
+#[derive(Debug)]
+pub struct Finished {
+    /// The request's id.
+    pub id: u64,
+    /// The route (a direct pivot or a sequence), or why not (`Cancelled` never arrives: a
+    /// cancelled job's result is dropped).
+    pub result: Result<Route, String>,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+/// The running job, as the UI sees it.
+#[derive(Debug, Clone)]
+pub struct Running {
+    /// Its id.
+    pub id: u64,
+    /// Start and goal.
+    pub pivot: (FacetId, FacetId),
+    /// Simulations run so far.
+    pub simulations: usize,
+    /// Seconds since it started.
+    pub seconds: f64,
+}
+
+struct Job {
+    id: u64,
+    pivot: (FacetId, FacetId),
+    cancel: Arc<AtomicBool>,
+    simulations: Arc<AtomicUsize>,
+    started: Instant,
+    rx: Receiver<Finished>,
+}
+
+/// The planning jobs.
+pub struct Jobs {
+    pool: rayon::ThreadPool,
+    current: Option<Job>,
+    next_id: u64,
+}
+
+impl std::fmt::Debug for Jobs {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Jobs")
+            .field("threads", &self.pool.current_num_threads())
+            .field("running", &self.current.as_ref().map(|j| j.id))
+            .finish()
+    }
+}
+
+impl Default for Jobs {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Jobs {
+    /// A pool of one thread fewer than the machine has (at least one).
+    pub fn new() -> Jobs {
+        let n = std::thread::available_parallelism().map_or(2, |n| n.get());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.saturating_sub(1).max(1))
+            .thread_name(|i| format!("pivot-plan-{i}"))
+            .build()
+            .expect("a thread pool");
+        Jobs {
+            pool,
+            current: None,
+            next_id: 1,
+        }
+    }
+
+    /// Starts planning `request`, cancelling (superseding) the running job. Returns its id.
+    pub fn plan(&mut self, request: PlanRequest) -> u64 {
+        self.cancel();
+        let id = self.next_id;
+        self.next_id += 1;
+        let cancel = Arc::new(AtomicBool::new(false));
+        let simulations = Arc::new(AtomicUsize::new(0));
+        let (tx, rx) = channel();
+        let pivot = (request.start, request.goal);
+        let (c, s) = (cancel.clone(), simulations.clone());
+        self.pool.spawn(move || {
+            let started = Instant::now();
+            let progress = move |p: Progress| {
+                s.fetch_max(p.simulations, Ordering::Relaxed);
+            };
+            let hooks = Hooks {
+                progress: Some(&progress),
+                cancel: Some(&c),
+            };
+            let r = &request;
+            let planner = Planner::new(&r.block, &r.stability, &r.gripper, &r.robot, &r.options)
+                .with_hooks(hooks);
+            let result = planner.route(r.start, r.goal).map_err(|e| e.to_string());
+            let seconds = started.elapsed().as_secs_f64();
+            // The receiver is gone when the job was superseded: nothing to report.
+            let _ = tx.send(Finished {
+                id,
+                result,
+                seconds,
+            });
+        });
+        self.current = Some(Job {
+            id,
+            pivot,
+            cancel,
+            simulations,
+            started: Instant::now(),
+            rx,
+        });
+        id
+    }
+
+    /// Cancels the running job (its result is dropped).
+    pub fn cancel(&mut self) {
+        if let Some(j) = self.current.take() {
+            j.cancel.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// The running job.
+    pub fn running(&self) -> Option<Running> {
+        self.current.as_ref().map(|j| Running {
+            id: j.id,
+            pivot: j.pivot,
+            simulations: j.simulations.load(Ordering::Relaxed),
+            seconds: j.started.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The running job's result, once it has one.
+    pub fn poll(&mut self) -> Option<Finished> {
+        let j = self.current.as_ref()?;
+        match j.rx.try_recv() {
+            Ok(f) => {
+                self.current = None;
+                Some(f)
+            }
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => {
+                // The worker panicked: report it rather than wait for ever.
+                let j = self.current.take().expect("checked");
+                Some(Finished {
+                    id: j.id,
+                    result: Err("the planning thread stopped unexpectedly".into()),
+                    seconds: j.started.elapsed().as_secs_f64(),
+                })
+            }
+        }
+    }
+}

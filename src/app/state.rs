@@ -1,0 +1,367 @@
+//! The app's document and interaction state, free of any UI toolkit: the part and its poses,
+//! the start and goal, hover, candidates, the shown plan (a direct pivot or a sequence's hops,
+//! each hop's playback placed where the hop before left the block), the playback clock, the
+//! cameras and what is drawn. egui panels read it; [`super::actions`] change it.
+
+use std::sync::Arc;
+
+use crate::core::block::Block;
+use crate::core::grasp::Candidate;
+use crate::core::gripper::Gripper;
+use crate::core::ids::{FacetId, PoseIndex};
+use crate::core::plan::{PlanOptions, Route};
+use crate::core::playback::Playback;
+use crate::core::robot::Robot;
+use crate::core::stable::Stability;
+use crate::core::{Isometry3, Point3, Real, Vector3};
+use crate::io::plan::PlanFile;
+use crate::scene::{
+    Camera, FacetColouring, GripperStyle, NamedView, SceneBuilder, SceneState, ViewMode,
+};
+
+/// What the pointer is over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Hovered {
+    /// A facet of the block (or the capture region of its stable pose on the sphere).
+    Facet(FacetId),
+    /// A candidate grasp (index into the candidates).
+    Candidate(usize),
+}
+
+/// The part shown and everything derived from it.
+#[derive(Debug)]
+pub struct Document {
+    /// The part.
+    pub block: Arc<Block>,
+    /// Its stable poses.
+    pub stability: Arc<Stability>,
+    /// Scene geometry.
+    pub builder: SceneBuilder,
+    /// The gripper.
+    pub gripper: Gripper,
+    /// The arm.
+    pub robot: Robot,
+    /// Where it came from (for the title).
+    pub source: String,
+}
+
+impl Document {
+    /// A document of `block` with the default gripper and arm.
+    pub fn new(block: Block, stability: Stability, gripper: Gripper, source: String) -> Document {
+        let builder = SceneBuilder::new(&block, &stability, &gripper);
+        Document {
+            block: Arc::new(block),
+            stability: Arc::new(stability),
+            builder,
+            gripper,
+            robot: Robot::default(),
+            source,
+        }
+    }
+}
+
+/// One hop of the shown plan.
+#[derive(Debug, Clone)]
+pub struct Hop {
+    /// The plan file (what Save writes, what the summary reads).
+    pub file: PlanFile,
+    /// Its playback, placed where the hop before left the block.
+    pub playback: Playback,
+    /// When this hop starts on the shown plan's clock (s).
+    pub offset: Real,
+}
+
+/// The shown plan: a direct pivot (one hop) or a sequence.
+#[derive(Debug, Clone)]
+pub struct ShownPlan {
+    /// Facets visited, start first.
+    pub facets: Vec<FacetId>,
+    /// The hops.
+    pub hops: Vec<Hop>,
+    /// For a sequence: why the direct pivot was not used.
+    pub why_not_direct: Option<String>,
+    /// Seconds the planner took.
+    pub seconds: f64,
+    /// Whether it was planned with a grasp the user picked.
+    pub picked_grasp: bool,
+}
+
+impl ShownPlan {
+    /// Builds the hops of a route: each hop's playback starts where the hop before landed.
+    pub fn from_route(doc: &Document, route: &Route, seconds: f64, picked: bool) -> ShownPlan {
+        let mut hops: Vec<Hop> = Vec::with_capacity(route.plans.len());
+        let mut clock = 0.0;
+        let mut prev_landing: Option<Isometry3> = None;
+        for p in &route.plans {
+            let file = PlanFile::from_plan(p, &doc.block, &doc.gripper, &doc.robot);
+            let own = file.playback(&doc.block, &doc.stability);
+            // A later hop starts where the one before landed (its own start is a rest pose).
+            let t = match prev_landing {
+                None => Isometry3::identity(),
+                Some(l) => table_motion(&(l * file.start_isometry().inverse())),
+            };
+            let playback = own.moved(&t);
+            let offset = clock - playback.start_time();
+            clock += playback.end_time() - playback.start_time();
+            prev_landing = Some(playback.final_pose());
+            hops.push(Hop {
+                file,
+                playback,
+                offset,
+            });
+        }
+        ShownPlan {
+            facets: route.facets.clone(),
+            hops,
+            why_not_direct: route.why_not_direct.clone(),
+            seconds,
+            picked_grasp: picked,
+        }
+    }
+
+    /// The whole plan's duration on its clock (s).
+    pub fn duration(&self) -> Real {
+        self.hops
+            .last()
+            .map_or(0.0, |h| h.offset + h.playback.end_time())
+    }
+
+    /// The hop shown at time `t` of the plan's clock, and the hop's own time.
+    pub fn at(&self, t: Real) -> Option<(usize, &Hop, Real)> {
+        let i = self
+            .hops
+            .iter()
+            .rposition(|h| t >= h.offset + h.playback.start_time())
+            .unwrap_or(0);
+        let h = self.hops.get(i)?;
+        Some((i, h, t - h.offset))
+    }
+}
+
+/// The part of a rigid motion that keeps the table: the turn about z and the shift along it.
+fn table_motion(t: &Isometry3) -> Isometry3 {
+    let x = t.rotation * Vector3::x();
+    let yaw = x.y.atan2(x.x);
+    let mut shift = t.translation.vector;
+    shift.z = 0.0;
+    Isometry3::from_parts(
+        shift.into(),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+    )
+}
+
+/// The playback clock.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clock {
+    /// Time on the shown plan's clock (s, from 0).
+    pub t: Real,
+    /// Playing.
+    pub playing: bool,
+    /// Speed factor, 0.1 to 2.
+    pub speed: Real,
+    /// Start again at the end.
+    pub looping: bool,
+}
+
+impl Default for Clock {
+    fn default() -> Self {
+        Clock {
+            t: 0.0,
+            playing: false,
+            speed: 1.0,
+            looping: false,
+        }
+    }
+}
+
+/// The planning job, as shown.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Planning {
+    /// The job's id (a result from another id is superseded).
+    pub id: u64,
+    /// Start and goal.
+    pub pivot: (FacetId, FacetId),
+    /// Simulations so far.
+    pub simulations: usize,
+    /// Seconds so far.
+    pub seconds: f64,
+}
+
+/// Everything the app shows.
+#[derive(Debug)]
+pub struct AppState {
+    /// The part.
+    pub doc: Document,
+    /// Planner options.
+    pub options: PlanOptions,
+    /// The start pose.
+    pub pose: PoseIndex,
+    /// The goal facet.
+    pub goal: Option<FacetId>,
+    /// What the pointer is over.
+    pub hover: Option<Hovered>,
+    /// Candidate grasps of the chosen pivot.
+    pub candidates: Vec<Candidate>,
+    /// The grasp option the candidates lie on (its axis, object frame, is theirs).
+    pub candidate_option: Option<crate::core::grasp::GraspReport>,
+    /// The chosen grasp's contacts, drawn before a plan plays.
+    pub grasp: Option<[Point3; 2]>,
+    /// Show the candidates.
+    pub show_candidates: bool,
+    /// How the gripper is drawn.
+    pub gripper_style: GripperStyle,
+    /// The scene camera.
+    pub camera: Camera,
+    /// The sphere camera (`None`: between the down direction and the goal).
+    pub sphere_camera: Option<Camera>,
+    /// Which views.
+    pub mode: ViewMode,
+    /// The shown plan.
+    pub plan: Option<ShownPlan>,
+    /// The playback clock.
+    pub clock: Clock,
+    /// The running planning job.
+    pub planning: Option<Planning>,
+    /// A message for the user (a warning or what happened), dismissable.
+    pub message: Option<String>,
+    /// An error, dismissable.
+    pub error: Option<String>,
+    /// Whether a goal was ever chosen (the hint line shows until then).
+    pub goal_chosen: bool,
+    /// Show the plots.
+    pub show_plots: bool,
+    /// Show the help overlay.
+    pub show_help: bool,
+    /// A goal to plan as soon as the app runs (`pivot app --to`).
+    pub pending_goal: Option<FacetId>,
+}
+
+impl AppState {
+    /// The state of a new document resting in its default start pose.
+    pub fn new(doc: Document) -> AppState {
+        let pose = doc.stability.pose_of_facet(doc.stability.default_start());
+        let camera = doc.builder.camera(NamedView::Iso, pose);
+        AppState {
+            doc,
+            options: PlanOptions::default(),
+            pose,
+            goal: None,
+            hover: None,
+            candidates: Vec::new(),
+            candidate_option: None,
+            grasp: None,
+            show_candidates: true,
+            gripper_style: GripperStyle::Translucent,
+            camera,
+            sphere_camera: None,
+            mode: ViewMode::Both,
+            plan: None,
+            clock: Clock::default(),
+            planning: None,
+            message: None,
+            error: None,
+            goal_chosen: false,
+            show_plots: false,
+            show_help: false,
+            pending_goal: None,
+        }
+    }
+
+    /// Shows an opened plan file (its part is this document's): one hop, from its start pose.
+    pub fn show_file(&mut self, file: PlanFile) {
+        let playback = file.playback(&self.doc.block, &self.doc.stability);
+        self.pose = self.doc.stability.pose_of_facet(file.start_facet);
+        self.goal = Some(file.goal_facet);
+        self.goal_chosen = true;
+        self.camera = self.doc.builder.playback_camera(NamedView::Iso, &playback);
+        let offset = -playback.start_time();
+        self.plan = Some(ShownPlan {
+            facets: vec![file.start_facet, file.goal_facet],
+            hops: vec![Hop {
+                file,
+                playback,
+                offset,
+            }],
+            why_not_direct: None,
+            seconds: 0.0,
+            picked_grasp: false,
+        });
+        self.clock = Clock::default();
+    }
+
+    /// The start facet.
+    pub fn start(&self) -> FacetId {
+        self.doc.stability.poses[self.pose].facet
+    }
+
+    /// The hop shown now and its own time.
+    pub fn shown_hop(&self) -> Option<(usize, &Hop, Real)> {
+        self.plan.as_ref()?.at(self.clock.t)
+    }
+
+    /// What the renderer draws now.
+    pub fn scene_state(&self) -> SceneState<'_> {
+        let hover = match self.hover {
+            Some(Hovered::Facet(f)) => Some(f),
+            _ => None,
+        };
+        let playback = self.shown_hop().map(|(_, h, t)| (&h.playback, t));
+        SceneState {
+            pose: self.pose,
+            hover,
+            goal: self.goal,
+            candidates: if self.candidates_visible() {
+                &self.candidates
+            } else {
+                &[]
+            },
+            grasp: self.grasp,
+            playback,
+            camera: self.camera,
+            sphere_camera: self.sphere_camera,
+            mode: self.mode,
+            colouring: FacetColouring::ByPose,
+            gripper: self.gripper_style,
+        }
+    }
+
+    /// Whether the candidates are shown: switched on, and the block rests in its start pose
+    /// (no plan, or the first hop before its pivot starts).
+    pub fn candidates_visible(&self) -> bool {
+        self.show_candidates
+            && match self.shown_hop() {
+                None => true,
+                Some((i, _, t)) => i == 0 && t <= 0.0,
+            }
+    }
+
+    /// Why a candidate fails, with the checks' figures (the checks run on its line as it is).
+    pub fn candidate_detail(&self, i: usize) -> Option<String> {
+        let c = self.candidates.get(i)?;
+        let option = self.candidate_option.as_ref()?;
+        let goal = self.goal?;
+        let planner = crate::core::grasp::GraspPlanner::new(
+            &self.doc.block,
+            &self.doc.stability,
+            &self.doc.gripper,
+            self.options.grasp.clone(),
+        );
+        let r = planner.evaluate_line(self.start(), goal, option, &c.line_point);
+        let failed: Vec<String> = r
+            .checks
+            .iter()
+            .filter(|k| k.evaluated && !k.passed)
+            .map(|k| format!("{}: {}", k.check.name(), k.detail))
+            .collect();
+        Some(if failed.is_empty() {
+            "feasible grasp: click to plan with it".into()
+        } else {
+            format!("this grasp fails the {}", failed.join("; "))
+        })
+    }
+
+    /// The block's pose in the world now (the playback's, or the start rest pose).
+    pub fn object_pose(&self) -> Isometry3 {
+        self.doc.builder.object_pose(&self.scene_state())
+    }
+}

@@ -1,0 +1,306 @@
+//! The app driven headless through egui_kittest with its wgpu renderer, sharing the device with
+//! our 3D view: clicking the pixel of a known facet plans that goal, dragging the scrub slider
+//! moves the block, hovering a candidate shows why it fails (with the check's figures), the main
+//! controls are labelled, and a snapshot of the whole window (committed, with tolerance).
+//! Snapshots record with `UPDATE_SNAPSHOTS=1 cargo test --test app`.
+
+use eframe::{egui, egui_wgpu};
+use egui::accesskit::Role;
+use egui::{Event, Modifiers, PointerButton, Pos2, Vec2};
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+
+use pivot::app::state::Hovered;
+use pivot::app::{App, AppState, Document};
+use pivot::core::gripper::Gripper;
+use pivot::core::ids::FacetId;
+use pivot::core::stable::Stability;
+use pivot::core::Real;
+
+fn adapter_available() -> bool {
+    match pivot::render::GpuContext::headless() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+                panic!("CI=true and no adapter: {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter, and CI is not set): {e}");
+            false
+        }
+    }
+}
+
+fn state(name: &str) -> AppState {
+    let block = pivot::io::blocks::BlockFile::builtin(name)
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let stability = Stability::new(&block);
+    AppState::new(Document::new(
+        block,
+        stability,
+        Gripper::default(),
+        "built-in".into(),
+    ))
+}
+
+fn harness(state: AppState) -> Option<Harness<'static, App>> {
+    if !adapter_available() {
+        return None;
+    }
+    let rs = egui_kittest::wgpu::create_render_state(
+        egui_kittest::wgpu::default_wgpu_setup(),
+        egui_wgpu::RendererOptions::PREDICTABLE,
+    );
+    let app = App::new(state, Some(rs.clone()));
+    let mut h = Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .renderer(egui_kittest::wgpu::WgpuTestRenderer::from_render_state(rs))
+        .build_ui_state(|ui, app: &mut App| app.show(ui), app);
+    h.run_steps(2);
+    Some(h)
+}
+
+/// The window position (points) of an object-frame point of the block at rest, in the scene
+/// view.
+fn screen_of(h: &Harness<'_, App>, p: &pivot::core::Point3) -> Pos2 {
+    let app = h.state();
+    let s = &app.state;
+    let scene = s.doc.builder.scene(&s.scene_state());
+    let view = scene.views.iter().find(|v| v.table.is_some()).unwrap();
+    let rect = app.view_rect;
+    let size = [rect.width() as u32, rect.height() as u32];
+    let [x, y, w, hh] = view.viewport.pixels(size);
+    let world = s.object_pose() * p;
+    let px = view.camera.project(&world, [w, hh]).unwrap();
+    Pos2::new(
+        rect.left() + x as f32 + px[0] as f32,
+        rect.top() + y as f32 + px[1] as f32,
+    )
+}
+
+fn click(h: &mut Harness<'_, App>, pos: Pos2) {
+    h.hover_at(pos);
+    h.step();
+    for pressed in [true, false] {
+        h.event(Event::PointerButton {
+            pos,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::default(),
+        });
+        h.step();
+    }
+}
+
+#[test]
+fn clicking_a_facet_plans_that_goal() {
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    // Facet 3 (+x), seen from the iso view.
+    let goal = FacetId(3);
+    let c = h.state().state.doc.block.facets[goal].centroid;
+    let pos = screen_of(&h, &c);
+    h.hover_at(pos);
+    h.run_steps(2);
+    assert_eq!(h.state().state.hover, Some(Hovered::Facet(goal)));
+    click(&mut h, pos);
+    assert_eq!(h.state().state.goal, Some(goal));
+    // Planning runs off the UI thread: frames go on while it computes.
+    assert!(h.state().state.planning.is_some());
+    h.run_steps(3);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    let s = &h.state().state;
+    let plan = s.plan.as_ref().expect("a plan");
+    assert_eq!(plan.hops.last().unwrap().file.goal_facet, goal);
+    assert!(plan.hops[0].file.predicted.outcome.success);
+    // The summary says so.
+    h.get_by_label_contains("lands on facet 3 (the goal)");
+}
+
+#[test]
+fn dragging_the_scrub_slider_moves_the_block() {
+    let mut s = state("rect");
+    s.pending_goal = Some(FacetId(3));
+    let Some(mut h) = harness(s) else {
+        return;
+    };
+    h.run_steps(2);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(3);
+    let before = h.render().unwrap();
+    let pose0 = h.state().state.object_pose();
+    // The time slider is the first slider of the window.
+    let slider = h
+        .get_all_by_role(Role::Slider)
+        .next()
+        .expect("the time slider");
+    let r = slider.rect();
+    let (a, b) = (
+        Pos2::new(r.left() + 2.0, r.center().y),
+        Pos2::new(r.left() + 0.55 * r.width(), r.center().y),
+    );
+    h.drag_at(a);
+    h.step();
+    for k in 1..=5 {
+        h.hover_at(a + (b - a) * (k as f32 / 5.0));
+        h.step();
+    }
+    h.drop_at(b);
+    h.run_steps(2);
+    let app = h.state();
+    let s = &app.state;
+    let plan = s.plan.as_ref().unwrap();
+    let t = s.clock.t;
+    assert!(
+        t > 0.3 * plan.duration() && t < 0.8 * plan.duration(),
+        "t = {t}"
+    );
+    // The block is where the plan has it at that time, and not where it started.
+    let (_, hop, th) = plan.at(t).unwrap();
+    let want = hop.playback.at(th).object;
+    let got = s.object_pose();
+    assert!((want.translation.vector - got.translation.vector).norm() < 1e-12);
+    assert!(want.rotation.angle_to(&got.rotation) < 1e-12);
+    assert!(
+        (got.translation.vector - pose0.translation.vector).norm() > 1e-3
+            || got.rotation.angle_to(&pose0.rotation) > 0.1
+    );
+    let after = h.render().unwrap();
+    let differ = before
+        .pixels()
+        .zip(after.pixels())
+        .filter(|(p, q)| p != q)
+        .count();
+    assert!(differ > 2000, "{differ} pixels changed");
+}
+
+#[test]
+fn hovering_a_candidate_shows_its_failure() {
+    let mut s = state("rect");
+    // The goal chosen, the candidates shown, no plan (as before the planner answers).
+    let (start, goal) = (s.start(), FacetId(3));
+    s.goal = Some(goal);
+    s.goal_chosen = true;
+    let (b, st, g) = (&s.doc.block, &s.doc.stability, &s.doc.gripper);
+    let (candidates, grasp) = pivot::scene::build::grasp_overlay(b, st, g, start, goal);
+    s.candidate_option = pivot::scene::build::grasp_option(b, st, g, start, goal);
+    s.candidates = candidates;
+    s.grasp = grasp;
+    s.gripper_style = pivot::scene::GripperStyle::Hidden;
+    let Some(mut h) = harness(s) else {
+        return;
+    };
+    // A candidate that fails, on a face the iso view sees (its first contact in front).
+    let (k, p) = {
+        let s = &h.state().state;
+        let eye = s.camera.eye();
+        let rest = s.doc.stability.poses[s.pose].rest;
+        s.candidates
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.failures.is_empty())
+            .flat_map(|(k, c)| [(k, c.p1), (k, c.p2)])
+            .min_by(|a, b| {
+                let d = |q: &pivot::core::Point3| ((rest * q) - eye).norm();
+                d(&a.1).total_cmp(&d(&b.1))
+            })
+            .unwrap()
+    };
+    let pos = screen_of(&h, &p);
+    h.hover_at(pos);
+    h.run_steps(3);
+    assert_eq!(h.state().state.hover, Some(Hovered::Candidate(k)));
+    // The tooltip names the failed check with its figures.
+    let detail = h.state().state.candidate_detail(k).unwrap();
+    let first = h.state().state.candidates[k].failures[0].name();
+    assert!(detail.contains(first), "{detail}");
+    assert!(detail.chars().any(|c| c.is_ascii_digit()), "{detail}");
+    // Wait out the tooltip delay, then it is on screen.
+    for _ in 0..20 {
+        h.hover_at(pos);
+        h.step();
+    }
+    assert!(h
+        .get_all_by_label_contains("this grasp fails the")
+        .next()
+        .is_some());
+    // Clicking it does not plan, and says why.
+    click(&mut h, pos);
+    assert!(h.state().state.planning.is_none());
+    assert!(h
+        .state()
+        .state
+        .message
+        .as_deref()
+        .is_some_and(|m| m.contains("cannot be planned")));
+}
+
+#[test]
+fn the_window_labels_its_controls_and_matches_its_snapshot() {
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    for label in ["Plan", "Play", "Help (F1)"] {
+        h.get_by_role_and_label(Role::Button, label);
+    }
+    h.get_by_label("Part & poses");
+    h.get_by_label_contains("Click a face of the block");
+    // Text at egui's default size or larger.
+    let style = h.ctx.global_style();
+    let body = style.text_styles[&egui::TextStyle::Body].size;
+    let button = style.text_styles[&egui::TextStyle::Button].size;
+    assert!(body >= 12.5 && button >= 12.5, "{body} {button}");
+    let total = 1280 * 800;
+    h.snapshot_options(
+        "app_window",
+        &SnapshotOptions::new()
+            .threshold(2.0)
+            .max_failed_pixels(total / 200),
+    );
+}
+
+#[test]
+fn keys_play_step_and_switch_views() {
+    let mut s = state("tri");
+    s.pending_goal = Some(FacetId(2));
+    let Some(mut h) = harness(s) else {
+        return;
+    };
+    h.run_steps(2);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    assert!(
+        h.state().state.plan.is_some(),
+        "{:?}",
+        h.state().state.error
+    );
+    h.key_press(egui::Key::ArrowRight);
+    h.step();
+    let t = h.state().state.clock.t;
+    assert!((t - pivot::app::actions::FRAME).abs() < 1e-12, "{t}");
+    h.key_press(egui::Key::Space);
+    h.step();
+    assert!(h.state().state.clock.playing);
+    h.key_press(egui::Key::Space);
+    h.step();
+    assert!(!h.state().state.clock.playing);
+    h.key_press(egui::Key::G);
+    h.step();
+    assert_eq!(
+        h.state().state.gripper_style,
+        pivot::scene::GripperStyle::Hidden
+    );
+    h.key_press(egui::Key::F1);
+    h.run_steps(2);
+    h.get_by_label("Help: mouse and keys");
+    let _: Real = h.state().state.clock.speed;
+}
