@@ -88,6 +88,11 @@ impl App {
     /// The whole window.
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        if self.frames == 0 {
+            // Light, like the 3D view's background: dark text on light panels reads best in
+            // screenshots and on projectors.
+            ctx.set_theme(egui::Theme::Light);
+        }
         self.frames += 1;
         let now = Instant::now();
         let dt = self.last_frame.map_or(0.0, |l| (now - l).as_secs_f64());
@@ -319,8 +324,14 @@ impl App {
                     None => ui.label("goal: click a face in the 3D view"),
                 };
                 ui.horizontal(|ui| {
+                    // The main controls: large, and readable even while disabled.
+                    ui.visuals_mut().disabled_alpha = 0.7;
+                    let big = |t: &str| {
+                        egui::Button::new(RichText::new(t).size(17.0))
+                            .min_size(Vec2::new(72.0, 30.0))
+                    };
                     let can = self.state.goal.is_some() && self.state.planning.is_none();
-                    let plan = ui.add_enabled(can, egui::Button::new("Plan"));
+                    let plan = ui.add_enabled(can, big("Plan"));
                     let plan = if self.state.goal.is_none() {
                         plan.on_disabled_hover_text("choose a goal first: click a face")
                     } else {
@@ -336,7 +347,7 @@ impl App {
                         "Play"
                     };
                     let play = ui
-                        .add_enabled(has, egui::Button::new(label))
+                        .add_enabled(has, big(label))
                         .on_disabled_hover_text("no plan yet");
                     if play.clicked() {
                         self.act(Action::TogglePlay);
