@@ -304,3 +304,33 @@ fn keys_play_step_and_switch_views() {
     h.get_by_label("Help: mouse and keys");
     let _: Real = h.state().state.clock.speed;
 }
+
+/// A sequence plays hop after hop, each hop starting where the one before left the block (no
+/// GPU needed: the state alone).
+#[test]
+fn a_sequence_plays_each_hop_from_the_last_landing() {
+    let s = state("rect");
+    let d = &s.doc;
+    let options = pivot::core::plan::PlanOptions::default();
+    let planner =
+        pivot::core::plan::Planner::new(&d.block, &d.stability, &d.gripper, &d.robot, &options);
+    // End face to end face has no robust direct pivot: a sequence.
+    let route = planner.route(FacetId(2), FacetId(3)).unwrap();
+    assert!(route.plans.len() >= 2, "{:?}", route.facets);
+    let plan = pivot::app::state::ShownPlan::from_route(d, &route, 0.0, false);
+    for w in plan.hops.windows(2) {
+        let landed = w[0].playback.final_pose();
+        let next = w[1].playback.start_pose;
+        assert!((landed.translation.vector - next.translation.vector).norm() < 1e-9);
+        assert!(landed.rotation.angle_to(&next.rotation) < 1e-9);
+        // The clock runs on: the next hop starts when this one ends.
+        let end = w[0].offset + w[0].playback.end_time();
+        let start = w[1].offset + w[1].playback.start_time();
+        assert!((end - start).abs() < 1e-12);
+        let (i, _, _) = plan.at(start + 1e-6).unwrap();
+        assert!(std::ptr::eq(&plan.hops[i], &w[1]));
+    }
+    assert!(
+        plan.duration() > plan.hops[0].playback.end_time() - plan.hops[0].playback.start_time()
+    );
+}

@@ -169,6 +169,27 @@ fn the_app_window_opens_draws_and_reads_under_xvfb() {
         yellowish > 5000,
         "{yellowish} yellow pixels: the 3D view is not drawn"
     );
+    // Another part, a goal planned as it opens, and no screenshot: it just closes.
+    let out = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1280x800x24"])
+        .arg(env!("CARGO_BIN_EXE_pivot"))
+        .args([
+            "view",
+            "--block",
+            "tri",
+            "--to",
+            "2",
+            "--exit-after-frames",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let ocr = Command::new("tesseract").arg(&shot).arg("-").output();
     match ocr {
         Ok(o) if o.status.success() => {

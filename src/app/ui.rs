@@ -35,7 +35,7 @@ pub struct App {
     pub view_rect: Rect,
     layout: Vec<(Viewport, crate::scene::Camera, bool)>,
     /// Write a screenshot of the window after this many frames, then close (`pivot
-    /// --screenshot`).
+    /// --screenshot`); an empty path closes without one (`--exit-after-frames` alone).
     pub screenshot: Option<(PathBuf, u64)>,
     shot_done: Arc<Mutex<Option<Result<(), String>>>>,
     /// The tooltip of the hovered thing, computed when the hover changes.
@@ -121,6 +121,9 @@ impl App {
         if let Some((path, n)) = self.screenshot.clone() {
             if self.frames < n {
                 ctx.request_repaint();
+            } else if self.frames == n && path.as_os_str().is_empty() {
+                // --exit-after-frames alone: close without a screenshot.
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             } else if self.frames == n {
                 let done = self.shot_done.clone();
                 let c = ctx.clone();
@@ -389,10 +392,10 @@ impl App {
                     }
                     let lands = if o.success {
                         RichText::new(format!("lands on facet {} (the goal)", o.facet))
-                            .color(Color32::from_rgb(90, 200, 110))
+                            .color(Color32::from_rgb(30, 130, 55))
                     } else {
                         RichText::new(format!("lands on facet {}: NOT the goal", o.facet))
-                            .color(Color32::from_rgb(230, 90, 80))
+                            .color(Color32::from_rgb(190, 45, 35))
                     };
                     ui.label(lands);
                     ui.label(format!(

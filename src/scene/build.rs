@@ -547,8 +547,9 @@ impl SceneBuilder {
             }
         }
         // Candidate grasps at the rest pose: discs on the contact faces, nudged off the surface
-        // along the axis, sized to the candidate grid.
-        if state.playback.is_none() {
+        // along the axis, sized to the candidate grid. (A caller playing a plan passes them only
+        // while the block still rests in its start pose.)
+        {
             let diameter = candidate_marker_diameter(state.candidates);
             for c in state.candidates {
                 let axis = (c.p2 - c.p1)
