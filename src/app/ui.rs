@@ -373,7 +373,7 @@ impl App {
                                 .collect::<Vec<_>>()
                                 .join(" -> ")
                         ))
-                        .color(Color32::from_rgb(230, 180, 60)),
+                        .color(Color32::from_rgb(160, 100, 0)),
                     );
                 }
                 for (i, h) in plan.hops.iter().enumerate() {
