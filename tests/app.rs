@@ -334,3 +334,78 @@ fn a_sequence_plays_each_hop_from_the_last_landing() {
         plan.duration() > plan.hops[0].playback.end_time() - plan.hops[0].playback.start_time()
     );
 }
+
+fn click_button(h: &mut Harness<'_, App>, label: &str) {
+    h.get_by_role_and_label(Role::Button, label).click();
+    h.run_steps(2);
+}
+
+/// Approve then Export writes a `.mod` that passes the exporter's own structural check; an
+/// unverified plan asks first, and Verify runs the 3D check so the next approval needs no
+/// confirmation.
+#[test]
+fn approve_verify_and_export_from_the_plan_panel() {
+    let dir = std::env::temp_dir().join(format!("pivot-app-export-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut s = state("rect");
+    s.pending_goal = Some(FacetId(3));
+    s.folder = dir.display().to_string();
+    s.approver = "Kit Tester".into();
+    let Some(mut h) = harness(s) else {
+        return;
+    };
+    h.run_steps(2);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(3);
+    assert_eq!(h.state().state.session.len(), 1);
+    // Unverified: Approve asks, Cancel keeps it unapproved.
+    click_button(&mut h, "Approve");
+    h.get_by_label("Approve without a 3D verification?");
+    click_button(&mut h, "Cancel");
+    assert!(!h.state().state.session[0].file.approved);
+    // Verify, then Approve needs no confirmation.
+    click_button(&mut h, "Verify");
+    assert!(h
+        .state_mut()
+        .wait_for_verification(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    assert_eq!(
+        pivot::io::approval::verification_state(&h.state().state.session[0].file),
+        pivot::io::approval::VerificationState::Passed
+    );
+    click_button(&mut h, "Approve");
+    assert!(h.state().state.confirm_approve.is_none());
+    let f = &h.state().state.session[0].file;
+    assert!(pivot::io::approval::status(f).holds());
+    assert_eq!(f.approval.as_ref().unwrap().by, "Kit Tester");
+    click_button(&mut h, "Export approved");
+    let written: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "mod"))
+        .collect();
+    assert_eq!(written.len(), 1, "{:?}", h.state().state.error);
+    let text = std::fs::read_to_string(&written[0]).unwrap();
+    pivot::io::rapid::read::check_module(&text, 2.5).unwrap();
+    assert!(text.contains("Approval: approved by Kit Tester"));
+    assert!(h
+        .state()
+        .state
+        .message
+        .as_deref()
+        .is_some_and(|m| m.contains("exported 1 RAPID module")));
+    // Save writes the plan file, approval and verification included.
+    click_button(&mut h, "Save");
+    let saved = h.state().state.session[0].saved_to.clone().unwrap();
+    let back = pivot::io::plan::PlanFile::load(&saved).unwrap();
+    assert!(pivot::io::approval::status(&back).holds());
+    // A plan approved unverified: the confirmation's "Approve anyway".
+    click_button(&mut h, "Unapprove");
+    h.state_mut().state.session[0].file.verification = None;
+    click_button(&mut h, "Approve");
+    click_button(&mut h, "Approve anyway");
+    let a = h.state().state.session[0].file.approval.clone().unwrap();
+    assert!(a.verification.starts_with("approved unverified"), "{a:?}");
+}

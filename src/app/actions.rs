@@ -57,6 +57,22 @@ pub enum Action {
     Dismiss,
     /// Advance the playing clock by wall time (s).
     Tick(Real),
+    /// Select a session plan and show it.
+    SelectPlan(usize),
+    /// Approve a session plan (asks for confirmation when its 3D verification did not pass).
+    Approve(usize),
+    /// Approve it although its 3D verification did not pass (the confirmation's answer).
+    ApproveUnverified(usize),
+    /// Remove its approval.
+    Unapprove(usize),
+    /// Run the 3D verification of a session plan.
+    Verify(usize),
+    /// Save a session plan into the folder.
+    Save(usize),
+    /// Save every session plan into the folder.
+    SaveAll,
+    /// Export the approved session plans as RAPID into the folder.
+    ExportApproved,
 }
 
 /// One frame of stepping: 1/30 s.
@@ -174,6 +190,39 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             state.message = None;
             state.error = None;
         }
+        Action::SelectPlan(i) => {
+            if let Some(p) = state.session.get(i) {
+                let file = p.file.clone();
+                state.selected = Some(i);
+                jobs.cancel();
+                state.planning = None;
+                state.show_file(file);
+            }
+        }
+        Action::Approve(i) => approve(state, i, false),
+        Action::ApproveUnverified(i) => approve(state, i, true),
+        Action::Unapprove(i) => {
+            if let Some(p) = state.session.get_mut(i) {
+                crate::io::approval::revoke(&mut p.file);
+                state.message = Some(format!("{}: approval removed", p.name));
+            }
+        }
+        Action::Verify(i) => {
+            if let Some(p) = state.session.get(i) {
+                state.confirm_approve = None;
+                jobs.verify(i, p.file.clone(), state.doc.block.clone());
+            }
+        }
+        Action::Save(i) => {
+            save(state, i);
+        }
+        Action::SaveAll => {
+            let n = (0..state.session.len()).filter(|&i| save(state, i)).count();
+            if n > 1 {
+                state.message = Some(format!("saved {n} plans into {}", state.folder));
+            }
+        }
+        Action::ExportApproved => export(state),
         Action::Tick(dt) => {
             if let (true, Some(p)) = (state.clock.playing, &state.plan) {
                 let end = p.duration();
@@ -188,6 +237,100 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
                 }
             }
         }
+    }
+}
+
+fn approve(state: &mut AppState, i: usize, unverified: bool) {
+    use crate::io::approval;
+    let by = match approval::approver(Some(&state.approver)) {
+        Ok(b) => b,
+        Err(e) => {
+            state.error = Some(format!("{e} (type a name in the approver field)"));
+            return;
+        }
+    };
+    let Some(p) = state.session.get_mut(i) else {
+        return;
+    };
+    match approval::approve(&mut p.file, by, approval::now(), None, unverified) {
+        Ok(a) => {
+            state.confirm_approve = None;
+            state.message = Some(format!(
+                "{}: approved by {} ({})",
+                p.name, a.by, a.verification
+            ));
+        }
+        Err(approval::ApprovalError::Unverified(_)) => state.confirm_approve = Some(i),
+        Err(e) => state.error = Some(e.to_string()),
+    }
+}
+
+/// Saves session plan `i` into the folder; whether it did.
+fn save(state: &mut AppState, i: usize) -> bool {
+    let folder = std::path::PathBuf::from(&state.folder);
+    let Some(p) = state.session.get_mut(i) else {
+        return false;
+    };
+    if let Err(e) = std::fs::create_dir_all(&folder) {
+        state.error = Some(format!("cannot create {}: {e}", folder.display()));
+        return false;
+    }
+    let name: String = p
+        .name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let path = folder.join(format!("{name}.{}.json", i + 1));
+    match p.file.save(&path) {
+        Ok(()) => {
+            state.message = Some(format!("saved {}", path.display()));
+            p.saved_to = Some(path);
+            true
+        }
+        Err(e) => {
+            state.error = Some(e.to_string());
+            false
+        }
+    }
+}
+
+/// Exports every approved session plan as RAPID into the folder (the exporter of
+/// `pivot export`).
+fn export(state: &mut AppState) {
+    use crate::io::rapid;
+    let plans: Vec<rapid::ExportPlan> = state
+        .session
+        .iter()
+        .filter(|p| crate::io::approval::status(&p.file).holds())
+        .map(|p| rapid::ExportPlan {
+            path: p
+                .saved_to
+                .as_ref()
+                .map_or_else(|| p.name.clone(), |s| s.display().to_string()),
+            file: p.file.clone(),
+        })
+        .collect();
+    if plans.is_empty() {
+        state.error = Some("no approved plan to export: approve one first".into());
+        return;
+    }
+    let options = rapid::ExportOptions::new(rapid::Stamp {
+        version: env!("CARGO_PKG_VERSION").into(),
+        date: crate::io::approval::now(),
+        user: state.approver.clone(),
+    });
+    let dir = std::path::PathBuf::from(&state.folder);
+    match rapid::export_modules(&plans, &options).and_then(|m| rapid::write_modules(&m, &dir, true))
+    {
+        Ok(paths) => {
+            state.message = Some(format!(
+                "exported {} RAPID module{} into {}",
+                paths.len(),
+                if paths.len() == 1 { "" } else { "s" },
+                dir.display()
+            ));
+        }
+        Err(e) => state.error = Some(e.to_string()),
     }
 }
 
@@ -313,6 +456,27 @@ fn picked(state: &mut AppState, yes: bool) {
 /// Takes the running job's progress and, when it has finished, its plan. Returns whether
 /// anything changed.
 pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
+    if let Some(v) = jobs.poll_verify() {
+        match (state.session.get_mut(v.plan), v.result) {
+            (Some(p), Ok(ver)) if crate::io::approval::content_hash(&p.file) == v.hash => {
+                p.file.record_verification(&ver);
+                state.message = Some(format!(
+                    "{}: 3D verification {}",
+                    p.name,
+                    crate::io::approval::verification_state(&p.file).describe()
+                ));
+            }
+            (Some(p), Ok(_)) => {
+                state.message = Some(format!(
+                    "{}: the plan changed while it was verified; verify again",
+                    p.name
+                ));
+            }
+            (_, Err(e)) => state.error = Some(format!("3D verification: {e}")),
+            (None, _) => {}
+        }
+        return true;
+    }
     if let Some(f) = jobs.poll() {
         let current = state.planning.as_ref().is_some_and(|p| p.id == f.id);
         if !current {
@@ -326,6 +490,9 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
         match f.result {
             Ok(route) => {
                 let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                for h in &plan.hops {
+                    state.add_to_session(h.file.clone());
+                }
                 state.camera = state
                     .doc
                     .builder

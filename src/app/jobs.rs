@@ -68,11 +68,23 @@ struct Job {
     rx: Receiver<Finished>,
 }
 
+/// A finished 3D verification.
+#[derive(Debug)]
+pub struct Verified {
+    /// The session plan it was for (index) and the content hash it verified.
+    pub plan: usize,
+    /// See `plan`.
+    pub hash: String,
+    /// The verification, or why it could not run.
+    pub result: Result<crate::io::verify::Verification, String>,
+}
+
 /// The planning jobs.
 pub struct Jobs {
     pool: rayon::ThreadPool,
     current: Option<Job>,
     next_id: u64,
+    verify: Option<(usize, Receiver<Verified>)>,
 }
 
 impl std::fmt::Debug for Jobs {
@@ -103,6 +115,7 @@ impl Jobs {
             pool,
             current: None,
             next_id: 1,
+            verify: None,
         }
     }
 
@@ -146,6 +159,50 @@ impl Jobs {
             rx,
         });
         id
+    }
+
+    /// Starts the 3D verification of session plan `index` (one at a time; a newer one replaces
+    /// the older, whose result is dropped).
+    pub fn verify(&mut self, index: usize, file: crate::io::plan::PlanFile, block: Arc<Block>) {
+        let (tx, rx) = channel();
+        self.pool.spawn(move || {
+            let hash = crate::io::approval::content_hash(&file);
+            let settings = crate::core::verify::ReplaySettings::default();
+            let result = crate::io::verify::verify_file(&file, &block, &settings, 0)
+                .map_err(|e| e.to_string());
+            let _ = tx.send(Verified {
+                plan: index,
+                hash,
+                result,
+            });
+        });
+        self.verify = Some((index, rx));
+    }
+
+    /// The session plan being verified.
+    pub fn verifying(&self) -> Option<usize> {
+        self.verify.as_ref().map(|v| v.0)
+    }
+
+    /// A finished verification.
+    pub fn poll_verify(&mut self) -> Option<Verified> {
+        let (index, rx) = self.verify.as_ref()?;
+        match rx.try_recv() {
+            Ok(v) => {
+                self.verify = None;
+                Some(v)
+            }
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => {
+                let plan = *index;
+                self.verify = None;
+                Some(Verified {
+                    plan,
+                    hash: String::new(),
+                    result: Err("the verification thread stopped unexpectedly".into()),
+                })
+            }
+        }
     }
 
     /// Cancels the running job (its result is dropped).

@@ -150,6 +150,17 @@ fn table_motion(t: &Isometry3) -> Isometry3 {
     )
 }
 
+/// A plan of this session (every hop the planner produced, and opened files).
+#[derive(Debug, Clone)]
+pub struct SessionPlan {
+    /// The plan.
+    pub file: PlanFile,
+    /// A short name: block and pivot.
+    pub name: String,
+    /// Where it was last saved.
+    pub saved_to: Option<std::path::PathBuf>,
+}
+
 /// The playback clock.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Clock {
@@ -234,6 +245,17 @@ pub struct AppState {
     pub show_help: bool,
     /// A goal to plan as soon as the app runs (`pivot app --to`).
     pub pending_goal: Option<FacetId>,
+    /// The plans of this session.
+    pub session: Vec<SessionPlan>,
+    /// The session plan selected (shown in the plan panel's list).
+    pub selected: Option<usize>,
+    /// A session plan waiting for the user to confirm approving it without a passing 3D
+    /// verification.
+    pub confirm_approve: Option<usize>,
+    /// The folder plans are saved into and RAPID is exported into.
+    pub folder: String,
+    /// Who approves (defaults to the user name from the environment).
+    pub approver: String,
 }
 
 impl AppState {
@@ -264,7 +286,30 @@ impl AppState {
             show_plots: false,
             show_help: false,
             pending_goal: None,
+            session: Vec::new(),
+            selected: None,
+            confirm_approve: None,
+            folder: std::env::temp_dir()
+                .join("pivot-planner")
+                .display()
+                .to_string(),
+            approver: crate::io::approval::approver(None).unwrap_or_default(),
         }
+    }
+
+    /// Adds a plan to the session and selects it; returns its index.
+    pub fn add_to_session(&mut self, file: PlanFile) -> usize {
+        let name = format!(
+            "{} {} -> {}",
+            self.doc.block.name, file.start_facet, file.goal_facet
+        );
+        self.session.push(SessionPlan {
+            file,
+            name,
+            saved_to: None,
+        });
+        self.selected = Some(self.session.len() - 1);
+        self.session.len() - 1
     }
 
     /// Shows an opened plan file (its part is this document's): one hop, from its start pose.

@@ -85,6 +85,16 @@ impl App {
         self.state.planning.is_none()
     }
 
+    /// Waits for the running 3D verification (tests).
+    pub fn wait_for_verification(&mut self, timeout: std::time::Duration) -> bool {
+        let t0 = Instant::now();
+        while self.jobs.verifying().is_some() && t0.elapsed() < timeout {
+            poll(&mut self.state, &mut self.jobs);
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        self.jobs.verifying().is_none()
+    }
+
     /// The whole window.
     pub fn show(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
@@ -111,11 +121,12 @@ impl App {
         if self.state.show_help {
             self.help(&ctx);
         }
+        self.confirm(&ctx);
         // Redraw only on change: while playing, while a plan computes (its progress), and for
         // a scripted screenshot.
         if self.state.clock.playing {
             ctx.request_repaint();
-        } else if self.state.planning.is_some() || changed {
+        } else if self.state.planning.is_some() || self.jobs.verifying().is_some() || changed {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         if let Some((path, n)) = self.screenshot.clone() {
@@ -357,80 +368,236 @@ impl App {
                     }
                 });
                 ui.separator();
-                let Some(plan) = &self.state.plan else {
-                    if self.state.planning.is_some() {
-                        ui.label("planning...");
-                    }
-                    return;
-                };
-                if let Some(why) = &plan.why_not_direct {
-                    ui.label(
-                        RichText::new(format!(
-                            "No direct pivot ({why}). Sequence {}",
-                            plan.facets
-                                .iter()
-                                .map(|f| f.to_string())
-                                .collect::<Vec<_>>()
-                                .join(" -> ")
-                        ))
-                        .color(Color32::from_rgb(160, 100, 0)),
-                    );
-                }
-                for (i, h) in plan.hops.iter().enumerate() {
-                    let f = &h.file;
-                    let o = &f.predicted.outcome;
-                    if plan.hops.len() > 1 {
-                        ui.label(
-                            RichText::new(format!(
-                                "hop {}: facet {} -> {}",
-                                i + 1,
-                                f.start_facet,
-                                f.goal_facet
-                            ))
-                            .strong(),
-                        );
-                    }
-                    let lands = if o.success {
-                        RichText::new(format!("lands on facet {} (the goal)", o.facet))
-                            .color(Color32::from_rgb(30, 130, 55))
-                    } else {
-                        RichText::new(format!("lands on facet {}: NOT the goal", o.facet))
-                            .color(Color32::from_rgb(190, 45, 35))
+                self.summary(ui);
+                self.session_section(ui);
+            });
+    }
+
+    /// The session's plans: approve, verify, save, export approved.
+    fn session_section(&mut self, ui: &mut egui::Ui) {
+        use crate::io::approval::{self, ApprovalStatus, VerificationState};
+        ui.separator();
+        ui.heading("Plans in this session");
+        let verifying = self.jobs.verifying();
+        let mut act = None;
+        if self.state.session.is_empty() {
+            ui.label(RichText::new("none yet: plan a pivot").weak());
+        }
+        egui::ScrollArea::vertical()
+            .id_salt("session")
+            .max_height(150.0)
+            .show(ui, |ui| {
+                for (i, p) in self.state.session.iter().enumerate() {
+                    let badge = match approval::status(&p.file) {
+                        ApprovalStatus::Approved(_) => "approved",
+                        ApprovalStatus::Voided { .. } => "approval VOID",
+                        ApprovalStatus::Unapproved => "",
                     };
-                    ui.label(lands);
-                    ui.label(format!(
-                        "capture margin {:.1} deg",
-                        o.angle_margin.to_degrees()
-                    ));
-                    let robust = f.verdict.as_ref().is_some_and(|v| v.robust);
-                    ui.label(format!(
-                        "robust: {:.0}% of {} draws{}",
-                        100.0 * f.robust.success_fraction,
-                        f.robust.samples,
-                        if robust { "" } else { " (FRAGILE)" }
-                    ));
-                    ui.label(format!(
-                        "pivot {:.2} s, action {:.2} s",
-                        f.pivot_time, f.total_time
-                    ));
-                    ui.label(format!(
-                        "grip {:.0} N, strategy {:?}",
-                        f.action.grip_force, f.strategy
-                    ));
+                    let ver = match approval::verification_state(&p.file) {
+                        VerificationState::Passed => "3D verified",
+                        VerificationState::NotRun => "",
+                        VerificationState::Failed(_) => "3D FAILED",
+                        VerificationState::Stale => "3D stale",
+                    };
+                    let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
+                    if ui
+                        .selectable_label(self.state.selected == Some(i), text)
+                        .clicked()
+                    {
+                        act = Some(Action::SelectPlan(i));
+                    }
                 }
+            });
+        let sel = self
+            .state
+            .selected
+            .filter(|&i| i < self.state.session.len());
+        ui.horizontal(|ui| {
+            ui.visuals_mut().disabled_alpha = 0.7;
+            let big = |t: &str| egui::Button::new(RichText::new(t).size(15.0));
+            let approved =
+                sel.is_some_and(|i| approval::status(&self.state.session[i].file).holds());
+            let (label, a) = if approved {
+                ("Unapprove", sel.map(Action::Unapprove))
+            } else {
+                ("Approve", sel.map(Action::Approve))
+            };
+            if ui
+                .add_enabled(sel.is_some(), big(label))
+                .on_disabled_hover_text("no plan yet")
+                .clicked()
+            {
+                act = a;
+            }
+            let v = ui
+                .add_enabled(sel.is_some() && verifying.is_none(), big("Verify"))
+                .on_hover_text("replay the plan in 3D physics (rapier3d) under its recorded draws");
+            if v.clicked() {
+                act = sel.map(Action::Verify);
+            }
+            if verifying.is_some() {
+                ui.spinner();
+            }
+            if ui
+                .add_enabled(sel.is_some(), big("Save"))
+                .on_disabled_hover_text("no plan yet")
+                .clicked()
+            {
+                act = sel.map(Action::Save);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.visuals_mut().disabled_alpha = 0.7;
+            let any = self
+                .state
+                .session
+                .iter()
+                .any(|p| approval::status(&p.file).holds());
+            if ui
+                .add_enabled(
+                    any,
+                    egui::Button::new(RichText::new("Export approved").size(15.0)),
+                )
+                .on_disabled_hover_text("approve a plan first")
+                .on_hover_text("write RAPID modules for the ABB IRB 140 into the folder")
+                .clicked()
+            {
+                act = Some(Action::ExportApproved);
+            }
+            if ui
+                .add_enabled(
+                    !self.state.session.is_empty(),
+                    egui::Button::new("Save all"),
+                )
+                .clicked()
+            {
+                act = Some(Action::SaveAll);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("folder");
+            ui.add(egui::TextEdit::singleline(&mut self.state.folder).desired_width(200.0));
+        });
+        ui.horizontal(|ui| {
+            ui.label("approver");
+            ui.add(egui::TextEdit::singleline(&mut self.state.approver).desired_width(180.0));
+        });
+        if let Some(a) = act {
+            self.act(a);
+        }
+    }
+
+    /// Asks before approving a plan whose 3D verification did not pass.
+    fn confirm(&mut self, ctx: &egui::Context) {
+        let Some(i) = self.state.confirm_approve else {
+            return;
+        };
+        let Some(p) = self.state.session.get(i) else {
+            self.state.confirm_approve = None;
+            return;
+        };
+        let why = crate::io::approval::verification_state(&p.file).describe();
+        let name = p.name.clone();
+        let mut act = None;
+        egui::Window::new("Approve without a 3D verification?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label(format!("{name}: {why}."));
+                ui.label("Verify it first, or approve it anyway (the approval records that).");
+                ui.horizontal(|ui| {
+                    if ui.button("Verify").clicked() {
+                        act = Some(Action::Verify(i));
+                    }
+                    if ui.button("Approve anyway").clicked() {
+                        act = Some(Action::ApproveUnverified(i));
+                    }
+                    if ui.button("Cancel").clicked() {
+                        self.state.confirm_approve = None;
+                    }
+                });
+            });
+        if let Some(a) = act {
+            self.act(a);
+        }
+    }
+
+    /// The shown plan's outcome.
+    fn summary(&mut self, ui: &mut egui::Ui) {
+        let Some(plan) = &self.state.plan else {
+            if self.state.planning.is_some() {
+                ui.label("planning...");
+            }
+            return;
+        };
+        if let Some(why) = &plan.why_not_direct {
+            ui.label(
+                RichText::new(format!(
+                    "No direct pivot ({why}). Sequence {}",
+                    plan.facets
+                        .iter()
+                        .map(|f| f.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" -> ")
+                ))
+                .color(Color32::from_rgb(160, 100, 0)),
+            );
+        }
+        for (i, h) in plan.hops.iter().enumerate() {
+            let f = &h.file;
+            let o = &f.predicted.outcome;
+            if plan.hops.len() > 1 {
                 ui.label(
                     RichText::new(format!(
-                        "planned in {:.2} s{}",
-                        plan.seconds,
-                        if plan.picked_grasp {
-                            " with the picked grasp"
-                        } else {
-                            ""
-                        }
+                        "hop {}: facet {} -> {}",
+                        i + 1,
+                        f.start_facet,
+                        f.goal_facet
                     ))
-                    .weak(),
+                    .strong(),
                 );
-            });
+            }
+            let lands = if o.success {
+                RichText::new(format!("lands on facet {} (the goal)", o.facet))
+                    .color(Color32::from_rgb(30, 130, 55))
+            } else {
+                RichText::new(format!("lands on facet {}: NOT the goal", o.facet))
+                    .color(Color32::from_rgb(190, 45, 35))
+            };
+            ui.label(lands);
+            ui.label(format!(
+                "capture margin {:.1} deg",
+                o.angle_margin.to_degrees()
+            ));
+            let robust = f.verdict.as_ref().is_some_and(|v| v.robust);
+            ui.label(format!(
+                "robust: {:.0}% of {} draws{}",
+                100.0 * f.robust.success_fraction,
+                f.robust.samples,
+                if robust { "" } else { " (FRAGILE)" }
+            ));
+            ui.label(format!(
+                "pivot {:.2} s, action {:.2} s",
+                f.pivot_time, f.total_time
+            ));
+            ui.label(format!(
+                "grip {:.0} N, strategy {:?}",
+                f.action.grip_force, f.strategy
+            ));
+        }
+        ui.label(
+            RichText::new(format!(
+                "planned in {:.2} s{}",
+                plan.seconds,
+                if plan.picked_grasp {
+                    " with the picked grasp"
+                } else {
+                    ""
+                }
+            ))
+            .weak(),
+        );
     }
 
     fn bottom_panel(&mut self, ui: &mut egui::Ui) {
