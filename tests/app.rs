@@ -409,3 +409,44 @@ fn approve_verify_and_export_from_the_plan_panel() {
     let a = h.state().state.session[0].file.approval.clone().unwrap();
     assert!(a.verification.starts_with("approved unverified"), "{a:?}");
 }
+
+/// Parts: a built-in loads from its button; a corrupt mesh typed into the Open field shows the
+/// error naming the file and keeps the previous part; a plan file opens with its part and plays.
+#[test]
+fn loading_parts_and_plan_files() {
+    let dir = std::env::temp_dir().join(format!("pivot-app-open-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    click_button(&mut h, "tri");
+    assert_eq!(h.state().state.doc.block.name, "tri");
+    assert_eq!(h.state().state.doc.stability.poses.len(), 5);
+    let bad = dir.join("broken.stl");
+    std::fs::write(&bad, "solid x\n facet normal 0 0 1\n garbage\nendsolid\n").unwrap();
+    h.state_mut().state.open_path = bad.display().to_string();
+    click_button(&mut h, "Open");
+    let s = &h.state().state;
+    assert_eq!(s.doc.block.name, "tri", "the previous part stays");
+    let e = s.error.clone().expect("an error");
+    assert!(e.contains("broken.stl"), "{e}");
+    h.get_by_label_contains("Error:");
+    // A plan file: its part, played from t = 0.
+    let plan =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.2.json");
+    h.state_mut().state.open_path = plan.display().to_string();
+    click_button(&mut h, "Open");
+    let s = &h.state().state;
+    assert!(
+        s.error.is_none() || s.error.as_deref() == Some(e.as_str()),
+        "{:?}",
+        s.error
+    );
+    let shown = s.plan.as_ref().expect("the plan is shown");
+    assert_eq!(shown.hops[0].file.goal_facet, FacetId(3));
+    assert_eq!(s.doc.block.facets.len(), 6);
+    assert!(s
+        .session
+        .iter()
+        .any(|p| p.saved_to.as_deref() == Some(plan.as_path())));
+}

@@ -73,6 +73,11 @@ pub enum Action {
     SaveAll,
     /// Export the approved session plans as RAPID into the folder.
     ExportApproved,
+    /// Load a built-in block.
+    LoadBuiltin(String),
+    /// Open a file: an STL/OBJ mesh (with the open fields' unit and density) or a plan file
+    /// (its part and the plan, played).
+    Open(std::path::PathBuf),
 }
 
 /// One frame of stepping: 1/30 s.
@@ -223,6 +228,14 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             }
         }
         Action::ExportApproved => export(state),
+        Action::LoadBuiltin(name) => {
+            let request = crate::io::document::BlockRequest {
+                source: crate::io::document::BlockSource::Builtin(name.clone()),
+                ..Default::default()
+            };
+            load_part(state, jobs, &request, format!("built-in {name}"));
+        }
+        Action::Open(path) => open(state, jobs, &path),
         Action::Tick(dt) => {
             if let (true, Some(p)) = (state.clock.playing, &state.plan) {
                 let end = p.duration();
@@ -238,6 +251,69 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             }
         }
     }
+}
+
+fn load_part(
+    state: &mut AppState,
+    jobs: &mut Jobs,
+    request: &crate::io::document::BlockRequest,
+    source: String,
+) {
+    match crate::io::document::load_block(request) {
+        Ok(block) => {
+            jobs.cancel();
+            let stability = crate::core::stable::Stability::new(&block);
+            let doc =
+                super::state::Document::new(block, stability, state.doc.gripper.clone(), source);
+            state.replace_document(doc);
+            let w: Vec<String> = state
+                .doc
+                .block
+                .warnings
+                .iter()
+                .map(|w| w.to_string())
+                .collect();
+            if !w.is_empty() {
+                state.message = Some(format!(
+                    "warning: {} (unit: m or mm in the Open row)",
+                    w.join("; ")
+                ));
+            }
+        }
+        // The previous part stays.
+        Err(e) => state.error = Some(e.to_string()),
+    }
+}
+
+/// Opens a mesh or a plan file; a bad file leaves the document as it was.
+fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if ext == "json" {
+        match crate::io::document::load_plan(path, Default::default()) {
+            Ok(doc) => {
+                jobs.cancel();
+                let source = format!("from {}", path.display());
+                let gripper = doc.file.gripper.clone();
+                let d = super::state::Document::new(doc.block, doc.stability, gripper, source);
+                state.replace_document(d);
+                let i = state.add_to_session(doc.file.clone());
+                state.session[i].saved_to = Some(path.to_path_buf());
+                state.show_file(doc.file);
+            }
+            Err(e) => state.error = Some(e.to_string()),
+        }
+        return;
+    }
+    let request = crate::io::document::BlockRequest {
+        source: crate::io::document::BlockSource::Mesh(path.to_path_buf()),
+        unit: state.open_unit,
+        mass: Some(crate::core::block::MassSpec::Density(state.open_density)),
+        ..Default::default()
+    };
+    load_part(state, jobs, &request, format!("mesh {}", path.display()));
 }
 
 fn approve(state: &mut AppState, i: usize, unverified: bool) {

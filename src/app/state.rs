@@ -256,6 +256,12 @@ pub struct AppState {
     pub folder: String,
     /// Who approves (defaults to the user name from the environment).
     pub approver: String,
+    /// The path typed into the Open field (an STL/OBJ mesh or a plan file).
+    pub open_path: String,
+    /// Unit of a mesh file's coordinates.
+    pub open_unit: crate::io::mesh::Unit,
+    /// Density for a mesh (kg/m^3).
+    pub open_density: Real,
 }
 
 impl AppState {
@@ -294,7 +300,28 @@ impl AppState {
                 .display()
                 .to_string(),
             approver: crate::io::approval::approver(None).unwrap_or_default(),
+            open_path: String::new(),
+            open_unit: crate::io::mesh::Unit::M,
+            open_density: 700.0,
         }
+    }
+
+    /// Replaces the part (a newly loaded one): the start pose and views reset, the session's
+    /// plans and the folder, approver and open fields stay.
+    pub fn replace_document(&mut self, doc: Document) {
+        let mut next = AppState::new(doc);
+        next.session = std::mem::take(&mut self.session);
+        next.selected = self.selected;
+        next.folder = std::mem::take(&mut self.folder);
+        next.approver = std::mem::take(&mut self.approver);
+        next.open_path = std::mem::take(&mut self.open_path);
+        next.open_unit = self.open_unit;
+        next.open_density = self.open_density;
+        next.options = self.options.clone();
+        next.gripper_style = self.gripper_style;
+        next.mode = self.mode;
+        next.show_candidates = self.show_candidates;
+        *self = next;
     }
 
     /// Adds a plan to the session and selects it; returns its index.

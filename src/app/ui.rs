@@ -113,6 +113,17 @@ impl App {
         }
         let changed = poll(&mut self.state, &mut self.jobs);
         self.keys(ui);
+        let dropped: Vec<PathBuf> = ui.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        for p in dropped {
+            self.act(Action::Open(p));
+        }
         self.top_panel(ui);
         self.bottom_panel(ui);
         self.left_panel(ui);
@@ -219,11 +230,53 @@ impl App {
         });
     }
 
+    /// Built-ins, the Open field (with drag and drop as the other way in), unit and density.
+    fn part_controls(&mut self, ui: &mut egui::Ui) {
+        let mut act = None;
+        ui.horizontal(|ui| {
+            ui.label("built-in");
+            for name in ["tri", "square", "rect"] {
+                if ui.button(name).clicked() {
+                    act = Some(Action::LoadBuiltin(name.into()));
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("file");
+            ui.add(
+                egui::TextEdit::singleline(&mut self.state.open_path)
+                    .hint_text("STL, OBJ or plan .json path")
+                    .desired_width(130.0),
+            )
+            .labelled_by(l.id);
+            if ui.button("Open").clicked() && !self.state.open_path.trim().is_empty() {
+                act = Some(Action::Open(PathBuf::from(self.state.open_path.trim())));
+            }
+        });
+        ui.horizontal(|ui| {
+            use crate::io::mesh::Unit;
+            ui.label("mesh unit");
+            ui.selectable_value(&mut self.state.open_unit, Unit::M, "m");
+            ui.selectable_value(&mut self.state.open_unit, Unit::Mm, "mm");
+            ui.add(
+                egui::DragValue::new(&mut self.state.open_density)
+                    .range(1.0..=30000.0)
+                    .suffix(" kg/m3"),
+            );
+        });
+        ui.label(RichText::new("or drop a mesh or plan file onto the window").weak());
+        if let Some(a) = act {
+            self.act(a);
+        }
+    }
+
     fn left_panel(&mut self, ui: &mut egui::Ui) {
         egui::Panel::left("part")
             .default_size(230.0)
             .show(ui, |ui| {
                 ui.heading("Part & poses");
+                self.part_controls(ui);
+                ui.separator();
                 let (start, goal) = (self.state.start(), self.state.goal);
                 let stab = self.state.doc.stability.clone();
                 ui.label(format!(
@@ -475,12 +528,14 @@ impl App {
             }
         });
         ui.horizontal(|ui| {
-            ui.label("folder");
-            ui.add(egui::TextEdit::singleline(&mut self.state.folder).desired_width(200.0));
+            let l = ui.label("folder");
+            ui.add(egui::TextEdit::singleline(&mut self.state.folder).desired_width(200.0))
+                .labelled_by(l.id);
         });
         ui.horizontal(|ui| {
-            ui.label("approver");
-            ui.add(egui::TextEdit::singleline(&mut self.state.approver).desired_width(180.0));
+            let l = ui.label("approver");
+            ui.add(egui::TextEdit::singleline(&mut self.state.approver).desired_width(180.0))
+                .labelled_by(l.id);
         });
         if let Some(a) = act {
             self.act(a);
