@@ -450,3 +450,42 @@ fn loading_parts_and_plan_files() {
         .iter()
         .any(|p| p.saved_to.as_deref() == Some(plan.as_path())));
 }
+
+/// The pivot matrix computes in the background; clicking a cell loads that plan.
+#[test]
+fn a_matrix_cell_loads_its_plan() {
+    let Some(mut h) = harness(state("tri")) else {
+        return;
+    };
+    click_button(&mut h, "Compute matrix");
+    let t0 = std::time::Instant::now();
+    while h.state().state.matrix.is_none() && t0.elapsed().as_secs() < 120 {
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    h.run_steps(2);
+    let m = h.state().state.matrix.clone().expect("the matrix");
+    assert_eq!(m.cells.len(), 20);
+    // The first robust cell from the start pose.
+    let start = h.state().state.start();
+    let cell = m
+        .cells
+        .iter()
+        .find(|c| c.start == start && c.robust)
+        .expect("a robust pivot from the start");
+    let goal = cell.goal;
+    let target = h
+        .state()
+        .matrix_cells
+        .iter()
+        .find(|c| c.0 == start && c.1 == goal)
+        .map(|c| c.2)
+        .expect("the cell is drawn");
+    h.hover_at(target.center());
+    click(&mut h, target.center());
+    let s = &h.state().state;
+    let shown = s.plan.as_ref().expect("a plan loads");
+    assert_eq!(shown.hops[0].file.start_facet, start);
+    assert_eq!(shown.hops[0].file.goal_facet, goal);
+    assert!(!s.session.is_empty());
+}

@@ -5,6 +5,7 @@ use super::jobs::{Jobs, PlanRequest};
 use super::state::{AppState, Hovered, Planning, ShownPlan};
 use crate::core::ids::FacetId;
 use crate::core::Real;
+use crate::io::plan::PlanFile;
 use crate::scene::build::{grasp_option, grasp_overlay};
 use crate::scene::{GripperStyle, NamedView, ViewMode};
 
@@ -73,6 +74,12 @@ pub enum Action {
     SaveAll,
     /// Export the approved session plans as RAPID into the folder.
     ExportApproved,
+    /// Open the folder in the desktop's file manager (`xdg-open`).
+    OpenFolder,
+    /// Plan the part's whole pivot matrix in the background.
+    ComputeMatrix,
+    /// Show the matrix's plan from `start` to `goal`.
+    MatrixCell(FacetId, FacetId),
     /// Load a built-in block.
     LoadBuiltin(String),
     /// Open a file: an STL/OBJ mesh (with the open fields' unit and density) or a plan file
@@ -228,6 +235,47 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             }
         }
         Action::ExportApproved => export(state),
+        Action::OpenFolder => {
+            let opened = std::process::Command::new("xdg-open")
+                .arg(&state.folder)
+                .stdin(std::process::Stdio::null())
+                .stdout(std::process::Stdio::null())
+                .stderr(std::process::Stdio::null())
+                .spawn();
+            if let Err(e) = opened {
+                state.error = Some(format!(
+                    "cannot open {} (xdg-open: {e}); the files are there",
+                    state.folder
+                ));
+            }
+        }
+        Action::ComputeMatrix => {
+            state.matrix = None;
+            jobs.matrix(PlanRequest {
+                block: state.doc.block.clone(),
+                stability: state.doc.stability.clone(),
+                gripper: state.doc.gripper.clone(),
+                robot: state.doc.robot.clone(),
+                options: state.options.clone(),
+                start: state.start(),
+                goal: state.start(),
+            });
+        }
+        Action::MatrixCell(s, g) => {
+            let cell = state.matrix.as_ref().and_then(|m| m.cell(s, g)).cloned();
+            match cell.map(|c| c.plan) {
+                Some(Ok(file)) => {
+                    jobs.cancel();
+                    state.planning = None;
+                    state.add_to_session(file.clone());
+                    state.show_file(file);
+                }
+                Some(Err(why)) => {
+                    state.message = Some(format!("no pivot from facet {s} to facet {g}: {why}"))
+                }
+                None => {}
+            }
+        }
         Action::LoadBuiltin(name) => {
             let request = crate::io::document::BlockRequest {
                 source: crate::io::document::BlockSource::Builtin(name.clone()),
@@ -532,6 +580,40 @@ fn picked(state: &mut AppState, yes: bool) {
 /// Takes the running job's progress and, when it has finished, its plan. Returns whether
 /// anything changed.
 pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
+    if let Some(m) = jobs.poll_matrix() {
+        match m.result {
+            Ok(entries) => {
+                let d = &state.doc;
+                let cells = entries
+                    .iter()
+                    .map(|e| {
+                        let (plan, usable, robust) = match &e.plan {
+                            Ok(p) => (
+                                Ok(PlanFile::from_plan(p, &d.block, &d.gripper, &d.robot)),
+                                crate::core::plan::usable(p),
+                                crate::core::plan::robust(p),
+                            ),
+                            Err(why) => (Err(why.to_string()), false, false),
+                        };
+                        super::state::MatrixCell {
+                            start: e.start,
+                            goal: e.goal,
+                            plan,
+                            robust,
+                            usable,
+                        }
+                    })
+                    .collect();
+                state.matrix = Some(super::state::Matrix {
+                    facets: d.stability.matrix_facets(),
+                    cells,
+                    seconds: m.seconds,
+                });
+            }
+            Err(e) => state.error = Some(format!("pivot matrix: {e}")),
+        }
+        return true;
+    }
     if let Some(v) = jobs.poll_verify() {
         match (state.session.get_mut(v.plan), v.result) {
             (Some(p), Ok(ver)) if crate::io::approval::content_hash(&p.file) == v.hash => {

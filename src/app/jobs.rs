@@ -79,12 +79,29 @@ pub struct Verified {
     pub result: Result<crate::io::verify::Verification, String>,
 }
 
+/// A finished pivot matrix.
+#[derive(Debug)]
+pub struct MatrixDone {
+    /// Its entries (start, goal, plan or why not), or why it failed.
+    pub result: Result<Vec<crate::core::plan::MatrixEntry>, String>,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+struct MatrixJob {
+    cancel: Arc<AtomicBool>,
+    done: Arc<AtomicUsize>,
+    total: usize,
+    rx: Receiver<MatrixDone>,
+}
+
 /// The planning jobs.
 pub struct Jobs {
     pool: rayon::ThreadPool,
     current: Option<Job>,
     next_id: u64,
     verify: Option<(usize, Receiver<Verified>)>,
+    matrix: Option<MatrixJob>,
 }
 
 impl std::fmt::Debug for Jobs {
@@ -116,6 +133,7 @@ impl Jobs {
             current: None,
             next_id: 1,
             verify: None,
+            matrix: None,
         }
     }
 
@@ -200,6 +218,73 @@ impl Jobs {
                     plan,
                     hash: String::new(),
                     result: Err("the verification thread stopped unexpectedly".into()),
+                })
+            }
+        }
+    }
+
+    /// Plans the part's whole pivot matrix in the background (cancelling a running one).
+    pub fn matrix(&mut self, request: PlanRequest) {
+        self.cancel_matrix();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let done = Arc::new(AtomicUsize::new(0));
+        let total = request.stability.ordered_pairs().len();
+        let (tx, rx) = channel();
+        let (c, d) = (cancel.clone(), done.clone());
+        self.pool.spawn(move || {
+            let started = Instant::now();
+            let progress = move |p: Progress| {
+                d.fetch_max(p.done, Ordering::Relaxed);
+            };
+            let hooks = Hooks {
+                progress: Some(&progress),
+                cancel: Some(&c),
+            };
+            let r = &request;
+            let planner = Planner::new(&r.block, &r.stability, &r.gripper, &r.robot, &r.options)
+                .with_hooks(hooks);
+            let result = planner.matrix().map_err(|e| e.to_string());
+            let _ = tx.send(MatrixDone {
+                result,
+                seconds: started.elapsed().as_secs_f64(),
+            });
+        });
+        self.matrix = Some(MatrixJob {
+            cancel,
+            done,
+            total,
+            rx,
+        });
+    }
+
+    /// Cancels the running matrix.
+    pub fn cancel_matrix(&mut self) {
+        if let Some(m) = self.matrix.take() {
+            m.cancel.store(true, Ordering::Relaxed);
+        }
+    }
+
+    /// The running matrix's progress: pivots done of total.
+    pub fn matrix_progress(&self) -> Option<(usize, usize)> {
+        self.matrix
+            .as_ref()
+            .map(|m| (m.done.load(Ordering::Relaxed), m.total))
+    }
+
+    /// The matrix, once planned.
+    pub fn poll_matrix(&mut self) -> Option<MatrixDone> {
+        let m = self.matrix.as_ref()?;
+        match m.rx.try_recv() {
+            Ok(d) => {
+                self.matrix = None;
+                Some(d)
+            }
+            Err(TryRecvError::Empty) => None,
+            Err(TryRecvError::Disconnected) => {
+                self.matrix = None;
+                Some(MatrixDone {
+                    result: Err("the matrix thread stopped unexpectedly".into()),
+                    seconds: 0.0,
                 })
             }
         }

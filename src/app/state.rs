@@ -262,6 +262,43 @@ pub struct AppState {
     pub open_unit: crate::io::mesh::Unit,
     /// Density for a mesh (kg/m^3).
     pub open_density: Real,
+    /// The part's pivot matrix, once planned.
+    pub matrix: Option<Matrix>,
+}
+
+/// One cell of the pivot matrix.
+#[derive(Debug, Clone)]
+pub struct MatrixCell {
+    /// Start facet.
+    pub start: FacetId,
+    /// Goal facet.
+    pub goal: FacetId,
+    /// The plan (as a plan file), or why there is none.
+    pub plan: Result<PlanFile, String>,
+    /// Lands, usable and robust.
+    pub robust: bool,
+    /// Lands and usable, but below the robustness target.
+    pub usable: bool,
+}
+
+/// The pivot matrix of the part.
+#[derive(Debug, Clone)]
+pub struct Matrix {
+    /// The facets of its rows and columns.
+    pub facets: Vec<FacetId>,
+    /// The cells.
+    pub cells: Vec<MatrixCell>,
+    /// Seconds it took.
+    pub seconds: f64,
+}
+
+impl Matrix {
+    /// The cell from `start` to `goal`.
+    pub fn cell(&self, start: FacetId, goal: FacetId) -> Option<&MatrixCell> {
+        self.cells
+            .iter()
+            .find(|c| c.start == start && c.goal == goal)
+    }
 }
 
 impl AppState {
@@ -303,6 +340,7 @@ impl AppState {
             open_path: String::new(),
             open_unit: crate::io::mesh::Unit::M,
             open_density: 700.0,
+            matrix: None,
         }
     }
 

@@ -38,6 +38,8 @@ pub struct App {
     /// --screenshot`); an empty path closes without one (`--exit-after-frames` alone).
     pub screenshot: Option<(PathBuf, u64)>,
     shot_done: Arc<Mutex<Option<Result<(), String>>>>,
+    /// Where each pivot matrix cell was drawn in the last frame (start, goal, rectangle).
+    pub matrix_cells: Vec<(crate::core::ids::FacetId, crate::core::ids::FacetId, Rect)>,
     /// The tooltip of the hovered thing, computed when the hover changes.
     tooltip: Option<(Hovered, String)>,
 }
@@ -68,6 +70,7 @@ impl App {
             screenshot: None,
             shot_done: Arc::new(Mutex::new(None)),
             tooltip: None,
+            matrix_cells: Vec::new(),
         }
     }
 
@@ -137,7 +140,11 @@ impl App {
         // a scripted screenshot.
         if self.state.clock.playing {
             ctx.request_repaint();
-        } else if self.state.planning.is_some() || self.jobs.verifying().is_some() || changed {
+        } else if self.state.planning.is_some()
+            || self.jobs.verifying().is_some()
+            || self.jobs.matrix_progress().is_some()
+            || changed
+        {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         if let Some((path, n)) = self.screenshot.clone() {
@@ -228,6 +235,101 @@ impl App {
                 });
             });
         });
+    }
+
+    /// The part's pivot matrix: computed in the background, coloured by status, a click loads
+    /// a cell's plan.
+    fn matrix_section(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.heading("Pivot matrix");
+        let mut act = None;
+        if let Some((done, total)) = self.jobs.matrix_progress() {
+            ui.horizontal(|ui| {
+                ui.spinner();
+                ui.label(format!("planning {done} of {total} pivots"));
+                if ui.button("Cancel").clicked() {
+                    self.jobs.cancel_matrix();
+                }
+            });
+        } else if ui
+            .button("Compute matrix")
+            .on_hover_text("plan every pivot between the stable poses (in the background)")
+            .clicked()
+        {
+            act = Some(Action::ComputeMatrix);
+        }
+        let mut cells = Vec::new();
+        if let Some(m) = &self.state.matrix {
+            ui.label(
+                RichText::new(format!(
+                    "rows: from, columns: to; action time in s (planned in {:.1} s)",
+                    m.seconds
+                ))
+                .weak(),
+            );
+            egui::Grid::new("matrix")
+                .spacing([3.0, 3.0])
+                .show(ui, |ui| {
+                    ui.label("");
+                    for g in &m.facets {
+                        ui.label(RichText::new(g.to_string()).strong());
+                    }
+                    ui.end_row();
+                    for s in &m.facets {
+                        ui.label(RichText::new(s.to_string()).strong());
+                        for g in &m.facets {
+                            let Some(c) = m.cell(*s, *g) else {
+                                ui.label("-");
+                                continue;
+                            };
+                            let (text, fill, tip) = match &c.plan {
+                                Ok(f) if c.robust => (
+                                    format!("{:.1}", f.total_time),
+                                    Color32::from_rgb(170, 225, 180),
+                                    format!(
+                                        "facet {s} -> {g}: robust, {:.0}% of draws land",
+                                        100.0 * f.robust.success_fraction
+                                    ),
+                                ),
+                                Ok(f) if c.usable => (
+                                    format!("{:.1}", f.total_time),
+                                    Color32::from_rgb(245, 215, 140),
+                                    format!(
+                                        "facet {s} -> {g}: FRAGILE, {:.0}% of draws land",
+                                        100.0 * f.robust.success_fraction
+                                    ),
+                                ),
+                                Ok(f) => (
+                                    "x".to_string(),
+                                    Color32::from_rgb(240, 170, 160),
+                                    format!(
+                                        "facet {s} -> {g}: not usable (lands on facet {})",
+                                        f.predicted.outcome.facet
+                                    ),
+                                ),
+                                Err(why) => (
+                                    "x".to_string(),
+                                    Color32::from_rgb(240, 170, 160),
+                                    format!("facet {s} -> {g}: {why}"),
+                                ),
+                            };
+                            let b = egui::Button::new(RichText::new(text).color(Color32::BLACK))
+                                .fill(fill)
+                                .min_size(Vec2::new(30.0, 18.0));
+                            let r = ui.add(b);
+                            cells.push((*s, *g, r.rect));
+                            if r.on_hover_text(tip).clicked() {
+                                act = Some(Action::MatrixCell(*s, *g));
+                            }
+                        }
+                        ui.end_row();
+                    }
+                });
+        }
+        self.matrix_cells = cells;
+        if let Some(a) = act {
+            self.act(a);
+        }
     }
 
     /// Built-ins, the Open field (with drag and drop as the other way in), unit and density.
@@ -371,6 +473,7 @@ impl App {
                         }
                     }
                 });
+                self.matrix_section(ui);
                 if self.state.show_candidates && !self.state.candidates.is_empty() {
                     ui.separator();
                     ui.label("Candidate colours");
@@ -526,6 +629,9 @@ impl App {
             {
                 act = Some(Action::SaveAll);
             }
+            if ui.button("Open folder").clicked() {
+                act = Some(Action::OpenFolder);
+            }
         });
         ui.horizontal(|ui| {
             let l = ui.label("folder");
@@ -633,8 +739,10 @@ impl App {
                 if robust { "" } else { " (FRAGILE)" }
             ));
             ui.label(format!(
-                "pivot {:.2} s, action {:.2} s",
-                f.pivot_time, f.total_time
+                "pivot {:.2} s, action {:.2} s; pick-and-place {:.2} s",
+                f.pivot_time,
+                f.total_time,
+                baseline(&self.state, f)
             ));
             ui.label(format!(
                 "grip {:.0} N, strategy {:?}",
@@ -1128,6 +1236,29 @@ impl App {
             self.state.show_help = false;
         }
     }
+}
+
+/// The modelled pick-and-place baseline's time for the pivot of `f` (s).
+fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
+    let b = &state.doc.block;
+    let (ns, ng) = (
+        b.facets.get(f.start_facet.0).map(|x| x.normal),
+        b.facets.get(f.goal_facet.0).map(|x| x.normal),
+    );
+    let (Some(ns), Some(ng)) = (ns, ng) else {
+        return Real::NAN;
+    };
+    let angle = ns.dot(&ng).clamp(-1.0, 1.0).acos();
+    let width =
+        (crate::core::Vector3::from(f.grasp.p2) - crate::core::Vector3::from(f.grasp.p1)).norm();
+    crate::core::baseline::pick_and_place(
+        angle,
+        width,
+        &f.gripper,
+        &f.robot,
+        &crate::core::baseline::BaselineOptions::default(),
+    )
+    .total
 }
 
 /// The candidate colours, one swatch per check.
