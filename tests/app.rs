@@ -489,3 +489,41 @@ fn a_matrix_cell_loads_its_plan() {
     assert_eq!(shown.hops[0].file.goal_facet, goal);
     assert!(!s.session.is_empty());
 }
+
+/// A changed parameter is listed as changed since the shown plan and, when planning is quick,
+/// re-plans by itself after a short pause.
+#[test]
+fn a_changed_parameter_replans_by_itself() {
+    let mut s = state("tri");
+    s.pending_goal = Some(FacetId(2));
+    let Some(mut h) = harness(s) else {
+        return;
+    };
+    h.run_steps(2);
+    assert!(h.state_mut().wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    {
+        let st = &mut h.state_mut().state;
+        assert!(st.changed_since_plan().is_empty());
+        // As the damping field would: a new value, now.
+        st.options.dynamics.damping *= 2.0;
+        st.params_changed = Some(std::time::Instant::now());
+        // Planning counts as quick here whatever this machine took.
+        st.plan.as_mut().unwrap().seconds = 0.5;
+    }
+    h.run_steps(1);
+    let changed = h.state().state.changed_since_plan();
+    assert!(changed.iter().any(|c| c.starts_with("damping")), "{changed:?}");
+    h.get_by_label_contains("changed since the shown plan");
+    // After the pause it plans again, with the new value.
+    let t0 = std::time::Instant::now();
+    while h.state().state.planning.is_none() && t0.elapsed().as_secs() < 5 {
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(h.state().state.planning.is_some(), "no re-plan started");
+    assert!(h.state_mut().wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    assert!(h.state().state.changed_since_plan().is_empty());
+    assert!(h.state().state.plan.is_some());
+}

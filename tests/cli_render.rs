@@ -194,7 +194,9 @@ fn the_app_window_opens_draws_and_reads_under_xvfb() {
     match ocr {
         Ok(o) if o.status.success() => {
             let text = String::from_utf8_lossy(&o.stdout);
-            for word in ["Plan", "Play", "Part", "poses", "Timeline", "Approve", "Export"] {
+            for word in [
+                "Plan", "Play", "Part", "poses", "Timeline", "Approve", "Export",
+            ] {
                 assert!(
                     text.contains(word),
                     "`{word}` not legible in the screenshot:\n{text}"

@@ -561,6 +561,8 @@ fn start_plan(
         simulations: 0,
         seconds: 0.0,
     });
+    state.pending_options = Some(state.options.clone());
+    state.params_changed = None;
     state.plan = None;
     state.clock = super::state::Clock {
         speed: state.clock.speed,
@@ -657,6 +659,7 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
                     .playback_camera(NamedView::Iso, &plan.hops[0].playback);
                 state.plan = Some(plan);
                 state.clock.t = 0.0;
+                state.planned_with = state.pending_options.take();
             }
             Err(e) => state.error = Some(e),
         }

@@ -264,6 +264,13 @@ pub struct AppState {
     pub open_density: Real,
     /// The part's pivot matrix, once planned.
     pub matrix: Option<Matrix>,
+    /// The options the shown plan was planned with (what changed since is listed).
+    pub planned_with: Option<PlanOptions>,
+    /// The options of the running plan.
+    pub pending_options: Option<PlanOptions>,
+    /// When a parameter last changed without a re-plan since (re-plans by itself after a short
+    /// pause when planning takes under a second).
+    pub params_changed: Option<std::time::Instant>,
 }
 
 /// One cell of the pivot matrix.
@@ -341,6 +348,9 @@ impl AppState {
             open_unit: crate::io::mesh::Unit::M,
             open_density: 700.0,
             matrix: None,
+            planned_with: None,
+            pending_options: None,
+            params_changed: None,
         }
     }
 
@@ -433,6 +443,50 @@ impl AppState {
             colouring: FacetColouring::ByPose,
             gripper: self.gripper_style,
         }
+    }
+
+    /// What differs between the options now and those the shown plan was planned with.
+    pub fn changed_since_plan(&self) -> Vec<String> {
+        let Some(old) = &self.planned_with else {
+            return Vec::new();
+        };
+        let new = &self.options;
+        let mut out = Vec::new();
+        let mut cmp = |what: &str, a: String, b: String| {
+            if a != b {
+                out.push(format!("{what} {a} -> {b}"));
+            }
+        };
+        cmp(
+            "damping",
+            format!("{:.2e}", old.dynamics.damping),
+            format!("{:.2e}", new.dynamics.damping),
+        );
+        let coulomb = |o: &PlanOptions| {
+            if o.coulomb_from_grip {
+                "from the grip".to_string()
+            } else {
+                format!("{:.2} mN m", o.dynamics.coulomb * 1e3)
+            }
+        };
+        cmp("Coulomb", coulomb(old), coulomb(new));
+        let grip = |o: &PlanOptions| o.grip_force.map_or("auto".into(), |f| format!("{f:.0} N"));
+        cmp("grip", grip(old), grip(new));
+        for (what, a, b) in [
+            ("alpha", old.weights.alpha, new.weights.alpha),
+            ("beta", old.weights.beta, new.weights.beta),
+            ("gamma", old.weights.gamma, new.weights.gamma),
+            ("delta", old.weights.delta, new.weights.delta),
+            (
+                "acceleration",
+                old.action.accel_fraction,
+                new.action.accel_fraction,
+            ),
+            ("zone mm", old.action.zone * 1e3, new.action.zone * 1e3),
+        ] {
+            cmp(what, format!("{a:.3}"), format!("{b:.3}"));
+        }
+        out
     }
 
     /// Whether the candidates are shown: switched on, and the block rests in its start pose

@@ -115,6 +115,15 @@ impl App {
             self.act(Action::Click(Hovered::Facet(g)));
         }
         let changed = poll(&mut self.state, &mut self.jobs);
+        // A changed parameter re-plans after a pause when planning is quick (under a second).
+        if let Some(t) = self.state.params_changed {
+            let quick = self.state.plan.as_ref().is_some_and(|p| p.seconds < 1.0);
+            if quick && self.state.planning.is_none() && t.elapsed().as_secs_f64() > 0.6 {
+                self.act(Action::Replan);
+            } else if quick {
+                ctx.request_repaint_after(std::time::Duration::from_millis(100));
+            }
+        }
         self.keys(ui);
         let dropped: Vec<PathBuf> = ui.input(|i| {
             i.raw
@@ -525,8 +534,91 @@ impl App {
                 });
                 ui.separator();
                 self.summary(ui);
+                self.parameters(ui);
                 self.session_section(ui);
             });
+    }
+
+    /// Cost weights and model parameters; a change re-plans by itself after a short pause when
+    /// planning takes under a second, else the Plan button re-plans.
+    fn parameters(&mut self, ui: &mut egui::Ui) {
+        let changed = self.state.changed_since_plan();
+        egui::CollapsingHeader::new("Parameters")
+            .default_open(false)
+            .show(ui, |ui| {
+                let o = &mut self.state.options;
+                let mut any = false;
+                egui::Grid::new("params").num_columns(2).show(ui, |ui| {
+                    ui.label("damping (N m s)");
+                    any |= ui
+                        .add(
+                            egui::DragValue::new(&mut o.dynamics.damping)
+                                .range(0.0..=0.1)
+                                .speed(1e-5)
+                                .max_decimals(6),
+                        )
+                        .changed();
+                    ui.end_row();
+                    ui.label("Coulomb from grip");
+                    any |= ui.checkbox(&mut o.coulomb_from_grip, "").changed();
+                    ui.end_row();
+                    if !o.coulomb_from_grip {
+                        ui.label("Coulomb (N m)");
+                        any |= ui
+                            .add(
+                                egui::DragValue::new(&mut o.dynamics.coulomb)
+                                    .range(0.0..=0.1)
+                                    .speed(1e-5)
+                                    .max_decimals(6),
+                            )
+                            .changed();
+                        ui.end_row();
+                    }
+                    ui.label("grip force (N)");
+                    let mut auto = o.grip_force.is_none();
+                    ui.horizontal(|ui| {
+                        if ui.checkbox(&mut auto, "auto").changed() {
+                            o.grip_force = if auto { None } else { Some(20.0) };
+                            any = true;
+                        }
+                        if let Some(f) = &mut o.grip_force {
+                            any |= ui
+                                .add(egui::DragValue::new(f).range(20.0..=235.0))
+                                .changed();
+                        }
+                    });
+                    ui.end_row();
+                    for (name, v) in [
+                        ("alpha (per rad)", &mut o.weights.alpha),
+                        ("beta (per rad/s)", &mut o.weights.beta),
+                        ("gamma (per m)", &mut o.weights.gamma),
+                        ("delta (per s)", &mut o.weights.delta),
+                    ] {
+                        ui.label(name);
+                        any |= ui
+                            .add(egui::DragValue::new(v).range(0.0..=1000.0).speed(0.01))
+                            .changed();
+                        ui.end_row();
+                    }
+                    ui.label("acceleration (of max)");
+                    any |= ui
+                        .add(egui::Slider::new(&mut o.action.accel_fraction, 0.2..=1.0))
+                        .changed();
+                    ui.end_row();
+                });
+                if any {
+                    self.state.params_changed = Some(Instant::now());
+                }
+            });
+        if !changed.is_empty() {
+            ui.label(
+                RichText::new(format!(
+                    "changed since the shown plan: {}",
+                    changed.join(", ")
+                ))
+                .color(Color32::from_rgb(160, 100, 0)),
+            );
+        }
     }
 
     /// The session's plans: approve, verify, save, export approved.
