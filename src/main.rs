@@ -60,6 +60,10 @@ struct Cli {
     #[cfg(feature = "render")]
     #[arg(long)]
     exit_after_frames: Option<u64>,
+    /// With no command (the app): start from the defaults and remember nothing.
+    #[cfg(feature = "render")]
+    #[arg(long)]
+    no_persist: bool,
 }
 
 #[derive(Subcommand)]
@@ -142,6 +146,9 @@ struct ViewArgs {
     /// Close after this many frames (each one forced).
     #[arg(long)]
     exit_after_frames: Option<u64>,
+    /// Start from the defaults and remember nothing (settings, window, panels, last part).
+    #[arg(long)]
+    no_persist: bool,
 }
 
 #[cfg(feature = "render")]
@@ -325,6 +332,7 @@ fn main() -> ExitCode {
             };
             a.screenshot = cli.screenshot;
             a.exit_after_frames = cli.exit_after_frames;
+            a.no_persist = cli.no_persist;
             app(&a)
         }
         #[cfg(not(feature = "render"))]
@@ -821,10 +829,16 @@ fn app(args: &ViewArgs) -> Result<()> {
         .clone()
         .zip(args.exit_after_frames)
         .or(args.exit_after_frames.map(|n| (PathBuf::new(), n)));
+    // A scripted screenshot is reproducible: it never reads or writes the settings.
+    let persist = !args.no_persist && args.exit_after_frames.is_none();
+    let restore_part =
+        args.plan.is_none() && args.block.block.is_none() && args.block.mesh.is_none();
     pivot::app::run(AppOptions {
         state,
         size: [size[0] as f32, size[1] as f32],
         screenshot,
+        persist,
+        restore_part,
     })
     .map_err(anyhow::Error::msg)
 }

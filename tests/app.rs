@@ -500,7 +500,9 @@ fn a_changed_parameter_replans_by_itself() {
         return;
     };
     h.run_steps(2);
-    assert!(h.state_mut().wait_for_plan(std::time::Duration::from_secs(60)));
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     {
         let st = &mut h.state_mut().state;
@@ -513,7 +515,10 @@ fn a_changed_parameter_replans_by_itself() {
     }
     h.run_steps(1);
     let changed = h.state().state.changed_since_plan();
-    assert!(changed.iter().any(|c| c.starts_with("damping")), "{changed:?}");
+    assert!(
+        changed.iter().any(|c| c.starts_with("damping")),
+        "{changed:?}"
+    );
     h.get_by_label_contains("changed since the shown plan");
     // After the pause it plans again, with the new value.
     let t0 = std::time::Instant::now();
@@ -522,8 +527,34 @@ fn a_changed_parameter_replans_by_itself() {
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
     assert!(h.state().state.planning.is_some(), "no re-plan started");
-    assert!(h.state_mut().wait_for_plan(std::time::Duration::from_secs(60)));
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     assert!(h.state().state.changed_since_plan().is_empty());
     assert!(h.state().state.plan.is_some());
+}
+
+/// What the app remembers between runs comes back as it was.
+#[test]
+fn settings_round_trip() {
+    let mut a = state("rect");
+    a.folder = "/tmp/somewhere".into();
+    a.approver = "Remembered".into();
+    a.open_unit = pivot::io::mesh::Unit::Mm;
+    a.open_density = 1200.0;
+    a.gripper_style = pivot::scene::GripperStyle::Hidden;
+    a.show_plots = true;
+    a.camera.yaw += 0.3;
+    let s = a.settings();
+    assert_eq!(s.part.as_deref(), Some("rect"));
+    let text = serde_json::to_string(&s).unwrap();
+    let back: pivot::app::state::Settings = serde_json::from_str(&text).unwrap();
+    let mut b = state("rect");
+    b.apply_settings(&back);
+    assert_eq!(b.settings(), s);
+    // Old or partial settings take the defaults.
+    let partial: pivot::app::state::Settings = serde_json::from_str("{\"folder\": \"x\"}").unwrap();
+    assert_eq!(partial.folder, "x");
+    assert_eq!(partial.open_density, 700.0);
 }

@@ -29,13 +29,29 @@ pub struct AppOptions {
     pub size: [f32; 2],
     /// Write a screenshot of the whole window after this many frames, then exit.
     pub screenshot: Option<(PathBuf, u64)>,
+    /// Remember settings, window and panels between runs.
+    pub persist: bool,
+    /// Restore the last part too (no part was asked for on the command line).
+    pub restore_part: bool,
 }
 
-struct EframeApp(App);
+struct EframeApp {
+    app: App,
+    persist: bool,
+}
+
+/// The storage key of [`state::Settings`].
+const SETTINGS_KEY: &str = "pivot-planner-settings";
 
 impl eframe::App for EframeApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
-        self.0.show(ui);
+        self.app.show(ui);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        if self.persist {
+            eframe::set_value(storage, SETTINGS_KEY, &self.app.state.settings());
+        }
     }
 }
 
@@ -46,19 +62,44 @@ pub fn run(options: AppOptions) -> Result<(), String> {
             .with_title("Pivot Planner")
             .with_inner_size(options.size),
         renderer: eframe::Renderer::Wgpu,
-        persist_window: false,
+        persist_window: options.persist,
         ..Default::default()
     };
     let AppOptions {
-        state, screenshot, ..
+        mut state,
+        screenshot,
+        persist,
+        restore_part,
+        ..
     } = options;
     eframe::run_native(
         "Pivot Planner",
         native,
         Box::new(move |cc| {
+            let settings: Option<state::Settings> = if persist {
+                cc.storage
+                    .and_then(|s| eframe::get_value(s, SETTINGS_KEY))
+            } else {
+                None
+            };
+            if let Some(s) = &settings {
+                state.apply_settings(s);
+            }
             let mut app = App::new(state, cc.wgpu_render_state.clone());
+            if let (true, Some(s)) = (restore_part, &settings) {
+                if let Some(part) = &s.part {
+                    let a = if s.part_is_mesh {
+                        actions::Action::Open(PathBuf::from(part))
+                    } else {
+                        actions::Action::LoadBuiltin(part.clone())
+                    };
+                    actions::apply(&mut app.state, &mut app.jobs, a);
+                    // The remembered camera belongs to that part.
+                    app.state.apply_settings(s);
+                }
+            }
             app.screenshot = screenshot;
-            Ok(Box::new(EframeApp(app)))
+            Ok(Box::new(EframeApp { app, persist }))
         }),
     )
     .map_err(|e| {

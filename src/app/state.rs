@@ -273,6 +273,113 @@ pub struct AppState {
     pub params_changed: Option<std::time::Instant>,
 }
 
+/// What the app remembers between runs (eframe's storage; `--no-persist` and the tests start
+/// from the defaults). egui remembers the window and panel sizes itself.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct Settings {
+    /// The last part: a built-in's name, or a mesh file's path.
+    pub part: Option<String>,
+    /// Whether `part` is a mesh file (else a built-in).
+    pub part_is_mesh: bool,
+    /// The folder of saves and exports.
+    pub folder: String,
+    /// The approver's name.
+    pub approver: String,
+    /// The last Open path.
+    pub open_path: String,
+    /// Mesh unit in millimetres.
+    pub open_mm: bool,
+    /// Mesh density (kg/m^3).
+    pub open_density: Real,
+    /// The camera: target x, y, z, yaw, pitch, distance.
+    pub camera: Option<[Real; 6]>,
+    /// Gripper: 0 solid, 1 see-through, 2 hidden.
+    pub gripper: u8,
+    /// Plots open.
+    pub plots: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            part: None,
+            part_is_mesh: false,
+            folder: std::env::temp_dir()
+                .join("pivot-planner")
+                .display()
+                .to_string(),
+            approver: String::new(),
+            open_path: String::new(),
+            open_mm: false,
+            open_density: 700.0,
+            camera: None,
+            gripper: 1,
+            plots: false,
+        }
+    }
+}
+
+impl AppState {
+    /// The settings to remember.
+    pub fn settings(&self) -> Settings {
+        let c = &self.camera;
+        let (part, part_is_mesh) = match self.doc.source.as_str() {
+            s if s.starts_with("built-in") => (Some(self.doc.block.name.clone()), false),
+            s if s.starts_with("mesh ") => (Some(s["mesh ".len()..].to_string()), true),
+            _ => (None, false),
+        };
+        Settings {
+            part,
+            part_is_mesh,
+            folder: self.folder.clone(),
+            approver: self.approver.clone(),
+            open_path: self.open_path.clone(),
+            open_mm: self.open_unit == crate::io::mesh::Unit::Mm,
+            open_density: self.open_density,
+            camera: Some([
+                c.target.x, c.target.y, c.target.z, c.yaw, c.pitch, c.distance,
+            ]),
+            gripper: match self.gripper_style {
+                GripperStyle::Solid => 0,
+                GripperStyle::Translucent => 1,
+                GripperStyle::Hidden => 2,
+            },
+            plots: self.show_plots,
+        }
+    }
+
+    /// Takes remembered settings (the part is the caller's to load).
+    pub fn apply_settings(&mut self, s: &Settings) {
+        if !s.folder.is_empty() {
+            self.folder = s.folder.clone();
+        }
+        if !s.approver.is_empty() {
+            self.approver = s.approver.clone();
+        }
+        self.open_path = s.open_path.clone();
+        self.open_unit = if s.open_mm {
+            crate::io::mesh::Unit::Mm
+        } else {
+            crate::io::mesh::Unit::M
+        };
+        if s.open_density.is_finite() && s.open_density > 0.0 {
+            self.open_density = s.open_density;
+        }
+        if let Some([x, y, z, yaw, pitch, d]) = s.camera {
+            if [x, y, z, yaw, pitch, d].iter().all(|v| v.is_finite()) && d > 0.0 {
+                self.camera = Camera::orbit(Point3::new(x, y, z), yaw, pitch, d);
+            }
+        }
+        self.gripper_style = match s.gripper {
+            0 => GripperStyle::Solid,
+            2 => GripperStyle::Hidden,
+            _ => GripperStyle::Translucent,
+        };
+        self.show_plots = s.plots;
+    }
+}
+
 /// One cell of the pivot matrix.
 #[derive(Debug, Clone)]
 pub struct MatrixCell {
