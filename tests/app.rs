@@ -36,12 +36,16 @@ fn state(name: &str) -> AppState {
         .build(&Default::default())
         .unwrap();
     let stability = Stability::new(&block);
-    AppState::new(Document::new(
+    let mut s = AppState::new(Document::new(
         block,
         stability,
         Gripper::default(),
         "built-in".into(),
-    ))
+    ));
+    // Nothing from this machine's environment on screen (the snapshots).
+    s.approver = String::new();
+    s.folder = "/tmp/pivot-planner".into();
+    s
 }
 
 fn harness(state: AppState) -> Option<Harness<'static, App>> {
@@ -557,4 +561,54 @@ fn settings_round_trip() {
     let partial: pivot::app::state::Settings = serde_json::from_str("{\"folder\": \"x\"}").unwrap();
     assert_eq!(partial.folder, "x");
     assert_eq!(partial.open_density, 700.0);
+}
+
+/// With no desktop portal (a bare X server, CI), Browse... says so and points to the path
+/// field, which opens the file: never a silent nothing or a hang.
+#[test]
+fn the_file_dialog_falls_back_to_the_path_field() {
+    if pivot::app::ui::dialog_backend_available() {
+        eprintln!("SKIPPED (this desktop has a file dialog backend)");
+        return;
+    }
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    click_button(&mut h, "Browse...");
+    let m = h.state().state.message.clone().unwrap_or_default();
+    assert!(m.contains("no file dialog"), "{m}");
+    h.get_by_label_contains("type the path into the file field");
+    let plan =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.1.json");
+    h.state_mut().state.open_path = plan.display().to_string();
+    click_button(&mut h, "Open");
+    assert!(h.state().state.plan.is_some());
+}
+
+/// A snapshot with every panel filled: an opened plan file (no planning time on screen), its
+/// summary, the session list, the timeline's phases and the plots (committed, with tolerance).
+#[test]
+fn snapshot_of_the_panels_with_a_plan() {
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    let plan =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.2.json");
+    h.state_mut().state.open_path = plan.display().to_string();
+    click_button(&mut h, "Open");
+    // Nothing machine-specific on screen: the typed path and the folder.
+    h.state_mut().state.open_path = String::new();
+    h.state_mut().state.folder = "/tmp/pivot-planner".into();
+    h.state_mut().state.show_plots = true;
+    h.state_mut().state.clock.t = 1.2;
+    h.run_steps(3);
+    h.get_by_label_contains("lands on facet 3 (the goal)");
+    h.get_by_label("phi (deg)");
+    let total = 1280 * 800;
+    h.snapshot_options(
+        "app_plan",
+        &SnapshotOptions::new()
+            .threshold(2.0)
+            .max_failed_pixels(total / 200),
+    );
 }

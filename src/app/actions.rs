@@ -343,7 +343,13 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
         match crate::io::document::load_plan(path, Default::default()) {
             Ok(doc) => {
                 jobs.cancel();
-                let source = format!("from {}", path.display());
+                let source = format!(
+                    "from {}",
+                    path.file_name().map_or_else(
+                        || path.display().to_string(),
+                        |n| n.to_string_lossy().into_owned()
+                    )
+                );
                 let gripper = doc.file.gripper.clone();
                 let d = super::state::Document::new(doc.block, doc.stability, gripper, source);
                 state.replace_document(d);

@@ -38,6 +38,8 @@ pub struct App {
     /// --screenshot`); an empty path closes without one (`--exit-after-frames` alone).
     pub screenshot: Option<(PathBuf, u64)>,
     shot_done: Arc<Mutex<Option<Result<(), String>>>>,
+    /// A native file dialog running off the UI thread, and its answer.
+    dialog: Option<std::sync::mpsc::Receiver<Option<PathBuf>>>,
     /// Where each pivot matrix cell was drawn in the last frame (start, goal, rectangle).
     pub matrix_cells: Vec<(crate::core::ids::FacetId, crate::core::ids::FacetId, Rect)>,
     /// The tooltip of the hovered thing, computed when the hover changes.
@@ -71,6 +73,7 @@ impl App {
             shot_done: Arc::new(Mutex::new(None)),
             tooltip: None,
             matrix_cells: Vec::new(),
+            dialog: None,
         }
     }
 
@@ -115,6 +118,10 @@ impl App {
             self.act(Action::Click(Hovered::Facet(g)));
         }
         let changed = poll(&mut self.state, &mut self.jobs);
+        self.poll_dialog();
+        if self.dialog.is_some() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
         // A changed parameter re-plans after a pause when planning is quick (under a second).
         if let Some(t) = self.state.params_changed {
             let quick = self.state.plan.as_ref().is_some_and(|p| p.seconds < 1.0);
@@ -341,6 +348,42 @@ impl App {
         }
     }
 
+    /// Opens a native file dialog off the UI thread when the desktop has a backend for it (a
+    /// portal on the session bus, or zenity); without one rfd would return at once as if
+    /// cancelled, so the app says so and points to the path field instead.
+    fn browse(&mut self) {
+        if !dialog_backend_available() {
+            self.state.message = Some(
+                "no file dialog on this desktop (no portal or zenity): type the path into the file field and press Open, or drop the file onto the window".into(),
+            );
+            return;
+        }
+        let (tx, rx) = std::sync::mpsc::channel();
+        let start = PathBuf::from(&self.state.folder);
+        std::thread::spawn(move || {
+            let picked = rfd::FileDialog::new()
+                .add_filter("parts and plans", &["stl", "STL", "obj", "OBJ", "json"])
+                .set_directory(start)
+                .pick_file();
+            let _ = tx.send(picked);
+        });
+        self.dialog = Some(rx);
+    }
+
+    /// The dialog's answer, once there is one.
+    fn poll_dialog(&mut self) {
+        let Some(rx) = &self.dialog else { return };
+        match rx.try_recv() {
+            Ok(Some(path)) => {
+                self.dialog = None;
+                self.state.open_path = path.display().to_string();
+                self.act(Action::Open(path));
+            }
+            Ok(None) | Err(std::sync::mpsc::TryRecvError::Disconnected) => self.dialog = None,
+            Err(std::sync::mpsc::TryRecvError::Empty) => {}
+        }
+    }
+
     /// Built-ins, the Open field (with drag and drop as the other way in), unit and density.
     fn part_controls(&mut self, ui: &mut egui::Ui) {
         let mut act = None;
@@ -362,6 +405,19 @@ impl App {
             .labelled_by(l.id);
             if ui.button("Open").clicked() && !self.state.open_path.trim().is_empty() {
                 act = Some(Action::Open(PathBuf::from(self.state.open_path.trim())));
+            }
+        });
+        ui.horizontal(|ui| {
+            let busy = self.dialog.is_some();
+            if ui
+                .add_enabled(!busy, egui::Button::new("Browse..."))
+                .on_hover_text("a native file dialog (needs a desktop portal)")
+                .clicked()
+            {
+                self.browse();
+            }
+            if busy {
+                ui.spinner();
             }
         });
         ui.horizontal(|ui| {
@@ -1328,6 +1384,15 @@ impl App {
             self.state.show_help = false;
         }
     }
+}
+
+/// Whether a native file dialog can show here: rfd asks the desktop portal over the D-Bus
+/// session bus, or zenity; a bare X server (Xvfb, CI) has neither.
+pub fn dialog_backend_available() -> bool {
+    let bus = std::env::var("DBUS_SESSION_BUS_ADDRESS").is_ok_and(|v| !v.trim().is_empty());
+    let zenity = std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|d| d.join("zenity").is_file()));
+    bus || zenity
 }
 
 /// The modelled pick-and-place baseline's time for the pivot of `f` (s).

@@ -172,7 +172,14 @@ pub struct PlanDocument {
 pub fn load_plan(path: &Path, options: StabilityOptions) -> Result<PlanDocument, DocumentError> {
     let name = path.display().to_string();
     let file = PlanFile::load(path)?;
-    let block = file.block(&name, &name)?;
+    // The part's recorded name, else the file's stem (errors name the file itself).
+    let part = if file.object.name.is_empty() {
+        path.file_stem()
+            .map_or_else(|| name.clone(), |s| s.to_string_lossy().into_owned())
+    } else {
+        file.object.name.clone()
+    };
+    let block = file.block(&part, &name)?;
     let stability = Stability::with_options(&block, options);
     file.check(&block, &stability, &name)?;
     let playback = file.playback(&block, &stability);
