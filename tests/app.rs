@@ -65,6 +65,18 @@ fn harness(state: AppState) -> Option<Harness<'static, App>> {
     Some(h)
 }
 
+/// A harness whose app has planned `goal` from its start pose (the plan shown).
+fn planned(mut s: AppState, goal: FacetId) -> Option<Harness<'static, App>> {
+    s.pending_goal = Some(goal);
+    let mut h = harness(s)?;
+    h.run_steps(2);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(3);
+    Some(h)
+}
+
 /// The window position (points) of an object-frame point of the block at rest, in the scene
 /// view.
 fn screen_of(h: &Harness<'_, App>, p: &pivot::core::Point3) -> Pos2 {
@@ -128,16 +140,9 @@ fn clicking_a_facet_plans_that_goal() {
 
 #[test]
 fn dragging_the_scrub_slider_moves_the_block() {
-    let mut s = state("rect");
-    s.pending_goal = Some(FacetId(3));
-    let Some(mut h) = harness(s) else {
+    let Some(mut h) = planned(state("rect"), FacetId(3)) else {
         return;
     };
-    h.run_steps(2);
-    assert!(h
-        .state_mut()
-        .wait_for_plan(std::time::Duration::from_secs(60)));
-    h.run_steps(3);
     let before = h.render().unwrap();
     let pose0 = h.state().state.object_pose();
     // The time slider is the first slider of the window.
@@ -272,16 +277,9 @@ fn the_window_labels_its_controls_and_matches_its_snapshot() {
 
 #[test]
 fn keys_play_step_and_switch_views() {
-    let mut s = state("tri");
-    s.pending_goal = Some(FacetId(2));
-    let Some(mut h) = harness(s) else {
+    let Some(mut h) = planned(state("tri"), FacetId(2)) else {
         return;
     };
-    h.run_steps(2);
-    assert!(h
-        .state_mut()
-        .wait_for_plan(std::time::Duration::from_secs(60)));
-    h.run_steps(2);
     assert!(
         h.state().state.plan.is_some(),
         "{:?}",
@@ -352,17 +350,11 @@ fn approve_verify_and_export_from_the_plan_panel() {
     let dir = std::env::temp_dir().join(format!("pivot-app-export-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let mut s = state("rect");
-    s.pending_goal = Some(FacetId(3));
     s.folder = dir.display().to_string();
     s.approver = "Kit Tester".into();
-    let Some(mut h) = harness(s) else {
+    let Some(mut h) = planned(s, FacetId(3)) else {
         return;
     };
-    h.run_steps(2);
-    assert!(h
-        .state_mut()
-        .wait_for_plan(std::time::Duration::from_secs(60)));
-    h.run_steps(3);
     assert_eq!(h.state().state.session.len(), 1);
     // Unverified: Approve asks, Cancel keeps it unapproved.
     click_button(&mut h, "Approve");
@@ -498,16 +490,9 @@ fn a_matrix_cell_loads_its_plan() {
 /// re-plans by itself after a short pause.
 #[test]
 fn a_changed_parameter_replans_by_itself() {
-    let mut s = state("tri");
-    s.pending_goal = Some(FacetId(2));
-    let Some(mut h) = harness(s) else {
+    let Some(mut h) = planned(state("tri"), FacetId(2)) else {
         return;
     };
-    h.run_steps(2);
-    assert!(h
-        .state_mut()
-        .wait_for_plan(std::time::Duration::from_secs(60)));
-    h.run_steps(2);
     {
         let st = &mut h.state_mut().state;
         assert!(st.changed_since_plan().is_empty());

@@ -319,13 +319,16 @@ fn load_part(
                 .block
                 .warnings
                 .iter()
-                .map(|w| w.to_string())
+                .map(|w| match w {
+                    crate::core::block::BlockWarning::TooSmall { .. }
+                    | crate::core::block::BlockWarning::TooLarge { .. } => {
+                        format!("{w} (the mesh unit, m or mm, is beside the file field)")
+                    }
+                    _ => w.to_string(),
+                })
                 .collect();
             if !w.is_empty() {
-                state.message = Some(format!(
-                    "warning: {} (unit: m or mm in the Open row)",
-                    w.join("; ")
-                ));
+                state.message = Some(format!("warning: {}", w.join("; ")));
             }
         }
         // The previous part stays.

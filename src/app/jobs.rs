@@ -95,6 +95,33 @@ struct MatrixJob {
     rx: Receiver<MatrixDone>,
 }
 
+/// Runs `work` on the pool with a planner for `request` whose hooks cancel through `cancel` and
+/// count progress (the largest `count` of its reports) into `counter`; `work` gets the seconds
+/// since it started as a function.
+fn spawn_planner(
+    pool: &rayon::ThreadPool,
+    request: PlanRequest,
+    cancel: Arc<AtomicBool>,
+    counter: Arc<AtomicUsize>,
+    count: fn(&Progress) -> usize,
+    work: impl FnOnce(&Planner<'_>, &PlanRequest, &dyn Fn() -> f64) + Send + 'static,
+) {
+    pool.spawn(move || {
+        let started = Instant::now();
+        let progress = move |p: Progress| {
+            counter.fetch_max(count(&p), Ordering::Relaxed);
+        };
+        let hooks = Hooks {
+            progress: Some(&progress),
+            cancel: Some(&cancel),
+        };
+        let r = &request;
+        let planner = Planner::new(&r.block, &r.stability, &r.gripper, &r.robot, &r.options)
+            .with_hooks(hooks);
+        work(&planner, r, &|| started.elapsed().as_secs_f64());
+    });
+}
+
 /// The planning jobs.
 pub struct Jobs {
     pool: rayon::ThreadPool,
@@ -146,28 +173,22 @@ impl Jobs {
         let simulations = Arc::new(AtomicUsize::new(0));
         let (tx, rx) = channel();
         let pivot = (request.start, request.goal);
-        let (c, s) = (cancel.clone(), simulations.clone());
-        self.pool.spawn(move || {
-            let started = Instant::now();
-            let progress = move |p: Progress| {
-                s.fetch_max(p.simulations, Ordering::Relaxed);
-            };
-            let hooks = Hooks {
-                progress: Some(&progress),
-                cancel: Some(&c),
-            };
-            let r = &request;
-            let planner = Planner::new(&r.block, &r.stability, &r.gripper, &r.robot, &r.options)
-                .with_hooks(hooks);
-            let result = planner.route(r.start, r.goal).map_err(|e| e.to_string());
-            let seconds = started.elapsed().as_secs_f64();
-            // The receiver is gone when the job was superseded: nothing to report.
-            let _ = tx.send(Finished {
-                id,
-                result,
-                seconds,
-            });
-        });
+        spawn_planner(
+            &self.pool,
+            request,
+            cancel.clone(),
+            simulations.clone(),
+            |p| p.simulations,
+            move |planner, r, seconds| {
+                let result = planner.route(r.start, r.goal).map_err(|e| e.to_string());
+                // The receiver is gone when the job was superseded: nothing to report.
+                let _ = tx.send(Finished {
+                    id,
+                    result,
+                    seconds: seconds(),
+                });
+            },
+        );
         self.current = Some(Job {
             id,
             pivot,
@@ -230,25 +251,20 @@ impl Jobs {
         let done = Arc::new(AtomicUsize::new(0));
         let total = request.stability.ordered_pairs().len();
         let (tx, rx) = channel();
-        let (c, d) = (cancel.clone(), done.clone());
-        self.pool.spawn(move || {
-            let started = Instant::now();
-            let progress = move |p: Progress| {
-                d.fetch_max(p.done, Ordering::Relaxed);
-            };
-            let hooks = Hooks {
-                progress: Some(&progress),
-                cancel: Some(&c),
-            };
-            let r = &request;
-            let planner = Planner::new(&r.block, &r.stability, &r.gripper, &r.robot, &r.options)
-                .with_hooks(hooks);
-            let result = planner.matrix().map_err(|e| e.to_string());
-            let _ = tx.send(MatrixDone {
-                result,
-                seconds: started.elapsed().as_secs_f64(),
-            });
-        });
+        spawn_planner(
+            &self.pool,
+            request,
+            cancel.clone(),
+            done.clone(),
+            |p| p.done,
+            move |planner, _, seconds| {
+                let result = planner.matrix().map_err(|e| e.to_string());
+                let _ = tx.send(MatrixDone {
+                    result,
+                    seconds: seconds(),
+                });
+            },
+        );
         self.matrix = Some(MatrixJob {
             cancel,
             done,
