@@ -4,6 +4,9 @@
 //! controls are labelled, and a snapshot of the whole window (committed, with tolerance).
 //! Snapshots record with `UPDATE_SNAPSHOTS=1 cargo test --test app`.
 
+mod common;
+use common::adapter_available;
+
 use eframe::{egui, egui_wgpu};
 use egui::accesskit::Role;
 use egui::{Event, Modifiers, PointerButton, Pos2, Vec2};
@@ -16,19 +19,6 @@ use pivot::core::gripper::Gripper;
 use pivot::core::ids::FacetId;
 use pivot::core::stable::Stability;
 use pivot::core::Real;
-
-fn adapter_available() -> bool {
-    match pivot::render::GpuContext::headless() {
-        Ok(_) => true,
-        Err(e) => {
-            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
-                panic!("CI=true and no adapter: {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter, and CI is not set): {e}");
-            false
-        }
-    }
-}
 
 fn state(name: &str) -> AppState {
     let block = pivot::io::blocks::BlockFile::builtin(name)

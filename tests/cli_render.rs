@@ -1,5 +1,8 @@
-//! `pivot render` and `pivot view` as a user runs them: a PNG of the asked size, clear errors
+//! `pivot render` and the app window as a user runs them: a PNG of the asked size, clear errors
 //! for a bad size, a corrupt plan or a missing adapter, and no half-written output.
+
+mod common;
+use common::adapter_available;
 
 use std::process::Command;
 
@@ -14,19 +17,6 @@ fn run_env(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-fn adapter_available() -> bool {
-    match pivot::render::GpuContext::headless() {
-        Ok(_) => true,
-        Err(e) => {
-            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
-                panic!("CI=true and no adapter: {e}");
-            }
-            eprintln!("SKIPPED (no GPU adapter, and CI is not set): {e}");
-            false
-        }
-    }
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {

@@ -74,3 +74,19 @@ pub fn jittered_box(size: [f64; 3], n: usize, jitter: f64, seed: u64) -> Mesh {
         triangles,
     }
 }
+
+/// Whether a GPU adapter (Mesa's software one on a machine without a GPU) is there; with `CI`
+/// set, a missing one fails the test instead of skipping it.
+#[cfg(feature = "render")]
+pub fn adapter_available() -> bool {
+    match pivot::render::GpuContext::headless() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var("CI").is_ok_and(|v| v == "true" || v == "1") {
+                panic!("CI=true and no adapter: {e}");
+            }
+            eprintln!("SKIPPED (no GPU adapter, and CI is not set): {e}");
+            false
+        }
+    }
+}
