@@ -216,6 +216,7 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         Action::Unapprove(i) => {
             if let Some(p) = state.session.get_mut(i) {
                 crate::io::approval::revoke(&mut p.file);
+                p.refresh();
                 state.message = Some(format!("{}: approval removed", p.name));
             }
         }
@@ -387,6 +388,7 @@ fn approve(state: &mut AppState, i: usize, unverified: bool) {
     };
     match approval::approve(&mut p.file, by, approval::now(), None, unverified) {
         Ok(a) => {
+            p.refresh();
             state.confirm_approve = None;
             state.message = Some(format!(
                 "{}: approved by {} ({})",
@@ -629,6 +631,7 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
         match (state.session.get_mut(v.plan), v.result) {
             (Some(p), Ok(ver)) if crate::io::approval::content_hash(&p.file) == v.hash => {
                 p.file.record_verification(&ver);
+                p.refresh();
                 state.message = Some(format!(
                     "{}: 3D verification {}",
                     p.name,

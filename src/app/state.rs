@@ -159,6 +159,40 @@ pub struct SessionPlan {
     pub name: String,
     /// Where it was last saved.
     pub saved_to: Option<std::path::PathBuf>,
+    /// Whether its approval holds, and its verification badge, as of the last change (each
+    /// hashes the whole plan: not once a frame).
+    pub badges: (bool, &'static str, &'static str),
+}
+
+impl SessionPlan {
+    /// A session entry for `file`.
+    pub fn new(file: PlanFile, name: String) -> SessionPlan {
+        let mut p = SessionPlan {
+            file,
+            name,
+            saved_to: None,
+            badges: (false, "", ""),
+        };
+        p.refresh();
+        p
+    }
+
+    /// Recomputes the badges after the file changed.
+    pub fn refresh(&mut self) {
+        use crate::io::approval::{self, ApprovalStatus, VerificationState};
+        let (holds, approval) = match approval::status(&self.file) {
+            ApprovalStatus::Approved(_) => (true, "approved"),
+            ApprovalStatus::Voided { .. } => (false, "approval VOID"),
+            ApprovalStatus::Unapproved => (false, ""),
+        };
+        let verified = match approval::verification_state(&self.file) {
+            VerificationState::Passed => "3D verified",
+            VerificationState::NotRun => "",
+            VerificationState::Failed(_) => "3D FAILED",
+            VerificationState::Stale => "3D stale",
+        };
+        self.badges = (holds, approval, verified);
+    }
 }
 
 /// The playback clock.
@@ -485,11 +519,7 @@ impl AppState {
             "{} {} -> {}",
             self.doc.block.name, file.start_facet, file.goal_facet
         );
-        self.session.push(SessionPlan {
-            file,
-            name,
-            saved_to: None,
-        });
+        self.session.push(SessionPlan::new(file, name));
         self.selected = Some(self.session.len() - 1);
         self.session.len() - 1
     }

@@ -679,7 +679,6 @@ impl App {
 
     /// The session's plans: approve, verify, save, export approved.
     fn session_section(&mut self, ui: &mut egui::Ui) {
-        use crate::io::approval::{self, ApprovalStatus, VerificationState};
         ui.separator();
         ui.heading("Plans in this session");
         let verifying = self.jobs.verifying();
@@ -692,17 +691,7 @@ impl App {
             .max_height(150.0)
             .show(ui, |ui| {
                 for (i, p) in self.state.session.iter().enumerate() {
-                    let badge = match approval::status(&p.file) {
-                        ApprovalStatus::Approved(_) => "approved",
-                        ApprovalStatus::Voided { .. } => "approval VOID",
-                        ApprovalStatus::Unapproved => "",
-                    };
-                    let ver = match approval::verification_state(&p.file) {
-                        VerificationState::Passed => "3D verified",
-                        VerificationState::NotRun => "",
-                        VerificationState::Failed(_) => "3D FAILED",
-                        VerificationState::Stale => "3D stale",
-                    };
+                    let (_, badge, ver) = p.badges;
                     let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
                     if ui
                         .selectable_label(self.state.selected == Some(i), text)
@@ -719,8 +708,7 @@ impl App {
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
             let big = |t: &str| egui::Button::new(RichText::new(t).size(15.0));
-            let approved =
-                sel.is_some_and(|i| approval::status(&self.state.session[i].file).holds());
+            let approved = sel.is_some_and(|i| self.state.session[i].badges.0);
             let (label, a) = if approved {
                 ("Unapprove", sel.map(Action::Unapprove))
             } else {
@@ -752,11 +740,7 @@ impl App {
         });
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
-            let any = self
-                .state
-                .session
-                .iter()
-                .any(|p| approval::status(&p.file).holds());
+            let any = self.state.session.iter().any(|p| p.badges.0);
             if ui
                 .add_enabled(
                     any,
