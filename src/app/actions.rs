@@ -571,6 +571,7 @@ fn start_plan(
         pivot: (state.start(), goal),
         simulations: 0,
         seconds: 0.0,
+        picked: line_point.is_some(),
     });
     state.pending_options = Some(state.options.clone());
     state.params_changed = None;
@@ -581,11 +582,7 @@ fn start_plan(
         ..Default::default()
     };
     state.error = None;
-    picked(state, line_point.is_some());
-}
-
-fn picked(state: &mut AppState, yes: bool) {
-    if yes {
+    if line_point.is_some() {
         state.message = Some("planning with the grasp you picked".into());
     }
 }
@@ -654,11 +651,7 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
         if !current {
             return false;
         }
-        let picked = state
-            .message
-            .as_deref()
-            .is_some_and(|m| m.starts_with("planning with the grasp"));
-        state.planning = None;
+        let picked = state.planning.take().is_some_and(|p| p.picked);
         match f.result {
             Ok(route) => {
                 let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);

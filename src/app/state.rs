@@ -230,6 +230,8 @@ pub struct Planning {
     pub simulations: usize,
     /// Seconds so far.
     pub seconds: f64,
+    /// Planned with a grasp the user picked.
+    pub picked: bool,
 }
 
 /// Everything the app shows.
