@@ -143,15 +143,11 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         Action::SetLoop(l) => state.clock.looping = l,
         Action::Orbit(dx, dy) => state.camera.drag(dx, dy),
         Action::TurnSphere(dx, dy) => {
+            // The sphere view's own default: between the down direction and the goal.
             let mut c = state.sphere_camera.unwrap_or_else(|| {
-                let s = state.scene_state();
-                state
-                    .doc
-                    .builder
-                    .scene(&s)
-                    .views
-                    .last()
-                    .map_or(state.camera, |v| v.camera)
+                let down = state.doc.builder.down_direction(&state.scene_state());
+                let goal = state.goal.map(|g| state.doc.block.facets[g].normal);
+                crate::scene::sphere::SphereContent::camera_between(&down, goal.as_ref())
             });
             c.drag_free(dx, dy);
             state.sphere_camera = Some(c);

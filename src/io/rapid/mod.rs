@@ -511,7 +511,7 @@ fn build_routine(
     tool: &Tool,
     wobj: &Isometry3,
     options: &ExportOptions,
-) -> Result<(Routine, String), ExportError> {
+) -> Result<Routine, ExportError> {
     check_numbers(e)?;
     let f = &e.file;
     let a = &f.action;
@@ -678,17 +678,14 @@ fn build_routine(
         "Tool y along {sense}grasp axis; configuration cfx {} throughout.",
         solution.conf[0].cfx
     ));
-    Ok((
-        Routine {
-            name: proc_name,
-            header,
-            targets,
-            speeds,
-            zones,
-            body,
-        },
-        sense.to_string(),
-    ))
+    Ok(Routine {
+        name: proc_name,
+        header,
+        targets,
+        speeds,
+        zones,
+        body,
+    })
 }
 
 /// A wait rounded up to the millisecond `WaitTime` is written with: the arm never moves before
@@ -919,7 +916,7 @@ pub fn export_modules(
                 &hops[k],
                 options.sequence && k > 0,
             ));
-            let (r, _) = build_routine(
+            let r = build_routine(
                 e,
                 &hops[k],
                 &(k + 1).to_string(),
@@ -967,7 +964,7 @@ pub fn export_modules(
                 options.sequence && k > 0,
             ));
             let tool = tool_of(e);
-            let (r, _) = build_routine(e, &hops[k], "", proc_name.clone(), &tool, &wobj, options)?;
+            let r = build_routine(e, &hops[k], "", proc_name.clone(), &tool, &wobj, options)?;
             routine_names.push(proc_name);
             modules.push(Module {
                 name: module_name,
