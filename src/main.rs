@@ -64,6 +64,10 @@ struct Cli {
     #[cfg(feature = "render")]
     #[arg(long)]
     no_persist: bool,
+    /// With no command (the app): keep the settings in this file.
+    #[cfg(feature = "render")]
+    #[arg(long, value_name = "FILE")]
+    settings: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -149,6 +153,11 @@ struct ViewArgs {
     /// Start from the defaults and remember nothing (settings, window, panels, last part).
     #[arg(long)]
     no_persist: bool,
+    /// Keep the settings (window, panels, camera, last part and folders) in this RON file
+    /// instead of the platform's ($XDG_DATA_HOME or ~/.local/share, then pivotplanner/app.ron). A scripted
+    /// screenshot (--exit-after-frames) remembers nothing unless this is given.
+    #[arg(long, value_name = "FILE")]
+    settings: Option<PathBuf>,
 }
 
 #[cfg(feature = "render")]
@@ -333,6 +342,7 @@ fn main() -> ExitCode {
             a.screenshot = cli.screenshot;
             a.exit_after_frames = cli.exit_after_frames;
             a.no_persist = cli.no_persist;
+            a.settings = cli.settings;
             app(&a)
         }
         #[cfg(not(feature = "render"))]
@@ -820,6 +830,15 @@ fn app(args: &ViewArgs) -> Result<()> {
         .doc
         .builder
         .camera(pivot::scene::NamedView::Iso, state.pose);
+    if let (None, Some(m)) = (&args.plan, &args.block.mesh) {
+        // The Open fields say how this mesh was read.
+        state.open_path = m.display().to_string();
+        state.open_unit = args.block.unit.into();
+        if let Some(d) = args.block.density {
+            state.open_density = d;
+        }
+        state.open_mass = args.block.mass;
+    }
     match (&args.plan, input.plan_file) {
         (Some(_), Some(file)) => state.show_file(file),
         _ => state.pending_goal = input.goal,
@@ -829,8 +848,9 @@ fn app(args: &ViewArgs) -> Result<()> {
         .clone()
         .zip(args.exit_after_frames)
         .or(args.exit_after_frames.map(|n| (PathBuf::new(), n)));
-    // A scripted screenshot is reproducible: it never reads or writes the settings.
-    let persist = !args.no_persist && args.exit_after_frames.is_none();
+    // A scripted screenshot is reproducible: it reads and writes no settings unless it is
+    // given a settings folder of its own.
+    let persist = !args.no_persist && (args.exit_after_frames.is_none() || args.settings.is_some());
     let restore_part =
         args.plan.is_none() && args.block.block.is_none() && args.block.mesh.is_none();
     pivot::app::run(AppOptions {
@@ -839,6 +859,7 @@ fn app(args: &ViewArgs) -> Result<()> {
         screenshot,
         persist,
         restore_part,
+        settings: args.settings.clone(),
     })
     .map_err(anyhow::Error::msg)
 }

@@ -560,10 +560,11 @@ fn the_file_dialog_falls_back_to_the_path_field() {
     assert!(h.state().state.plan.is_some());
 }
 
-/// A snapshot with every panel filled: an opened plan file (no planning time on screen), its
-/// summary, the session list, the timeline's phases and the plots (committed, with tolerance).
+/// A snapshot of each panel with every panel filled: an opened plan file (no planning time on
+/// screen), its summary, the session list, the timeline's phases and the plots (committed, with
+/// tolerance): the top bar, the part panel, the plan panel, the timeline and the 3D view.
 #[test]
-fn snapshot_of_the_panels_with_a_plan() {
+fn snapshot_of_each_panel_with_a_plan() {
     let Some(mut h) = harness(state("rect")) else {
         return;
     };
@@ -579,11 +580,154 @@ fn snapshot_of_the_panels_with_a_plan() {
     h.run_steps(3);
     h.get_by_label_contains("lands on facet 3 (the goal)");
     h.get_by_label("phi (deg)");
-    let total = 1280 * 800;
-    h.snapshot_options(
-        "app_plan",
-        &SnapshotOptions::new()
-            .threshold(2.0)
-            .max_failed_pixels(total / 200),
+    let image = h.render().expect("renders");
+    let ppp = h.ctx.pixels_per_point();
+    let mut panels = h.state().panel_rects.clone();
+    let names: Vec<&str> = panels.iter().map(|p| p.0).collect();
+    assert_eq!(names, ["top", "timeline", "part", "plan"]);
+    panels.push(("view", h.state().view_rect));
+    for (name, r) in panels {
+        let (x, y) = (
+            (r.min.x * ppp).round() as u32,
+            (r.min.y * ppp).round() as u32,
+        );
+        let w = ((r.width() * ppp).round() as u32).min(image.width() - x);
+        let hgt = ((r.height() * ppp).round() as u32).min(image.height() - y);
+        assert!(w > 50 && hgt > 10, "{name}: {r:?}");
+        let crop = image::imageops::crop_imm(&image, x, y, w, hgt).to_image();
+        egui_kittest::image_snapshot_options(
+            &crop,
+            format!("panel_{name}"),
+            &SnapshotOptions::new()
+                .threshold(2.0)
+                .max_failed_pixels((w * hgt / 200) as usize),
+        );
+    }
+}
+
+/// A file dropped onto the window, as winit hands it to egui.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+/// Dropping a file onto the window opens it as the Open field would, with the unit and the
+/// mass (or density) chosen beside it; a corrupt drop shows its error and keeps the part.
+#[test]
+fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
+    let dir = std::env::temp_dir().join(format!("pivot-app-drop-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let Some(mut h) = harness(state("rect")) else {
+        return;
+    };
+    let stl = dir.join("box80.stl");
+    let mesh = pivot::core::shapes::box_mesh(0.08, 0.045, 0.03);
+    pivot::io::mesh::save_stl(&stl, &mesh, pivot::io::mesh::Unit::Mm).unwrap();
+    h.get_by_label("mm").click();
+    h.get_by_label("mass").click();
+    h.run_steps(2);
+    assert_eq!(h.state().state.open_mass, Some(0.1), "the mass choice");
+    h.state_mut().state.open_mass = Some(0.25);
+    let drop = |h: &mut Harness<'_, App>, p: &std::path::Path| {
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(p.to_path_buf())));
+        h.run_steps(2);
+    };
+    drop(&mut h, &stl);
+    let s = &h.state().state;
+    assert_eq!(s.doc.block.name, "box80.stl", "{:?}", s.error);
+    let (lo, hi) = s.doc.block.mesh.bounds();
+    assert!(
+        ((hi - lo).x - 0.08).abs() < 1e-9,
+        "read in mm: {:?}",
+        hi - lo
     );
+    assert!((s.doc.block.mass.mass - 0.25).abs() < 1e-12);
+    assert_eq!(s.doc.stability.poses.len(), 6);
+    let bad = dir.join("broken.obj");
+    std::fs::write(&bad, "v 0 0 0\nf 1 2 3\n").unwrap();
+    drop(&mut h, &bad);
+    let s = &h.state().state;
+    assert_eq!(s.doc.block.name, "box80.stl", "the previous part stays");
+    let e = s.error.clone().expect("an error");
+    assert!(e.contains("broken.obj"), "{e}");
+    h.get_by_label_contains("Error:");
+}
+
+/// The model parameters of the plan panel: the gripper and the arm's limits apply when they
+/// validate (and say why not when they do not), the mass and a COM override rebuild the stable
+/// poses and re-plan the shown pivot; what changed since the shown plan is listed.
+#[test]
+fn editing_the_mass_com_gripper_and_arm_limits() {
+    let Some(mut h) = planned(state("rect"), FacetId(3)) else {
+        return;
+    };
+    h.get_by_label("Parameters").click();
+    h.run_steps(2);
+    h.get_by_label("stroke (mm)").set_value_accesskit(60.0);
+    h.run_steps(2);
+    assert!((h.state().state.doc.gripper.stroke - 0.06).abs() < 1e-12);
+    h.get_by_label("TCP speed (m/s)").set_value_accesskit(1.0);
+    h.run_steps(2);
+    assert_eq!(h.state().state.doc.robot.max_tcp_speed, 1.0);
+    let changed = h.state().state.changed_since_plan();
+    for what in ["stroke mm 85.000 -> 60.000", "TCP speed m/s 2.500 -> 1.000"] {
+        assert!(changed.iter().any(|c| c == what), "{changed:?}");
+    }
+    // Below the minimum force: not applied, and the panel says why.
+    h.get_by_label("grip force max (N)")
+        .set_value_accesskit(10.0);
+    h.run_steps(2);
+    let s = &h.state().state;
+    assert_eq!(s.doc.gripper.grip_force_max, 235.0);
+    let e = s.model_error.clone().expect("a model error");
+    assert!(e.contains("grip_force_max"), "{e}");
+    h.get_by_label_contains("not applied");
+    h.get_by_label("grip force max (N)")
+        .set_value_accesskit(200.0);
+    h.run_steps(2);
+    assert!(h.state().state.model_error.is_none());
+    // The mass: Apply rebuilds the part and plans the shown pivot again with it.
+    h.get_by_label("mass (g)").set_value_accesskit(500.0);
+    h.run_steps(2);
+    h.get_by_role_and_label(Role::Button, "Apply")
+        .click_accesskit();
+    h.run_steps(2);
+    assert!((h.state().state.doc.block.mass.mass - 0.5).abs() < 1e-12);
+    assert!(h.state().state.planning.is_some(), "a re-plan started");
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(2);
+    let s = &h.state().state;
+    let shown = s.plan.as_ref().expect("re-planned");
+    assert!((shown.hops[0].file.object.mass - 0.5).abs() < 1e-12);
+    assert_eq!(shown.hops[0].file.gripper.stroke, 0.06);
+    assert_eq!(shown.hops[0].file.robot.max_tcp_speed, 1.0);
+    assert!(s.changed_since_plan().is_empty());
+    // A COM override: the poses are found again; one outside the hull is refused.
+    let before = s.doc.stability.poses.len();
+    let com = s.doc.block.com();
+    h.get_by_label("COM override").click_accesskit();
+    h.run_steps(2);
+    assert_eq!(h.state().state.mass_edit.1, Some(com));
+    h.state_mut().state.mass_edit.1 = Some(com + pivot::core::Vector3::new(1.0, 0.0, 0.0));
+    h.run_steps(1);
+    h.get_by_role_and_label(Role::Button, "Apply")
+        .click_accesskit();
+    h.run_steps(2);
+    let s = &h.state().state;
+    let e = s.error.clone().expect("refused");
+    assert!(e.contains("not strictly inside"), "{e}");
+    assert!(!s.doc.block.mass.user_com, "the part stays");
+    assert_eq!(s.doc.stability.poses.len(), before);
 }

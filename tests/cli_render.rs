@@ -201,3 +201,68 @@ fn the_app_window_opens_draws_and_reads_under_xvfb() {
         }
     }
 }
+
+/// Settings last across a restart of the real window: a first run on the square at 1100 x 700
+/// with a settings file of its own, then a run that names no part or size comes back on the
+/// square at that size (the file it saves on exit still names the square: a start from the
+/// defaults would save the rect); `--no-persist` starts from the defaults and leaves the file
+/// alone.
+#[test]
+fn the_app_remembers_its_settings_across_a_restart() {
+    if !xvfb() || !adapter_available() {
+        return;
+    }
+    let settings = tmp("settings.ron");
+    let _ = std::fs::remove_file(&settings);
+    let run = |args: &[&str]| {
+        let out = Command::new("xvfb-run")
+            .args(["-a", "-s", "-screen 0 1280x800x24"])
+            .arg(env!("CARGO_BIN_EXE_pivot"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    };
+    let s = settings.to_str().unwrap();
+    run(&[
+        "app",
+        "--block",
+        "square",
+        "--size",
+        "1100x700",
+        "--settings",
+        s,
+        "--exit-after-frames",
+        "3",
+    ]);
+    let saved = std::fs::read_to_string(&settings).unwrap();
+    assert!(saved.contains(r#"part:Some(\"square\")"#), "{saved}");
+    let shot = tmp("restarted.png");
+    run(&[
+        "--settings",
+        s,
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--exit-after-frames",
+        "3",
+    ]);
+    let img = image::open(&shot).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (1100, 700), "the window size came back");
+    let again = std::fs::read_to_string(&settings).unwrap();
+    assert!(
+        again.contains(r#"part:Some(\"square\")"#),
+        "the square came back: {again}"
+    );
+    let fresh = tmp("fresh.png");
+    run(&[
+        "--no-persist",
+        "--screenshot",
+        fresh.to_str().unwrap(),
+        "--exit-after-frames",
+        "3",
+    ]);
+    let img = image::open(&fresh).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (1280, 800));
+    assert_eq!(std::fs::read_to_string(&settings).unwrap(), again);
+}

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 
 use approx::assert_relative_eq;
 use common::*;
-use pivot::core::block::{Block, BlockOptions, Mesh};
+use pivot::core::block::{Block, BlockOptions, MassSpec, Mesh};
 use pivot::core::stable::Stability;
 use pivot::core::{Point3, Vector3};
 use pivot::io::blocks::BlockFile;
@@ -396,6 +396,59 @@ fn user_com_moves_the_stable_poses() {
     assert!((s.total_probability() - 1.0).abs() < 1e-9);
 }
 
+#[test]
+fn with_mass_scales_the_inertia_and_moves_the_com() {
+    // A 100 x 40 x 40 mm box at 700 kg/m^3: 0.112 kg; a total mass of 0.5 kg scales the
+    // inertia by 0.5 / 0.112 (closed form of a box: m (b^2 + c^2) / 12), the COM stays.
+    let m = box_mesh(0.1, 0.04, 0.04);
+    let b = Block::from_mesh("box", &m, &BlockOptions::default()).unwrap();
+    assert_relative_eq!(b.mass.mass, 700.0 * 0.1 * 0.04 * 0.04, max_relative = 1e-12);
+    let h = b.with_mass(MassSpec::Mass(0.5), None).unwrap();
+    assert_relative_eq!(h.mass.mass, 0.5, max_relative = 1e-12);
+    assert_relative_eq!(
+        h.mass.density,
+        0.5 / (0.1 * 0.04 * 0.04),
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        h.mass.inertia[(0, 0)],
+        0.5 * (0.04f64.powi(2) + 0.04f64.powi(2)) / 12.0,
+        max_relative = 1e-9
+    );
+    assert_relative_eq!(
+        h.mass.inertia[(1, 1)],
+        0.5 * (0.1f64.powi(2) + 0.04f64.powi(2)) / 12.0,
+        max_relative = 1e-9
+    );
+    assert!((h.com() - b.com()).norm() < 1e-15);
+    assert_eq!(h.facets.len(), b.facets.len());
+    // A COM near +x: the same as building with it (the poses move the same way).
+    let c = Point3::new(0.03, 0.0, 0.0);
+    let moved = b.with_mass(MassSpec::Density(700.0), Some(c)).unwrap();
+    let built = Block::from_mesh(
+        "box",
+        &m,
+        &BlockOptions {
+            com: Some(c),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(moved.mass, built.mass);
+    let (sm, sb) = (Stability::new(&moved), Stability::new(&built));
+    assert_eq!(sm.poses.len(), sb.poses.len());
+    for (a, b) in sm.poses.iter().zip(&sb.poses) {
+        assert_eq!(a.facet, b.facet);
+        assert_relative_eq!(a.probability, b.probability, epsilon = 1e-12);
+    }
+    // Outside the hull, or a mass that is not a positive number: an error naming it.
+    let e = b
+        .with_mass(MassSpec::Density(700.0), Some(Point3::new(0.2, 0.0, 0.0)))
+        .unwrap_err();
+    assert!(e.to_string().contains("not strictly inside"), "{e}");
+    let e = b.with_mass(MassSpec::Mass(f64::NAN), None).unwrap_err();
+    assert!(e.to_string().contains("mass"), "{e}");
+}
 #[test]
 fn fast_exit_triangle_matches_the_exact_scan() {
     // The facet-accelerated lookup must give the same triangle as scanning every hull plane.

@@ -82,9 +82,17 @@ pub enum Action {
     MatrixCell(FacetId, FacetId),
     /// Load a built-in block.
     LoadBuiltin(String),
-    /// Open a file: an STL/OBJ mesh (with the open fields' unit and density) or a plan file
-    /// (its part and the plan, played).
+    /// Open a file: an STL/OBJ mesh (with the open fields' unit and density or mass) or a
+    /// plan file (its part and the plan, played).
     Open(std::path::PathBuf),
+    /// Give the part this total mass (kg) and centre of mass (m, object frame; `None`: the
+    /// solid's own): its stable poses are found again, the start and goal kept where they stay
+    /// stable, and a shown plan re-planned.
+    SetMass(Real, Option<crate::core::Point3>),
+    /// Use this gripper (applied when it validates; the candidates and a shown plan follow).
+    SetGripper(Box<crate::core::gripper::Gripper>),
+    /// Use these arm limits (applied when they validate).
+    SetRobot(Box<crate::core::robot::Robot>),
 }
 
 /// One frame of stepping: 1/30 s.
@@ -281,6 +289,33 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             load_part(state, jobs, &request, format!("built-in {name}"));
         }
         Action::Open(path) => open(state, jobs, &path),
+        Action::SetMass(mass, com) => set_mass(state, jobs, mass, com),
+        Action::SetGripper(g) => {
+            state.gripper_edit = (*g).clone();
+            match g.validate() {
+                Ok(()) if *g == state.doc.gripper => state.model_error = None,
+                Ok(()) => {
+                    state.model_error = None;
+                    state.doc.gripper = *g;
+                    let d = &mut state.doc;
+                    d.builder = crate::scene::SceneBuilder::new(&d.block, &d.stability, &d.gripper);
+                    model_changed(state);
+                }
+                Err(e) => state.model_error = Some(format!("not applied: {e}")),
+            }
+        }
+        Action::SetRobot(r) => {
+            state.robot_edit = (*r).clone();
+            match r.validate() {
+                Ok(()) if *r == state.doc.robot => state.model_error = None,
+                Ok(()) => {
+                    state.model_error = None;
+                    state.doc.robot = *r;
+                    model_changed(state);
+                }
+                Err(e) => state.model_error = Some(format!("not applied: {e}")),
+            }
+        }
         Action::Tick(dt) => {
             if let (true, Some(p)) = (state.clock.playing, &state.plan) {
                 let end = p.duration();
@@ -308,8 +343,9 @@ fn load_part(
         Ok(block) => {
             jobs.cancel();
             let stability = crate::core::stable::Stability::new(&block);
-            let doc =
+            let mut doc =
                 super::state::Document::new(block, stability, state.doc.gripper.clone(), source);
+            doc.robot = state.doc.robot.clone();
             state.replace_document(doc);
             let w: Vec<String> = state
                 .doc
@@ -333,6 +369,87 @@ fn load_part(
     }
 }
 
+/// After the gripper or the arm changed: the candidates of the chosen pivot again, and a
+/// re-plan after the pause (or the Plan button).
+fn model_changed(state: &mut AppState) {
+    if let Some(goal) = state.goal {
+        let (start, d) = (state.start(), &state.doc);
+        let (candidates, grasp) = grasp_overlay(&d.block, &d.stability, &d.gripper, start, goal);
+        state.candidates = candidates;
+        state.candidate_option = grasp_option(&d.block, &d.stability, &d.gripper, start, goal);
+        if state.plan.is_none() {
+            state.grasp = grasp;
+        }
+    }
+    state.params_changed = Some(std::time::Instant::now());
+}
+
+/// The part with another mass and centre of mass; the previous part stays when it fails.
+fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate::core::Point3>) {
+    let block = match state
+        .doc
+        .block
+        .with_mass(crate::core::block::MassSpec::Mass(mass), com)
+    {
+        Ok(b) => b,
+        Err(e) => {
+            state.error = Some(format!("mass properties not applied: {e}"));
+            return;
+        }
+    };
+    let (start, goal, camera) = (state.start(), state.goal, state.camera);
+    let had_plan = state.plan.is_some() || state.planning.is_some();
+    let planned_with = state.planned_with.take();
+    jobs.cancel();
+    let stability = crate::core::stable::Stability::new(&block);
+    let mut doc = super::state::Document::new(
+        block,
+        stability,
+        state.doc.gripper.clone(),
+        state.doc.source.clone(),
+    );
+    doc.robot = state.doc.robot.clone();
+    state.replace_document(doc);
+    state.camera = camera;
+    state.planned_with = planned_with;
+    let stab = state.doc.stability.clone();
+    let mut notes = Vec::new();
+    if stab.pose_by_facet(start).is_some() {
+        state.pose = stab.pose_of_facet(start);
+    } else {
+        notes.push(format!(
+            "facet {start} is no longer a stable pose: the start is facet {}",
+            state.start()
+        ));
+    }
+    match goal {
+        Some(g) if g != state.start() && stab.pose_by_facet(g).is_some() => {
+            if had_plan {
+                choose_goal(state, jobs, g);
+            } else {
+                state.goal = Some(g);
+                state.goal_chosen = true;
+            }
+        }
+        Some(g) => notes.push(format!("facet {g} is no longer a goal: choose another")),
+        None => {}
+    }
+    let m = &state.doc.block.mass;
+    notes.insert(
+        0,
+        format!(
+            "mass {:.1} g, COM ({:.1}, {:.1}, {:.1}) mm{}: {} stable poses",
+            m.mass * 1e3,
+            m.com.x * 1e3,
+            m.com.y * 1e3,
+            m.com.z * 1e3,
+            if m.user_com { " (given)" } else { "" },
+            stab.poses.len()
+        ),
+    );
+    state.message = Some(notes.join("; "));
+}
+
 /// Opens a mesh or a plan file; a bad file leaves the document as it was.
 fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
     let ext = path
@@ -351,7 +468,8 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
                     )
                 );
                 let gripper = doc.file.gripper.clone();
-                let d = super::state::Document::new(doc.block, doc.stability, gripper, source);
+                let mut d = super::state::Document::new(doc.block, doc.stability, gripper, source);
+                d.robot = doc.file.robot.clone();
                 state.replace_document(d);
                 let i = state.add_to_session(doc.file.clone());
                 state.session[i].saved_to = Some(path.to_path_buf());
@@ -364,7 +482,10 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
     let request = crate::io::document::BlockRequest {
         source: crate::io::document::BlockSource::Mesh(path.to_path_buf()),
         unit: state.open_unit,
-        mass: Some(crate::core::block::MassSpec::Density(state.open_density)),
+        mass: Some(match state.open_mass {
+            Some(m) => crate::core::block::MassSpec::Mass(m),
+            None => crate::core::block::MassSpec::Density(state.open_density),
+        }),
         ..Default::default()
     };
     load_part(state, jobs, &request, format!("mesh {}", path.display()));
@@ -569,7 +690,7 @@ fn start_plan(
         seconds: 0.0,
         picked: line_point.is_some(),
     });
-    state.pending_options = Some(state.options.clone());
+    state.pending_options = Some(state.model());
     state.params_changed = None;
     state.plan = None;
     state.clock = super::state::Clock {

@@ -33,6 +33,8 @@ pub struct AppOptions {
     pub persist: bool,
     /// Restore the last part too (no part was asked for on the command line).
     pub restore_part: bool,
+    /// The settings file (`None`: eframe's file in the platform's data folder).
+    pub settings: Option<PathBuf>,
 }
 
 struct EframeApp {
@@ -48,6 +50,10 @@ impl eframe::App for EframeApp {
         self.app.show(ui);
     }
 
+    fn persist_egui_memory(&self) -> bool {
+        self.persist
+    }
+
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         if self.persist {
             eframe::set_value(storage, SETTINGS_KEY, &self.app.state.settings());
@@ -57,12 +63,19 @@ impl eframe::App for EframeApp {
 
 /// Opens the app window and runs until it closes.
 pub fn run(options: AppOptions) -> Result<(), String> {
+    // eframe loads egui's memory (panel sizes) from its storage whenever there is one: without
+    // persistence it gets a file of its own that starts empty and is removed afterwards.
+    let scratch = (!options.persist).then(|| {
+        std::env::temp_dir().join(format!("pivot-planner-defaults-{}.ron", std::process::id()))
+    });
+    let persistence_path = scratch.clone().or_else(|| options.settings.clone());
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("Pivot Planner")
             .with_inner_size(options.size),
         renderer: eframe::Renderer::Wgpu,
         persist_window: options.persist,
+        persistence_path,
         ..Default::default()
     };
     let AppOptions {
@@ -72,7 +85,7 @@ pub fn run(options: AppOptions) -> Result<(), String> {
         restore_part,
         ..
     } = options;
-    eframe::run_native(
+    let r = eframe::run_native(
         "Pivot Planner",
         native,
         Box::new(move |cc| {
@@ -83,7 +96,22 @@ pub fn run(options: AppOptions) -> Result<(), String> {
                 None
             };
             if let Some(s) = &settings {
+                // A part asked for on the command line keeps its own Open fields.
+                let given = (
+                    state.open_path.clone(),
+                    state.open_unit,
+                    state.open_density,
+                    state.open_mass,
+                );
                 state.apply_settings(s);
+                if !restore_part && !given.0.is_empty() {
+                    (
+                        state.open_path,
+                        state.open_unit,
+                        state.open_density,
+                        state.open_mass,
+                    ) = given;
+                }
             }
             let mut app = App::new(state, cc.wgpu_render_state.clone());
             if let (true, Some(s)) = (restore_part, &settings) {
@@ -104,5 +132,10 @@ pub fn run(options: AppOptions) -> Result<(), String> {
     )
     .map_err(|e| {
         format!("the app window could not open: {e} (no display: set DISPLAY, or run under `xvfb-run -a`)")
-    })
+    });
+    if let Some(file) = scratch {
+        // Best effort: a leftover temp file is harmless.
+        let _ = std::fs::remove_file(file);
+    }
+    r
 }

@@ -150,6 +150,22 @@ fn table_motion(t: &Isometry3) -> Isometry3 {
     )
 }
 
+/// What a plan is planned with: the planner's options and the model (the part's mass and
+/// centre of mass, the gripper, the arm's limits).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Planner options.
+    pub options: PlanOptions,
+    /// The gripper.
+    pub gripper: Gripper,
+    /// The arm.
+    pub robot: Robot,
+    /// The part's mass (kg).
+    pub mass: Real,
+    /// Its centre of mass (m, object frame).
+    pub com: Point3,
+}
+
 /// A plan of this session (every hop the planner produced, and opened files).
 #[derive(Debug, Clone)]
 pub struct SessionPlan {
@@ -300,10 +316,21 @@ pub struct AppState {
     pub open_density: Real,
     /// The part's pivot matrix, once planned.
     pub matrix: Option<Matrix>,
-    /// The options the shown plan was planned with (what changed since is listed).
-    pub planned_with: Option<PlanOptions>,
-    /// The options of the running plan.
-    pub pending_options: Option<PlanOptions>,
+    /// Total mass (kg) for a mesh opened next; `None`: from the density.
+    pub open_mass: Option<Real>,
+    /// What the shown plan was planned with (what changed since is listed).
+    pub planned_with: Option<Model>,
+    /// What the running plan is planned with.
+    pub pending_options: Option<Model>,
+    /// The part's mass (kg) and centre of mass override (m, object frame) as edited, applied
+    /// by [`super::actions::Action::SetMass`] (the stable poses are found again).
+    pub mass_edit: (Real, Option<Point3>),
+    /// The gripper and arm limits as edited; applied when they validate.
+    pub gripper_edit: Gripper,
+    /// See `gripper_edit`.
+    pub robot_edit: Robot,
+    /// Why the edited gripper or arm limits were not applied.
+    pub model_error: Option<String>,
     /// When a parameter last changed without a re-plan since (re-plans by itself after a short
     /// pause when planning takes under a second).
     pub params_changed: Option<std::time::Instant>,
@@ -328,6 +355,8 @@ pub struct Settings {
     pub open_mm: bool,
     /// Mesh density (kg/m^3).
     pub open_density: Real,
+    /// Mesh total mass (kg), when chosen instead of the density.
+    pub open_mass: Option<Real>,
     /// The camera: target x, y, z, yaw, pitch, distance.
     pub camera: Option<[Real; 6]>,
     /// Gripper: 0 solid, 1 see-through, 2 hidden.
@@ -349,6 +378,7 @@ impl Default for Settings {
             open_path: String::new(),
             open_mm: false,
             open_density: 700.0,
+            open_mass: None,
             camera: None,
             gripper: 1,
             plots: false,
@@ -373,6 +403,7 @@ impl AppState {
             open_path: self.open_path.clone(),
             open_mm: self.open_unit == crate::io::mesh::Unit::Mm,
             open_density: self.open_density,
+            open_mass: self.open_mass,
             camera: Some([
                 c.target.x, c.target.y, c.target.z, c.yaw, c.pitch, c.distance,
             ]),
@@ -402,6 +433,7 @@ impl AppState {
         if s.open_density.is_finite() && s.open_density > 0.0 {
             self.open_density = s.open_density;
         }
+        self.open_mass = s.open_mass.filter(|m| m.is_finite() && *m > 0.0);
         if let Some([x, y, z, yaw, pitch, d]) = s.camera {
             if [x, y, z, yaw, pitch, d].iter().all(|v| v.is_finite()) && d > 0.0 {
                 self.camera = Camera::orbit(Point3::new(x, y, z), yaw, pitch, d);
@@ -456,6 +488,11 @@ impl AppState {
     pub fn new(doc: Document) -> AppState {
         let pose = doc.stability.pose_of_facet(doc.stability.default_start());
         let camera = doc.builder.camera(NamedView::Iso, pose);
+        let mass_edit = (
+            doc.block.mass.mass,
+            doc.block.mass.user_com.then_some(doc.block.com()),
+        );
+        let (gripper_edit, robot_edit) = (doc.gripper.clone(), doc.robot.clone());
         AppState {
             doc,
             options: PlanOptions::default(),
@@ -491,8 +528,13 @@ impl AppState {
             open_unit: crate::io::mesh::Unit::M,
             open_density: 700.0,
             matrix: None,
+            open_mass: None,
             planned_with: None,
             pending_options: None,
+            mass_edit,
+            gripper_edit,
+            robot_edit,
+            model_error: None,
             params_changed: None,
         }
     }
@@ -508,6 +550,7 @@ impl AppState {
         next.open_path = std::mem::take(&mut self.open_path);
         next.open_unit = self.open_unit;
         next.open_density = self.open_density;
+        next.open_mass = self.open_mass;
         next.options = self.options.clone();
         next.gripper_style = self.gripper_style;
         next.mode = self.mode;
@@ -584,12 +627,25 @@ impl AppState {
         }
     }
 
-    /// What differs between the options now and those the shown plan was planned with.
+    /// The options and model a plan started now would use.
+    pub fn model(&self) -> Model {
+        Model {
+            options: self.options.clone(),
+            gripper: self.doc.gripper.clone(),
+            robot: self.doc.robot.clone(),
+            mass: self.doc.block.mass.mass,
+            com: self.doc.block.com(),
+        }
+    }
+
+    /// What differs between the options and model now and those the shown plan was planned
+    /// with.
     pub fn changed_since_plan(&self) -> Vec<String> {
-        let Some(old) = &self.planned_with else {
+        let Some(was) = &self.planned_with else {
             return Vec::new();
         };
-        let new = &self.options;
+        let now = self.model();
+        let (old, new) = (&was.options, &now.options);
         let mut out = Vec::new();
         let mut cmp = |what: &str, a: String, b: String| {
             if a != b {
@@ -611,6 +667,16 @@ impl AppState {
         cmp("Coulomb", coulomb(old), coulomb(new));
         let grip = |o: &PlanOptions| o.grip_force.map_or("auto".into(), |f| format!("{f:.0} N"));
         cmp("grip", grip(old), grip(new));
+        let com = |m: &Model| {
+            format!(
+                "({:.1}, {:.1}, {:.1}) mm",
+                m.com.x * 1e3,
+                m.com.y * 1e3,
+                m.com.z * 1e3
+            )
+        };
+        cmp("COM", com(was), com(&now));
+        let (g0, g1, r0, r1) = (&was.gripper, &now.gripper, &was.robot, &now.robot);
         for (what, a, b) in [
             ("alpha", old.weights.alpha, new.weights.alpha),
             ("beta", old.weights.beta, new.weights.beta),
@@ -622,6 +688,17 @@ impl AppState {
                 new.action.accel_fraction,
             ),
             ("zone mm", old.action.zone * 1e3, new.action.zone * 1e3),
+            ("mass g", was.mass * 1e3, now.mass * 1e3),
+            ("stroke mm", g0.stroke * 1e3, g1.stroke * 1e3),
+            ("tip radius mm", g0.tip_radius * 1e3, g1.tip_radius * 1e3),
+            ("grip min N", g0.grip_force_min, g1.grip_force_min),
+            ("grip max N", g0.grip_force_max, g1.grip_force_max),
+            ("tip friction", g0.tip_friction, g1.tip_friction),
+            ("gripper cycle s", g0.full_cycle_time, g1.full_cycle_time),
+            ("TCP offset mm", g0.tcp_offset * 1e3, g1.tcp_offset * 1e3),
+            ("TCP speed m/s", r0.max_tcp_speed, r1.max_tcp_speed),
+            ("TCP accel m/s2", r0.max_tcp_accel, r1.max_tcp_accel),
+            ("payload kg", r0.payload, r1.payload),
         ] {
             cmp(what, format!("{a:.3}"), format!("{b:.3}"));
         }

@@ -40,3 +40,52 @@ impl Default for Robot {
         }
     }
 }
+
+/// An arm limit that makes no physical sense.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[error("robot limit `{name}` = {value} is invalid: {why}")]
+pub struct RobotError {
+    /// Field name.
+    pub name: &'static str,
+    /// Value given.
+    pub value: Real,
+    /// What is required.
+    pub why: &'static str,
+}
+
+impl Robot {
+    /// Checks the TCP limits (the arm geometry is the export's and is checked there).
+    pub fn validate(&self) -> Result<(), RobotError> {
+        for (name, value) in [
+            ("max_tcp_speed", self.max_tcp_speed),
+            ("max_tcp_accel", self.max_tcp_accel),
+            ("reach", self.reach),
+            ("payload", self.payload),
+            ("wrist_speed", self.wrist_speed),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(RobotError {
+                    name,
+                    value,
+                    why: "must be a positive finite number",
+                });
+            }
+        }
+        // Beyond 10 m/s and 100 m/s^2 no industrial arm of this class moves: a unit mistake.
+        if self.max_tcp_speed > 10.0 {
+            return Err(RobotError {
+                name: "max_tcp_speed",
+                value: self.max_tcp_speed,
+                why: "must be at most 10 m/s (is it in mm/s?)",
+            });
+        }
+        if self.max_tcp_accel > 100.0 {
+            return Err(RobotError {
+                name: "max_tcp_accel",
+                value: self.max_tcp_accel,
+                why: "must be at most 100 m/s^2",
+            });
+        }
+        Ok(())
+    }
+}

@@ -135,6 +135,7 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
     text
 }
 
+/// How a plan's grasp pivots the block, in words.
 pub fn strategy_name(s: &Strategy) -> String {
     match s {
         Strategy::Direct => "quasi-static grasp".to_string(),

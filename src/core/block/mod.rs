@@ -387,6 +387,22 @@ impl Block {
         })
     }
 
+    /// The same part with other mass properties: a total mass or a density (uniform), and a
+    /// centre of mass given by the user (strictly inside the hull) or the solid's own. The
+    /// geometry, facets and warnings stay; the stable poses must be found again when the COM
+    /// moves.
+    pub fn with_mass(&self, mass: MassSpec, com: Option<Point3>) -> Result<Block, BlockError> {
+        let options = BlockOptions {
+            mass,
+            com,
+            facet_tolerance: self.relative_facet_tolerance,
+            unit: self.unit,
+        };
+        let mut b = self.clone();
+        b.mass = mass::mass_properties(&self.mesh, &self.hull, self.closed, &options, self.size)?;
+        Ok(b)
+    }
+
     /// Planar patches of the part's real surface (computed on first use).
     pub fn patches(&self) -> &MeshPatches {
         self.patches

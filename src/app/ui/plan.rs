@@ -1,0 +1,551 @@
+//! The right panel: the plan's start and goal, Plan and Play, the summary, the parameters, the
+//! session's plans (approve, verify, save, export) and the approval confirmation.
+
+use std::time::Instant;
+
+use eframe::egui;
+use egui::{Color32, RichText, Vec2};
+
+use super::App;
+use crate::app::actions::Action;
+use crate::app::state::AppState;
+use crate::core::Real;
+
+impl App {
+    pub(super) fn right_panel(&mut self, ui: &mut egui::Ui) {
+        let shown = egui::Panel::right("plan")
+            .default_size(290.0)
+            .show(ui, |ui| {
+                ui.heading("Plan");
+                let start = self.state.start();
+                ui.label(format!("start: facet {start} down"));
+                match self.state.goal {
+                    Some(g) => ui.label(format!("goal: facet {g} down")),
+                    None => ui.label("goal: click a face in the 3D view"),
+                };
+                ui.horizontal(|ui| {
+                    // The main controls: large, and readable even while disabled.
+                    ui.visuals_mut().disabled_alpha = 0.7;
+                    let big = |t: &str| {
+                        egui::Button::new(RichText::new(t).size(17.0))
+                            .min_size(Vec2::new(72.0, 30.0))
+                    };
+                    let can = self.state.goal.is_some() && self.state.planning.is_none();
+                    let plan = ui.add_enabled(can, big("Plan"));
+                    let plan = if self.state.goal.is_none() {
+                        plan.on_disabled_hover_text("choose a goal first: click a face")
+                    } else {
+                        plan.on_disabled_hover_text("planning now")
+                    };
+                    if plan.clicked() {
+                        self.act(Action::Replan);
+                    }
+                    let has = self.state.plan.is_some();
+                    let label = if self.state.clock.playing {
+                        "Pause"
+                    } else {
+                        "Play"
+                    };
+                    let play = ui
+                        .add_enabled(has, big(label))
+                        .on_disabled_hover_text("no plan yet");
+                    if play.clicked() {
+                        self.act(Action::TogglePlay);
+                    }
+                });
+                ui.separator();
+                // The parameters open long: the panel scrolls below Plan and Play.
+                egui::ScrollArea::vertical()
+                    .id_salt("plan_panel")
+                    .auto_shrink([false, true])
+                    .show(ui, |ui| {
+                        self.summary(ui);
+                        self.parameters(ui);
+                        self.session_section(ui);
+                    });
+            });
+        self.panel_rects.push(("plan", shown.response.rect));
+    }
+
+    /// Cost weights and model parameters; a change re-plans by itself after a short pause when
+    /// planning takes under a second, else the Plan button re-plans.
+    pub(super) fn parameters(&mut self, ui: &mut egui::Ui) {
+        let changed = self.state.changed_since_plan();
+        egui::CollapsingHeader::new("Parameters")
+            .default_open(false)
+            .show(ui, |ui| {
+                let (fmin, fmax) = (
+                    self.state.doc.gripper.grip_force_min,
+                    self.state.doc.gripper.grip_force_max,
+                );
+                let o = &mut self.state.options;
+                let mut any = false;
+                egui::Grid::new("params").num_columns(2).show(ui, |ui| {
+                    let l = ui.label("damping (N m s)");
+                    any |= ui
+                        .add(
+                            egui::DragValue::new(&mut o.dynamics.damping)
+                                .range(0.0..=0.1)
+                                .speed(1e-5)
+                                .max_decimals(6),
+                        )
+                        .labelled_by(l.id)
+                        .changed();
+                    ui.end_row();
+                    ui.label("Coulomb from grip");
+                    any |= ui.checkbox(&mut o.coulomb_from_grip, "").changed();
+                    ui.end_row();
+                    if !o.coulomb_from_grip {
+                        ui.label("Coulomb (N m)");
+                        any |= ui
+                            .add(
+                                egui::DragValue::new(&mut o.dynamics.coulomb)
+                                    .range(0.0..=0.1)
+                                    .speed(1e-5)
+                                    .max_decimals(6),
+                            )
+                            .changed();
+                        ui.end_row();
+                    }
+                    ui.label("grip force (N)");
+                    let mut auto = o.grip_force.is_none();
+                    ui.horizontal(|ui| {
+                        if ui.checkbox(&mut auto, "auto").changed() {
+                            o.grip_force = if auto { None } else { Some(fmin) };
+                            any = true;
+                        }
+                        if let Some(f) = &mut o.grip_force {
+                            any |= ui.add(egui::DragValue::new(f).range(fmin..=fmax)).changed();
+                        }
+                    });
+                    ui.end_row();
+                    for (name, v) in [
+                        ("alpha (per rad)", &mut o.weights.alpha),
+                        ("beta (per rad/s)", &mut o.weights.beta),
+                        ("gamma (per m)", &mut o.weights.gamma),
+                        ("delta (per s)", &mut o.weights.delta),
+                    ] {
+                        let l = ui.label(name);
+                        any |= ui
+                            .add(egui::DragValue::new(v).range(0.0..=1000.0).speed(0.01))
+                            .labelled_by(l.id)
+                            .changed();
+                        ui.end_row();
+                    }
+                    ui.label("acceleration (of max)");
+                    any |= ui
+                        .add(egui::Slider::new(&mut o.action.accel_fraction, 0.2..=1.0))
+                        .changed();
+                    ui.end_row();
+                });
+                if any {
+                    self.state.params_changed = Some(Instant::now());
+                }
+                self.mass_parameters(ui);
+                self.gripper_parameters(ui);
+                self.robot_parameters(ui);
+                if let Some(e) = &self.state.model_error {
+                    ui.label(RichText::new(e).color(Color32::from_rgb(190, 30, 30)));
+                }
+            });
+        if !changed.is_empty() {
+            ui.label(
+                RichText::new(format!(
+                    "changed since the shown plan: {}",
+                    changed.join(", ")
+                ))
+                .color(Color32::from_rgb(160, 100, 0)),
+            );
+        }
+    }
+
+    /// The part's mass and an optional centre of mass override (mm in the object frame);
+    /// Apply finds the stable poses again and re-plans a shown plan.
+    pub(super) fn mass_parameters(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.label(RichText::new("Part").strong());
+        let m = self.state.doc.block.mass.clone();
+        let solid_com = self.state.doc.block.com();
+        let (mass, com) = &mut self.state.mass_edit;
+        egui::Grid::new("mass").num_columns(2).show(ui, |ui| {
+            let l = ui.label("mass (g)");
+            let mut g = *mass * 1e3;
+            if ui
+                .add(
+                    egui::DragValue::new(&mut g)
+                        .range(0.1..=20000.0)
+                        .speed(0.5)
+                        .max_decimals(2),
+                )
+                .labelled_by(l.id)
+                .changed()
+            {
+                *mass = g * 1e-3;
+            }
+            ui.end_row();
+            let l = ui.label("COM override");
+            let mut on = com.is_some();
+            if ui.checkbox(&mut on, "").labelled_by(l.id).changed() {
+                *com = on.then_some(solid_com);
+            }
+            ui.end_row();
+            if let Some(c) = com {
+                ui.label("COM x, y, z (mm)");
+                ui.horizontal(|ui| {
+                    for k in 0..3 {
+                        let mut v = c[k] * 1e3;
+                        if ui
+                            .add(
+                                egui::DragValue::new(&mut v)
+                                    .speed(0.1)
+                                    .max_decimals(2)
+                                    .prefix(["x ", "y ", "z "][k]),
+                            )
+                            .changed()
+                        {
+                            c[k] = v * 1e-3;
+                        }
+                    }
+                });
+                ui.end_row();
+            }
+        });
+        let edited = (*mass - m.mass).abs() > 1e-9
+            || match com {
+                Some(c) => !m.user_com || (*c - m.com).norm() > 1e-9,
+                None => m.user_com,
+            };
+        let (mass, com) = (*mass, *com);
+        ui.horizontal(|ui| {
+            if ui
+                .add_enabled(edited, egui::Button::new("Apply"))
+                .on_hover_text("finds the stable poses again; a shown plan is planned again")
+                .clicked()
+            {
+                self.act(Action::SetMass(mass, com));
+            }
+            ui.label(
+                RichText::new(format!(
+                    "{:.0} kg/m3, {}",
+                    m.density,
+                    if m.user_com {
+                        "COM given"
+                    } else {
+                        "COM of the solid"
+                    }
+                ))
+                .weak(),
+            );
+        });
+    }
+
+    /// The gripper's figures that planning uses (mm, N, s at the edge, SI inside).
+    pub(super) fn gripper_parameters(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.label(RichText::new("Gripper").strong());
+        let mut g = self.state.gripper_edit.clone();
+        let mut any = false;
+        egui::Grid::new("gripper").num_columns(2).show(ui, |ui| {
+            for (name, v, scale, speed) in [
+                ("stroke (mm)", &mut g.stroke, 1e3, 0.5),
+                ("tip radius (mm)", &mut g.tip_radius, 1e3, 0.1),
+                ("TCP offset (mm)", &mut g.tcp_offset, 1e3, 0.5),
+                ("grip force min (N)", &mut g.grip_force_min, 1.0, 0.5),
+                ("grip force max (N)", &mut g.grip_force_max, 1.0, 0.5),
+                ("tip friction", &mut g.tip_friction, 1.0, 0.01),
+                ("open-close cycle (s)", &mut g.full_cycle_time, 1.0, 0.01),
+            ] {
+                let l = ui.label(name);
+                let mut shown = *v * scale;
+                if ui
+                    .add(
+                        egui::DragValue::new(&mut shown)
+                            .speed(speed)
+                            .max_decimals(3)
+                            .range(0.0..=f64::MAX),
+                    )
+                    .labelled_by(l.id)
+                    .changed()
+                {
+                    *v = shown / scale;
+                    any = true;
+                }
+                ui.end_row();
+            }
+        });
+        if any {
+            self.act(Action::SetGripper(Box::new(g)));
+        }
+    }
+
+    /// The arm's TCP limits (the time law's).
+    pub(super) fn robot_parameters(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.label(RichText::new("Arm limits").strong());
+        let mut r = self.state.robot_edit.clone();
+        let mut any = false;
+        egui::Grid::new("robot").num_columns(2).show(ui, |ui| {
+            for (name, v, speed) in [
+                ("TCP speed (m/s)", &mut r.max_tcp_speed, 0.01),
+                ("TCP acceleration (m/s2)", &mut r.max_tcp_accel, 0.1),
+                ("payload (kg)", &mut r.payload, 0.1),
+            ] {
+                let l = ui.label(name);
+                any |= ui
+                    .add(
+                        egui::DragValue::new(v)
+                            .speed(speed)
+                            .max_decimals(3)
+                            .range(0.0..=f64::MAX),
+                    )
+                    .labelled_by(l.id)
+                    .changed();
+                ui.end_row();
+            }
+        });
+        if any {
+            self.act(Action::SetRobot(Box::new(r)));
+        }
+    }
+
+    /// The session's plans: approve, verify, save, export approved.
+    pub(super) fn session_section(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.heading("Plans in this session");
+        let verifying = self.jobs.verifying();
+        let mut act = None;
+        if self.state.session.is_empty() {
+            ui.label(RichText::new("none yet: plan a pivot").weak());
+        }
+        egui::ScrollArea::vertical()
+            .id_salt("session")
+            .max_height(150.0)
+            .show(ui, |ui| {
+                for (i, p) in self.state.session.iter().enumerate() {
+                    let (_, badge, ver) = p.badges;
+                    let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
+                    if ui
+                        .selectable_label(self.state.selected == Some(i), text)
+                        .clicked()
+                    {
+                        act = Some(Action::SelectPlan(i));
+                    }
+                }
+            });
+        let sel = self
+            .state
+            .selected
+            .filter(|&i| i < self.state.session.len());
+        ui.horizontal(|ui| {
+            ui.visuals_mut().disabled_alpha = 0.7;
+            let big = |t: &str| egui::Button::new(RichText::new(t).size(15.0));
+            let approved = sel.is_some_and(|i| self.state.session[i].badges.0);
+            let (label, a) = if approved {
+                ("Unapprove", sel.map(Action::Unapprove))
+            } else {
+                ("Approve", sel.map(Action::Approve))
+            };
+            if ui
+                .add_enabled(sel.is_some(), big(label))
+                .on_disabled_hover_text("no plan yet")
+                .clicked()
+            {
+                act = a;
+            }
+            let v = ui
+                .add_enabled(sel.is_some() && verifying.is_none(), big("Verify"))
+                .on_hover_text("replay the plan in 3D physics (rapier3d) under its recorded draws");
+            if v.clicked() {
+                act = sel.map(Action::Verify);
+            }
+            if verifying.is_some() {
+                ui.spinner();
+            }
+            if ui
+                .add_enabled(sel.is_some(), big("Save"))
+                .on_disabled_hover_text("no plan yet")
+                .clicked()
+            {
+                act = sel.map(Action::Save);
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.visuals_mut().disabled_alpha = 0.7;
+            let any = self.state.session.iter().any(|p| p.badges.0);
+            if ui
+                .add_enabled(
+                    any,
+                    egui::Button::new(RichText::new("Export approved").size(15.0)),
+                )
+                .on_disabled_hover_text("approve a plan first")
+                .on_hover_text("write RAPID modules for the ABB IRB 140 into the folder")
+                .clicked()
+            {
+                act = Some(Action::ExportApproved);
+            }
+            if ui
+                .add_enabled(
+                    !self.state.session.is_empty(),
+                    egui::Button::new("Save all"),
+                )
+                .clicked()
+            {
+                act = Some(Action::SaveAll);
+            }
+            if ui.button("Open folder").clicked() {
+                act = Some(Action::OpenFolder);
+            }
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("folder");
+            ui.add(egui::TextEdit::singleline(&mut self.state.folder).desired_width(200.0))
+                .labelled_by(l.id);
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("approver");
+            ui.add(egui::TextEdit::singleline(&mut self.state.approver).desired_width(180.0))
+                .labelled_by(l.id);
+        });
+        if let Some(a) = act {
+            self.act(a);
+        }
+    }
+
+    /// Asks before approving a plan whose 3D verification did not pass.
+    pub(super) fn confirm(&mut self, ctx: &egui::Context) {
+        let Some(i) = self.state.confirm_approve else {
+            return;
+        };
+        let Some(p) = self.state.session.get(i) else {
+            self.state.confirm_approve = None;
+            return;
+        };
+        let why = crate::io::approval::verification_state(&p.file).describe();
+        let name = p.name.clone();
+        let mut act = None;
+        egui::Window::new("Approve without a 3D verification?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label(format!("{name}: {why}."));
+                ui.label("Verify it first, or approve it anyway (the approval records that).");
+                ui.horizontal(|ui| {
+                    if ui.button("Verify").clicked() {
+                        act = Some(Action::Verify(i));
+                    }
+                    if ui.button("Approve anyway").clicked() {
+                        act = Some(Action::ApproveUnverified(i));
+                    }
+                    if ui.button("Cancel").clicked() {
+                        self.state.confirm_approve = None;
+                    }
+                });
+            });
+        if let Some(a) = act {
+            self.act(a);
+        }
+    }
+
+    /// The shown plan's outcome.
+    pub(super) fn summary(&mut self, ui: &mut egui::Ui) {
+        let Some(plan) = &self.state.plan else {
+            if self.state.planning.is_some() {
+                ui.label("planning...");
+            }
+            return;
+        };
+        if let Some(why) = &plan.why_not_direct {
+            ui.label(
+                RichText::new(format!(
+                    "No direct pivot ({why}). Sequence {}",
+                    plan.facets
+                        .iter()
+                        .map(|f| f.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" -> ")
+                ))
+                .color(Color32::from_rgb(160, 100, 0)),
+            );
+        }
+        for (i, h) in plan.hops.iter().enumerate() {
+            let f = &h.file;
+            let o = &f.predicted.outcome;
+            if plan.hops.len() > 1 {
+                ui.label(
+                    RichText::new(format!(
+                        "hop {}: facet {} -> {}",
+                        i + 1,
+                        f.start_facet,
+                        f.goal_facet
+                    ))
+                    .strong(),
+                );
+            }
+            let lands = if o.success {
+                RichText::new(format!("lands on facet {} (the goal)", o.facet))
+                    .color(Color32::from_rgb(30, 130, 55))
+            } else {
+                RichText::new(format!("lands on facet {}: NOT the goal", o.facet))
+                    .color(Color32::from_rgb(190, 45, 35))
+            };
+            ui.label(lands);
+            ui.label(format!(
+                "capture margin {:.1} deg",
+                o.angle_margin.to_degrees()
+            ));
+            let robust = f.verdict.as_ref().is_some_and(|v| v.robust);
+            ui.label(format!(
+                "robust: {:.0}% of {} draws{}",
+                100.0 * f.robust.success_fraction,
+                f.robust.samples,
+                if robust { "" } else { " (FRAGILE)" }
+            ));
+            ui.label(format!(
+                "pivot {:.2} s, action {:.2} s; pick-and-place {:.2} s",
+                f.pivot_time,
+                f.total_time,
+                baseline(&self.state, f)
+            ));
+            ui.label(format!(
+                "grip {:.0} N, {}",
+                f.action.grip_force,
+                crate::io::text::strategy_name(&f.strategy)
+            ));
+        }
+        ui.label(
+            RichText::new(format!(
+                "planned in {:.2} s{}",
+                plan.seconds,
+                if plan.picked_grasp {
+                    " with the picked grasp"
+                } else {
+                    ""
+                }
+            ))
+            .weak(),
+        );
+    }
+}
+/// The modelled pick-and-place baseline's time for the pivot of `f` (s).
+fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
+    let b = &state.doc.block;
+    let (ns, ng) = (
+        b.facets.get(f.start_facet.0).map(|x| x.normal),
+        b.facets.get(f.goal_facet.0).map(|x| x.normal),
+    );
+    let (Some(ns), Some(ng)) = (ns, ng) else {
+        return Real::NAN;
+    };
+    let angle = ns.dot(&ng).clamp(-1.0, 1.0).acos();
+    let width =
+        (crate::core::Vector3::from(f.grasp.p2) - crate::core::Vector3::from(f.grasp.p1)).norm();
+    crate::core::baseline::pick_and_place(
+        angle,
+        width,
+        &f.gripper,
+        &f.robot,
+        &crate::core::baseline::BaselineOptions::default(),
+    )
+    .total
+}
