@@ -105,6 +105,10 @@ struct TableArgs {
     /// Also replay every row's plan in 3D physics: its recorded draws and this many fresh ones.
     #[arg(long)]
     verify: Option<usize>,
+    /// Also plan the built-in blocks' whole pivot matrices and list each direct plan's time to
+    /// release, action time and robust fraction, with the medians.
+    #[arg(long)]
+    matrices: bool,
 }
 
 #[derive(Args, Debug)]
@@ -518,6 +522,18 @@ fn table(args: &TableArgs) -> Result<()> {
         }
         out.push_str("\n3D replay of every row (pivot verify):\n");
         out.push_str(&text::format_verification_report(&checked));
+    }
+    if args.matrices {
+        let options = pivot::core::plan::PlanOptions::default();
+        let mut matrices = Vec::new();
+        for name in pivot::io::blocks::builtin_names() {
+            let block = pivot::io::blocks::BlockFile::builtin(name)?.build(&Default::default())?;
+            let stability = pivot::core::stable::Stability::new(&block);
+            let entries =
+                pivot::core::plan::plan_matrix(&block, &stability, &gripper, &robot, &options);
+            matrices.push((name.to_string(), entries));
+        }
+        out.push_str(&text::format_matrix_times(&matrices));
     }
     emit(&out)
 }

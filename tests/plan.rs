@@ -97,8 +97,12 @@ fn quasi_static_pivots_land_on_the_goal_robustly() {
             "{name}: robust {:?}",
             p.robust
         );
-        // The optimiser improved on the paper's straight lift.
-        assert!(p.cost.total <= p.optim.initial_cost, "{name}");
+        // The optimiser improved on the paper's straight lift (before the time compression,
+        // which trades cost for time within the landing's and robustness' bounds).
+        let c = &p.optim.compression;
+        assert!(c.cost_before <= p.optim.initial_cost, "{name}");
+        assert!(c.release_after <= c.release_before, "{name}: {c:?}");
+        assert!((c.release_after - p.run.release_at).abs() < 1e-12, "{name}");
         // Timeline: approach and closing before t = 0, then pivot, set-down, release, retreat.
         let t = &p.run.timeline;
         assert!(t.approach_start < t.close_start && t.close_start < 0.0 && t.pivot_start == 0.0);
@@ -955,11 +959,18 @@ fn samples_replay_the_plans_commanded_set_down() {
 
 /// Where a block stops inside the tips' Coulomb dead band is not predictable, so the set-down
 /// keeps the clearance for any angle in the band (1.5 times the nominal torque): lowered to the
-/// commanded height, the block's lowest point over the whole band is `clearance` up.
+/// commanded height, the block's lowest point over the whole band is `clearance` up. (The plan
+/// as optimised, where the block hangs at rest when the set-down starts; the time compression
+/// may start it while the block still swings, and then the simulated swing judges it.)
 #[test]
 fn the_set_down_clears_the_table_across_the_dead_band() {
     use pivot::core::math::rotate2;
-    let (_, _, p) = plan("rect", -Vector3::x(), -Vector3::y());
+    let slow = PlanOptions {
+        compress: false,
+        ..PlanOptions::default()
+    };
+    let (_, _, p) = plan_with("rect", -Vector3::x(), -Vector3::y(), &slow);
+    assert_eq!(p.optim.compression.tried, 0);
     let body = &p.setup.body;
     let ratio = 1.5 * p.options.dynamics.coulomb / (body.mass * 9.81 * body.arm);
     assert!(ratio > 0.05 && ratio < 1.0, "{ratio}");
@@ -986,4 +997,66 @@ fn the_set_down_clears_the_table_across_the_dead_band() {
         .map(|v| z + rotate2(phi, *v)[1])
         .fold(f64::INFINITY, f64::min);
     assert!(at_nominal > clearance + 1e-3, "{at_nominal}");
+}
+
+/// The time compression makes the square's long face to end face pivot release sooner (the
+/// optimiser left a slow final segment waiting for the swing) while it keeps landing with its
+/// margin, its robust fraction (at least the slower plan's or 95%) and its exportability; its
+/// moves stay at or below 1 m/s where it changed them.
+#[test]
+fn the_time_compression_releases_sooner_and_keeps_robustness() {
+    let slow_options = PlanOptions {
+        compress: false,
+        ..PlanOptions::default()
+    };
+    let (b, _, slow) = plan_with("square", -Vector3::z(), Vector3::x(), &slow_options);
+    let (_, _, fast) = plan("square", -Vector3::z(), Vector3::x());
+    // The same optimised plan underneath.
+    let c = fast.optim.compression;
+    assert!(
+        (c.release_before - slow.run.release_at).abs() < 1e-9,
+        "{c:?}"
+    );
+    assert!(c.kept > 0 && c.tried >= c.kept, "{c:?}");
+    assert!(
+        fast.run.release_at < 0.7 * slow.run.release_at,
+        "{} vs {}",
+        fast.run.release_at,
+        slow.run.release_at
+    );
+    assert!(fast.run.timeline.total() < slow.run.timeline.total());
+    let o = &fast.run.outcome;
+    assert!(o.success && !fast.run.jammed && fast.run.grip_holds);
+    assert!(o.angle_margin >= slow.run.outcome.angle_margin.min(10f64.to_radians()) - 1e-12);
+    assert!(
+        fast.robust.success_fraction >= slow.robust.success_fraction.min(0.95),
+        "{} vs {}",
+        fast.robust.success_fraction,
+        slow.robust.success_fraction
+    );
+    for (a, b) in fast.path.speeds.iter().zip(&slow.path.speeds) {
+        assert!(a == b || *a <= 1.0 + 1e-12, "{a} from {b}");
+    }
+    let sd = fast.options.action.set_down_speed;
+    assert_eq!(fast.path.set_down_speed, Some(sd));
+    assert!(sd <= 1.0 && sd >= slow.options.action.set_down_speed);
+    // It exports: the plan file carries the set-down speed the run used.
+    let g = Gripper::default();
+    let r = Robot::default();
+    let mut file = pivot::io::plan::PlanFile::from_plan(&fast, &b, &g, &r);
+    assert_eq!(*file.segment_speeds.last().unwrap(), sd);
+    pivot::io::approval::approve(&mut file, "Test".into(), "now".into(), None, true).unwrap();
+    let options = pivot::io::rapid::ExportOptions::new(pivot::io::rapid::Stamp {
+        version: "test".into(),
+        date: "today".into(),
+        user: "Test".into(),
+    });
+    pivot::io::rapid::export_modules(
+        &[pivot::io::rapid::ExportPlan {
+            path: "square.json".into(),
+            file,
+        }],
+        &options,
+    )
+    .unwrap();
 }

@@ -251,6 +251,10 @@ pub struct PathParams {
     /// program read back from RAPID gives its own.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zones: Option<Vec<Real>>,
+    /// The set-down's commanded speed (m/s). `None`: the action options' `set_down_speed`.
+    /// The planner optimises it with the path (no slow descent unless the cost chooses it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub set_down_speed: Option<Real>,
 }
 
 impl PathParams {
@@ -265,6 +269,7 @@ impl PathParams {
             speeds: vec![speed; k],
             set_down: None,
             zones: None,
+            set_down_speed: None,
         }
     }
 
@@ -392,7 +397,7 @@ pub fn simulate(
     let set_down_pts = [end_u, [end_u[0], z_release]];
     let set_down = Executed::new(
         &set_down_pts,
-        &[options.set_down_speed],
+        &[path.set_down_speed.unwrap_or(options.set_down_speed)],
         robot.max_tcp_speed,
         accel,
         options.law,
@@ -455,7 +460,11 @@ pub fn simulate(
         0.0,
     )?
     .end_time();
-    let close = gripper.travel_time(2.0 * options.approach_margin);
+    // The fingers open by the approach margin each side, or as far as the gripper opens
+    // beyond the part.
+    let width = (setup.contacts[1] - setup.contacts[0]).norm();
+    let close = gripper
+        .travel_time((2.0 * options.approach_margin).min((gripper.max_opening() - width).max(0.0)));
     let open_end = set_down.end_time() + close;
     let timeline = Timeline {
         approach_start: -(close + vertical),

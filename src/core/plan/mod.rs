@@ -170,6 +170,11 @@ pub struct PlanOptions {
     /// planner's adjustments; it fails with the checks' reasons when infeasible.
     #[serde(skip)]
     pub line_point: Option<super::Point3>,
+    /// Make the optimised plan faster where robustness allows (see `compress` in the pivot
+    /// planner): the set-down and slow segments sped up, candidate by candidate, keeping one
+    /// only when its nominal landing keeps its margin and its robust fraction does not drop
+    /// below the slower plan's (or 95%). Default true.
+    pub compress: bool,
 }
 
 impl Default for PlanOptions {
@@ -197,6 +202,7 @@ impl Default for PlanOptions {
             coulomb_from_grip: true,
             axis: None,
             line_point: None,
+            compress: true,
         }
     }
 }
@@ -271,6 +277,36 @@ pub struct OptimReport {
     pub stop: StopReason,
     /// Cost of the initial straight lift.
     pub initial_cost: Real,
+    /// The time compression: candidates tried and kept, and the release time before and
+    /// after (s, from the gripper closed). Files written before it have none (and keep their
+    /// content hash when saved again).
+    #[serde(default, skip_serializing_if = "Compression::is_none")]
+    pub compression: Compression,
+}
+
+/// What the time compression did.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Compression {
+    /// Candidates simulated (nominally; the robust check only for those that land).
+    pub tried: usize,
+    /// Candidates kept.
+    pub kept: usize,
+    /// Action simulations it ran (counted in the report's `simulations` too).
+    pub simulations: usize,
+    /// Release time of the optimised plan (s).
+    pub release_before: Real,
+    /// Nominal cost of the optimised plan (the plan's own `cost` is the compressed one's).
+    pub cost_before: Real,
+    /// Release time of the plan (s).
+    pub release_after: Real,
+}
+
+impl Compression {
+    /// Whether it did not run (nothing recorded).
+    pub fn is_none(&self) -> bool {
+        *self == Compression::default()
+    }
 }
 
 /// A planned pivot.

@@ -5,8 +5,8 @@ use rayon::prelude::*;
 
 use super::samples::ErrorSample;
 use super::{
-    CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode, RobustReport,
-    SampleOutcome,
+    Compression, CostTerms, OptimReport, PivotPlan, PlanError, PlanOptions, RobustMode,
+    RobustReport, SampleOutcome,
 };
 use crate::core::action::{self, ActionError, ActionRun, PathParams, Perturbation, PivotSetup};
 use crate::core::block::Block;
@@ -59,6 +59,7 @@ impl Problem<'_> {
             speeds: (0..self.k).map(|i| x[2 * self.k + i]).collect(),
             set_down: None,
             zones: None,
+            set_down_speed: None,
         }
     }
 
@@ -271,12 +272,23 @@ fn plan_at_grip(
     };
     // The plan commands the set-down its nominal run found; the samples replay that command.
     path.set_down = Some(run.set_down_height);
-    let mut cost = problem.terms(&run);
-    cost.robust_mean = robust_objective;
     let robust = robustness(&problem, &path, options.robust_report_samples);
+    let (path, run, robust, compression) = if options.compress {
+        compress(&problem, path, run, robust)
+    } else {
+        let c = Compression {
+            release_before: run.release_at,
+            release_after: run.release_at,
+            cost_before: problem.terms(&run).total,
+            ..Default::default()
+        };
+        (path, run, robust, c)
+    };
     if hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
+    let mut cost = problem.terms(&run);
+    cost.robust_mean = robust_objective;
     let rotation = simulated_rotation(
         block,
         stability,
@@ -286,6 +298,10 @@ fn plan_at_grip(
         &report,
         &run,
     );
+    // The plan's set-down runs at the speed the optimiser chose.
+    let mut plan_options = options.clone();
+    plan_options.action.set_down_speed =
+        path.set_down_speed.unwrap_or(options.action.set_down_speed);
     Ok(PivotPlan {
         start,
         goal,
@@ -299,14 +315,15 @@ fn plan_at_grip(
             best_start,
             iterations: m.iterations,
             evaluations,
-            simulations,
+            simulations: simulations + compression.simulations,
             robust_stage,
             stop: m.stop,
             initial_cost,
+            compression,
         },
         robust,
         rotation,
-        options: options.clone(),
+        options: plan_options,
     })
 }
 
@@ -473,6 +490,7 @@ fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<PathParams>
                 speeds: vec![2.0; k],
                 set_down: None,
                 zones: None,
+                set_down_speed: None,
             });
         }
     }
@@ -563,6 +581,102 @@ fn robust_stage(
         ..polished
     };
     (m, true, Some(objective), simulations)
+}
+
+/// The fastest TCP speed the time compression commands (m/s). The arm's 2.5 m/s is its top
+/// speed, not one every axis follows everywhere: lowering the hand near the table at 2.5 m/s
+/// turns the IRB 140's axis 2 at about 340 deg/s in the exporter's default cell (its limit is
+/// 200 deg/s, reached near 1.45 m/s), and the exporter refuses the move. At 1 m/s every move
+/// the compression makes exports.
+const COMPRESS_SPEED_CAP: Real = 1.0;
+
+/// Makes the optimised plan faster where robustness allows. The optimiser's cost charges time
+/// lightly (its `delta`), and its local minima keep slow segments that wait for a swing to die
+/// and a set-down at the options' speed. Candidates, fastest first: the set-down at
+/// [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s; then each pivot segment's speed times 4, 2, 1.5
+/// (capped there), twice over. A candidate is kept when it releases sooner, its nominal run
+/// lands on the goal unjammed with its capture margin at least the smaller of the slower
+/// plan's and `required_margin`, the fingers keep their clearance, the tips carry no more than
+/// the grip holds with `grip_safety` (or than the slower plan asked), and its robust fraction
+/// over the report's samples is at least the smaller of the slower plan's and 95%. The plan
+/// releasing while the block still swings is fine: the landing is what is judged.
+fn compress(
+    problem: &Problem<'_>,
+    path: PathParams,
+    run: ActionRun,
+    robust: RobustReport,
+) -> (PathParams, ActionRun, RobustReport, Compression) {
+    let o = problem.options;
+    let vmax = problem.robot.max_tcp_speed.min(COMPRESS_SPEED_CAP);
+    let fraction_floor = robust.success_fraction.min(0.95) - 1e-9;
+    let margin_floor = run.outcome.angle_margin.min(o.required_margin);
+    let capacity = problem.gripper.tip_friction * o.action.grip_force;
+    let demand_cap = run.grip_demand.max(capacity / o.grip_safety);
+    let mut c = Compression {
+        release_before: run.release_at,
+        cost_before: problem.terms(&run).total,
+        ..Default::default()
+    };
+    if !(run.outcome.success && !run.jammed) {
+        c.release_after = run.release_at;
+        return (path, run, robust, c);
+    }
+    let mut best = (path, run, robust);
+    let try_one = |cand: &PathParams, release: Real, c: &mut Compression| {
+        if problem.hooks.cancelled() {
+            return None;
+        }
+        c.tried += 1;
+        c.simulations += 1;
+        let mut p = cand.clone();
+        p.set_down = None;
+        let r = problem.nominal(&p, Stage::Robustness).ok()?;
+        let lands = r.outcome.success
+            && !r.jammed
+            && r.outcome.angle_margin >= margin_floor
+            && r.hand_min_height >= o.action.hand_clearance - 1e-9
+            && r.grip_demand <= demand_cap
+            && r.release_at < release - 1e-3;
+        if !lands {
+            return None;
+        }
+        p.set_down = Some(r.set_down_height);
+        let rb = robustness(problem, &p, o.robust_report_samples);
+        c.simulations += rb.samples;
+        (rb.success_fraction >= fraction_floor).then_some((p, r, rb))
+    };
+    let current_sd = best.0.set_down_speed.unwrap_or(o.action.set_down_speed);
+    for v in [vmax, 0.5, 0.25, 0.15] {
+        if v <= current_sd || v > vmax {
+            continue;
+        }
+        let mut cand = best.0.clone();
+        cand.set_down_speed = Some(v);
+        if let Some(b) = try_one(&cand, best.1.release_at, &mut c) {
+            best = b;
+            c.kept += 1;
+            break;
+        }
+    }
+    for _ in 0..2 {
+        for i in 0..best.0.speeds.len() {
+            for f in [4.0, 2.0, 1.5] {
+                let v = best.0.speeds[i];
+                if v >= vmax - 1e-9 {
+                    break;
+                }
+                let mut cand = best.0.clone();
+                cand.speeds[i] = (v * f).min(vmax);
+                if let Some(b) = try_one(&cand, best.1.release_at, &mut c) {
+                    best = b;
+                    c.kept += 1;
+                    break;
+                }
+            }
+        }
+    }
+    c.release_after = best.1.release_at;
+    (best.0, best.1, best.2, c)
 }
 
 /// The robustness report: the plan re-simulated under the first `n` model-error samples.

@@ -369,6 +369,7 @@ pub fn import(
         speeds: pivot.iter().map(|m| m.speed).collect(),
         set_down: Some(sd[1] - u0[1]),
         zones: Some(pivot[..pivot.len() - 1].iter().map(|m| m.zone).collect()),
+        set_down_speed: Some(set_down.speed),
     };
     let mut action = original.action.clone();
     action.accel_fraction = accel_percent / 100.0;
