@@ -617,7 +617,7 @@ fn compress(
         cost_before: problem.terms(&run).total,
         ..Default::default()
     };
-    if !(run.outcome.success && !run.jammed) {
+    if !run.outcome.success || run.jammed {
         c.release_after = run.release_at;
         return (path, run, robust, c);
     }

@@ -634,7 +634,7 @@ fn build_routine(
         Step::Comment(format!(
             "Close: {:.3} s for {:.0} mm of travel at the gripper's speed.",
             close_time,
-            2e3 * a.approach_margin
+            1e3 * close_time * f.gripper.travel_speed()
         )),
         set(&options.do_open, 0),
         set(&options.do_close, 1),
