@@ -180,9 +180,9 @@ pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, Bloc
 pub const TABLE_NOTES: &str = "
 Why the figures differ:
 - Gripper time dominates the paper's measurements (4.84 s for a full open and close of the
-  Robotiq). Our pivots open and close only by the approach margin (10 mm a side), so the
-  gripper takes about 0.6 s each way; the paper's pivots, which take 4.4-6.1 s, evidently
-  opened much wider.
+  Robotiq). Our pivots open and close only by the approach margin (10 mm a side, less where
+  the stroke leaves less beyond the part), so the gripper takes at most about 0.6 s each way;
+  the paper's pivots, which take 4.4-6.1 s, evidently opened much wider.
 - Our baseline is a model, not the paper's hand-coded programs: each pick-and-place opens to
   the full stroke, moves at 0.5 m/s and turns the wrist at its rated 360 deg/s. The paper's
   arm ran slower and needed care (and, for the triangle's 315 row, a fixture) to keep the wrist

@@ -377,16 +377,21 @@ pub fn simulate(
     // a block that hangs at rest in the tips' grip may sit anywhere in their Coulomb dead
     // band about plumb (1.5 times the nominal torque, the top of the error model's range), so
     // then the lowest point over the band (where a block stops inside it is not predictable).
+    // A block still swinging when the set-down starts may reach any angle its energy allows
+    // (damping and the tips' friction only take energy out): then the lowest point over that
+    // swing, so that a fast descent never lowers it into the table mid-swing.
     let ratio = 1.5 * dynamics.coulomb / (body.mass * G * body.arm);
-    let band = if first.last.omega.abs() > 0.05 || first.last.contact.is_some() {
+    let band = if first.last.contact.is_some() {
         0.0
+    } else if first.last.omega.abs() > 0.05 {
+        swing_amplitude(&body, first.last.phi, first.last.omega)
     } else if ratio.is_finite() && ratio < 1.0 {
         ratio.asin()
     } else {
         std::f64::consts::FRAC_PI_2
     };
-    let low = (-8..=8)
-        .map(|i| band * Real::from(i) / 8.0)
+    let low = (-16..=16)
+        .map(|i| band * Real::from(i) / 16.0)
         .chain(std::iter::once(first.last.phi))
         .flat_map(|phi| body.outline.iter().map(move |v| rotate2(phi, *v)[1]))
         .fold(Real::INFINITY, Real::min);
@@ -497,6 +502,23 @@ pub fn simulate(
         events,
         timeline,
     })
+}
+
+/// The largest angle from plumb (rad, at most pi) a freely swinging block reaches with the
+/// energy it has at angle `phi` and rate `omega`: `I w^2 / 2 + m g l (1 - cos phi) = m g l (1 -
+/// cos A)`.
+pub fn swing_amplitude(body: &PlanarBody, phi: Real, omega: Real) -> Real {
+    let mgl = body.mass * G * body.arm;
+    if !(mgl > 0.0) {
+        return std::f64::consts::PI;
+    }
+    let energy = 0.5 * body.axis_inertia() * omega * omega + mgl * (1.0 - phi.cos());
+    let c = 1.0 - energy / mgl;
+    if c <= -1.0 {
+        std::f64::consts::PI
+    } else {
+        c.min(1.0).acos()
+    }
 }
 
 #[cfg(test)]
