@@ -411,18 +411,23 @@ fn joint_speeds_and_reach_are_checked_along_lines() {
         flange: nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(x, y, 0.45), down),
     };
     let poses = [at(0.35, -0.05), at(0.35, 0.05)];
-    let leg = |speed| reach::Leg {
+    let leg = |speed, peak| reach::Leg {
         from: 0,
         to: 1,
         speed,
+        peak,
         linear: true,
     };
     // 2.5 m/s across the front 0.35 m from axis 1 needs axis 1 at about 410 deg/s.
-    let e = reach::solve(&arm, &poses, &[leg(2.5)]).unwrap_err();
+    let e = reach::solve(&arm, &poses, &[leg(2.5, 2.5)]).unwrap_err();
     assert!(e.reason.contains("axis 1 would turn at"), "{e:?}");
+    assert!(e.reason.contains("(commanded 2500 mm/s)"), "{e:?}");
     assert_eq!(e.target, "p-0.05 -> p0.05");
+    // Commanded at 2.5 m/s but reaching only 1 m/s (a short move between stops): within the
+    // limits, as the controller runs it.
+    reach::solve(&arm, &poses, &[leg(2.5, 1.0)]).unwrap();
     // Slowly it runs, in one configuration, within the limits.
-    let s = reach::solve(&arm, &poses, &[leg(0.1)]).unwrap();
+    let s = reach::solve(&arm, &poses, &[leg(0.1, 0.1)]).unwrap();
     assert_eq!(s.conf[0].cfx, s.conf[1].cfx);
     for q in &s.joints {
         arm.check_limits(q).unwrap();
@@ -455,6 +460,7 @@ fn wrist_singularities_and_flips_are_refused() {
         from: 0,
         to: 1,
         speed: 0.01,
+        peak: 0.01,
         linear: true,
     }];
     let e = reach::solve(&arm, &poses, &legs).unwrap_err();

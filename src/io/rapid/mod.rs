@@ -535,16 +535,36 @@ fn build_routine(
     let tool_to_flange = Isometry3::translation(-tool.tcp[0], -tool.tcp[1], -tool.tcp[2]);
     let mut legs = Vec::new();
     let m = points.len();
+    // The highest acceleration the controller may use: the plan's, with the error model's top
+    // acceleration error.
+    let accel = f.acceleration * (1.0 + f.error_model.accel_scale.abs());
     for i in 0..m - 1 {
         let speed = if i == 0 || i == m - 2 {
             a.approach_speed
         } else {
             f.segment_speeds[i - 1]
         };
+        // Between two stops (fine at both ends) a move of length L reaches at most sqrt(a L)
+        // (the trapezoid's triangle; the jerk-limited law's ramps reach less); next to a fly-by
+        // zone it may run at its commanded speed.
+        let zone = |k: usize| {
+            k.checked_sub(1)
+                .and_then(|w| f.zone_radii.get(w))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        let stops = zone(i) == 0.0 && zone(i + 1) == 0.0;
+        let length = (points[i + 1].1 - points[i].1).norm();
+        let peak = if stops {
+            speed.min((accel * length).sqrt())
+        } else {
+            speed
+        };
         legs.push(reach::Leg {
             from: i,
             to: i + 1,
             speed,
+            peak,
             linear: true,
         });
     }

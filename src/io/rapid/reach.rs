@@ -24,6 +24,9 @@ pub struct Leg {
     pub to: usize,
     /// Commanded TCP speed (m/s).
     pub speed: Real,
+    /// The highest TCP speed the move reaches (m/s, at most `speed`): a short move between
+    /// stops never reaches its commanded speed. The axis speeds are checked at it.
+    pub peak: Real,
     /// `MoveL` (checked along the line) or `MoveJ` (only its end matters).
     pub linear: bool,
 }
@@ -131,17 +134,18 @@ fn follow(
                     });
                 }
                 singular(&next, &label)?;
-                // Joint speeds at the commanded TCP speed over this step.
-                let dt = length / n as Real / leg.speed.max(1e-9);
+                // Joint speeds at the highest TCP speed the move reaches, over this step.
+                let dt = length / n as Real / leg.peak.min(leg.speed).max(1e-9);
                 for (k, (x, y)) in next.iter().zip(&q).enumerate() {
                     let rate = (x - y).abs() / dt;
                     if rate > arm.axis_speeds[k] * (1.0 + 1e-9) {
                         return Err(ReachError {
                             target: label,
                             reason: format!(
-                                "axis {} would turn at {:.0} deg/s at {:.0} mm/s, beyond its {:.0} deg/s",
+                                "axis {} would turn at {:.0} deg/s at {:.0} mm/s (commanded {:.0} mm/s), beyond its {:.0} deg/s",
                                 k + 1,
                                 rate.to_degrees(),
+                                leg.peak.min(leg.speed) * 1e3,
                                 leg.speed * 1e3,
                                 arm.axis_speeds[k].to_degrees()
                             ),
