@@ -1104,3 +1104,37 @@ fn the_time_compression_releases_sooner_and_keeps_robustness() {
     )
     .unwrap();
 }
+
+/// The square's long face to the opposite one (the block falls over below the COM and still
+/// swings when the pivot path ends): the compression adds a horizontal anti-sway move at the end
+/// of the path (one more waypoint at the last one's height), and the plan releases sooner than
+/// the uncompressed one, still landing robustly.
+#[test]
+fn an_anti_sway_move_ends_the_swinging_squares_path() {
+    let slow_options = PlanOptions {
+        compress: false,
+        ..PlanOptions::default()
+    };
+    let (_, _, slow) = plan_with("square", -Vector3::z(), Vector3::z(), &slow_options);
+    let (_, _, fast) = plan("square", -Vector3::z(), Vector3::z());
+    let end = slow.run.pivot.end_time();
+    let last = slow
+        .run
+        .samples
+        .iter()
+        .rfind(|s| s.t <= end + 1e-9)
+        .unwrap();
+    assert!(last.omega.abs() > 0.5, "it swings: {}", last.omega);
+    assert_eq!(fast.path.offsets.len(), slow.path.offsets.len() + 1);
+    let (a, b) = (
+        fast.path.offsets[fast.path.offsets.len() - 2],
+        fast.path.offsets[fast.path.offsets.len() - 1],
+    );
+    assert!(
+        (a[1] - b[1]).abs() < 1e-12 && (a[0] - b[0]).abs() > 1e-3,
+        "{a:?} {b:?}"
+    );
+    assert!(fast.run.release_at < slow.run.release_at - 0.05);
+    assert!(fast.run.outcome.success && pivot::core::plan::robust(&fast));
+    assert!(fast.robust.success_fraction >= slow.robust.success_fraction.min(0.95));
+}

@@ -590,11 +590,66 @@ fn robust_stage(
 /// the compression makes exports.
 const COMPRESS_SPEED_CAP: Real = 1.0;
 
+/// A plan, its nominal run and its robustness report.
+type Best = (PathParams, ActionRun, RobustReport);
+
+/// A block still swinging when the pivot path ends: a horizontal hand move toward the side it
+/// swings to takes the swing out when it ends under the block as the block stops at the top of
+/// its swing (the crane's anti-sway move). The equivalent simple pendulum is `L = I_axis / (m
+/// l)` and the swing's amplitude `A` its energy's (at most 90 degrees counted), so the move is
+/// about `L sin A` long. Its timing against the swing is not computed: each sense, the whole
+/// and half the length, at `vmax` and half of it, are tried through `try_one` (which keeps a
+/// candidate by the compression's rules), allowing [`ANTI_SWAY_ALLOWANCE`] more time to
+/// release; the candidate that releases soonest is returned, to be sped up like the plan.
+fn anti_sway(
+    problem: &Problem<'_>,
+    best: &Best,
+    vmax: Real,
+    mut try_one: impl FnMut(&PathParams, Real) -> Option<Best>,
+) -> Option<Best> {
+    let end_t = best.1.pivot.end_time();
+    let last = best.1.samples.iter().rfind(|s| s.t <= end_t + 1e-9)?;
+    let body = &problem.setup.body;
+    if last.mode != crate::core::dynamics::Mode::Free || last.omega.abs() < 0.5 || body.arm <= 0.0 {
+        return None;
+    }
+    let l_eq = body.axis_inertia() / (body.mass * body.arm);
+    let amplitude = action::swing_amplitude(body, last.phi, last.omega);
+    let reach = l_eq * amplitude.min(std::f64::consts::FRAC_PI_2).sin();
+    let end = *best.0.offsets.last().unwrap_or(&[0.0, 0.0]);
+    let mut kept: Option<Best> = None;
+    for sense in [1.0, -1.0] {
+        for frac in [1.0, 0.5] {
+            for v in [vmax, 0.5 * vmax] {
+                let mut cand = best.0.clone();
+                cand.offsets.push([end[0] + sense * frac * reach, end[1]]);
+                cand.speeds.push(v);
+                if let Some(z) = cand.zones.as_mut() {
+                    z.push(0.0);
+                }
+                let release = kept
+                    .as_ref()
+                    .map_or(best.1.release_at + ANTI_SWAY_ALLOWANCE, |k| k.1.release_at);
+                if let Some(b) = try_one(&cand, release) {
+                    kept = Some(b);
+                }
+            }
+        }
+    }
+    kept
+}
+
+/// How much later an anti-sway move may release than the plan it is added to (s): it costs
+/// the move's own time, and it pays when the calmer block can then be set down fast.
+const ANTI_SWAY_ALLOWANCE: Real = 0.1;
+
 /// Makes the optimised plan faster where robustness allows. The optimiser's cost charges time
 /// lightly (its `delta`), and its local minima keep slow segments that wait for a swing to die
-/// and a set-down at the options' speed. Candidates, fastest first: the set-down at
-/// [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s; then each pivot segment's speed times 4, 2, 1.5
-/// (capped there), twice over. A candidate is kept when it releases sooner, its nominal run
+/// and a set-down at the options' speed. Candidates: the path without its last segment when
+/// that one is slow (under a quarter of [`COMPRESS_SPEED_CAP`]); the set-down at
+/// [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s, fastest first; then each pivot segment's speed
+/// times 4, 2, 1.5 (capped there), twice over; and all of that again from an anti-sway move
+/// added to the path ([`anti_sway`]) when the block still swings, the faster result kept. A candidate is kept when it releases sooner, its nominal run
 /// lands on the goal unjammed with its capture margin at least the smaller of the slower
 /// plan's and `required_margin`, the fingers keep their clearance, the tips carry no more than
 /// the grip holds with `grip_safety` (or than the slower plan asked), and its robust fraction
@@ -621,7 +676,7 @@ fn compress(
         c.release_after = run.release_at;
         return (path, run, robust, c);
     }
-    let mut best = (path, run, robust);
+    let best: Best = (path, run, robust);
     let try_one = |cand: &PathParams, release: Real, c: &mut Compression| {
         if problem.hooks.cancelled() {
             return None;
@@ -645,34 +700,66 @@ fn compress(
         c.simulations += rb.samples;
         (rb.success_fraction >= fraction_floor).then_some((p, r, rb))
     };
-    let current_sd = best.0.set_down_speed.unwrap_or(o.action.set_down_speed);
-    for v in [vmax, 0.5, 0.25, 0.15] {
-        if v <= current_sd || v > vmax {
-            continue;
+    // Without a slow last segment (one that waits for the swing), then a faster set-down,
+    // then faster segments.
+    let speed_up = |mut best: Best, c: &mut Compression| -> Best {
+        let n = best.0.speeds.len();
+        if n > 1 && best.0.speeds[n - 1] < 0.25 * vmax {
+            let mut cand = best.0.clone();
+            cand.offsets.pop();
+            cand.speeds.pop();
+            if let Some(z) = cand.zones.as_mut() {
+                z.pop();
+            }
+            if let Some(b) = try_one(&cand, best.1.release_at, c) {
+                best = b;
+                c.kept += 1;
+            }
         }
-        let mut cand = best.0.clone();
-        cand.set_down_speed = Some(v);
-        if let Some(b) = try_one(&cand, best.1.release_at, &mut c) {
-            best = b;
-            c.kept += 1;
-            break;
+        let current_sd = best.0.set_down_speed.unwrap_or(o.action.set_down_speed);
+        for v in [vmax, 0.5, 0.25, 0.15] {
+            if v <= current_sd || v > vmax {
+                continue;
+            }
+            let mut cand = best.0.clone();
+            cand.set_down_speed = Some(v);
+            if let Some(b) = try_one(&cand, best.1.release_at, c) {
+                best = b;
+                c.kept += 1;
+                break;
+            }
         }
-    }
-    for _ in 0..2 {
-        for i in 0..best.0.speeds.len() {
-            for f in [4.0, 2.0, 1.5] {
-                let v = best.0.speeds[i];
-                if v >= vmax - 1e-9 {
-                    break;
-                }
-                let mut cand = best.0.clone();
-                cand.speeds[i] = (v * f).min(vmax);
-                if let Some(b) = try_one(&cand, best.1.release_at, &mut c) {
-                    best = b;
-                    c.kept += 1;
-                    break;
+        for _ in 0..2 {
+            for i in 0..best.0.speeds.len() {
+                for f in [4.0, 2.0, 1.5] {
+                    let v = best.0.speeds[i];
+                    if v >= vmax - 1e-9 {
+                        break;
+                    }
+                    let mut cand = best.0.clone();
+                    cand.speeds[i] = (v * f).min(vmax);
+                    if let Some(b) = try_one(&cand, best.1.release_at, c) {
+                        best = b;
+                        c.kept += 1;
+                        break;
+                    }
                 }
             }
+        }
+        best
+    };
+    let swayed = anti_sway(problem, &best, vmax, |cand, release| {
+        try_one(cand, release, &mut c)
+    });
+    let mut best = speed_up(best, &mut c);
+    if let Some(s) = swayed {
+        let kept = c.kept;
+        let s = speed_up(s, &mut c);
+        if s.1.release_at < best.1.release_at {
+            best = s;
+            c.kept += 1;
+        } else {
+            c.kept = kept;
         }
     }
     c.release_after = best.1.release_at;
