@@ -161,7 +161,11 @@ impl Problem<'_> {
             }
             Err(_) => return 1e6,
         };
-        let samples = &self.samples[self.options.robust_report_samples..];
+        let (r, n) = (
+            self.options.robust_report_samples,
+            self.options.robust_samples,
+        );
+        let samples = &self.samples[r.min(self.samples.len())..(r + n).min(self.samples.len())];
         if samples.is_empty() {
             return nominal;
         }
@@ -454,7 +458,9 @@ fn problem<'a>(
         hi,
         k,
         samples: options.errors.samples(
-            options.robust_report_samples + options.robust_samples,
+            options.robust_report_samples
+                + options.robust_samples
+                + if options.compress { COMPRESS_SAMPLES } else { 0 },
             &options.dynamics,
         ),
         setup,
@@ -583,6 +589,10 @@ fn robust_stage(
     (m, true, Some(objective), simulations)
 }
 
+/// Model-error draws the time compression judges its candidates on (after the report's and
+/// the robust objective's).
+const COMPRESS_SAMPLES: usize = 64;
+
 /// The fastest TCP speed the time compression commands (m/s). The arm's 2.5 m/s is its top
 /// speed, not one every axis follows everywhere: lowering the hand near the table at 2.5 m/s
 /// turns the IRB 140's axis 2 at about 340 deg/s in the exporter's default cell (its limit is
@@ -653,7 +663,8 @@ const ANTI_SWAY_ALLOWANCE: Real = 0.1;
 /// lands on the goal unjammed with its capture margin at least the smaller of the slower
 /// plan's and `required_margin`, the fingers keep their clearance, the tips carry no more than
 /// the grip holds with `grip_safety` (or than the slower plan asked), and its robust fraction
-/// over the report's samples is at least the smaller of the slower plan's and 95%. The plan
+/// over [`COMPRESS_SAMPLES`] draws of its own (not the report's) is at least the smaller of the
+/// slower plan's over them and 95%, and so is its report's against the slower plan's report. The plan
 /// releasing while the block still swings is fine: the landing is what is judged.
 fn compress(
     problem: &Problem<'_>,
@@ -663,7 +674,15 @@ fn compress(
 ) -> (PathParams, ActionRun, RobustReport, Compression) {
     let o = problem.options;
     let vmax = problem.robot.max_tcp_speed.min(COMPRESS_SPEED_CAP);
-    let fraction_floor = robust.success_fraction.min(0.95) - 1e-9;
+    // Candidates are judged on draws of their own, not on the report's: choosing among
+    // candidates by the draws that are then reported would report the survivors' luck.
+    let first = o.robust_report_samples + o.robust_samples;
+    let own = first..first + COMPRESS_SAMPLES;
+    let fraction_floor = robustness_over(problem, &path, own.clone())
+        .success_fraction
+        .min(0.95)
+        - 1e-9;
+    let report_floor = robust.success_fraction.min(0.95) - 1e-9;
     let margin_floor = run.outcome.angle_margin.min(o.required_margin);
     let capacity = problem.gripper.tip_friction * o.action.grip_force;
     let demand_cap = run.grip_demand.max(capacity / o.grip_safety);
@@ -696,9 +715,16 @@ fn compress(
             return None;
         }
         p.set_down = Some(r.set_down_height);
+        let judged = robustness_over(problem, &p, own.clone());
+        c.simulations += judged.samples;
+        if judged.success_fraction < fraction_floor {
+            return None;
+        }
+        // And the plan's own report may not fall below the slower plan's (or 95%): what the
+        // plan promises is what it reports.
         let rb = robustness(problem, &p, o.robust_report_samples);
         c.simulations += rb.samples;
-        (rb.success_fraction >= fraction_floor).then_some((p, r, rb))
+        (rb.success_fraction >= report_floor).then_some((p, r, rb))
     };
     // Without a slow last segment (one that waits for the swing), then a faster set-down,
     // then faster segments.
@@ -768,9 +794,19 @@ fn compress(
 
 /// The robustness report: the plan re-simulated under the first `n` model-error samples.
 fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
-    let n = n.min(problem.samples.len());
+    robustness_over(problem, path, 0..n)
+}
+
+/// The plan re-simulated under the model-error samples in `range`.
+fn robustness_over(
+    problem: &Problem<'_>,
+    path: &PathParams,
+    range: std::ops::Range<usize>,
+) -> RobustReport {
+    let end = range.end.min(problem.samples.len());
+    let start = range.start.min(end);
     // Samples are independent; rayon keeps their order, so the figures are deterministic.
-    let outcomes: Vec<SampleOutcome> = problem.samples[..n]
+    let outcomes: Vec<SampleOutcome> = problem.samples[start..end]
         .par_iter()
         .map(|sample| {
             let d = sample.dynamics(&problem.options.dynamics);
