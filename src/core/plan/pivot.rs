@@ -277,7 +277,7 @@ fn plan_at_grip(
     // The plan commands the set-down its nominal run found; the samples replay that command.
     path.set_down = Some(run.set_down_height);
     let robust = robustness(&problem, &path, options.robust_report_samples);
-    let (path, run, robust, compression) = if options.compress {
+    let (path, run, robust, compression) = if compresses(options) {
         compress(&problem, path, run, robust)
     } else {
         let c = Compression {
@@ -460,7 +460,11 @@ fn problem<'a>(
         samples: options.errors.samples(
             options.robust_report_samples
                 + options.robust_samples
-                + if options.compress { COMPRESS_SAMPLES } else { 0 },
+                + if compresses(options) {
+                    COMPRESS_SAMPLES
+                } else {
+                    0
+                },
             &options.dynamics,
         ),
         setup,
@@ -589,6 +593,13 @@ fn robust_stage(
     (m, true, Some(objective), simulations)
 }
 
+/// Whether the time compression runs: asked for, and not in nominal planning
+/// (`RobustMode::Never`, what route searches and `--nominal` use for speed), since its
+/// acceptance is a robustness check.
+fn compresses(options: &PlanOptions) -> bool {
+    options.compress && options.robust != RobustMode::Never
+}
+
 /// Model-error draws the time compression judges its candidates on (after the report's and
 /// the robust objective's).
 const COMPRESS_SAMPLES: usize = 64;
@@ -715,9 +726,9 @@ fn compress(
             return None;
         }
         p.set_down = Some(r.set_down_height);
-        let judged = robustness_over(problem, &p, own.clone());
-        c.simulations += judged.samples;
-        if judged.success_fraction < fraction_floor {
+        let (passes, simulated) = passes_over(problem, &p, own.clone(), fraction_floor);
+        c.simulations += simulated;
+        if !passes {
             return None;
         }
         // And the plan's own report may not fall below the slower plan's (or 95%): what the
@@ -795,6 +806,38 @@ fn compress(
 /// The robustness report: the plan re-simulated under the first `n` model-error samples.
 fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
     robustness_over(problem, path, 0..n)
+}
+
+/// Whether the plan lands in at least `floor` of the model-error samples in `range`, judged in
+/// batches of 8 that stop once too many have failed; returns the verdict and the simulations
+/// run.
+fn passes_over(
+    problem: &Problem<'_>,
+    path: &PathParams,
+    range: std::ops::Range<usize>,
+    floor: Real,
+) -> (bool, usize) {
+    let end = range.end.min(problem.samples.len());
+    let start = range.start.min(end);
+    let n = end - start;
+    let allowed = ((1.0 - floor.clamp(0.0, 1.0)) * n as Real + 1e-9).floor() as usize;
+    let (mut failed, mut simulated) = (0, 0);
+    for chunk in problem.samples[start..end].chunks(8) {
+        failed += chunk
+            .par_iter()
+            .filter(|sample| {
+                let d = sample.dynamics(&problem.options.dynamics);
+                let run =
+                    problem.simulate(path, &sample.perturbation, &d, sample.law, Stage::Robustness);
+                !sample_outcome(sample, run.ok().as_ref()).success
+            })
+            .count();
+        simulated += chunk.len();
+        if failed > allowed {
+            return (false, simulated);
+        }
+    }
+    (true, simulated)
 }
 
 /// The plan re-simulated under the model-error samples in `range`.
