@@ -509,7 +509,7 @@ pub fn simulate(
 /// cos A)`.
 pub fn swing_amplitude(body: &PlanarBody, phi: Real, omega: Real) -> Real {
     let mgl = body.mass * G * body.arm;
-    if !(mgl > 0.0) {
+    if mgl.is_nan() || mgl <= 0.0 {
         return std::f64::consts::PI;
     }
     let energy = 0.5 * body.axis_inertia() * omega * omega + mgl * (1.0 - phi.cos());

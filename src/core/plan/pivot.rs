@@ -827,8 +827,13 @@ fn passes_over(
             .par_iter()
             .filter(|sample| {
                 let d = sample.dynamics(&problem.options.dynamics);
-                let run =
-                    problem.simulate(path, &sample.perturbation, &d, sample.law, Stage::Robustness);
+                let run = problem.simulate(
+                    path,
+                    &sample.perturbation,
+                    &d,
+                    sample.law,
+                    Stage::Robustness,
+                );
                 !sample_outcome(sample, run.ok().as_ref()).success
             })
             .count();
