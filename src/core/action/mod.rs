@@ -252,7 +252,7 @@ pub struct PathParams {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub zones: Option<Vec<Real>>,
     /// The set-down's commanded speed (m/s). `None`: the action options' `set_down_speed`.
-    /// The planner optimises it with the path (no slow descent unless the cost chooses it).
+    /// The planner's time compression chooses it (see `PlanOptions::compress`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub set_down_speed: Option<Real>,
 }

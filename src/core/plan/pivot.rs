@@ -825,17 +825,7 @@ fn passes_over(
     for chunk in problem.samples[start..end].chunks(8) {
         failed += chunk
             .par_iter()
-            .filter(|sample| {
-                let d = sample.dynamics(&problem.options.dynamics);
-                let run = problem.simulate(
-                    path,
-                    &sample.perturbation,
-                    &d,
-                    sample.law,
-                    Stage::Robustness,
-                );
-                !sample_outcome(sample, run.ok().as_ref()).success
-            })
+            .filter(|sample| !replay(problem, path, sample).success)
             .count();
         simulated += chunk.len();
         if failed > allowed {
@@ -856,19 +846,22 @@ fn robustness_over(
     // Samples are independent; rayon keeps their order, so the figures are deterministic.
     let outcomes: Vec<SampleOutcome> = problem.samples[start..end]
         .par_iter()
-        .map(|sample| {
-            let d = sample.dynamics(&problem.options.dynamics);
-            let run = problem.simulate(
-                path,
-                &sample.perturbation,
-                &d,
-                sample.law,
-                Stage::Robustness,
-            );
-            sample_outcome(sample, run.ok().as_ref())
-        })
+        .map(|sample| replay(problem, path, sample))
         .collect();
     robust_report(outcomes)
+}
+
+/// The plan under one model-error sample.
+fn replay(problem: &Problem<'_>, path: &PathParams, sample: &ErrorSample) -> SampleOutcome {
+    let d = sample.dynamics(&problem.options.dynamics);
+    let run = problem.simulate(
+        path,
+        &sample.perturbation,
+        &d,
+        sample.law,
+        Stage::Robustness,
+    );
+    sample_outcome(sample, run.ok().as_ref())
 }
 
 /// What one model-error sample did (`None`: it could not be simulated).
