@@ -27,10 +27,12 @@ use super::{Isometry3, Point3, Real, Vector3};
 
 mod landing;
 mod setup;
+mod sway;
 
 pub use landing::angle_diff;
 use landing::{fall, Landing};
 pub use setup::{GraspLine, PivotSetup};
+pub use sway::{anti_sway_move, equivalent_length, two_impulse_move, SwayMove};
 
 /// Errors setting up or running an action.
 #[derive(Debug, Error, Clone, PartialEq)]

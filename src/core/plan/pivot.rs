@@ -614,69 +614,138 @@ const COMPRESS_SPEED_CAP: Real = 1.0;
 /// A plan, its nominal run and its robustness report.
 type Best = (PathParams, ActionRun, RobustReport);
 
-/// A block still swinging when the pivot path ends: a horizontal hand move toward the side it
-/// swings to takes the swing out when it ends under the block as the block stops at the top of
-/// its swing (the crane's anti-sway move). The equivalent simple pendulum is `L = I_axis / (m
-/// l)` and the swing's amplitude `A` its energy's (at most 90 degrees counted), so the move is
-/// about `L sin A` long. Its timing against the swing is not computed: each sense, the whole
-/// and half the length, at `vmax` and half of it, are tried through `try_one` (which keeps a
-/// candidate by the compression's rules), allowing [`ANTI_SWAY_ALLOWANCE`] more time to
-/// release; the candidate that releases soonest is returned, to be sped up like the plan.
-fn anti_sway(
-    problem: &Problem<'_>,
-    best: &Best,
-    vmax: Real,
-    mut try_one: impl FnMut(&PathParams, Real) -> Option<Best>,
-) -> Option<Best> {
-    let end_t = best.1.pivot.end_time();
-    let last = best.1.samples.iter().rfind(|s| s.t <= end_t + 1e-9)?;
-    let body = &problem.setup.body;
-    if last.mode != crate::core::dynamics::Mode::Free || last.omega.abs() < 0.5 || body.arm <= 0.0 {
-        return None;
-    }
-    let l_eq = body.axis_inertia() / (body.mass * body.arm);
-    let amplitude = action::swing_amplitude(body, last.phi, last.omega);
-    let reach = l_eq * amplitude.min(std::f64::consts::FRAC_PI_2).sin();
-    let end = *best.0.offsets.last().unwrap_or(&[0.0, 0.0]);
-    let mut kept: Option<Best> = None;
-    for sense in [1.0, -1.0] {
-        for frac in [1.0, 0.5] {
-            for v in [vmax, 0.5 * vmax] {
-                let mut cand = best.0.clone();
-                cand.offsets.push([end[0] + sense * frac * reach, end[1]]);
-                cand.speeds.push(v);
-                if let Some(z) = cand.zones.as_mut() {
-                    z.push(0.0);
-                }
-                let release = kept
-                    .as_ref()
-                    .map_or(best.1.release_at + ANTI_SWAY_ALLOWANCE, |k| k.1.release_at);
-                if let Some(b) = try_one(&cand, release) {
-                    kept = Some(b);
-                }
-            }
-        }
-    }
-    kept
+/// The pivot path's end state of a nominal run: angle and rate, when the block hangs free
+/// there.
+fn end_swing(run: &ActionRun) -> Option<(Real, Real)> {
+    let end_t = run.pivot.end_time();
+    let last = run.samples.iter().rfind(|s| s.t <= end_t + 1e-9)?;
+    (last.mode == crate::core::dynamics::Mode::Free).then_some((last.phi, last.omega))
 }
 
-/// How much later an anti-sway move may release than the plan it is added to (s): it costs
-/// the move's own time, and it pays when the calmer block can then be set down fast.
-const ANTI_SWAY_ALLOWANCE: Real = 0.1;
+/// How much later than the optimised plan an anti-sway move that makes a fragile plan robust
+/// may release (s).
+const SAFER_ALLOWANCE: Real = 0.05;
+
+/// Full-model simulations the anti-sway move's refinement may spend.
+const ANTI_SWAY_EVALUATIONS: usize = 40;
+
+/// A block still swinging when `base`'s path ends (its nominal run `run`): the path with an
+/// anti-sway move appended as a horizontal segment. The guess is
+/// [`action::anti_sway_move`]: the two-impulse move timed from the block's own pendulum
+/// frequency, viscous damping and Coulomb friction and the arm's acceleration. A compass
+/// search ([`ANTI_SWAY_EVALUATIONS`] simulations at most) then refines its length and speed on
+/// the full model (nonlinear swing, sticking tips, the controller's ramps) for the soonest
+/// release with the set-down at `vmax`, charging half a second per radian of swing the move
+/// leaves. `None` when there is no swing worth taking out (under half the tips' dead band or
+/// 1 degree) or the block turns over, when no move within `vmax` and the 15 cm workspace
+/// leaves less than a quarter of the swing. Counts its simulations in `c`.
+fn shaped_anti_sway(
+    problem: &Problem<'_>,
+    base: &PathParams,
+    run: &ActionRun,
+    vmax: Real,
+    c: &mut Compression,
+) -> Option<PathParams> {
+    let body = &problem.setup.body;
+    let dynamics = &problem.options.dynamics;
+    let (phi, omega) = end_swing(run)?;
+    let amplitude = action::swing_amplitude(body, phi, omega);
+    let band = (dynamics.coulomb / (body.mass * crate::core::dynamics::G * body.arm))
+        .clamp(0.0, 1.0)
+        .asin();
+    let tolerance = (0.5 * band).max(1f64.to_radians());
+    if amplitude <= tolerance || amplitude >= 0.9 * std::f64::consts::PI {
+        return None;
+    }
+    let accel = problem.robot.max_tcp_accel * problem.options.action.accel_fraction;
+    let guess = action::anti_sway_move(body, dynamics, phi, omega, accel, vmax)?;
+    let end = *base.offsets.last()?;
+    // Variables in units of 5 mm and 2 cm/s.
+    let candidate = |x: &[Real]| {
+        let mut p = base.clone();
+        p.offsets.push([end[0] + 0.005 * x[0], end[1]]);
+        p.speeds.push(0.02 * x[1]);
+        if let Some(z) = p.zones.as_mut() {
+            z.push(0.0);
+        }
+        p.set_down = None;
+        p
+    };
+    // On the full model with the set-down at `vmax`: the release time plus half a second per
+    // radian of swing the move leaves; 10 where it cannot be simulated.
+    let mut judge = |x: &[Real]| -> Real {
+        c.simulations += 1;
+        let mut p = candidate(x);
+        p.set_down_speed = Some(vmax);
+        problem
+            .nominal(&p, Stage::Robustness)
+            .ok()
+            .and_then(|r| {
+                end_swing(&r).map(|(phi, omega)| {
+                    r.release_at + 0.5 * action::swing_amplitude(body, phi, omega)
+                })
+            })
+            .unwrap_or(10.0)
+    };
+    let (lo, hi) = if guess.dx > 0.0 {
+        (vec![0.0, 1.0], vec![(0.15 - end[0]) / 0.005, vmax / 0.02])
+    } else {
+        (vec![(-0.15 - end[0]) / 0.005, 1.0], vec![0.0, vmax / 0.02])
+    };
+    let x0 = vec![
+        (guess.dx / 0.005).clamp(lo[0], hi[0]),
+        (guess.speed / 0.02).clamp(lo[1], hi[1]),
+    ];
+    let start = Minimum {
+        cost: judge(&x0),
+        x: x0,
+        iterations: 0,
+        evaluations: 0,
+        stop: crate::core::optimize::StopReason::Polished,
+    };
+    let m = compass(
+        &mut judge,
+        start,
+        &lo,
+        &hi,
+        1.0,
+        0.05,
+        ANTI_SWAY_EVALUATIONS,
+    );
+    let p = candidate(&m.x);
+    c.simulations += 1;
+    let left = problem
+        .nominal(&p, Stage::Robustness)
+        .ok()
+        .as_ref()
+        .and_then(end_swing)
+        .map_or(Real::INFINITY, |(phi, omega)| {
+            action::swing_amplitude(body, phi, omega)
+        });
+    (left <= 0.25 * amplitude).then_some(p)
+}
 
 /// Makes the optimised plan faster where robustness allows. The optimiser's cost charges time
 /// lightly (its `delta`), and its local minima keep slow segments that wait for a swing to die
-/// and a set-down at the options' speed. Candidates: the path without its last segment when
-/// that one is slow (under a quarter of [`COMPRESS_SPEED_CAP`]); the set-down at
-/// [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s, fastest first; then each pivot segment's speed
-/// times 4, 2, 1.5 (capped there), twice over; and all of that again from an anti-sway move
-/// added to the path ([`anti_sway`]) when the block still swings, the faster result kept. A candidate is kept when it releases sooner, its nominal run
+/// and a set-down at the options' speed. Candidates, in order:
+/// - the path without its last segment when that one is slow (under a quarter of
+///   [`COMPRESS_SPEED_CAP`]); the set-down at [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s,
+///   fastest first; then each pivot segment's speed times 4, 2, 1.5 (capped there), twice
+///   over;
+/// - an anti-sway move ([`shaped_anti_sway`]) appended to the optimised path, to it without a
+///   slow last segment and to the sped-up path, each with the set-down at those speeds,
+///   fastest first: kept when it releases sooner than the best so far, or when it makes a
+///   plan robust (at least [`super::ROBUST_TARGET`]) that is not, releasing at most
+///   [`SAFER_ALLOWANCE`] after the optimised plan.
+///
+/// A candidate is kept when it releases sooner (but for that exception), its nominal run
 /// lands on the goal unjammed with its capture margin at least the smaller of the slower
 /// plan's and `required_margin`, the fingers keep their clearance, the tips carry no more than
 /// the grip holds with `grip_safety` (or than the slower plan asked), and its robust fraction
-/// over [`COMPRESS_SAMPLES`] draws of its own (not the report's) is at least the smaller of the
-/// slower plan's over them and 95%, and so is its report's against the slower plan's report. The plan
-/// releasing while the block still swings is fine: the landing is what is judged.
+/// over [`COMPRESS_SAMPLES`] draws of its own (not the report's) is at least the smaller of
+/// the slower plan's over them and 95%, and so is its report's against the slower plan's
+/// report. The plan releasing while the block still swings is fine: the landing is what is
+/// judged.
 fn compress(
     problem: &Problem<'_>,
     path: PathParams,
@@ -738,19 +807,27 @@ fn compress(
         (rb.success_fraction >= report_floor).then_some((p, r, rb))
     };
     // Without a slow last segment (one that waits for the swing), then a faster set-down,
-    // then faster segments.
-    let speed_up = |mut best: Best, c: &mut Compression| -> Best {
-        let n = best.0.speeds.len();
-        if n > 1 && best.0.speeds[n - 1] < 0.25 * vmax {
-            let mut cand = best.0.clone();
+    // then faster segments. A path that ends in an anti-sway move keeps its segments: the
+    // move is timed against the swing they leave.
+    let without_slow_tail = |p: &PathParams| {
+        let n = p.speeds.len();
+        (n > 1 && p.speeds[n - 1] < 0.25 * vmax).then(|| {
+            let mut cand = p.clone();
             cand.offsets.pop();
             cand.speeds.pop();
             if let Some(z) = cand.zones.as_mut() {
                 z.pop();
             }
-            if let Some(b) = try_one(&cand, best.1.release_at, c) {
-                best = b;
-                c.kept += 1;
+            cand
+        })
+    };
+    let speed_up = |mut best: Best, segments: bool, c: &mut Compression| -> Best {
+        if segments {
+            if let Some(cand) = without_slow_tail(&best.0) {
+                if let Some(b) = try_one(&cand, best.1.release_at, c) {
+                    best = b;
+                    c.kept += 1;
+                }
             }
         }
         let current_sd = best.0.set_down_speed.unwrap_or(o.action.set_down_speed);
@@ -765,6 +842,9 @@ fn compress(
                 c.kept += 1;
                 break;
             }
+        }
+        if !segments {
+            return best;
         }
         for _ in 0..2 {
             for i in 0..best.0.speeds.len() {
@@ -785,18 +865,52 @@ fn compress(
         }
         best
     };
-    let swayed = anti_sway(problem, &best, vmax, |cand, release| {
-        try_one(cand, release, &mut c)
-    });
-    let mut best = speed_up(best, &mut c);
-    if let Some(s) = swayed {
-        let kept = c.kept;
-        let s = speed_up(s, &mut c);
-        if s.1.release_at < best.1.release_at {
-            best = s;
-            c.kept += 1;
+    // Anti-sway moves from the optimised path, from it without a slow last segment (the
+    // optimiser's way of waiting for the swing) and from the sped-up path.
+    let mut bases: Vec<PathParams> = vec![best.0.clone()];
+    bases.extend(without_slow_tail(&best.0));
+    let release_before = best.1.release_at;
+    let mut best = speed_up(best, true, &mut c);
+    if best.0 != bases[0] {
+        bases.push(best.0.clone());
+    }
+    for base in bases {
+        if problem.hooks.cancelled() {
+            break;
+        }
+        let mut nominal = base.clone();
+        nominal.set_down = None;
+        c.simulations += 1;
+        let Ok(run) = problem.nominal(&nominal, Stage::Robustness) else {
+            continue;
+        };
+        let Some(cand) = shaped_anti_sway(problem, &base, &run, vmax, &mut c) else {
+            continue;
+        };
+        // The calmer block is set down as fast as robustness allows, fastest first. A plan
+        // that is not robust may take the time back that the compression gained, when the
+        // move makes it robust.
+        let limit = if best.2.success_fraction < super::ROBUST_TARGET {
+            release_before.max(best.1.release_at) + SAFER_ALLOWANCE
         } else {
-            c.kept = kept;
+            best.1.release_at
+        };
+        for v in [vmax, 0.5, 0.25, 0.15] {
+            if v > vmax {
+                continue;
+            }
+            let mut fast = cand.clone();
+            fast.set_down_speed = Some(v);
+            if let Some(swayed) = try_one(&fast, limit, &mut c) {
+                let sooner = swayed.1.release_at < best.1.release_at;
+                let safer = swayed.2.success_fraction >= super::ROBUST_TARGET
+                    && best.2.success_fraction < super::ROBUST_TARGET;
+                if sooner || safer {
+                    best = swayed;
+                    c.kept += 1;
+                    break;
+                }
+            }
         }
     }
     c.release_after = best.1.release_at;
