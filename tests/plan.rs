@@ -366,19 +366,18 @@ fn table_one_plans_every_case() {
             .as_ref()
             .unwrap_or_else(|e| panic!("{}: {e}", row.case.label));
         // The rect's 180 about the long axis has only a dynamic swing, which does not land
-        // robustly; the table must not claim it does. The rect's 180 about the short axis
-        // (the block falls over below the COM and still swings when it is set down) lands in
-        // 30 of its 32 draws since the set-down clears the table over the whole swing (the 3D
-        // replay lands 98%): usable, at least 90%. Every other row lands robustly.
-        match i {
-            5 => assert!(!pivot::core::plan::robust(p), "{}", row.case.label),
-            6 => assert!(
-                pivot::core::plan::usable(p) && p.robust.success_fraction >= 0.9,
+        // robustly; the table must not claim it does. Every other row lands robustly (the
+        // rect's 180 about the short axis since an anti-sway move takes the swing out before
+        // the set-down: 94% without it).
+        if i == 5 {
+            assert!(!pivot::core::plan::robust(p), "{}", row.case.label);
+        } else {
+            assert!(
+                pivot::core::plan::robust(p),
                 "{}: {}",
                 row.case.label,
                 p.robust.success_fraction
-            ),
-            _ => assert!(pivot::core::plan::robust(p), "{}", row.case.label),
+            );
         }
         let base = row.baseline.as_ref().unwrap();
         // Pivoting beats pick-and-place on the 180-degree rows, which need two pick-and-places.
@@ -1105,10 +1104,18 @@ fn the_time_compression_releases_sooner_and_keeps_robustness() {
     .unwrap();
 }
 
+/// The end state of a run's pivot path: the swing's amplitude there (rad).
+fn end_amplitude(p: &pivot::core::plan::PivotPlan) -> f64 {
+    let end = p.run.pivot.end_time();
+    let last = p.run.samples.iter().rfind(|s| s.t <= end + 1e-9).unwrap();
+    pivot::core::action::swing_amplitude(&p.setup.body, last.phi, last.omega)
+}
+
 /// The square's long face to the opposite one (the block falls over below the COM and still
 /// swings when the pivot path ends): the compression adds a horizontal anti-sway move at the end
-/// of the path (one more waypoint at the last one's height), and the plan releases sooner than
-/// the uncompressed one, still landing robustly.
+/// of the path (one more waypoint at the last one's height) timed from the block's pendulum,
+/// which leaves less than a quarter of the swing, and the plan releases sooner than the
+/// uncompressed one, still landing robustly.
 #[test]
 fn an_anti_sway_move_ends_the_swinging_squares_path() {
     let slow_options = PlanOptions {
@@ -1134,7 +1141,41 @@ fn an_anti_sway_move_ends_the_swinging_squares_path() {
         (a[1] - b[1]).abs() < 1e-12 && (a[0] - b[0]).abs() > 1e-3,
         "{a:?} {b:?}"
     );
-    assert!(fast.run.release_at < slow.run.release_at - 0.05);
+    assert!(
+        end_amplitude(&fast) < 0.25 * end_amplitude(&slow),
+        "{} vs {} deg",
+        end_amplitude(&fast).to_degrees(),
+        end_amplitude(&slow).to_degrees()
+    );
+    assert!(fast.run.release_at < slow.run.release_at - 0.1);
     assert!(fast.run.outcome.success && pivot::core::plan::robust(&fast));
     assert!(fast.robust.success_fraction >= slow.robust.success_fraction.min(0.95));
+}
+
+/// The rect's 180 about the short axis: released while it swings, it lands in 94% of its
+/// draws; the anti-sway move makes it robust (at least 95%) and releases no more than 50 ms
+/// after the optimised plan.
+#[test]
+fn an_anti_sway_move_makes_the_rects_short_axis_flip_robust() {
+    let axis = Some(Vector3::y());
+    let slow_options = PlanOptions {
+        compress: false,
+        axis,
+        ..PlanOptions::default()
+    };
+    let (_, _, slow) = plan_with("rect", -Vector3::z(), Vector3::z(), &slow_options);
+    let fast_options = PlanOptions {
+        axis,
+        ..PlanOptions::default()
+    };
+    let (_, _, fast) = plan_with("rect", -Vector3::z(), Vector3::z(), &fast_options);
+    assert!(end_amplitude(&slow) > 30f64.to_radians());
+    assert!(end_amplitude(&fast) < 0.25 * end_amplitude(&slow));
+    assert!(
+        pivot::core::plan::robust(&fast),
+        "{:?}",
+        fast.robust.success_fraction
+    );
+    assert!(fast.run.release_at <= slow.run.release_at + 0.05 + 1e-9);
+    assert!(fast.run.outcome.success && !fast.run.jammed && fast.run.grip_holds);
 }

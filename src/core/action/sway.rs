@@ -300,4 +300,102 @@ mod tests {
             );
         }
     }
+
+    /// With the tips' Coulomb friction (the box of issue 15: dead band 4 degrees, a swing
+    /// losing 8 degrees every half period), on the nonlinear pendulum with the hand's
+    /// trapezoid at 20 m/s^2 (RK4 at 10 us, sticking where friction holds): from several
+    /// phases of a 25-degree swing, the move leaves the block within its dead band plus half a
+    /// degree (4.05-4.25 degrees left, band 4.08), where the frictionless closed form's move
+    /// leaves 6.9-17.7 degrees.
+    #[test]
+    fn with_friction_the_move_stops_the_block_within_its_dead_band() {
+        let b = PlanarBody {
+            mass: 0.0756,
+            inertia: 0.0756 * (0.045f64.powi(2) + 0.03f64.powi(2)) / 12.0,
+            arm: 0.033,
+            outline: vec![],
+        };
+        let params = DynamicsParams {
+            damping: 2e-4,
+            coulomb: 1.74e-3,
+            ..DynamicsParams::default()
+        };
+        let l = equivalent_length(&b).unwrap();
+        let w = (G / l).sqrt();
+        let mgl = b.mass * G * b.arm;
+        let band = (params.coulomb / mgl).asin();
+        let i = b.axis_inertia();
+        let run = |m: &SwayMove, phi0: Real, omega0: Real| -> Real {
+            let v = m.dx / m.duration;
+            let a = 20.0 * v.signum();
+            let ramp = v.abs() / 20.0;
+            let accel = |t: Real| {
+                if (0.0..ramp).contains(&t) {
+                    a
+                } else if (m.duration..m.duration + ramp).contains(&t) {
+                    -a
+                } else {
+                    0.0
+                }
+            };
+            let (mut t, mut p, mut o) = (0.0, phi0, omega0);
+            let h = 1e-5;
+            while t < m.duration + ramp {
+                let ax = accel(t);
+                let drive = |p: Real, o: Real| {
+                    -b.mass * b.arm * ax * p.cos() - mgl * p.sin() - params.damping * o
+                };
+                if o == 0.0 && drive(p, 0.0).abs() <= params.coulomb {
+                    t += h;
+                    continue;
+                }
+                let sign = if o != 0.0 {
+                    o.signum()
+                } else {
+                    drive(p, 0.0).signum()
+                };
+                let f = |p: Real, o: Real| (drive(p, o) - params.coulomb * sign) / i;
+                let k1 = (o, f(p, o));
+                let k2 = (
+                    o + 0.5 * h * k1.1,
+                    f(p + 0.5 * h * k1.0, o + 0.5 * h * k1.1),
+                );
+                let k3 = (
+                    o + 0.5 * h * k2.1,
+                    f(p + 0.5 * h * k2.0, o + 0.5 * h * k2.1),
+                );
+                let k4 = (o + h * k3.1, f(p + h * k3.0, o + h * k3.1));
+                p += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+                let next = o + h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+                o = if next * sign < 0.0 && drive(p, 0.0).abs() <= params.coulomb {
+                    0.0
+                } else {
+                    next
+                };
+                t += h;
+            }
+            // The amplitude the swing is left with.
+            let energy = 0.5 * i * o * o + mgl * (1.0 - p.cos());
+            (1.0 - energy / mgl).clamp(-1.0, 1.0).acos()
+        };
+        let amp: Real = 25f64.to_radians();
+        for theta in [0.4, 1.0, 1.6, 2.2, 3.6, 4.2, 4.8] {
+            let (phi0, omega0) = (amp * Real::cos(theta), -amp * w * Real::sin(theta));
+            let m = anti_sway_move(&b, &params, phi0, omega0, 20.0, 1.0).unwrap();
+            let left = run(&m, phi0, omega0);
+            assert!(
+                left <= band + 0.5f64.to_radians(),
+                "phase {theta}: {:.2} deg left, band {:.2}",
+                left.to_degrees(),
+                band.to_degrees()
+            );
+            let frictionless = two_impulse_move(&b, &params, phi0, omega0, 20.0).unwrap();
+            let free = run(&frictionless, phi0, omega0);
+            assert!(
+                free > band + 2f64.to_radians(),
+                "phase {theta}: the friction-free move left only {:.2} deg",
+                free.to_degrees()
+            );
+        }
+    }
 }
