@@ -132,6 +132,25 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
         p.optim.initial_cost,
         p.cost.total
     );
+    let c = &p.optim.compression;
+    if !c.is_none() {
+        let _ = writeln!(
+            text,
+            "  time compression: release {:.2} -> {:.2} s ({} candidates, {} kept{}); what bounds each move:",
+            c.release_before,
+            c.release_after,
+            c.tried,
+            c.kept,
+            if c.anti_sway {
+                ", ends in an anti-sway move"
+            } else {
+                ""
+            }
+        );
+        for b in &c.bounds {
+            let _ = writeln!(text, "    {} at {:.2} m/s: {}", b.name, b.speed, b.bound);
+        }
+    }
     text
 }
 

@@ -512,6 +512,28 @@ impl App {
                 f.action.grip_force,
                 crate::io::text::strategy_name(&f.strategy)
             ));
+            let c = &f.optimizer.compression;
+            if !c.is_none() {
+                ui.label(format!(
+                    "time compression: release {:.2} -> {:.2} s{}",
+                    c.release_before,
+                    c.release_after,
+                    if c.anti_sway {
+                        ", ends in an anti-sway move"
+                    } else {
+                        ""
+                    }
+                ));
+                if !c.bounds.is_empty() {
+                    egui::CollapsingHeader::new("what bounds each move")
+                        .id_salt(("bounds", i))
+                        .show(ui, |ui| {
+                            for b in &c.bounds {
+                                ui.label(format!("{} at {:.2} m/s: {}", b.name, b.speed, b.bound));
+                            }
+                        });
+                }
+            }
         }
         ui.label(
             RichText::new(format!(

@@ -285,7 +285,7 @@ pub struct OptimReport {
 }
 
 /// What the time compression did.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Compression {
     /// Candidates simulated (nominally; the robust check only for those that land).
@@ -300,6 +300,23 @@ pub struct Compression {
     pub cost_before: Real,
     /// Release time of the plan (s).
     pub release_after: Real,
+    /// Whether the plan's last pivot segment is an anti-sway move it added.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub anti_sway: bool,
+    /// What bounds each move's speed: the pivot segments in order, then the set-down.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub bounds: Vec<SpeedBound>,
+}
+
+/// What bounds one move's speed in a compressed plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeedBound {
+    /// Which move: `segment N` (from 1) or `set-down`.
+    pub name: String,
+    /// Its commanded speed (m/s).
+    pub speed: Real,
+    /// Why it is not faster, in words.
+    pub bound: String,
 }
 
 impl Compression {

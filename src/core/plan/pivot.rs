@@ -725,6 +725,79 @@ fn shaped_anti_sway(
     (left <= 0.25 * amplitude).then_some(p)
 }
 
+/// What bounds each move of the compressed plan `path` ([`super::SpeedBound`]): the
+/// compression's cap, the optimiser's choice, the anti-sway move's timing, or why the next
+/// faster speed tried was refused (`why`, by segment index; `usize::MAX` the set-down;
+/// `sway_why` the set-down of an anti-sway plan).
+fn speed_bounds(
+    path: &PathParams,
+    problem: &Problem<'_>,
+    vmax: Real,
+    c: &Compression,
+    why: &std::collections::BTreeMap<usize, (Real, String)>,
+    sway_why: Option<(Real, String)>,
+) -> Vec<super::SpeedBound> {
+    let cap = format!("the compression's {vmax:.2} m/s cap (the IRB 140's axis 2 near the table)");
+    let tried = |(at, e): &(Real, String)| {
+        if *at == 0.0 {
+            format!("without it the plan {e}")
+        } else {
+            format!("at {at:.2} m/s the plan {e}")
+        }
+    };
+    let n = path.speeds.len();
+    let mut out: Vec<super::SpeedBound> = path
+        .speeds
+        .iter()
+        .enumerate()
+        .map(|(i, &v)| {
+            let bound = if c.anti_sway && i + 1 == n {
+                let dx =
+                    path.offsets[i][0] - path.offsets.get(i.wrapping_sub(1)).map_or(0.0, |p| p[0]);
+                format!(
+                    "anti-sway move of {:.1} mm, timed against the swing",
+                    dx.abs() * 1e3
+                )
+            } else if c.anti_sway {
+                "kept: the anti-sway move is timed against the swing it leaves".into()
+            } else if v > vmax + 1e-9 {
+                format!("the optimiser's, above the compression's {vmax:.2} m/s cap")
+            } else if v >= vmax - 1e-9 {
+                cap.clone()
+            } else if let Some(w) = why.get(&i) {
+                tried(w)
+            } else {
+                "the optimiser's".into()
+            };
+            super::SpeedBound {
+                name: format!("segment {}", i + 1),
+                speed: v,
+                bound,
+            }
+        })
+        .collect();
+    let sd = path
+        .set_down_speed
+        .unwrap_or(problem.options.action.set_down_speed);
+    let sd_why = if c.anti_sway {
+        sway_why
+    } else {
+        why.get(&usize::MAX).cloned()
+    };
+    out.push(super::SpeedBound {
+        name: "set-down".into(),
+        speed: sd,
+        bound: if sd >= vmax - 1e-9 {
+            cap
+        } else if let Some(w) = sd_why {
+            tried(&w)
+        } else {
+            "the options' set-down speed".into()
+        },
+    });
+    out
+}
+
 /// Makes the optimised plan faster where robustness allows. The optimiser's cost charges time
 /// lightly (its `delta`), and its local minima keep slow segments that wait for a swing to die
 /// and a set-down at the options' speed. Candidates, in order:
@@ -776,36 +849,76 @@ fn compress(
         return (path, run, robust, c);
     }
     let best: Best = (path, run, robust);
-    let try_one = |cand: &PathParams, release: Real, c: &mut Compression| {
+    // Each candidate kept, or why not (in words, to tell the user what bounds a move).
+    let try_one = |cand: &PathParams, release: Real, c: &mut Compression| -> Result<Best, String> {
         if problem.hooks.cancelled() {
-            return None;
+            return Err("was not tried (cancelled)".into());
         }
         c.tried += 1;
         c.simulations += 1;
         let mut p = cand.clone();
         p.set_down = None;
-        let r = problem.nominal(&p, Stage::Robustness).ok()?;
-        let lands = r.outcome.success
-            && !r.jammed
-            && r.outcome.angle_margin >= margin_floor
-            && r.hand_min_height >= o.action.hand_clearance - 1e-9
-            && r.grip_demand <= demand_cap
-            && r.release_at < release - 1e-3;
-        if !lands {
-            return None;
+        let r = problem
+            .nominal(&p, Stage::Robustness)
+            .map_err(|_| "cannot be simulated".to_string())?;
+        let deg = |x: Real| x.to_degrees();
+        if !r.outcome.success {
+            return Err("does not land on the goal".into());
+        }
+        if r.jammed {
+            return Err("jams the block against the table".into());
+        }
+        if r.outcome.angle_margin < margin_floor {
+            return Err(format!(
+                "lands {:.1} deg inside the capture region (needs {:.1})",
+                deg(r.outcome.angle_margin),
+                deg(margin_floor)
+            ));
+        }
+        if r.hand_min_height < o.action.hand_clearance - 1e-9 {
+            return Err(format!(
+                "brings the fingers within {:.1} mm of the table (needs {:.1})",
+                r.hand_min_height * 1e3,
+                o.action.hand_clearance * 1e3
+            ));
+        }
+        if r.grip_demand > demand_cap {
+            return Err(format!(
+                "asks {:.2} N of each tip (at most {:.2})",
+                r.grip_demand, demand_cap
+            ));
+        }
+        if r.release_at >= release - 1e-3 {
+            return Err("releases no sooner".into());
         }
         p.set_down = Some(r.set_down_height);
         let (passes, simulated) = passes_over(problem, &p, own.clone(), fraction_floor);
         c.simulations += simulated;
         if !passes {
-            return None;
+            return Err(format!(
+                "lands in fewer than {:.0}% of {} model-error draws",
+                100.0 * fraction_floor,
+                COMPRESS_SAMPLES
+            ));
         }
         // And the plan's own report may not fall below the slower plan's (or 95%): what the
         // plan promises is what it reports.
         let rb = robustness(problem, &p, o.robust_report_samples);
         c.simulations += rb.samples;
-        (rb.success_fraction >= report_floor).then_some((p, r, rb))
+        if rb.success_fraction < report_floor {
+            return Err(format!(
+                "lands in {:.0}% of the report's {} draws (needs {:.0}%)",
+                100.0 * rb.success_fraction,
+                rb.samples,
+                100.0 * report_floor
+            ));
+        }
+        Ok((p, r, rb))
     };
+    // Why each move is not faster: the speed last tried and the reason (segments by index,
+    // the set-down as `SET_DOWN`; speed 0 for dropping a slow last segment).
+    const SET_DOWN: usize = usize::MAX;
+    let mut why: std::collections::BTreeMap<usize, (Real, String)> = Default::default();
     // Without a slow last segment (one that waits for the swing), then a faster set-down,
     // then faster segments. A path that ends in an anti-sway move keeps its segments: the
     // move is timed against the swing they leave.
@@ -821,12 +934,21 @@ fn compress(
             cand
         })
     };
-    let speed_up = |mut best: Best, segments: bool, c: &mut Compression| -> Best {
+    let speed_up = |mut best: Best,
+                    segments: bool,
+                    c: &mut Compression,
+                    why: &mut std::collections::BTreeMap<usize, (Real, String)>|
+     -> Best {
         if segments {
             if let Some(cand) = without_slow_tail(&best.0) {
-                if let Some(b) = try_one(&cand, best.1.release_at, c) {
-                    best = b;
-                    c.kept += 1;
+                match try_one(&cand, best.1.release_at, c) {
+                    Ok(b) => {
+                        best = b;
+                        c.kept += 1;
+                    }
+                    Err(e) => {
+                        why.insert(best.0.speeds.len() - 1, (0.0, e));
+                    }
                 }
             }
         }
@@ -837,10 +959,16 @@ fn compress(
             }
             let mut cand = best.0.clone();
             cand.set_down_speed = Some(v);
-            if let Some(b) = try_one(&cand, best.1.release_at, c) {
-                best = b;
-                c.kept += 1;
-                break;
+            match try_one(&cand, best.1.release_at, c) {
+                Ok(b) => {
+                    best = b;
+                    c.kept += 1;
+                    why.remove(&SET_DOWN);
+                    break;
+                }
+                Err(e) => {
+                    why.insert(SET_DOWN, (v, e));
+                }
             }
         }
         if !segments {
@@ -855,10 +983,16 @@ fn compress(
                     }
                     let mut cand = best.0.clone();
                     cand.speeds[i] = (v * f).min(vmax);
-                    if let Some(b) = try_one(&cand, best.1.release_at, c) {
-                        best = b;
-                        c.kept += 1;
-                        break;
+                    match try_one(&cand, best.1.release_at, c) {
+                        Ok(b) => {
+                            best = b;
+                            c.kept += 1;
+                            why.remove(&i);
+                            break;
+                        }
+                        Err(e) => {
+                            why.insert(i, (cand.speeds[i], e));
+                        }
                     }
                 }
             }
@@ -870,10 +1004,11 @@ fn compress(
     let mut bases: Vec<PathParams> = vec![best.0.clone()];
     bases.extend(without_slow_tail(&best.0));
     let release_before = best.1.release_at;
-    let mut best = speed_up(best, true, &mut c);
+    let mut best = speed_up(best, true, &mut c, &mut why);
     if best.0 != bases[0] {
         bases.push(best.0.clone());
     }
+    let mut sway_why: Option<(Real, String)> = None;
     for base in bases {
         if problem.hooks.cancelled() {
             break;
@@ -895,24 +1030,32 @@ fn compress(
         } else {
             best.1.release_at
         };
+        let mut faster: Option<(Real, String)> = None;
         for v in [vmax, 0.5, 0.25, 0.15] {
             if v > vmax {
                 continue;
             }
             let mut fast = cand.clone();
             fast.set_down_speed = Some(v);
-            if let Some(swayed) = try_one(&fast, limit, &mut c) {
-                let sooner = swayed.1.release_at < best.1.release_at;
-                let safer = swayed.2.success_fraction >= super::ROBUST_TARGET
-                    && best.2.success_fraction < super::ROBUST_TARGET;
-                if sooner || safer {
-                    best = swayed;
-                    c.kept += 1;
-                    break;
+            match try_one(&fast, limit, &mut c) {
+                Ok(swayed) => {
+                    let sooner = swayed.1.release_at < best.1.release_at;
+                    let safer = swayed.2.success_fraction >= super::ROBUST_TARGET
+                        && best.2.success_fraction < super::ROBUST_TARGET;
+                    if sooner || safer {
+                        best = swayed;
+                        c.kept += 1;
+                        c.anti_sway = true;
+                        sway_why = faster.take();
+                        break;
+                    }
+                    faster = Some((v, "releases no sooner".into()));
                 }
+                Err(e) => faster = Some((v, e)),
             }
         }
     }
+    c.bounds = speed_bounds(&best.0, problem, vmax, &c, &why, sway_why);
     c.release_after = best.1.release_at;
     (best.0, best.1, best.2, c)
 }
