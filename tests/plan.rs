@@ -1055,7 +1055,7 @@ fn the_time_compression_releases_sooner_and_keeps_robustness() {
     let (b, _, slow) = plan_with("square", -Vector3::z(), Vector3::x(), &slow_options);
     let (_, _, fast) = plan("square", -Vector3::z(), Vector3::x());
     // The same optimised plan underneath.
-    let c = fast.optim.compression;
+    let c = fast.optim.compression.clone();
     assert!(
         (c.release_before - slow.run.release_at).abs() < 1e-9,
         "{c:?}"
@@ -1111,50 +1111,36 @@ fn end_amplitude(p: &pivot::core::plan::PivotPlan) -> f64 {
     pivot::core::action::swing_amplitude(&p.setup.body, last.phi, last.omega)
 }
 
-/// The square's long face to the opposite one (the block falls over below the COM and still
-/// swings when the pivot path ends): the compression adds a horizontal anti-sway move at the end
-/// of the path (one more waypoint at the last one's height) timed from the block's pendulum,
-/// which leaves less than a quarter of the swing, and the plan releases sooner than the
-/// uncompressed one, still landing robustly.
+/// The square's long face to the opposite one (the block falls over below the COM and swings
+/// wide when the optimised path ends): the optimiser's second run, on the landing-judged cost
+/// that charges time honestly, finds a path that releases in well under half the time of the
+/// optimised plan, and it lands robustly.
 #[test]
-fn an_anti_sway_move_ends_the_swinging_squares_path() {
-    let slow_options = PlanOptions {
-        compress: false,
-        ..PlanOptions::default()
-    };
-    let (_, _, slow) = plan_with("square", -Vector3::z(), Vector3::z(), &slow_options);
+fn the_landing_judged_optimum_flips_the_square_fast() {
     let (_, _, fast) = plan("square", -Vector3::z(), Vector3::z());
-    let end = slow.run.pivot.end_time();
-    let last = slow
-        .run
-        .samples
-        .iter()
-        .rfind(|s| s.t <= end + 1e-9)
-        .unwrap();
-    assert!(last.omega.abs() > 0.5, "it swings: {}", last.omega);
-    assert_eq!(fast.path.offsets.len(), slow.path.offsets.len() + 1);
-    let (a, b) = (
-        fast.path.offsets[fast.path.offsets.len() - 2],
-        fast.path.offsets[fast.path.offsets.len() - 1],
-    );
+    let c = &fast.optim.compression;
+    assert!(c.honest, "{c:?}");
+    assert!(fast.run.release_at < 0.5 * c.release_before, "{c:?}");
+    assert!(fast.run.outcome.success && !fast.run.jammed && fast.run.grip_holds);
     assert!(
-        (a[1] - b[1]).abs() < 1e-12 && (a[0] - b[0]).abs() > 1e-3,
-        "{a:?} {b:?}"
+        pivot::core::plan::robust(&fast),
+        "{:?}",
+        fast.robust.success_fraction
     );
+    // Every speed it set is within the compression's cap.
     assert!(
-        end_amplitude(&fast) < 0.25 * end_amplitude(&slow),
-        "{} vs {} deg",
-        end_amplitude(&fast).to_degrees(),
-        end_amplitude(&slow).to_degrees()
+        fast.path.speeds.iter().all(|v| *v <= 1.0 + 1e-12),
+        "{:?}",
+        fast.path.speeds
     );
-    assert!(fast.run.release_at < slow.run.release_at - 0.1);
-    assert!(fast.run.outcome.success && pivot::core::plan::robust(&fast));
-    assert!(fast.robust.success_fraction >= slow.robust.success_fraction.min(0.95));
+    // What bounds each move is recorded: every segment, then the set-down.
+    assert_eq!(c.bounds.len(), fast.path.speeds.len() + 1);
+    assert_eq!(c.bounds.last().unwrap().name, "set-down");
 }
 
 /// The rect's 180 about the short axis: released while it swings, it lands in 94% of its
-/// draws; the anti-sway move makes it robust (at least 95%) and releases no more than 50 ms
-/// after the optimised plan.
+/// draws. The compression appends a horizontal anti-sway move timed from the block's pendulum
+/// (one more waypoint), which leaves less than a quarter of the swing, and the plan is robust (at least 95%), releasing sooner than the optimised plan.
 #[test]
 fn an_anti_sway_move_makes_the_rects_short_axis_flip_robust() {
     let axis = Some(Vector3::y());
@@ -1169,13 +1155,28 @@ fn an_anti_sway_move_makes_the_rects_short_axis_flip_robust() {
         ..PlanOptions::default()
     };
     let (_, _, fast) = plan_with("rect", -Vector3::z(), Vector3::z(), &fast_options);
+    assert!(!pivot::core::plan::robust(&slow));
+    assert!(
+        fast.optim.compression.anti_sway,
+        "{:?}",
+        fast.optim.compression
+    );
+    let n = fast.path.offsets.len();
+    let (a, b) = (fast.path.offsets[n - 2], fast.path.offsets[n - 1]);
+    // Sideways (the landing-judged polish may lower the hand as it moves).
+    assert!((a[0] - b[0]).abs() > 5e-3, "{a:?} {b:?}");
     assert!(end_amplitude(&slow) > 30f64.to_radians());
-    assert!(end_amplitude(&fast) < 0.25 * end_amplitude(&slow));
+    assert!(
+        end_amplitude(&fast) < 0.25 * end_amplitude(&slow),
+        "{} vs {} deg",
+        end_amplitude(&fast).to_degrees(),
+        end_amplitude(&slow).to_degrees()
+    );
     assert!(
         pivot::core::plan::robust(&fast),
         "{:?}",
         fast.robust.success_fraction
     );
-    assert!(fast.run.release_at <= slow.run.release_at + 0.05 + 1e-9);
+    assert!(fast.run.release_at < slow.run.release_at);
     assert!(fast.run.outcome.success && !fast.run.jammed && fast.run.grip_holds);
 }

@@ -303,6 +303,12 @@ pub struct Compression {
     /// Whether the plan's last pivot segment is an anti-sway move it added.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub anti_sway: bool,
+    /// Whether the plan comes from the optimiser's second run, on the landing-judged cost.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub honest: bool,
+    /// Whether the landing-judged polish (time charged honestly) moved the path last.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub polished: bool,
     /// What bounds each move's speed: the pivot segments in order, then the set-down.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub bounds: Vec<SpeedBound>,

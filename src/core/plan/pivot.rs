@@ -110,19 +110,42 @@ impl Problem<'_> {
         )
     }
 
-    fn terms(&self, run: &ActionRun) -> CostTerms {
-        let w = &self.options.weights;
+    /// What a run is charged for jamming, the fingers below their clearance and the tips
+    /// asked more than the grip holds.
+    fn penalty(&self, run: &ActionRun) -> Real {
         let o = &self.options.action;
-        let smooth = |v: Real| (v * v + 1e-10).sqrt();
-        // The object's final pose and rate: at touchdown after the release.
-        let angle_error = action::angle_diff(run.outcome.touchdown_phi, self.setup.phi_target);
         let mut penalty = 0.0;
         if run.jammed {
             penalty += 10.0;
         }
         penalty += 100.0 * (o.hand_clearance - run.hand_min_height).max(0.0);
         let capacity = self.gripper.tip_friction * o.grip_force;
-        penalty += ((run.grip_demand - capacity) / capacity).max(0.0);
+        penalty + ((run.grip_demand - capacity) / capacity).max(0.0)
+    }
+
+    /// The landing-judged cost of the time compression's polish ([`polish_for_time`]): the
+    /// capture margin's shortfall below `required_margin` (and a tenth of the angle error,
+    /// which keeps a pull toward the capture region's middle) instead of the angle error, the
+    /// release time at [`HONEST_TIME_WEIGHT`], the other terms and penalties as the optimiser's.
+    fn landing_cost(&self, run: &ActionRun) -> Real {
+        let w = &self.options.weights;
+        let smooth = |v: Real| (v * v + 1e-10).sqrt();
+        let angle_error = action::angle_diff(run.outcome.touchdown_phi, self.setup.phi_target);
+        let short = (self.options.required_margin - run.outcome.angle_margin).max(0.0);
+        w.alpha * (smooth(short) + 0.1 * smooth(angle_error))
+            + w.beta * smooth(run.outcome.touchdown_omega)
+            + w.gamma * run.path_length
+            + HONEST_TIME_WEIGHT * run.release_at
+            + w.impact * run.impact_energy
+            + self.penalty(run)
+    }
+
+    fn terms(&self, run: &ActionRun) -> CostTerms {
+        let w = &self.options.weights;
+        let smooth = |v: Real| (v * v + 1e-10).sqrt();
+        // The object's final pose and rate: at touchdown after the release.
+        let angle_error = action::angle_diff(run.outcome.touchdown_phi, self.setup.phi_target);
+        let penalty = self.penalty(run);
         let total = w.alpha * smooth(angle_error)
             + w.beta * smooth(run.outcome.touchdown_omega)
             + w.gamma * run.path_length
@@ -145,6 +168,14 @@ impl Problem<'_> {
     fn cost(&self, x: &[Real]) -> Real {
         match self.nominal(&self.decode(x), Stage::Optimising) {
             Ok(run) => self.terms(&run).total,
+            Err(_) => 1e6,
+        }
+    }
+
+    /// The time compression's landing-judged objective ([`Problem::landing_cost`]).
+    fn honest_cost(&self, x: &[Real]) -> Real {
+        match self.nominal(&self.decode(x), Stage::Robustness) {
+            Ok(run) => self.landing_cost(&run),
             Err(_) => 1e6,
         }
     }
@@ -278,7 +309,7 @@ fn plan_at_grip(
     path.set_down = Some(run.set_down_height);
     let robust = robustness(&problem, &path, options.robust_report_samples);
     let (path, run, robust, compression) = if compresses(options) {
-        compress(&problem, path, run, robust)
+        compress(&problem, &starts, path, run, robust)
     } else {
         let c = Compression {
             release_before: run.release_at,
@@ -512,24 +543,35 @@ fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<PathParams>
 /// scheduling. Returns the winner's index, its minimum and the evaluations of all starts (the
 /// initial cost's included).
 fn optimise_starts(problem: &Problem<'_>, starts: &[PathParams]) -> (usize, Minimum, usize) {
+    optimise_starts_on(problem, starts, false, &problem.hi)
+}
+
+/// [`optimise_starts`] on the nominal objective, or with `honest` on the time compression's
+/// landing-judged one ([`Problem::honest_cost`]), within the upper bounds `hi`.
+fn optimise_starts_on(
+    problem: &Problem<'_>,
+    starts: &[PathParams],
+    honest: bool,
+    hi: &[Real],
+) -> (usize, Minimum, usize) {
     let options = problem.options;
     let results: Vec<Minimum> = starts
         .par_iter()
         .map(|s| {
-            let mut f = |x: &[Real]| problem.cost(x);
-            let m = minimize(
-                &mut f,
-                &problem.encode(s),
-                &problem.lo,
-                &problem.hi,
-                &options.optim,
-            );
+            let mut f = |x: &[Real]| {
+                if honest {
+                    problem.honest_cost(x)
+                } else {
+                    problem.cost(x)
+                }
+            };
+            let m = minimize(&mut f, &problem.encode(s), &problem.lo, hi, &options.optim);
             // Steps in scaled units: 5 mm of waypoint, 0.05 m/s of speed, down to a twentieth.
             compass(
                 &mut f,
                 m,
                 &problem.lo,
-                &problem.hi,
+                hi,
                 0.5,
                 0.025,
                 options.optim.polish_budget,
@@ -725,6 +767,72 @@ fn shaped_anti_sway(
     (left <= 0.25 * amplitude).then_some(p)
 }
 
+/// What the time compression's polish charges per second to release, against the landing
+/// cost's 1 per radian of capture margin short of `required_margin`.
+const HONEST_TIME_WEIGHT: Real = 1.0;
+
+/// Simulations the time compression's polish may spend.
+const POLISH_EVALUATIONS: usize = 150;
+
+/// A compass polish of every waypoint and segment speed of `path` (the optimiser's bounds:
+/// within 15 cm sideways and 30 cm up, the fingers above the table, from 2 cm/s to `vmax` or
+/// the segment's own speed where faster) on [`Problem::landing_cost`], its set-down speed kept: the optimiser's cost charges
+/// time at its light `delta` and pulls the block to the capture region's middle; this one
+/// charges time honestly and is content with any landing that keeps the required margin.
+/// Returns the polished path when it moved.
+fn polish_for_time(
+    problem: &Problem<'_>,
+    path: &PathParams,
+    vmax: Real,
+    c: &mut Compression,
+) -> Option<PathParams> {
+    let n = path.speeds.len();
+    let decode = |x: &[Real]| {
+        let mut p = path.clone();
+        for i in 0..n {
+            p.offsets[i] = [x[2 * i] * POS_SCALE, x[2 * i + 1] * POS_SCALE];
+            p.speeds[i] = x[2 * n + i];
+        }
+        p.set_down = None;
+        p
+    };
+    let mut x0 = Vec::with_capacity(3 * n);
+    for o in &path.offsets {
+        x0.extend([o[0] / POS_SCALE, o[1] / POS_SCALE]);
+    }
+    x0.extend(path.speeds.iter().copied());
+    let (mut lo, mut hi) = (Vec::with_capacity(3 * n), Vec::with_capacity(3 * n));
+    for _ in 0..n {
+        lo.extend([problem.lo[0], problem.lo[1]]);
+        hi.extend([problem.hi[0], problem.hi[1]]);
+    }
+    // Speeds up to the compression's cap, or as optimised where that is faster.
+    lo.extend(std::iter::repeat_n(problem.lo[2 * problem.k], n));
+    hi.extend(path.speeds.iter().map(|v| v.max(vmax)));
+    if x0
+        .iter()
+        .zip(lo.iter().zip(&hi))
+        .any(|(x, (l, h))| x < l || x > h)
+    {
+        return None;
+    }
+    let mut f = |x: &[Real]| {
+        c.simulations += 1;
+        problem
+            .nominal(&decode(x), Stage::Robustness)
+            .map_or(1e6, |r| problem.landing_cost(&r))
+    };
+    let start = Minimum {
+        cost: f(&x0),
+        x: x0.clone(),
+        iterations: 0,
+        evaluations: 0,
+        stop: crate::core::optimize::StopReason::Polished,
+    };
+    let m = compass(&mut f, start, &lo, &hi, 0.5, 0.025, POLISH_EVALUATIONS);
+    (m.x != x0).then(|| decode(&m.x))
+}
+
 /// What bounds each move of the compressed plan `path` ([`super::SpeedBound`]): the
 /// compression's cap, the optimiser's choice, the anti-sway move's timing, or why the next
 /// faster speed tried was refused (`why`, by segment index; `usize::MAX` the set-down;
@@ -760,12 +868,16 @@ fn speed_bounds(
                 )
             } else if c.anti_sway {
                 "kept: the anti-sway move is timed against the swing it leaves".into()
+            } else if c.polished {
+                "the landing-judged polish's optimum (time charged honestly)".into()
             } else if v > vmax + 1e-9 {
                 format!("the optimiser's, above the compression's {vmax:.2} m/s cap")
             } else if v >= vmax - 1e-9 {
                 cap.clone()
             } else if let Some(w) = why.get(&i) {
                 tried(w)
+            } else if c.honest {
+                "the landing-judged optimum (time charged honestly)".into()
             } else {
                 "the optimiser's".into()
             };
@@ -779,11 +891,10 @@ fn speed_bounds(
     let sd = path
         .set_down_speed
         .unwrap_or(problem.options.action.set_down_speed);
-    let sd_why = if c.anti_sway {
-        sway_why
-    } else {
-        why.get(&usize::MAX).cloned()
-    };
+    let sd_why = why
+        .get(&usize::MAX)
+        .cloned()
+        .or(if c.anti_sway { sway_why } else { None });
     out.push(super::SpeedBound {
         name: "set-down".into(),
         speed: sd,
@@ -821,6 +932,7 @@ fn speed_bounds(
 /// judged.
 fn compress(
     problem: &Problem<'_>,
+    starts: &[PathParams],
     path: PathParams,
     run: ActionRun,
     robust: RobustReport,
@@ -1008,6 +1120,30 @@ fn compress(
     if best.0 != bases[0] {
         bases.push(best.0.clone());
     }
+    // The optimiser again from its starts, on the landing-judged cost that charges time
+    // honestly: another local optimum, sped up the same way, kept when it releases sooner.
+    if !problem.hooks.cancelled() {
+        // Its speeds within the compression's cap, like every speed the compression sets.
+        let mut hi = problem.hi.clone();
+        for h in &mut hi[2 * problem.k..] {
+            *h = h.min(vmax);
+        }
+        let (_, m, evaluations) = optimise_starts_on(problem, starts, true, &hi);
+        c.simulations += evaluations;
+        let mut honest = problem.decode(&m.x);
+        honest.set_down_speed = best.0.set_down_speed;
+        if let Ok(h) = try_one(&honest, release_before, &mut c) {
+            let mut scratch = std::collections::BTreeMap::new();
+            let h = speed_up(h, true, &mut c, &mut scratch);
+            if h.1.release_at < best.1.release_at {
+                best = h;
+                c.kept += 1;
+                c.honest = true;
+                why = scratch;
+                bases.push(best.0.clone());
+            }
+        }
+    }
     let mut sway_why: Option<(Real, String)> = None;
     for base in bases {
         if problem.hooks.cancelled() {
@@ -1054,6 +1190,19 @@ fn compress(
                 Err(e) => faster = Some((v, e)),
             }
         }
+    }
+    // Last, the landing-judged polish that charges time honestly.
+    if !problem.hooks.cancelled() {
+        if let Some(polished) = polish_for_time(problem, &best.0, vmax, &mut c) {
+            if let Ok(b) = try_one(&polished, best.1.release_at, &mut c) {
+                best = b;
+                c.kept += 1;
+                c.polished = true;
+            }
+        }
+        // The set-down of the plan as it now is, as fast as robustness allows.
+        why.remove(&usize::MAX);
+        best = speed_up(best, false, &mut c, &mut why);
     }
     c.bounds = speed_bounds(&best.0, problem, vmax, &c, &why, sway_why);
     c.release_after = best.1.release_at;
