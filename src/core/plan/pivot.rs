@@ -767,8 +767,10 @@ fn shaped_anti_sway(
     (left <= 0.25 * amplitude).then_some(p)
 }
 
-/// What the time compression's polish charges per second to release, against the landing
-/// cost's 1 per radian of capture margin short of `required_margin`.
+/// What the landing-judged cost charges per second to release, against its 1 per radian of
+/// capture margin short of `required_margin` (0.1 s weighs as 5.7 degrees). Chosen among the
+/// optimiser's 0.05, 0.3 and 1 with `pivot table --matrices`: 1 released the Table I pivots
+/// soonest; the robustness rules of the compression keep what it finds honest.
 const HONEST_TIME_WEIGHT: Real = 1.0;
 
 /// Simulations the time compression's polish may spend.
@@ -910,17 +912,22 @@ fn speed_bounds(
 }
 
 /// Makes the optimised plan faster where robustness allows. The optimiser's cost charges time
-/// lightly (its `delta`), and its local minima keep slow segments that wait for a swing to die
-/// and a set-down at the options' speed. Candidates, in order:
+/// lightly (its `delta`) and pulls the block to the capture region's middle, and its local
+/// minima keep slow segments that wait for a swing to die and a set-down at the options'
+/// speed. Candidates, in order:
 /// - the path without its last segment when that one is slow (under a quarter of
 ///   [`COMPRESS_SPEED_CAP`]); the set-down at [`COMPRESS_SPEED_CAP`], 0.5, 0.25, 0.15 m/s,
 ///   fastest first; then each pivot segment's speed times 4, 2, 1.5 (capped there), twice
 ///   over;
+/// - the optimiser again from its starts on the landing-judged cost that charges time
+///   honestly ([`Problem::landing_cost`], speeds within the cap), sped up the same way;
 /// - an anti-sway move ([`shaped_anti_sway`]) appended to the optimised path, to it without a
-///   slow last segment and to the sped-up path, each with the set-down at those speeds,
+///   slow last segment and to the sped-up paths, each with the set-down at those speeds,
 ///   fastest first: kept when it releases sooner than the best so far, or when it makes a
 ///   plan robust (at least [`super::ROBUST_TARGET`]) that is not, releasing at most
-///   [`SAFER_ALLOWANCE`] after the optimised plan.
+///   [`SAFER_ALLOWANCE`] after the optimised plan;
+/// - a compass polish of the best path on the landing-judged cost ([`polish_for_time`]), and
+///   the set-down once more on the final path.
 ///
 /// A candidate is kept when it releases sooner (but for that exception), its nominal run
 /// lands on the goal unjammed with its capture margin at least the smaller of the slower
@@ -929,7 +936,7 @@ fn speed_bounds(
 /// over [`COMPRESS_SAMPLES`] draws of its own (not the report's) is at least the smaller of
 /// the slower plan's over them and 95%, and so is its report's against the slower plan's
 /// report. The plan releasing while the block still swings is fine: the landing is what is
-/// judged.
+/// judged. What bounds each move of the result is recorded ([`speed_bounds`]).
 fn compress(
     problem: &Problem<'_>,
     starts: &[PathParams],
