@@ -102,7 +102,8 @@ enum Command {
 
 #[derive(Args, Debug)]
 struct TableArgs {
-    /// Also replay every row's plan in 3D physics: its recorded draws and this many fresh ones.
+    /// Also replay every row's plan in 3D physics: its recorded draws and this many fresh ones
+    /// (with --matrices, every matrix plan that lands too).
     #[arg(long)]
     verify: Option<usize>,
     /// Also plan the built-in blocks' whole pivot matrices and list each direct plan's time to
@@ -534,6 +535,25 @@ fn table(args: &TableArgs) -> Result<()> {
             matrices.push((name.to_string(), entries));
         }
         out.push_str(&text::format_matrix_times(&matrices));
+        if let Some(extra) = args.verify {
+            let settings = pivot::core::verify::ReplaySettings::default();
+            let mut checked = Vec::new();
+            for (name, entries) in &matrices {
+                let block =
+                    pivot::io::blocks::BlockFile::builtin(name)?.build(&Default::default())?;
+                for e in entries {
+                    let Ok(p) = &e.plan else { continue };
+                    if !pivot::core::plan::usable(p) {
+                        continue;
+                    }
+                    let file = PlanFile::from_plan(p, &block, &gripper, &robot);
+                    let v = pivot::io::verify::verify_file(&file, &block, &settings, extra)?;
+                    checked.push((format!("{name} {}->{}", e.start, e.goal), v));
+                }
+            }
+            out.push_str("\n3D replay of every matrix plan that lands (pivot verify):\n");
+            out.push_str(&text::format_verification_report(&checked));
+        }
     }
     emit(&out)
 }
