@@ -123,10 +123,11 @@ impl Problem<'_> {
         penalty + ((run.grip_demand - capacity) / capacity).max(0.0)
     }
 
-    /// The landing-judged cost of the time compression's polish ([`polish_for_time`]): the
-    /// capture margin's shortfall below `required_margin` (and a tenth of the angle error,
-    /// which keeps a pull toward the capture region's middle) instead of the angle error, the
-    /// release time at [`HONEST_TIME_WEIGHT`], the other terms and penalties as the optimiser's.
+    /// The landing-judged cost of the time compression's second optimisation and polish
+    /// ([`polish_for_time`]): the capture margin's shortfall below `required_margin` (and a
+    /// tenth of the angle error, which keeps a pull toward the capture region's middle)
+    /// instead of the angle error, the release time at [`HONEST_TIME_WEIGHT`], the other terms
+    /// and penalties as the optimiser's.
     fn landing_cost(&self, run: &ActionRun) -> Real {
         let w = &self.options.weights;
         let smooth = |v: Real| (v * v + 1e-10).sqrt();
@@ -778,10 +779,10 @@ const POLISH_EVALUATIONS: usize = 150;
 
 /// A compass polish of every waypoint and segment speed of `path` (the optimiser's bounds:
 /// within 15 cm sideways and 30 cm up, the fingers above the table, from 2 cm/s to `vmax` or
-/// the segment's own speed where faster) on [`Problem::landing_cost`], its set-down speed kept: the optimiser's cost charges
-/// time at its light `delta` and pulls the block to the capture region's middle; this one
-/// charges time honestly and is content with any landing that keeps the required margin.
-/// Returns the polished path when it moved.
+/// the segment's own speed where faster) on [`Problem::landing_cost`], its set-down speed
+/// kept: the optimiser's cost charges time at its light `delta` and pulls the block to the
+/// capture region's middle; this one charges time honestly and is content with any landing
+/// that keeps the required margin. Returns the polished path when it moved.
 fn polish_for_time(
     problem: &Problem<'_>,
     path: &PathParams,
@@ -836,8 +837,8 @@ fn polish_for_time(
 }
 
 /// What bounds each move of the compressed plan `path` ([`super::SpeedBound`]): the
-/// compression's cap, the optimiser's choice, the anti-sway move's timing, or why the next
-/// faster speed tried was refused (`why`, by segment index; `usize::MAX` the set-down;
+/// compression's cap, the optimiser's or the landing-judged optimum's choice, the anti-sway
+/// move's timing, or why the next faster speed tried was refused (`why`, by segment index; `usize::MAX` the set-down;
 /// `sway_why` the set-down of an anti-sway plan).
 fn speed_bounds(
     path: &PathParams,
@@ -868,14 +869,19 @@ fn speed_bounds(
                     "anti-sway move of {:.1} mm, timed against the swing",
                     dx.abs() * 1e3
                 )
-            } else if c.anti_sway {
-                "kept: the anti-sway move is timed against the swing it leaves".into()
-            } else if c.polished {
-                "the landing-judged polish's optimum (time charged honestly)".into()
+            } else if v > vmax + 1e-9 && c.polished {
+                format!(
+                    "the landing-judged polish's optimum (above the compression's {vmax:.2} m/s cap, \
+                     which bounds only speeds it raises)"
+                )
             } else if v > vmax + 1e-9 {
                 format!("the optimiser's, above the compression's {vmax:.2} m/s cap")
             } else if v >= vmax - 1e-9 {
                 cap.clone()
+            } else if c.anti_sway {
+                "kept: the anti-sway move is timed against the swing it leaves".into()
+            } else if c.polished {
+                "the landing-judged polish's optimum (time charged honestly)".into()
             } else if let Some(w) = why.get(&i) {
                 tried(w)
             } else if c.honest {
