@@ -200,6 +200,24 @@ pub fn anti_sway_move(
 mod tests {
     use super::*;
 
+    /// The hand's acceleration along a move at `a` m/s^2 (a ramp from the path's stop, cruise,
+    /// a ramp to rest), and the ramps' duration.
+    fn trapezoid(m: &SwayMove, a: Real) -> (impl Fn(Real) -> Real, Real) {
+        let v = m.dx / m.duration;
+        let ramp = v.abs() / a;
+        let (duration, a) = (m.duration, a * v.signum());
+        let accel = move |t: Real| {
+            if (0.0..ramp).contains(&t) {
+                a
+            } else if (duration..duration + ramp).contains(&t) {
+                -a
+            } else {
+                0.0
+            }
+        };
+        (accel, ramp)
+    }
+
     fn body() -> PlanarBody {
         PlanarBody {
             mass: 0.1,
@@ -267,19 +285,7 @@ mod tests {
         for theta in [0.5, 1.2, 1.9, 3.5, 4.4] {
             let (phi0, omega0) = (amp * Real::cos(theta), -amp * w * Real::sin(theta));
             let m = two_impulse_move(&b, &params, phi0, omega0, 20.0).unwrap();
-            let v = m.dx / m.duration;
-            let a = 20.0 * v.signum();
-            let ramp = v.abs() / 20.0;
-            // The hand's trapezoid: a ramp from the path's stop, cruise, a ramp to rest.
-            let accel = |t: Real| {
-                if (0.0..ramp).contains(&t) {
-                    a
-                } else if (m.duration..m.duration + ramp).contains(&t) {
-                    -a
-                } else {
-                    0.0
-                }
-            };
+            let (accel, ramp) = trapezoid(&m, 20.0);
             let f = |t: Real, p: Real| -(accel(t) * p.cos() + G * p.sin()) / l;
             let (mut t, mut p, mut o) = (0.0, phi0, omega0);
             let h = 1e-5;
@@ -326,18 +332,7 @@ mod tests {
         let band = (params.coulomb / mgl).asin();
         let i = b.axis_inertia();
         let run = |m: &SwayMove, phi0: Real, omega0: Real| -> Real {
-            let v = m.dx / m.duration;
-            let a = 20.0 * v.signum();
-            let ramp = v.abs() / 20.0;
-            let accel = |t: Real| {
-                if (0.0..ramp).contains(&t) {
-                    a
-                } else if (m.duration..m.duration + ramp).contains(&t) {
-                    -a
-                } else {
-                    0.0
-                }
-            };
+            let (accel, ramp) = trapezoid(m, 20.0);
             let (mut t, mut p, mut o) = (0.0, phi0, omega0);
             let h = 1e-5;
             while t < m.duration + ramp {
