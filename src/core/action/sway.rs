@@ -218,6 +218,18 @@ mod tests {
         (accel, ramp)
     }
 
+    /// A block in tips without friction or damping, its equivalent length and frequency.
+    fn frictionless() -> (PlanarBody, DynamicsParams, Real, Real) {
+        let b = body();
+        let params = DynamicsParams {
+            damping: 0.0,
+            coulomb: 0.0,
+            ..DynamicsParams::default()
+        };
+        let l = equivalent_length(&b).unwrap();
+        (b, params, l, (G / l).sqrt())
+    }
+
     fn body() -> PlanarBody {
         PlanarBody {
             mass: 0.1,
@@ -231,14 +243,7 @@ mod tests {
     /// gone at the end, from any phase that is not a turning point.
     #[test]
     fn the_move_stops_the_linear_pendulum() {
-        let b = body();
-        let params = DynamicsParams {
-            damping: 0.0,
-            coulomb: 0.0,
-            ..DynamicsParams::default()
-        };
-        let l = equivalent_length(&b).unwrap();
-        let w = (G / l).sqrt();
+        let (b, params, l, w) = frictionless();
         for k in 0..24 {
             let theta = 0.3 + k as Real * std::f64::consts::TAU / 24.0;
             let amp = 0.2;
@@ -273,14 +278,7 @@ mod tests {
     /// over five phases; the nonlinearity is what the planner's refinement takes out).
     #[test]
     fn the_move_nearly_stops_the_real_pendulum() {
-        let b = body();
-        let params = DynamicsParams {
-            damping: 0.0,
-            coulomb: 0.0,
-            ..DynamicsParams::default()
-        };
-        let l = equivalent_length(&b).unwrap();
-        let w = (G / l).sqrt();
+        let (b, params, l, w) = frictionless();
         let amp: Real = 15f64.to_radians();
         for theta in [0.5, 1.2, 1.9, 3.5, 4.4] {
             let (phi0, omega0) = (amp * Real::cos(theta), -amp * w * Real::sin(theta));
