@@ -148,7 +148,7 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
             }
         );
         for b in &c.bounds {
-            let _ = writeln!(text, "    {} at {:.2} m/s: {}", b.name, b.speed, b.bound);
+            let _ = writeln!(text, "    {b}");
         }
     }
     text

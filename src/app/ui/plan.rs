@@ -529,7 +529,7 @@ impl App {
                         .id_salt(("bounds", i))
                         .show(ui, |ui| {
                             for b in &c.bounds {
-                                ui.label(format!("{} at {:.2} m/s: {}", b.name, b.speed, b.bound));
+                                ui.label(b.to_string());
                             }
                         });
                 }

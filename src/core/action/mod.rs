@@ -382,15 +382,12 @@ pub fn simulate(
     // A block still swinging when the set-down starts may reach any angle its energy allows
     // (damping and the tips' friction only take energy out): then the lowest point over that
     // swing, so that a fast descent never lowers it into the table mid-swing.
-    let ratio = 1.5 * dynamics.coulomb / (body.mass * G * body.arm);
     let band = if first.last.contact.is_some() {
         0.0
     } else if first.last.omega.abs() > 0.05 {
         swing_amplitude(&body, first.last.phi, first.last.omega)
-    } else if ratio.is_finite() && ratio < 1.0 {
-        ratio.asin()
     } else {
-        std::f64::consts::FRAC_PI_2
+        body.dead_band(1.5 * dynamics.coulomb)
     };
     let low = (-16..=16)
         .map(|i| band * Real::from(i) / 16.0)

@@ -65,6 +65,18 @@ impl PlanarBody {
         self.inertia + self.mass * self.arm * self.arm
     }
 
+    /// The Coulomb dead band about plumb for a fingertip torque `coulomb` (rad): a block at
+    /// rest stays where gravity's torque `m g l sin(delta)` does not overcome it, up to
+    /// `asin(tau_c / (m g l))` off plumb; 90 degrees when the tips hold it at any angle.
+    pub fn dead_band(&self, coulomb: Real) -> Real {
+        let ratio = coulomb / (self.mass * G * self.arm);
+        if ratio.is_finite() && ratio < 1.0 {
+            ratio.max(0.0).asin()
+        } else {
+            std::f64::consts::FRAC_PI_2
+        }
+    }
+
     /// Small-amplitude period of the free pendulum, `2 pi sqrt((I_n + m l^2) / (m g l))`.
     pub fn period(&self) -> Real {
         2.0 * std::f64::consts::PI * (self.axis_inertia() / (self.mass * G * self.arm)).sqrt()

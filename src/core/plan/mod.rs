@@ -325,6 +325,13 @@ pub struct SpeedBound {
     pub bound: String,
 }
 
+impl std::fmt::Display for SpeedBound {
+    /// `name at speed m/s: bound`, as the CLI and the app show it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} at {:.2} m/s: {}", self.name, self.speed, self.bound)
+    }
+}
+
 impl Compression {
     /// Whether it did not run (nothing recorded).
     pub fn is_none(&self) -> bool {
@@ -367,13 +374,7 @@ impl PivotPlan {
     /// block can hang up to `asin(tau_c / (m g l))` off plumb. 90 degrees when the tips hold it
     /// at any angle.
     pub fn dead_band(&self) -> Real {
-        let b = &self.setup.body;
-        let ratio = self.options.dynamics.coulomb / (b.mass * super::dynamics::G * b.arm);
-        if ratio >= 1.0 || !ratio.is_finite() {
-            std::f64::consts::FRAC_PI_2
-        } else {
-            ratio.asin()
-        }
+        self.setup.body.dead_band(self.options.dynamics.coulomb)
     }
 }
 

@@ -693,10 +693,7 @@ fn shaped_anti_sway(
     let dynamics = &problem.options.dynamics;
     let (phi, omega) = end_swing(run)?;
     let amplitude = action::swing_amplitude(body, phi, omega);
-    let band = (dynamics.coulomb / (body.mass * crate::core::dynamics::G * body.arm))
-        .clamp(0.0, 1.0)
-        .asin();
-    let tolerance = (0.5 * band).max(1f64.to_radians());
+    let tolerance = (0.5 * body.dead_band(dynamics.coulomb)).max(1f64.to_radians());
     if amplitude <= tolerance || amplitude >= 0.9 * std::f64::consts::PI {
         return None;
     }
