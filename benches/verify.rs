@@ -3,11 +3,11 @@
 //! the default (converged) settings. Run: `cargo bench --bench verify`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pivot::core::gripper::Gripper;
+use pivot::core::hardware::gripper::Gripper;
 use pivot::core::plan::{plan_pivot, PlanOptions};
-use pivot::core::robot::Robot;
-use pivot::core::stable::Stability;
-use pivot::core::verify::ReplaySettings;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::analysis::stable::Stability;
+use pivot::core::replay::verify::ReplaySettings;
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
 use pivot::io::plan::PlanFile;

@@ -8,13 +8,13 @@ use clap::{Args, Parser, Subcommand};
 
 use pivot::core::block::{Block, MassSpec};
 use pivot::core::grasp::{self, GraspOptions, GraspPlanner};
-use pivot::core::gripper::Gripper;
+use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::FacetId;
 #[cfg(feature = "render")]
 use pivot::core::ids::PoseIndex;
 use pivot::core::plan::{PlanOptions, Planner, RobustMode};
-use pivot::core::robot::Robot;
-use pivot::core::stable::{Stability, StabilityOptions};
+use pivot::core::hardware::robot::Robot;
+use pivot::core::analysis::stable::{Stability, StabilityOptions};
 use pivot::io::document::{self, BlockRequest, BlockSource};
 use pivot::io::mesh::Unit;
 use pivot::io::text;
@@ -301,7 +301,7 @@ struct BlockArgs {
     gripper: Option<PathBuf>,
     /// A stable pose whose escape barrier (COM rise to its lowest pass) is below this fraction
     /// of the block size (bounding-box diagonal) is marginal.
-    #[arg(long, default_value_t = pivot::core::stable::DEFAULT_MIN_BARRIER, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = pivot::core::analysis::stable::DEFAULT_MIN_BARRIER, allow_negative_numbers = true)]
     min_barrier: f64,
     /// Keep marginal poses in the pivot and plan matrices and as intermediate hops of sequences.
     #[arg(long)]
@@ -458,7 +458,7 @@ fn verify_into(
     block: &pivot::core::block::Block,
     out: &mut String,
 ) -> Result<()> {
-    let settings = pivot::core::verify::ReplaySettings::default();
+    let settings = pivot::core::replay::verify::ReplaySettings::default();
     let v = pivot::io::verify::verify_file(file, block, &settings, 0)?;
     for line in text::format_verification(file, &v).lines() {
         out.push_str("  ");
@@ -470,7 +470,7 @@ fn verify_into(
 }
 
 fn verify(args: &VerifyArgs) -> Result<()> {
-    let settings = pivot::core::verify::ReplaySettings::default();
+    let settings = pivot::core::replay::verify::ReplaySettings::default();
     if args.report {
         let mut rows = Vec::new();
         for path in &args.plans {
@@ -505,7 +505,7 @@ fn table(args: &TableArgs) -> Result<()> {
     let rows = pivot::table::table_one(&gripper, &robot)?;
     let mut out = text::format_table(&rows);
     if let Some(extra) = args.verify {
-        let settings = pivot::core::verify::ReplaySettings::default();
+        let settings = pivot::core::replay::verify::ReplaySettings::default();
         let mut checked = Vec::new();
         for row in &rows {
             let Ok(p) = &row.plan else { continue };
@@ -529,14 +529,14 @@ fn table(args: &TableArgs) -> Result<()> {
         let mut matrices = Vec::new();
         for name in pivot::io::blocks::builtin_names() {
             let block = pivot::io::blocks::BlockFile::builtin(name)?.build(&Default::default())?;
-            let stability = pivot::core::stable::Stability::new(&block);
+            let stability = pivot::core::analysis::stable::Stability::new(&block);
             let entries =
                 pivot::core::plan::plan_matrix(&block, &stability, &gripper, &robot, &options);
             matrices.push((name.to_string(), entries));
         }
         out.push_str(&text::format_matrix_times(&matrices));
         if let Some(extra) = args.verify {
-            let settings = pivot::core::verify::ReplaySettings::default();
+            let settings = pivot::core::replay::verify::ReplaySettings::default();
             let mut checked = Vec::new();
             for (name, entries) in &matrices {
                 let block =
@@ -796,7 +796,7 @@ struct ViewInput {
     start: FacetId,
     goal: Option<FacetId>,
     pose: PoseIndex,
-    playback: Option<pivot::core::playback::Playback>,
+    playback: Option<pivot::core::replay::playback::Playback>,
     plan_file: Option<PlanFile>,
 }
 

@@ -8,11 +8,11 @@
 //! largest face to the adjacent smaller side; the two Rect 180 rows = opposite largest faces
 //! about the long axis and about the short axis.
 
-use crate::core::baseline::{pick_and_place, BaselineOptions, BaselineTime};
-use crate::core::gripper::Gripper;
+use crate::core::plan::baseline::{pick_and_place, BaselineOptions, BaselineTime};
+use crate::core::hardware::gripper::Gripper;
 use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
-use crate::core::robot::Robot;
-use crate::core::stable::{PoseSpec, Stability};
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::{PoseSpec, Stability};
 use crate::core::{Real, Vector3};
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
 

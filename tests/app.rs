@@ -15,9 +15,9 @@ use egui_kittest::{Harness, SnapshotOptions};
 
 use pivot::app::state::Hovered;
 use pivot::app::{App, AppState, Document};
-use pivot::core::gripper::Gripper;
+use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::FacetId;
-use pivot::core::stable::Stability;
+use pivot::core::analysis::stable::Stability;
 use pivot::core::Real;
 
 fn state(name: &str) -> AppState {
@@ -629,7 +629,7 @@ fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
         return;
     };
     let stl = dir.join("box80.stl");
-    let mesh = pivot::core::shapes::box_mesh(0.08, 0.045, 0.03);
+    let mesh = pivot::core::block::shapes::box_mesh(0.08, 0.045, 0.03);
     pivot::io::mesh::save_stl(&stl, &mesh, pivot::io::mesh::Unit::Mm).unwrap();
     h.get_by_label("mm").click();
     h.get_by_label("mass").click();

@@ -360,7 +360,7 @@ fn a_contact_driven_into_the_table_nearly_plumb_jams() {
                 .t;
             let after = sim.run(&down, free(0.0), t + 1e-9, 1e-3).last;
             let v = down.at(t).v[1];
-            let r = pivot::core::math::rotate2(after.phi, [x, -0.03]);
+            let r = pivot::core::numeric::math::rotate2(after.phi, [x, -0.03]);
             // Newton's law at the corner (restitution e, arriving at the arm's speed v).
             let e = params.restitution;
             assert_relative_eq!(after.omega, -(1.0 + e) * v / r[0], max_relative = 1e-6);

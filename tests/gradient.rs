@@ -5,7 +5,7 @@
 //! optimiser's own forward step (1 micrometre of waypoint, 0.1 mm/s of speed) to 1e-3 relative.
 
 use pivot::core::dynamics::{free_swing, DynamicsParams, PlanarBody, Simulator, State};
-use pivot::core::scalar::{Dual, Scalar};
+use pivot::core::numeric::scalar::{Dual, Scalar};
 use pivot::core::trajectory::{Executed, TimeLaw};
 
 fn body() -> PlanarBody {

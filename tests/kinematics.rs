@@ -3,7 +3,7 @@
 //! from are among the solutions (up to whole turns of axes 4 and 6), and the configuration data
 //! tell the solutions apart.
 
-use pivot::core::kinematics::{ArmGeometry, Joints};
+use pivot::core::hardware::kinematics::{ArmGeometry, Joints};
 use rand::{Rng, SeedableRng};
 
 fn close(a: &Joints, b: &Joints) -> bool {

@@ -4,10 +4,10 @@ use pivot::core::ids::FacetId;
 use std::process::Command;
 
 use pivot::core::block::Block;
-use pivot::core::gripper::Gripper;
+use pivot::core::hardware::gripper::Gripper;
 use pivot::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
-use pivot::core::robot::Robot;
-use pivot::core::stable::{PoseError, PoseSpec, Stability};
+use pivot::core::hardware::robot::Robot;
+use pivot::core::analysis::stable::{PoseError, PoseSpec, Stability};
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
 use pivot::io::plan::{PlanFile, PLAN_FORMAT};
@@ -340,7 +340,7 @@ fn sequences_route_around_a_pivot_that_does_not_work() {
 
 #[test]
 fn baseline_matches_its_closed_form() {
-    use pivot::core::baseline::{pick_and_place, BaselineOptions};
+    use pivot::core::plan::baseline::{pick_and_place, BaselineOptions};
     let g = Gripper::default();
     let r = Robot::default();
     let o = BaselineOptions::default();
@@ -685,7 +685,7 @@ fn hooks_report_progress_and_cancel() {
 #[test]
 fn a_com_shift_turns_the_landing_by_the_closed_form_angle() {
     use pivot::core::action::{simulate, PathParams, Perturbation};
-    use pivot::core::math::rotate2;
+    use pivot::core::numeric::math::rotate2;
     let (b, s, p) = plan("rect", -Vector3::z(), Vector3::x());
     let (robot, gripper) = (Robot::default(), Gripper::default());
     let frictionless = pivot::core::dynamics::DynamicsParams {
@@ -745,7 +745,7 @@ fn the_landing_walk_uses_the_samples_com() {
     use pivot::core::Point3;
     let block = Block::from_mesh(
         "tall",
-        &pivot::core::shapes::box_mesh(0.02, 0.02, 0.1),
+        &pivot::core::block::shapes::box_mesh(0.02, 0.02, 0.1),
         &Default::default(),
     )
     .unwrap();
@@ -972,7 +972,7 @@ fn samples_replay_the_plans_commanded_set_down() {
 #[test]
 fn the_set_down_clears_the_table_across_the_dead_band_or_the_swing() {
     use pivot::core::action::swing_amplitude;
-    use pivot::core::math::rotate2;
+    use pivot::core::numeric::math::rotate2;
     let slow = PlanOptions {
         compress: false,
         ..PlanOptions::default()

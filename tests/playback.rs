@@ -5,8 +5,8 @@
 
 use pivot::core::action::Timeline;
 use pivot::core::dynamics::G;
-use pivot::core::playback::{HeldSample, Playback, SETTLE_TIME};
-use pivot::core::stable::Stability;
+use pivot::core::replay::playback::{HeldSample, Playback, SETTLE_TIME};
+use pivot::core::analysis::stable::Stability;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 

@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pivot::core::stable::Stability;
+use pivot::core::analysis::stable::Stability;
 use pivot::io::approval::{self, ApprovalError, ApprovalStatus, VerificationState};
 use pivot::io::plan::PlanFile;
 use pivot::io::rapid::import::{import, ImportOptions};
@@ -401,7 +401,7 @@ fn every_refusal_names_its_reason() {
 
 #[test]
 fn joint_speeds_and_reach_are_checked_along_lines() {
-    let arm = pivot::core::kinematics::ArmGeometry::default();
+    let arm = pivot::core::hardware::kinematics::ArmGeometry::default();
     let down = nalgebra::UnitQuaternion::from_axis_angle(
         &nalgebra::Vector3::y_axis(),
         std::f64::consts::PI,
@@ -438,7 +438,7 @@ fn joint_speeds_and_reach_are_checked_along_lines() {
 
 #[test]
 fn wrist_singularities_and_flips_are_refused() {
-    let arm = pivot::core::kinematics::ArmGeometry::default();
+    let arm = pivot::core::hardware::kinematics::ArmGeometry::default();
     // Arm tipped forward, axis 5 at 0: the wrist singular (the other solutions of this pose are
     // outside the axis ranges).
     let zero = reach::Pose {

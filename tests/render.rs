@@ -11,8 +11,8 @@ use std::sync::OnceLock;
 
 use pivot::core::block::Block;
 use pivot::core::grasp::{GraspOptions, GraspPlanner};
-use pivot::core::gripper::Gripper;
-use pivot::core::stable::Stability;
+use pivot::core::hardware::gripper::Gripper;
+use pivot::core::analysis::stable::Stability;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
@@ -572,7 +572,7 @@ fn snapshot_of_the_grasp_scene() {
 #[test]
 fn snapshot_of_a_plan_playback() {
     use pivot::core::plan::{plan_pivot, PlanOptions, RobustMode};
-    use pivot::core::robot::Robot;
+    use pivot::core::hardware::robot::Robot;
     use pivot::io::plan::PlanFile;
     let Some(ctx) = gpu() else { return };
     let (block, stability) = builtin("tri");

@@ -3,8 +3,8 @@
 
 use pivot::core::block::Block;
 use pivot::core::dynamics::{DynamicsParams, G};
-use pivot::core::shapes::box_mesh;
-use pivot::core::verify::{replay, HeldBlock, ReplaySettings};
+use pivot::core::block::shapes::box_mesh;
+use pivot::core::replay::verify::{replay, HeldBlock, ReplaySettings};
 use pivot::core::{Isometry3, Point3, Real, Vector3};
 
 /// A 60 x 40 x 30 mm wooden box.
@@ -189,10 +189,10 @@ fn rect_90_file() -> (
     pivot::io::plan::PlanFile,
     Vec<pivot::core::ids::FacetId>,
 ) {
-    use pivot::core::gripper::Gripper;
+    use pivot::core::hardware::gripper::Gripper;
     use pivot::core::plan::{plan_pivot, PlanOptions};
-    use pivot::core::robot::Robot;
-    use pivot::core::stable::Stability;
+    use pivot::core::hardware::robot::Robot;
+    use pivot::core::analysis::stable::Stability;
     let b = pivot::io::blocks::BlockFile::builtin("rect")
         .unwrap()
         .build(&Default::default())
@@ -269,7 +269,7 @@ fn held_plumb_nothing_turns_and_a_non_convex_part_hangs_plumb() {
         [0.02, 0.04],
         [0.0, 0.04],
     ];
-    let mesh = pivot::core::shapes::prism_mesh(&profile, 0.03);
+    let mesh = pivot::core::block::shapes::prism_mesh(&profile, 0.03);
     let l_block = Block::from_mesh("L", &mesh, &Default::default()).unwrap();
     let last = hang_critically_damped(&l_block, 0.015, 0.2);
     assert!((last + 0.2).abs() < 1e-4, "{last}");

@@ -90,9 +90,9 @@ pub enum Action {
     /// stable, and a shown plan re-planned.
     SetMass(Real, Option<crate::core::Point3>),
     /// Use this gripper (applied when it validates; the candidates and a shown plan follow).
-    SetGripper(Box<crate::core::gripper::Gripper>),
+    SetGripper(Box<crate::core::hardware::gripper::Gripper>),
     /// Use these arm limits (applied when they validate).
-    SetRobot(Box<crate::core::robot::Robot>),
+    SetRobot(Box<crate::core::hardware::robot::Robot>),
 }
 
 /// One frame of stepping: 1/30 s.
@@ -342,7 +342,7 @@ fn load_part(
     match crate::io::document::load_block(request) {
         Ok(block) => {
             jobs.cancel();
-            let stability = crate::core::stable::Stability::new(&block);
+            let stability = crate::core::analysis::stable::Stability::new(&block);
             let mut doc =
                 super::state::Document::new(block, stability, state.doc.gripper.clone(), source);
             doc.robot = state.doc.robot.clone();
@@ -401,7 +401,7 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
     let had_plan = state.plan.is_some() || state.planning.is_some();
     let planned_with = state.planned_with.take();
     jobs.cancel();
-    let stability = crate::core::stable::Stability::new(&block);
+    let stability = crate::core::analysis::stable::Stability::new(&block);
     let mut doc = super::state::Document::new(
         block,
         stability,

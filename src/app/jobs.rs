@@ -8,12 +8,12 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::core::block::Block;
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::hooks::{Hooks, Progress};
 use crate::core::ids::FacetId;
 use crate::core::plan::{PlanOptions, Planner, Route};
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 
 /// What to plan.
 #[derive(Debug, Clone)]
@@ -206,7 +206,7 @@ impl Jobs {
         let (tx, rx) = channel();
         self.pool.spawn(move || {
             let hash = crate::io::approval::content_hash(&file);
-            let settings = crate::core::verify::ReplaySettings::default();
+            let settings = crate::core::replay::verify::ReplaySettings::default();
             let result = crate::io::verify::verify_file(&file, &block, &settings, 0)
                 .map_err(|e| e.to_string());
             let _ = tx.send(Verified {

@@ -44,7 +44,8 @@ id_type!(
     PoseIndex
 );
 
-/// Indexing a list by a typed id (`block.facets[f]`, `stability.poses[p]`).
+/// Indexing a list by a typed id (`block.facets[f]`, `stability.poses[p]`), invoked where
+/// each item type is defined (so this file depends on no module of its ids' users).
 macro_rules! index_by {
     ($id:ty => $($item:ty),+) => {$(
         impl std::ops::Index<$id> for Vec<$item> {
@@ -67,8 +68,7 @@ macro_rules! index_by {
     )+};
 }
 
-index_by!(FacetId => super::block::Facet, super::stable::FacetStability);
-index_by!(PoseIndex => super::stable::StablePose);
+pub(crate) use index_by;
 
 #[cfg(test)]
 mod tests {

@@ -14,7 +14,7 @@
 //! - `vertices = [[x, y, z], ...]`: a point set; its convex hull is the block.
 //! - optional `com = [x, y, z]` (m, object frame).
 
-pub use crate::core::shapes::{box_mesh, icosphere_mesh, prism_mesh, torus_mesh};
+pub use crate::core::block::shapes::{box_mesh, icosphere_mesh, prism_mesh, torus_mesh};
 use serde::Deserialize;
 use thiserror::Error;
 

@@ -1,13 +1,13 @@
 //! The text reports the CLI prints: the analysis, a plan's summary, the plan matrix and Table I.
 //! Millimetres and degrees here only; the numbers come from the core unchanged.
 
-use crate::core::baseline::{pick_and_place, BaselineOptions};
+use crate::core::plan::baseline::{pick_and_place, BaselineOptions};
 use crate::core::block::Block;
 use crate::core::grasp::{PivotAnalysis, Strategy};
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::plan::{robust, usable, PivotPlan};
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 use crate::core::{Point3, Real};
 use crate::table::TableRow;
 

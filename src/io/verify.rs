@@ -1,4 +1,4 @@
-//! `pivot verify`: a plan file replayed in 3D physics ([`crate::core::verify`]), nominally and
+//! `pivot verify`: a plan file replayed in 3D physics ([`crate::core::replay::verify`]), nominally and
 //! under the plan's own recorded model-error draws (and fresh ones), compared with the planar
 //! prediction sample by sample.
 //!
@@ -17,7 +17,7 @@ use crate::core::block::Block;
 use crate::core::ids::FacetId;
 use crate::core::plan::ErrorSample;
 use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError};
-use crate::core::verify::{replay, HeldBlock, Replay, ReplaySettings};
+use crate::core::replay::verify::{replay, HeldBlock, Replay, ReplaySettings};
 use crate::core::{Point3, Real, Vector3};
 
 /// One replayed sample beside its planar prediction.

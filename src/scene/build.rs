@@ -19,9 +19,9 @@ use super::palette::{self, Srgba};
 use super::sphere::SphereContent;
 use crate::core::block::Block;
 use crate::core::grasp::Candidate;
-use crate::core::gripper::{Gripper, GripperShape};
-use crate::core::playback::Playback;
-use crate::core::stable::Stability;
+use crate::core::hardware::gripper::{Gripper, GripperShape};
+use crate::core::replay::playback::Playback;
+use crate::core::analysis::stable::Stability;
 use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// How block facets are coloured.
@@ -301,7 +301,7 @@ fn cube_geometry() -> Vec<MeshVertex> {
 
 /// A unit sphere (icosahedron subdivided twice) with smooth normals.
 fn ball_geometry() -> Vec<MeshVertex> {
-    let mesh = crate::core::shapes::icosphere_mesh(2, [1.0, 1.0, 1.0]);
+    let mesh = crate::core::block::shapes::icosphere_mesh(2, [1.0, 1.0, 1.0]);
     let mut out = Vec::new();
     for t in &mesh.triangles {
         for &i in t {
@@ -664,7 +664,7 @@ pub fn candidate_marker_diameter(candidates: &[Candidate]) -> Real {
     }
 }
 
-pub use crate::core::playback::gripper_frame;
+pub use crate::core::replay::playback::gripper_frame;
 
 /// Candidate grasps for a pivot from `start` to `goal` (facets), around its best option (or the
 /// first option when none is feasible), and the best grasp's contacts when it is feasible: what

@@ -176,7 +176,7 @@ impl Table {
                                 continue;
                             }
                             let alpha =
-                                (colour.0[3] as Real * crate::core::math::smoothstep(fade)) as u8;
+                                (colour.0[3] as Real * crate::core::numeric::math::smoothstep(fade)) as u8;
                             out.push(Line {
                                 a,
                                 b,

@@ -6,7 +6,7 @@ use pivot::core::Point3;
 use rand::{Rng, SeedableRng};
 
 #[allow(unused_imports)]
-pub use pivot::core::shapes::{box_mesh, icosphere_mesh, prism_mesh};
+pub use pivot::core::block::shapes::{box_mesh, icosphere_mesh, prism_mesh};
 
 /// The L profile (x-z, m): a 100 x 20 mm foot and a 20 x 60 mm upright; extruded along y it is
 /// the non-convex test part.

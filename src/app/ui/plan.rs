@@ -562,12 +562,12 @@ fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
     let angle = ns.dot(&ng).clamp(-1.0, 1.0).acos();
     let width =
         (crate::core::Vector3::from(f.grasp.p2) - crate::core::Vector3::from(f.grasp.p1)).norm();
-    crate::core::baseline::pick_and_place(
+    crate::core::plan::baseline::pick_and_place(
         angle,
         width,
         &f.gripper,
         &f.robot,
-        &crate::core::baseline::BaselineOptions::default(),
+        &crate::core::plan::baseline::BaselineOptions::default(),
     )
     .total
 }

@@ -13,17 +13,17 @@ use nalgebra::{Unit, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::block::Block;
-use super::dynamics::touchdown::{self, Flight};
-use super::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State, G};
-use super::grasp::{GraspReport, Strategy};
-use super::gripper::Gripper;
-use super::ids::FacetId;
-use super::math::rotate2;
-use super::robot::Robot;
-use super::stable::Stability;
-use super::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
-use super::{Isometry3, Point3, Real, Vector3};
+use crate::core::block::Block;
+use crate::core::dynamics::touchdown::{self, Flight};
+use crate::core::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State, G};
+use crate::core::grasp::{GraspReport, Strategy};
+use crate::core::hardware::gripper::Gripper;
+use crate::core::ids::FacetId;
+use crate::core::numeric::math::rotate2;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
+use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
+use crate::core::{Isometry3, Point3, Real, Vector3};
 
 mod landing;
 mod setup;

@@ -22,7 +22,7 @@
 //! This is the guess; the planner refines it on the full model (finite acceleration,
 //! nonlinear swing, Coulomb friction in the tips), see `plan::pivot`.
 
-use super::super::dynamics::{DynamicsParams, PlanarBody, G};
+use crate::core::dynamics::{DynamicsParams, PlanarBody, G};
 use super::Real;
 
 /// A horizontal hand move that takes a swing out.

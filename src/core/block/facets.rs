@@ -47,6 +47,8 @@ pub struct Facet {
     pub flatness: Real,
 }
 
+crate::core::ids::index_by!(FacetId => Facet);
+
 impl Facet {
     /// In-plane orthonormal basis (u, v) with u x v = normal.
     pub fn basis(&self) -> (Vector3, Vector3) {

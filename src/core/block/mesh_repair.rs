@@ -247,7 +247,7 @@ pub(super) fn orient_closed(mesh: &Mesh) -> (Mesh, bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::core::shapes::{box_mesh, icosphere_mesh, prism_mesh};
+    use crate::core::block::shapes::{box_mesh, icosphere_mesh, prism_mesh};
     use crate::core::Vector3;
 
     fn closed(mesh: &Mesh) -> Mesh {

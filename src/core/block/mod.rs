@@ -20,7 +20,8 @@
 //!
 //! Files: `mesh_repair` (welding, slivers, orientation, the convexity test), `hull` (the convex
 //! hull and its planes), `facets` (region growing into facets, their boundaries), `patches` (the
-//! real surface's planar patches), `mass` (mass properties); this file holds the types and the
+//! real surface's planar patches), `mass` (mass properties), `shapes` (meshes built in code:
+//! boxes, prisms, icospheres, tori); this file holds the types and the
 //! builder.
 
 use std::sync::OnceLock;
@@ -30,14 +31,15 @@ use parry3d_f64::shape::{ConvexPolyhedron, FeatureId, TriMesh};
 use serde::Serialize;
 use thiserror::Error;
 
-use super::ids::FacetId;
-use super::{Matrix3, Point3, Real, Vector3};
+use crate::core::ids::FacetId;
+use crate::core::{Matrix3, Point3, Real, Vector3};
 
 mod facets;
 mod hull;
 mod mass;
 mod mesh_repair;
 mod patches;
+pub mod shapes;
 
 pub(crate) use facets::boundary_loops;
 use facets::merge_facets;

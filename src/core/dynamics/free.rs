@@ -6,7 +6,7 @@ use super::*;
 
 /// The free-mode driving torque (N m): inertial forcing by the arm, gravity and viscous damping,
 /// the left of the equation of motion moved right. Generic so that the same arithmetic yields
-/// exact derivatives with [`crate::core::scalar::Dual`].
+/// exact derivatives with [`crate::core::numeric::scalar::Dual`].
 pub fn free_drive<S: Scalar>(
     body: &PlanarBody,
     params: &DynamicsParams,
@@ -51,7 +51,7 @@ pub fn free_acceleration<S: Scalar>(
 /// Free-mode simulation over the generic time law: the same step rule as [`Simulator::run`]
 /// (RK4 steps of `params.step`, cut onto the time law's breakpoints, which here carry their
 /// dependence on the path), without Coulomb sticking or table contact. Evaluated with
-/// [`crate::core::scalar::Dual`] it gives exact derivatives of the production simulation of a
+/// [`crate::core::numeric::scalar::Dual`] it gives exact derivatives of the production simulation of a
 /// hanging block, against which the optimiser's finite differences are checked.
 pub fn free_swing<S: Scalar>(
     body: &PlanarBody,

@@ -30,7 +30,7 @@
 //!   time law's breakpoints and the sample instants, with events located to 1e-12 s (so costs
 //!   built on simulations are smooth enough to differentiate numerically).
 
-use super::math::rotate2;
+use crate::core::numeric::math::rotate2;
 
 mod free;
 pub mod touchdown;
@@ -38,12 +38,11 @@ pub mod touchdown;
 pub use free::{free_acceleration, free_drive, free_swing, pendulum_energy};
 use serde::{Deserialize, Serialize};
 
-use super::scalar::Scalar;
-use super::trajectory::{Executed, Kinematics, P2};
-use super::Real;
+use crate::core::numeric::scalar::Scalar;
+use crate::core::trajectory::{Executed, Kinematics, P2};
+use crate::core::Real;
 
-/// Standard gravity (m/s^2).
-pub const G: Real = 9.81;
+pub use crate::core::numeric::math::G;
 
 /// The block as seen in the rotation plane.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -25,7 +25,7 @@
 //! still topple out of the plane as the stable-pose analysis says.
 
 use super::{DynamicsParams, PlanarBody, G};
-use crate::core::math::rotate2;
+use crate::core::numeric::math::rotate2;
 use crate::core::trajectory::P2;
 use crate::core::Real;
 

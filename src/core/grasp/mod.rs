@@ -43,12 +43,12 @@ use parry3d_f64::query;
 use parry3d_f64::shape::Cuboid;
 use serde::Serialize;
 
-use super::block::Block;
-use super::gripper::Gripper;
-use super::ids::{FacetId, PoseIndex};
-use super::sphere::angle_between;
-use super::stable::Stability;
-use super::{Point3, Real, Vector3};
+use crate::core::block::Block;
+use crate::core::hardware::gripper::Gripper;
+use crate::core::ids::{FacetId, PoseIndex};
+use crate::core::analysis::sphere::angle_between;
+use crate::core::analysis::stable::Stability;
+use crate::core::{Point3, Real, Vector3};
 
 mod adjust;
 mod candidates;
@@ -401,7 +401,7 @@ impl<'a> GraspPlanner<'a> {
             .unwrap_or_else(|| {
                 let f = &self.block.facets[start];
                 let h = self.stability.facets[start].com_height;
-                super::stable::rest_transform(&f.normal, &self.block.com(), h)
+                crate::core::analysis::stable::rest_transform(&f.normal, &self.block.com(), h)
             })
     }
 
@@ -526,7 +526,7 @@ pub fn pivot_matrix(
 pub(super) mod fixture {
     use super::*;
     use crate::core::block::BlockOptions;
-    use crate::core::shapes::box_mesh;
+    use crate::core::block::shapes::box_mesh;
 
     /// A box of the given size (m) with its poses and the default gripper.
     pub(in crate::core::grasp) struct BoxPivot {

@@ -30,7 +30,7 @@ pub enum PlanError {
     Action(#[from] ActionError),
     /// A pose name did not resolve.
     #[error(transparent)]
-    Pose(#[from] crate::core::stable::PoseError),
+    Pose(#[from] crate::core::analysis::stable::PoseError),
     /// The call was cancelled through its hooks.
     #[error("planning was cancelled")]
     Cancelled,

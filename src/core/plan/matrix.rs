@@ -10,11 +10,11 @@ use super::options::PlanOptions;
 use super::pivot_plan::{usable, PivotPlan};
 use super::planner::Planner;
 use crate::core::block::Block;
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::hooks::{Progress, Stage};
 use crate::core::ids::FacetId;
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 use crate::core::Real;
 
 /// One entry of the plan matrix.

@@ -42,6 +42,8 @@ mod robustness;
 mod route;
 mod samples;
 
+pub mod baseline;
+
 pub use error::PlanError;
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};

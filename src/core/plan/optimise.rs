@@ -8,7 +8,7 @@ use super::options::RobustMode;
 use super::problem::Problem;
 use crate::core::action::PathParams;
 use crate::core::grasp::GraspReport;
-use crate::core::optimize::{compass, minimize, Minimum};
+use crate::core::numeric::optimize::{compass, minimize, Minimum};
 use crate::core::Real;
 
 /// The compass search's first step in scaled units: 5 mm of waypoint, 0.05 m/s of speed.

@@ -8,7 +8,7 @@ use super::samples::ErrorModel;
 use crate::core::action::ActionOptions;
 use crate::core::dynamics::DynamicsParams;
 use crate::core::grasp::GraspOptions;
-use crate::core::optimize::OptimOptions;
+use crate::core::numeric::optimize::OptimOptions;
 use crate::core::Real;
 
 /// When the planner optimises the robust objective.

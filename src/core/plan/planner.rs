@@ -7,10 +7,10 @@ use super::options::PlanOptions;
 use crate::core::action::{ActionContext, ActionOptions, PivotSetup};
 use crate::core::block::Block;
 use crate::core::dynamics::DynamicsParams;
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::hooks::Hooks;
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 
 /// A planner: the part, its poses, the hardware, the options and the hooks.
 #[derive(Debug, Clone, Copy)]

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::samples::ErrorSample;
 use crate::core::ids::FacetId;
-use crate::core::optimize::StopReason;
+use crate::core::numeric::optimize::StopReason;
 use crate::core::Real;
 
 /// The terms of the cost at the plan's solution.

@@ -10,10 +10,10 @@ use super::options::{PlanOptions, RobustMode};
 use super::pivot_plan::{robust, usable, PivotPlan};
 use super::planner::Planner;
 use crate::core::block::Block;
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::ids::FacetId;
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 use crate::core::Real;
 
 /// How to get from one pose to another: a direct pivot, or a sequence of hops.

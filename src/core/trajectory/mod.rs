@@ -16,8 +16,8 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::scalar::Scalar;
-use super::Real;
+use crate::core::numeric::scalar::Scalar;
+use crate::core::Real;
 
 mod zones;
 
@@ -109,7 +109,7 @@ impl<S: Scalar> Piece<S> {
 
 /// A trajectory as executed: waypoints, per-segment speeds, zones and the time law. Generic over
 /// the scalar so that the same code gives exact derivatives with
-/// [`crate::core::scalar::Dual`]; production uses `f64`.
+/// [`crate::core::numeric::scalar::Dual`]; production uses `f64`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Executed<S = Real> {
     pieces: Vec<Piece<S>>,

@@ -13,12 +13,12 @@ use crate::core::block::{
     Block, BlockOptions, LengthUnit, MassSpec, Mesh, DEFAULT_FACET_TOLERANCE,
 };
 use crate::core::dynamics::{DynamicsParams, Mode};
-use crate::core::gripper::Gripper;
+use crate::core::hardware::gripper::Gripper;
 use crate::core::ids::FacetId;
 use crate::core::plan::{CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport};
-use crate::core::playback::{HeldSample, Playback};
-use crate::core::robot::Robot;
-use crate::core::stable::Stability;
+use crate::core::replay::playback::{HeldSample, Playback};
+use crate::core::hardware::robot::Robot;
+use crate::core::analysis::stable::Stability;
 use crate::core::trajectory::TimeLaw;
 
 mod validate;
@@ -238,7 +238,7 @@ pub struct PlanFile {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VerificationRecord {
     /// The physics settings.
-    pub settings: crate::core::verify::ReplaySettings,
+    pub settings: crate::core::replay::verify::ReplaySettings,
     /// The nominal replay's landing facet and verdict.
     pub nominal_facet: FacetId,
     /// See `nominal_facet`.

@@ -32,7 +32,7 @@ use thiserror::Error;
 
 use super::approval::{self, ApprovalStatus};
 use super::plan::PlanFile;
-use crate::core::kinematics::Confdata;
+use crate::core::hardware::kinematics::Confdata;
 use crate::core::{Isometry3, Real, UnitQuaternion, Vector3};
 
 pub mod format;

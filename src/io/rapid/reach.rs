@@ -3,7 +3,7 @@
 //! along every `MoveL` (no wrist flip, no jump between turns), away from the wrist singularity,
 //! and the joint speeds a `MoveL` needs at its commanded TCP speed within the axis speeds.
 
-use crate::core::kinematics::{ArmGeometry, Confdata, Joints};
+use crate::core::hardware::kinematics::{ArmGeometry, Confdata, Joints};
 use crate::core::{Isometry3, Real};
 
 /// One target of the program: its name and TCP pose in the robot's base frame.

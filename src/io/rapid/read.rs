@@ -10,7 +10,7 @@
 use thiserror::Error;
 
 use super::{Speed, Step, Target, Tool, Wobj, Zone};
-use crate::core::kinematics::Confdata;
+use crate::core::hardware::kinematics::Confdata;
 use crate::core::{Real, UnitQuaternion};
 
 /// A module that is not in the subset, with the line (1-based).

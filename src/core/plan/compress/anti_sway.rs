@@ -7,7 +7,7 @@ use super::refusal::{Attempt, Refusal, Refused};
 use crate::core::action::{self, ActionRun, PathParams};
 use crate::core::dynamics::Mode;
 use crate::core::hooks::Stage;
-use crate::core::optimize::{compass, Minimum, StopReason};
+use crate::core::numeric::optimize::{compass, Minimum, StopReason};
 use crate::core::plan::problem::{UNSIMULATABLE_COST, WORKSPACE_SIDEWAYS};
 use crate::core::plan::report::ROBUST_TARGET;
 use crate::core::Real;

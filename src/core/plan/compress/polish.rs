@@ -6,7 +6,7 @@
 use super::compressor::Compressor;
 use crate::core::action::PathParams;
 use crate::core::hooks::Stage;
-use crate::core::optimize::{compass, Minimum, StopReason};
+use crate::core::numeric::optimize::{compass, Minimum, StopReason};
 use crate::core::plan::optimise::{COMPASS_MIN_STEP, COMPASS_STEP};
 use crate::core::plan::problem::{encode, POS_SCALE, UNSIMULATABLE_COST};
 use crate::core::Real;

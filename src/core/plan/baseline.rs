@@ -8,10 +8,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::gripper::Gripper;
-use super::robot::Robot;
-use super::trajectory::{Executed, TimeLaw};
-use super::Real;
+use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
+use crate::core::trajectory::{Executed, TimeLaw};
+use crate::core::Real;
 
 /// Baseline motion parameters (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -10,7 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Real;
+use crate::core::Real;
 
 /// Why the optimiser stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

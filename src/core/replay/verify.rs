@@ -28,10 +28,10 @@
 
 use rapier3d_f64::prelude::*;
 
-use super::block::Block;
-use super::dynamics::{DynamicsParams, G};
-use super::ids::FacetId;
-use super::{Isometry3, Point3, Real, Vector3};
+use crate::core::block::Block;
+use crate::core::dynamics::{DynamicsParams, G};
+use crate::core::ids::FacetId;
+use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// Damping of the joint motor that carries the Coulomb torque (N m s/rad): five orders above
 /// the fingertips' viscous damping, so the motor sticks until its torque cap.

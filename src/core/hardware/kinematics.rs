@@ -22,7 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
+use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 
 /// Six axis angles (rad), axis 1 first.
 pub type Joints = [Real; 6];

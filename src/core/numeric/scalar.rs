@@ -5,7 +5,7 @@
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-use super::Real;
+use crate::core::Real;
 
 /// What the generic code needs of a number.
 pub trait Scalar:

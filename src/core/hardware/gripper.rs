@@ -9,11 +9,11 @@
 //! `n`, `finger_width` wide along `s`, and runs from `finger_tip_extent` below the tip centre up
 //! to the palm. The palm is a box `finger_depth` above the contacts, spanning both fingers.
 
-use super::Vector3;
+use crate::core::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use super::Real;
+use crate::core::Real;
 
 /// Every dimension of the gripper (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::kinematics::ArmGeometry;
-use super::Real;
+use crate::core::hardware::kinematics::ArmGeometry;
+use crate::core::Real;
 
 /// Limits of the arm that the time law respects (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

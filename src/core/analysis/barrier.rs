@@ -28,9 +28,9 @@
 
 use std::collections::HashMap;
 
-use super::block::Block;
-use super::ids::PoseIndex;
-use super::{Real, Vector3};
+use crate::core::block::Block;
+use crate::core::ids::PoseIndex;
+use crate::core::{Real, Vector3};
 
 /// The escape barrier of one stable pose.
 #[derive(Debug, Clone, Copy, PartialEq)]

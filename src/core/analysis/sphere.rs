@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 
-use super::{Point3, Real, Vector3};
+use crate::core::{Point3, Real, Vector3};
 
 /// Solid angle (sr) subtended at `o` by the triangle (a, b, c), positive when the triangle is
 /// counter-clockwise seen from outside with `o` inside.

@@ -1,7 +1,10 @@
-//! Small shared helpers: the plane rotation of the dynamics, smoothstep, ballistic flight.
+//! Small shared helpers: standard gravity, the plane rotation of the dynamics, smoothstep,
+//! ballistic flight.
 
-use super::dynamics::G;
-use super::Real;
+use crate::core::Real;
+
+/// Standard gravity (m/s^2).
+pub const G: Real = 9.81;
 
 /// Rotates a plane vector (x, z) by `phi` (counter-clockwise).
 pub fn rotate2(phi: Real, v: [Real; 2]) -> [Real; 2] {

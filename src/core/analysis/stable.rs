@@ -14,7 +14,7 @@
 //!   reached the facet is assigned to the stable facet whose normal is nearest to its own.
 //! - The *capture region* of a stable pose is the central projection from the COM of its facet
 //!   and of every facet that topples into it. The drop probability is its solid angle over 4 pi.
-//! - Every stable pose has an *escape barrier* (module [`super::barrier`]): the least rise of the
+//! - Every stable pose has an *escape barrier* (module [`crate::core::analysis::barrier`]): the least rise of the
 //!   COM at which its basin joins one holding a pose no higher than itself. A pose whose barrier
 //!   is below `min_barrier` times the block size (bounding-box diagonal; default
 //!   [`DEFAULT_MIN_BARRIER`]) is *marginal*: a touch tips it off, as on the many facets of a
@@ -26,11 +26,11 @@
 
 use serde::Serialize;
 
-use super::barrier;
-use super::block::{Block, Facet};
-use super::ids::{FacetId, PoseIndex};
-use super::sphere::{triangle_solid_angle, SphericalPolygon};
-use super::{Isometry3, Point3, Real, Vector3};
+use crate::core::analysis::barrier;
+use crate::core::block::{Block, Facet};
+use crate::core::ids::{FacetId, PoseIndex};
+use crate::core::analysis::sphere::{triangle_solid_angle, SphericalPolygon};
+use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// Default marginal-pose threshold: an escape barrier below 1% of the block size (bounding-box
 /// diagonal). On the built-in blocks the smallest barrier is 3.5% (the rect on an end face);
@@ -78,6 +78,8 @@ pub struct FacetStability {
     pub solid_angle: Real,
 }
 
+crate::core::ids::index_by!(FacetId => FacetStability);
+
 /// A stable pose: a stable facet with its capture region.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StablePose {
@@ -113,6 +115,8 @@ pub struct StablePose {
     #[serde(skip)]
     pub rest: Isometry3,
 }
+
+crate::core::ids::index_by!(PoseIndex => StablePose);
 
 /// The stable-pose analysis of a block.
 #[derive(Debug, Clone)]
@@ -467,7 +471,7 @@ fn region_polygon(
         let f = hull.facet_of[t];
         facets[f].settles_on == own
     };
-    let loops = super::block::boundary_loops(hull, &tris, in_region)
+    let loops = crate::core::block::boundary_loops(hull, &tris, in_region)
         .into_iter()
         .map(|lp| {
             lp.into_iter()

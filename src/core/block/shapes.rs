@@ -1,8 +1,8 @@
 //! Meshes built in code: boxes, prisms, icospheres and tori. The built-in blocks, the tests,
 //! the benchmarks and the sphere view all use them (one place).
 
-use super::block::Mesh;
-use super::Point3;
+use crate::core::block::Mesh;
+use crate::core::Point3;
 
 /// A closed box mesh centred at the origin (outward triangles).
 pub fn box_mesh(x: f64, y: f64, z: f64) -> Mesh {

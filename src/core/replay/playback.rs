@@ -15,9 +15,9 @@
 
 use nalgebra::{Translation3, Unit, UnitQuaternion};
 
-use super::action::Timeline;
-use super::math::{ballistic_height, smoothstep};
-use super::{Isometry3, Point3, Real, Vector3};
+use crate::core::action::Timeline;
+use crate::core::numeric::math::{ballistic_height, smoothstep};
+use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// Length of the display blend from touchdown to the rest pose (s).
 pub const SETTLE_TIME: Real = 0.15;
@@ -284,7 +284,7 @@ impl Playback {
 /// The gripper frame at a grasp: x along the (horizontal) world grasp axis, z up, origin at the
 /// grasp midpoint.
 pub fn gripper_frame(world_axis: &Vector3, midpoint: &Point3) -> Isometry3 {
-    let rot = super::gripper::gripper_rotation(world_axis, &Vector3::z());
+    let rot = crate::core::hardware::gripper::gripper_rotation(world_axis, &Vector3::z());
     Isometry3::from_parts(Translation3::from(midpoint.coords), rot)
 }
 

@@ -1,0 +1,6 @@
+//! The hardware a plan runs on: the two-finger gripper (`gripper`), the arm's TCP limits
+//! (`robot`) and the ABB IRB 140's kinematics (`kinematics`).
+
+pub mod gripper;
+pub mod kinematics;
+pub mod robot;

@@ -1,0 +1,6 @@
+//! Playing a planned action back: the block's and the gripper's poses at any time of the plan's
+//! predicted motion (`playback`, what the viewer draws), and the action replayed in full 3D
+//! rigid-body physics as an independent check (`verify`).
+
+pub mod playback;
+pub mod verify;
