@@ -9,10 +9,10 @@
 use std::process::{Command, Stdio};
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use pivot::core::analysis::stable::Stability;
 use pivot::core::block::{Block, BlockOptions, Mesh};
 use pivot::core::grasp::{pivot_matrix, GraspOptions};
 use pivot::core::hardware::gripper::Gripper;
-use pivot::core::analysis::stable::Stability;
 use pivot::io::blocks::{icosphere_mesh, torus_mesh, BlockFile, Shape};
 use pivot::io::mesh::{save_stl, Unit};
 

@@ -3,10 +3,10 @@
 //! Run: `cargo bench --bench plan`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pivot::core::hardware::gripper::Gripper;
-use pivot::core::plan::{plan_matrix, plan_pivot, PlanOptions, RobustMode};
-use pivot::core::hardware::robot::Robot;
 use pivot::core::analysis::stable::Stability;
+use pivot::core::hardware::gripper::Gripper;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::plan::{plan_matrix, plan_pivot, PlanOptions, RobustMode};
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
 

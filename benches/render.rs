@@ -7,8 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
-use pivot::core::hardware::gripper::Gripper;
 use pivot::core::analysis::stable::Stability;
+use pivot::core::hardware::gripper::Gripper;
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
 use pivot::scene::build::grasp_overlay;

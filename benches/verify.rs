@@ -3,10 +3,10 @@
 //! the default (converged) settings. Run: `cargo bench --bench verify`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use pivot::core::hardware::gripper::Gripper;
-use pivot::core::plan::{plan_pivot, PlanOptions};
-use pivot::core::hardware::robot::Robot;
 use pivot::core::analysis::stable::Stability;
+use pivot::core::hardware::gripper::Gripper;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::plan::{plan_pivot, PlanOptions};
 use pivot::core::replay::verify::ReplaySettings;
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;

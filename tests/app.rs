@@ -15,9 +15,9 @@ use egui_kittest::{Harness, SnapshotOptions};
 
 use pivot::app::state::Hovered;
 use pivot::app::{App, AppState, Document};
+use pivot::core::analysis::stable::Stability;
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::FacetId;
-use pivot::core::analysis::stable::Stability;
 use pivot::core::Real;
 
 fn state(name: &str) -> AppState {

@@ -8,8 +8,8 @@ use std::f64::consts::PI;
 
 use approx::assert_relative_eq;
 use common::*;
-use pivot::core::block::{Block, BlockOptions, MassSpec, Mesh};
 use pivot::core::analysis::stable::Stability;
+use pivot::core::block::{Block, BlockOptions, MassSpec, Mesh};
 use pivot::core::{Point3, Vector3};
 use pivot::io::blocks::BlockFile;
 use rand::Rng;

@@ -6,10 +6,10 @@ mod common;
 
 use approx::assert_relative_eq;
 use common::*;
+use pivot::core::analysis::stable::Stability;
 use pivot::core::block::{Block, Mesh};
 use pivot::core::grasp::{Check, GraspOptions, GraspPlanner, GraspReport, PivotAnalysis, Strategy};
 use pivot::core::hardware::gripper::Gripper;
-use pivot::core::analysis::stable::Stability;
 use pivot::core::Vector3;
 
 fn pivot(mesh: &Mesh, gripper: &Gripper, from: Vector3, to: Vector3) -> (Block, PivotAnalysis) {

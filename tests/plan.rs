@@ -3,11 +3,11 @@
 use pivot::core::ids::FacetId;
 use std::process::Command;
 
+use pivot::core::analysis::stable::{PoseError, PoseSpec, Stability};
 use pivot::core::block::Block;
 use pivot::core::hardware::gripper::Gripper;
-use pivot::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
 use pivot::core::hardware::robot::Robot;
-use pivot::core::analysis::stable::{PoseError, PoseSpec, Stability};
+use pivot::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
 use pivot::io::plan::{PlanFile, PLAN_FORMAT};

@@ -4,9 +4,9 @@
 //! facet (lowest hull point at z = 0 within 1e-12 m).
 
 use pivot::core::action::Timeline;
+use pivot::core::analysis::stable::Stability;
 use pivot::core::dynamics::G;
 use pivot::core::replay::playback::{HeldSample, Playback, SETTLE_TIME};
-use pivot::core::analysis::stable::Stability;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 

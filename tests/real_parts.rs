@@ -3,11 +3,11 @@
 mod common;
 
 use common::*;
+use pivot::core::analysis::stable::{Stability, StabilityOptions};
 use pivot::core::block::{Block, BlockOptions, MassSource, Mesh};
 use pivot::core::grasp::{GraspOptions, GraspPlanner};
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::PoseIndex;
-use pivot::core::analysis::stable::{Stability, StabilityOptions};
 use pivot::core::{Point3, Vector3};
 
 /// Splits edge (a, b) of a closed mesh at `m` the way CAD exports do: the triangles on one side

@@ -9,10 +9,10 @@ mod common;
 use pivot::core::ids::{FacetId, PoseIndex};
 use std::sync::OnceLock;
 
+use pivot::core::analysis::stable::Stability;
 use pivot::core::block::Block;
 use pivot::core::grasp::{GraspOptions, GraspPlanner};
 use pivot::core::hardware::gripper::Gripper;
-use pivot::core::analysis::stable::Stability;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
@@ -571,8 +571,8 @@ fn snapshot_of_the_grasp_scene() {
 
 #[test]
 fn snapshot_of_a_plan_playback() {
-    use pivot::core::plan::{plan_pivot, PlanOptions, RobustMode};
     use pivot::core::hardware::robot::Robot;
+    use pivot::core::plan::{plan_pivot, PlanOptions, RobustMode};
     use pivot::io::plan::PlanFile;
     let Some(ctx) = gpu() else { return };
     let (block, stability) = builtin("tri");

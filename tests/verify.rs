@@ -1,9 +1,9 @@
 //! The 3D replay (rapier3d) against closed forms: the hanging angle, the small-swing period and
 //! the damping decay of a held block; determinism. Tolerances stated per test.
 
+use pivot::core::block::shapes::box_mesh;
 use pivot::core::block::Block;
 use pivot::core::dynamics::{DynamicsParams, G};
-use pivot::core::block::shapes::box_mesh;
 use pivot::core::replay::verify::{replay, HeldBlock, ReplaySettings};
 use pivot::core::{Isometry3, Point3, Real, Vector3};
 
@@ -189,10 +189,10 @@ fn rect_90_file() -> (
     pivot::io::plan::PlanFile,
     Vec<pivot::core::ids::FacetId>,
 ) {
-    use pivot::core::hardware::gripper::Gripper;
-    use pivot::core::plan::{plan_pivot, PlanOptions};
-    use pivot::core::hardware::robot::Robot;
     use pivot::core::analysis::stable::Stability;
+    use pivot::core::hardware::gripper::Gripper;
+    use pivot::core::hardware::robot::Robot;
+    use pivot::core::plan::{plan_pivot, PlanOptions};
     let b = pivot::io::blocks::BlockFile::builtin("rect")
         .unwrap()
         .build(&Default::default())

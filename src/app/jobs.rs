@@ -7,13 +7,13 @@ use std::sync::mpsc::{channel, Receiver, TryRecvError};
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
 use crate::core::hooks::{Hooks, Progress};
 use crate::core::ids::FacetId;
 use crate::core::plan::{PlanOptions, Planner, Route};
-use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
 
 /// What to plan.
 #[derive(Debug, Clone)]

@@ -5,14 +5,14 @@
 
 use std::sync::Arc;
 
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::grasp::Candidate;
 use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
 use crate::core::ids::{FacetId, PoseIndex};
 use crate::core::plan::{PlanOptions, Route};
 use crate::core::replay::playback::Playback;
-use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
 use crate::core::{Isometry3, Point3, Real, Vector3};
 use crate::io::plan::PlanFile;
 use crate::scene::{

@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
+use crate::core::analysis::stable::{Stability, StabilityOptions};
 use crate::core::block::{Block, BlockError, BlockOptions, MassSpec, DEFAULT_FACET_TOLERANCE};
 use crate::core::hardware::gripper::{Gripper, GripperError};
 use crate::core::replay::playback::Playback;
-use crate::core::analysis::stable::{Stability, StabilityOptions};
 use crate::core::Point3;
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
 use crate::io::mesh::{load_mesh, MeshError, Unit};

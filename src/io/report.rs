@@ -3,11 +3,11 @@
 
 use serde::Serialize;
 
+use crate::core::analysis::stable::{Stability, StabilityOptions};
 use crate::core::block::{Block, FacetEdge, MassSource};
 use crate::core::grasp::{Candidate, GraspOptions, PivotAnalysis};
 use crate::core::hardware::gripper::Gripper;
 use crate::core::ids::FacetId;
-use crate::core::analysis::stable::{Stability, StabilityOptions};
 use crate::core::{Point3, Real, Vector3};
 
 /// Version tag of the analysis JSON.

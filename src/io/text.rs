@@ -1,15 +1,14 @@
 //! The text reports the CLI prints: the analysis, a plan's summary, the plan matrix and Table I.
 //! Millimetres and degrees here only; the numbers come from the core unchanged.
 
-use crate::core::plan::baseline::{pick_and_place, BaselineOptions};
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::grasp::{PivotAnalysis, Strategy};
 use crate::core::hardware::gripper::Gripper;
-use crate::core::plan::{robust, usable, PivotPlan};
 use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
-use crate::core::{Point3, Real};
-use crate::table::TableRow;
+use crate::core::plan::baseline::{pick_and_place, BaselineOptions};
+use crate::core::plan::{robust, usable, PivotPlan};
+use crate::core::Point3;
 
 /// A point in millimetres, one decimal, without "-0.0".
 pub fn mm(p: &Point3) -> String {
@@ -380,120 +379,6 @@ pub fn format_analysis(
             }
         }
     }
-    o
-}
-
-/// The paper's Table I with our planned pivots (the text `pivot table` prints).
-pub fn format_table(rows: &[TableRow]) -> String {
-    use std::fmt::Write;
-    let mut o = String::new();
-    let _ = writeln!(o, "Table I: execution times (s). Ours: release (from the gripper closed to the block free), the pivot from the start of closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline; paper: measured means.");
-    let _ = writeln!(
-        o,
-        "  {:<11} {:>8} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
-        "rotation", "release", "pivot", "action", "baseline", "paper p&p", "paper pivot"
-    );
-    for row in rows {
-        let c = &row.case;
-        match &row.plan {
-            Ok(p) => {
-                let _ = writeln!(
-                    o,
-                    "  {:<11} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N)",
-                    c.label,
-                    p.run.release_at,
-                    p.run.timeline.pivot_time(),
-                    p.run.timeline.total(),
-                    row.baseline.as_ref().map_or(f64::NAN, |b| b.total),
-                    c.paper_pick_place,
-                    c.paper_pivot,
-                    c.note,
-                    strategy_name(&p.grasp.strategy),
-                    if robust(p) {
-                        "lands on the goal"
-                    } else if usable(p) {
-                        "lands on the goal, FRAGILE"
-                    } else {
-                        "UNRELIABLE"
-                    },
-                    p.robust.success_fraction * 100.0,
-                    p.run.outcome.angle_margin.to_degrees(),
-                    p.dead_band().to_degrees(),
-                    p.options.action.grip_force
-                );
-            }
-            Err(e) => {
-                let _ = writeln!(
-                    o,
-                    "  {:<11} {:>8} {:>9} {:>9} {:>9} {:>12.2} {:>11.2}  {}: no plan ({e})",
-                    c.label, "-", "-", "-", "-", c.paper_pick_place, c.paper_pivot, c.note
-                );
-            }
-        }
-    }
-    o.push_str(crate::table::TABLE_NOTES);
-    o
-}
-
-/// The built-in blocks' pivot matrices as `pivot table --matrices` prints them: each direct
-/// plan's time to release (from the gripper closed), whole action and robust fraction, and the
-/// median time to release per block and over all.
-pub fn format_matrix_times(matrices: &[(String, Vec<crate::core::plan::MatrixEntry>)]) -> String {
-    use std::fmt::Write;
-    let median = |v: &mut Vec<Real>| {
-        v.sort_by(|a, b| a.total_cmp(b));
-        match v.len() {
-            0 => Real::NAN,
-            n if n % 2 == 1 => v[n / 2],
-            n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-        }
-    };
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "\nPivot matrices of the built-in blocks (direct plans): release (s, from the gripper closed), action (s), robust fraction"
-    );
-    let mut all = Vec::new();
-    for (name, entries) in matrices {
-        let mut times = Vec::new();
-        for e in entries {
-            match &e.plan {
-                Ok(p) => {
-                    times.push(p.run.release_at);
-                    let _ = writeln!(
-                        o,
-                        "  {name:<7} {:>2} -> {:<2} {:>6.2} {:>6.2}  {:>4.0}%{}",
-                        e.start,
-                        e.goal,
-                        p.run.release_at,
-                        p.run.timeline.total(),
-                        p.robust.success_fraction * 100.0,
-                        if robust(p) { "" } else { "  (not robust)" }
-                    );
-                }
-                Err(_) => {
-                    let _ = writeln!(
-                        o,
-                        "  {name:<7} {:>2} -> {:<2}      -      -  no direct plan",
-                        e.start, e.goal
-                    );
-                }
-            }
-        }
-        all.extend(times.iter().copied());
-        let _ = writeln!(
-            o,
-            "  {name}: median release {:.3} s over {} plans",
-            median(&mut times),
-            times.len()
-        );
-    }
-    let n = all.len();
-    let _ = writeln!(
-        o,
-        "  all blocks: median release {:.3} s over {n} plans",
-        median(&mut all)
-    );
     o
 }
 

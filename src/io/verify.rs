@@ -16,8 +16,8 @@ use crate::core::action::Perturbation;
 use crate::core::block::Block;
 use crate::core::ids::FacetId;
 use crate::core::plan::ErrorSample;
-use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError};
 use crate::core::replay::verify::{replay, HeldBlock, Replay, ReplaySettings};
+use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError};
 use crate::core::{Point3, Real, Vector3};
 
 /// One replayed sample beside its planar prediction.

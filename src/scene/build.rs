@@ -17,11 +17,11 @@ use super::description::{
 };
 use super::palette::{self, Srgba};
 use super::sphere::SphereContent;
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::grasp::Candidate;
 use crate::core::hardware::gripper::{Gripper, GripperShape};
 use crate::core::replay::playback::Playback;
-use crate::core::analysis::stable::Stability;
 use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// How block facets are coloured.

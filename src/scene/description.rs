@@ -175,8 +175,9 @@ impl Table {
                             if fade <= 0.0 {
                                 continue;
                             }
-                            let alpha =
-                                (colour.0[3] as Real * crate::core::numeric::math::smoothstep(fade)) as u8;
+                            let alpha = (colour.0[3] as Real
+                                * crate::core::numeric::math::smoothstep(fade))
+                                as u8;
                             out.push(Line {
                                 a,
                                 b,

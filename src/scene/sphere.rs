@@ -12,9 +12,9 @@ use super::build::facet_colour;
 use super::camera::Camera;
 use super::description::{Line, MeshGeometry, MeshInstance, MeshVertex, View};
 use super::palette::{self, Srgba};
-use crate::core::block::Block;
 use crate::core::analysis::sphere::angle_between;
 use crate::core::analysis::stable::Stability;
+use crate::core::block::Block;
 use crate::core::{Point3, Real, Vector3};
 
 /// Largest angle a drawn arc segment spans (rad): 3 degrees.

@@ -13,15 +13,15 @@ use nalgebra::{Unit, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::dynamics::touchdown::{self, Flight};
 use crate::core::dynamics::{DynamicsParams, EventKind, PlanarBody, Sample, Simulator, State, G};
 use crate::core::grasp::{GraspReport, Strategy};
 use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
 use crate::core::ids::FacetId;
 use crate::core::numeric::math::rotate2;
-use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
 use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError, P2};
 use crate::core::{Isometry3, Point3, Real, Vector3};
 

@@ -22,8 +22,8 @@
 //! This is the guess; the planner refines it on the full model (finite acceleration,
 //! nonlinear swing, Coulomb friction in the tips), see `plan::pivot`.
 
-use crate::core::dynamics::{DynamicsParams, PlanarBody, G};
 use super::Real;
+use crate::core::dynamics::{DynamicsParams, PlanarBody, G};
 
 /// A horizontal hand move that takes a swing out.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -27,9 +27,9 @@
 use serde::Serialize;
 
 use crate::core::analysis::barrier;
+use crate::core::analysis::sphere::{triangle_solid_angle, SphericalPolygon};
 use crate::core::block::{Block, Facet};
 use crate::core::ids::{FacetId, PoseIndex};
-use crate::core::analysis::sphere::{triangle_solid_angle, SphericalPolygon};
 use crate::core::{Isometry3, Point3, Real, Vector3};
 
 /// Default marginal-pose threshold: an escape barrier below 1% of the block size (bounding-box

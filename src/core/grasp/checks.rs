@@ -157,8 +157,10 @@ impl GraspPlanner<'_> {
         let c2 = (contacts[1].point - pg).dot(&fr.n);
         let limit = self.options.collision_clearance;
         // Gripper frame in object coordinates at the start: n, lateral s, approach a (world up).
-        let grip_rot =
-            crate::core::hardware::gripper::gripper_rotation(&fr.n, &(fr.rest.inverse() * Vector3::z()));
+        let grip_rot = crate::core::hardware::gripper::gripper_rotation(
+            &fr.n,
+            &(fr.rest.inverse() * Vector3::z()),
+        );
         // Its lateral and approach axes.
         let (s, a) = (grip_rot * Vector3::y(), grip_rot * Vector3::z());
         let shape = g.shape(c1, c2);

@@ -43,11 +43,11 @@ use parry3d_f64::query;
 use parry3d_f64::shape::Cuboid;
 use serde::Serialize;
 
+use crate::core::analysis::sphere::angle_between;
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
 use crate::core::ids::{FacetId, PoseIndex};
-use crate::core::analysis::sphere::angle_between;
-use crate::core::analysis::stable::Stability;
 use crate::core::{Point3, Real, Vector3};
 
 mod adjust;
@@ -525,8 +525,8 @@ pub fn pivot_matrix(
 #[cfg(test)]
 pub(super) mod fixture {
     use super::*;
-    use crate::core::block::BlockOptions;
     use crate::core::block::shapes::box_mesh;
+    use crate::core::block::BlockOptions;
 
     /// A box of the given size (m) with its poses and the default gripper.
     pub(in crate::core::grasp) struct BoxPivot {

@@ -9,12 +9,12 @@ use super::error::PlanError;
 use super::options::PlanOptions;
 use super::pivot_plan::{usable, PivotPlan};
 use super::planner::Planner;
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
 use crate::core::hooks::{Progress, Stage};
 use crate::core::ids::FacetId;
-use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
 use crate::core::Real;
 
 /// One entry of the plan matrix.
@@ -66,7 +66,6 @@ impl Planner<'_> {
         }
         Ok(entries)
     }
-
 }
 
 /// Plans every ordered pair of distinct stable poses that are not marginal (all of them with

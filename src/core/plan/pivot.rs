@@ -141,7 +141,12 @@ fn simulated_rotation(
         lo = lo.min(turned);
         hi = hi.max(turned);
     }
-    let planner = GraspPlanner::new(ctx.block, ctx.stability, ctx.gripper, ctx.options.grasp.clone());
+    let planner = GraspPlanner::new(
+        ctx.block,
+        ctx.stability,
+        ctx.gripper,
+        ctx.options.grasp.clone(),
+    );
     planner
         .rotation_over(setup.start, setup.goal, report, lo, hi)
         .unwrap_or_else(|| CheckResult {
@@ -215,4 +220,3 @@ fn choose_grasp(
         reasons: reasons.join("; "),
     })
 }
-

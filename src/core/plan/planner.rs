@@ -5,12 +5,12 @@
 
 use super::options::PlanOptions;
 use crate::core::action::{ActionContext, ActionOptions, PivotSetup};
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::dynamics::DynamicsParams;
 use crate::core::hardware::gripper::Gripper;
-use crate::core::hooks::Hooks;
 use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
+use crate::core::hooks::Hooks;
 
 /// A planner: the part, its poses, the hardware, the options and the hooks.
 #[derive(Debug, Clone, Copy)]

@@ -151,7 +151,13 @@ impl<'a> Problem<'a> {
     /// The nominal simulation of `path`.
     pub fn nominal(&self, path: &PathParams, stage: Stage) -> Result<ActionRun, SimFailure> {
         let o = self.options();
-        self.simulate(path, &Perturbation::default(), &o.dynamics, o.action.law, stage)
+        self.simulate(
+            path,
+            &Perturbation::default(),
+            &o.dynamics,
+            o.action.law,
+            stage,
+        )
     }
 
     /// What a run is charged for jamming, the fingers below their clearance and the tips

@@ -9,11 +9,11 @@ use super::matrix::plan_sequence;
 use super::options::{PlanOptions, RobustMode};
 use super::pivot_plan::{robust, usable, PivotPlan};
 use super::planner::Planner;
+use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
-use crate::core::ids::FacetId;
 use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
+use crate::core::ids::FacetId;
 use crate::core::Real;
 
 /// How to get from one pose to another: a direct pivot, or a sequence of hops.
@@ -119,4 +119,3 @@ pub fn plan_pivot(
 ) -> Result<PivotPlan, PlanError> {
     Planner::new(block, stability, gripper, robot, options).pivot(start, goal)
 }
-

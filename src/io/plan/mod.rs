@@ -9,16 +9,16 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::core::action::{ActionOptions, ActionRun, Outcome, PathParams, PivotSetup, Timeline};
+use crate::core::analysis::stable::Stability;
 use crate::core::block::{
     Block, BlockOptions, LengthUnit, MassSpec, Mesh, DEFAULT_FACET_TOLERANCE,
 };
 use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
 use crate::core::ids::FacetId;
 use crate::core::plan::{CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport};
 use crate::core::replay::playback::{HeldSample, Playback};
-use crate::core::hardware::robot::Robot;
-use crate::core::analysis::stable::Stability;
 use crate::core::trajectory::TimeLaw;
 
 mod validate;

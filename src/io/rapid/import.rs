@@ -7,8 +7,8 @@
 use super::read::{read_module, Line, ReadModule, ReadRoutine};
 use super::{ExportError, Step, Target};
 use crate::core::action::{ActionContext, GraspLine, PathParams, PivotSetup};
-use crate::core::block::Block;
 use crate::core::analysis::stable::Stability;
+use crate::core::block::Block;
 use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 use crate::io::approval;
 use crate::io::plan::{ImportRecord, PlanFile, Verdict};

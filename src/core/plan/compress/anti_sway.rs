@@ -160,7 +160,15 @@ impl Compressor<'_, '_> {
             evaluations: 0,
             stop: StopReason::Polished,
         };
-        let m = compass(&mut judge, start, &lo, &hi, 1.0, 0.05, ANTI_SWAY_EVALUATIONS);
+        let m = compass(
+            &mut judge,
+            start,
+            &lo,
+            &hi,
+            1.0,
+            0.05,
+            ANTI_SWAY_EVALUATIONS,
+        );
         let p = candidate(&m.x);
         self.record.simulations += 1;
         let left = problem

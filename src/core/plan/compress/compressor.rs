@@ -142,8 +142,7 @@ impl<'p, 'a> Compressor<'p, 'a> {
             return Err(Refusal::NoSooner);
         }
         p.set_down = Some(r.set_down_height);
-        let (passes, simulated) =
-            passes_over(problem, &p, self.own.clone(), self.fraction_floor);
+        let (passes, simulated) = passes_over(problem, &p, self.own.clone(), self.fraction_floor);
         self.record.simulations += simulated;
         if !passes {
             return Err(Refusal::Draws {

@@ -59,7 +59,14 @@ pub(in crate::core::plan) fn compress(
         best = z.speed_up(best, false, &mut why);
     }
     let set_down_speed = problem.options().action.set_down_speed;
-    z.record.bounds = speed_bounds(&best.path, set_down_speed, z.vmax, &z.record, &why, sway_why);
+    z.record.bounds = speed_bounds(
+        &best.path,
+        set_down_speed,
+        z.vmax,
+        &z.record,
+        &why,
+        sway_why,
+    );
     z.record.release_after = best.run.release_at;
     let Kept { path, run, robust } = best;
     (path, run, robust, z.record)

@@ -7,12 +7,23 @@
 //! face to the adjacent end face; Squ 180 = long face to the opposite long face; Rect 90 =
 //! largest face to the adjacent smaller side; the two Rect 180 rows = opposite largest faces
 //! about the long axis and about the short axis.
+//!
+//! A report over the core, beside `io` (which never imports it): `format` prints it, `matrices`
+//! plans the built-in blocks' whole matrices, `replays` checks rows and matrix plans in 3D.
 
-use crate::core::plan::baseline::{pick_and_place, BaselineOptions, BaselineTime};
-use crate::core::hardware::gripper::Gripper;
-use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
-use crate::core::hardware::robot::Robot;
+mod format;
+mod matrices;
+mod replays;
+
+pub use format::{format_matrix_times, format_table};
+pub use matrices::{builtin_matrices, Matrices};
+pub use replays::{replay_matrices, replay_rows, Replays};
+
 use crate::core::analysis::stable::{PoseSpec, Stability};
+use crate::core::hardware::gripper::Gripper;
+use crate::core::hardware::robot::Robot;
+use crate::core::plan::baseline::{pick_and_place, BaselineOptions, BaselineTime};
+use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
 use crate::core::{Real, Vector3};
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
 

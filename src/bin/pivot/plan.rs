@@ -1,0 +1,151 @@
+//! `pivot plan`: one pivot (or a route of hops) planned, printed and written, or the whole
+//! plan matrix.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use pivot::core::block::Block;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::ids::FacetId;
+use pivot::core::plan::{hop_file_name, PlanOptions, Planner, RobustMode};
+use pivot::io::plan::PlanFile;
+use pivot::io::text;
+
+use crate::args::{load_block, load_gripper, load_stability, BlockArgs};
+use crate::emit;
+
+#[derive(Args, Debug)]
+pub(crate) struct PlanArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// Start pose: a facet id, or an object-frame direction (-z, +x, 0.57,0.82,0) meaning the
+    /// stable facet whose outward normal is nearest.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "all")]
+    from: Option<String>,
+    /// Goal pose, as --from.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "all")]
+    to: Option<String>,
+    /// Plan every ordered pair of stable poses (the plan matrix) and print a summary.
+    #[arg(long, conflicts_with_all = ["from", "to", "out"])]
+    all: bool,
+    /// Always optimise the robust objective (by default it runs when it fits the simulation
+    /// budget).
+    #[arg(long, conflicts_with = "nominal")]
+    robust: bool,
+    /// Optimise the nominal objective only.
+    #[arg(long)]
+    nominal: bool,
+    /// Waypoints of the pivot path, the start included.
+    #[arg(long, default_value_t = 5)]
+    waypoints: usize,
+    /// Fly-by zone radius in mm at the pivot path's interior waypoints (0 = fine stops).
+    #[arg(long, default_value_t = 0.0)]
+    zone: f64,
+    /// Write the plan (pivot-plan/1 JSON) here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also replay each plan in 3D physics (as `pivot verify`), print the result and record it
+    /// in the written file.
+    #[arg(long, conflicts_with = "all")]
+    verify: bool,
+}
+
+/// Verifies a plan file in 3D, appends the report to `out` and records it in the file.
+fn verify_into(file: &mut PlanFile, block: &Block, out: &mut String) -> Result<()> {
+    let settings = pivot::core::replay::verify::ReplaySettings::default();
+    let v = pivot::io::verify::verify_file(file, block, &settings, 0)?;
+    for line in text::format_verification(file, &v).lines() {
+        out.push_str("  ");
+        out.push_str(line);
+        out.push('\n');
+    }
+    file.record_verification(&v);
+    Ok(())
+}
+
+pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
+    let block = load_block(&args.block)?;
+    let gripper = load_gripper(&args.block.gripper)?;
+    let robot = Robot::default();
+    let stability = load_stability(&block, &args.block)?;
+    let mut options = PlanOptions {
+        waypoints: args.waypoints,
+        ..PlanOptions::default()
+    };
+    options.action.zone = args.zone * 1e-3;
+    if args.robust {
+        options.robust = RobustMode::Always;
+    } else if args.nominal {
+        options.robust = RobustMode::Never;
+    }
+    options.validate()?;
+    if args.all {
+        let matrix = Planner::new(&block, &stability, &gripper, &robot, &options).matrix()?;
+        let mut text = text::format_matrix(&block, &matrix);
+        let left_out = stability.poses.len() - stability.matrix_facets().len();
+        if left_out > 0 {
+            text.push_str(&format!(
+                "  ({left_out} marginal poses left out; --include-marginal keeps them)\n"
+            ));
+        }
+        return emit(&text);
+    }
+    let pose = |text: &str, what: &str| -> Result<FacetId> {
+        stability
+            .resolve_name(&block, text)
+            .with_context(|| format!("--{what} {text}"))
+    };
+    let (from, to) = (
+        pose(args.from.as_deref().unwrap_or_default(), "from")?,
+        pose(args.to.as_deref().unwrap_or_default(), "to")?,
+    );
+    if let Some(p) = stability.pose_by_facet(to).filter(|p| p.marginal) {
+        eprintln!(
+            "warning: facet {to} is a marginal pose: its escape barrier is {:.2} mm ({:.2}% of the block size, below --min-barrier {}%), so a touch may tip the block off it{}",
+            p.barrier * 1e3,
+            p.barrier_fraction * 100.0,
+            stability.options.min_barrier * 100.0,
+            p.tips_into.map_or(String::new(), |f| format!(" onto facet {f}"))
+        );
+    }
+    let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+    let route = planner.route(from, to)?;
+    let mut out = String::new();
+    if let Some(why) = &route.why_not_direct {
+        out.push_str(&format!(
+            "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
+            route
+                .facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(" -> "),
+            route.plans.len(),
+            route.total_time()
+        ));
+    }
+    let sequence = route.plans.len() > 1;
+    for (i, p) in route.plans.iter().enumerate() {
+        out.push_str(&text::describe_plan(&block, &gripper, &robot, p));
+        if let Some(base) = &args.out {
+            // A sequence writes one file per hop: plan.1.json, plan.2.json, ...
+            let path = if sequence {
+                hop_file_name(base, i + 1)
+            } else {
+                base.clone()
+            };
+            let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            if args.verify {
+                verify_into(&mut file, &block, &mut out)?;
+            }
+            file.save(&path)?;
+            out.push_str(&format!("  wrote {}\n", path.display()));
+        } else if args.verify {
+            let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            verify_into(&mut file, &block, &mut out)?;
+        }
+    }
+    emit(&out)
+}

@@ -1,0 +1,142 @@
+//! `pivot render`: the scene and/or the capture-region sphere to a PNG, without a window.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+
+use crate::args::{parse_size, BlockArgs};
+use crate::view::load_view;
+
+#[derive(Args, Debug)]
+pub(crate) struct RenderArgs {
+    #[command(flatten)]
+    block: BlockArgs,
+    /// A plan file (pivot-plan/1): draws its part at --t with the gripper, the grasp path and a
+    /// ghost of the predicted final pose.
+    #[arg(long, conflicts_with_all = ["from", "to", "block", "mesh"])]
+    plan: Option<PathBuf>,
+    /// Time on the action clock (s; 0 = gripper closed, negative = approach).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true,
+        requires = "plan"
+    )]
+    t: f64,
+    /// Start pose the block rests in (facet id or direction, as for `pivot plan`).
+    #[arg(long, allow_hyphen_values = true)]
+    from: Option<String>,
+    /// Goal pose: highlighted, with its grasp's gripper when one is feasible.
+    #[arg(long, allow_hyphen_values = true)]
+    to: Option<String>,
+    /// Also mark the candidate grasps for --from/--to, coloured by why they fail.
+    #[arg(long, requires = "to")]
+    candidates: bool,
+    /// Which views.
+    #[arg(long, value_enum, default_value = "both")]
+    view: ViewArg,
+    /// Named camera of the scene view.
+    #[arg(long, value_enum, default_value = "iso")]
+    camera: CameraArg,
+    /// Image size WIDTHxHEIGHT in pixels.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// MSAA samples (1 or 4).
+    #[arg(long, default_value_t = 4)]
+    samples: u32,
+    /// Output PNG.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub(crate) enum ViewArg {
+    Scene,
+    Sphere,
+    Both,
+}
+
+impl From<ViewArg> for pivot::scene::ViewMode {
+    fn from(v: ViewArg) -> Self {
+        match v {
+            ViewArg::Scene => pivot::scene::ViewMode::Scene,
+            ViewArg::Sphere => pivot::scene::ViewMode::Sphere,
+            ViewArg::Both => pivot::scene::ViewMode::Both,
+        }
+    }
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub(crate) enum CameraArg {
+    Iso,
+    Front,
+    Side,
+    Top,
+}
+
+pub(crate) fn render(args: &RenderArgs) -> Result<()> {
+    use pivot::render::{
+        target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
+    };
+    use pivot::scene::build::grasp_overlay;
+    use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState};
+
+    let size = parse_size(&args.size)?;
+    if args.samples != 1 && args.samples != 4 {
+        bail!("--samples {} must be 1 or 4", args.samples);
+    }
+    let loaded = load_view(&args.block, &args.plan, &args.from, &args.to)?;
+    let (block, stability, gripper) = (&loaded.block, &loaded.stability, &loaded.gripper);
+    let (start_facet, goal, pose) = (loaded.start, loaded.goal, loaded.pose);
+    let playback = loaded.playback.as_ref();
+    // The grasp for --from/--to, and its candidates.
+    let (candidates, grasp_contacts) = match (playback, goal) {
+        (None, Some(goal)) => {
+            let (c, g) = grasp_overlay(block, stability, gripper, start_facet, goal);
+            (if args.candidates { c } else { Vec::new() }, g)
+        }
+        _ => (Vec::new(), None),
+    };
+    let builder = SceneBuilder::new(block, stability, gripper);
+    let named = match args.camera {
+        CameraArg::Iso => NamedView::Iso,
+        CameraArg::Front => NamedView::Front,
+        CameraArg::Side => NamedView::Side,
+        CameraArg::Top => NamedView::Top,
+    };
+    let state = SceneState {
+        pose,
+        hover: None,
+        goal,
+        candidates: &candidates,
+        grasp: grasp_contacts,
+        playback: playback.map(|p| (p, args.t)),
+        camera: match playback {
+            Some(pb) => builder.playback_camera(named, pb),
+            None => builder.camera(named, pose),
+        },
+        sphere_camera: None,
+        mode: args.view.into(),
+        colouring: FacetColouring::ByPose,
+        gripper: Default::default(),
+    };
+    let scene = builder.scene(&state);
+    let ctx = GpuContext::headless()?;
+    log::info!("rendering on {}", ctx.describe());
+    let target = OffscreenTarget::new(&ctx, size)?;
+    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, args.samples);
+    renderer.render(&ctx, &scene, &target.view, size)?;
+    let img = target.read(&ctx)?;
+    save_png(&img, &args.out)?;
+    let block = &loaded.block;
+    eprintln!(
+        "wrote {} ({}x{}, {} on {})",
+        args.out.display(),
+        size[0],
+        size[1],
+        block.name,
+        ctx.describe()
+    );
+    Ok(())
+}

@@ -1,0 +1,51 @@
+//! `pivot table`: the paper's Table I with our plans, optionally the built-in blocks' matrices
+//! and 3D replays of both.
+
+use anyhow::Result;
+use clap::Args;
+
+use pivot::core::hardware::gripper::Gripper;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::plan::PlanOptions;
+use pivot::io::text::format_verification_report;
+use pivot::table::{
+    builtin_matrices, format_matrix_times, format_table, replay_matrices, replay_rows, table_one,
+};
+
+use crate::emit;
+
+#[derive(Args, Debug)]
+pub(crate) struct TableArgs {
+    /// Also replay every row's plan in 3D physics: its recorded draws and this many fresh ones
+    /// (with --matrices, every matrix plan that lands too).
+    #[arg(long)]
+    pub(crate) verify: Option<usize>,
+    /// Also plan the built-in blocks' whole pivot matrices and list each direct plan's time to
+    /// release, action time and robust fraction, with the medians.
+    #[arg(long)]
+    pub(crate) matrices: bool,
+}
+
+/// Prints Table I, then what the flags ask for.
+pub(crate) fn table(args: &TableArgs) -> Result<()> {
+    let (gripper, robot) = (Gripper::default(), Robot::default());
+    let rows = table_one(&gripper, &robot)?;
+    let mut out = format_table(&rows);
+    if let Some(extra) = args.verify {
+        out.push_str("\n3D replay of every row (pivot verify):\n");
+        out.push_str(&format_verification_report(&replay_rows(
+            &rows, &gripper, &robot, extra,
+        )?));
+    }
+    if args.matrices {
+        let matrices = builtin_matrices(&gripper, &robot, &PlanOptions::default())?;
+        out.push_str(&format_matrix_times(&matrices));
+        if let Some(extra) = args.verify {
+            out.push_str("\n3D replay of every matrix plan that lands (pivot verify):\n");
+            out.push_str(&format_verification_report(&replay_matrices(
+                &matrices, &gripper, &robot, extra,
+            )?));
+        }
+    }
+    emit(&out)
+}
