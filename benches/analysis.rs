@@ -40,8 +40,8 @@ fn builtins(c: &mut Criterion) {
 }
 
 fn parts(c: &mut Criterion) {
-    let dir = std::env::temp_dir().join(format!("pivot-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    let dir = scratch.path().to_path_buf();
     let cases: [(&str, Mesh); 2] = [
         ("icosphere_20480", icosphere_mesh(5, [0.5, 0.4, 0.3])),
         ("torus_65536", torus_mesh(0.03, 0.01, 256, 128)),

@@ -337,7 +337,7 @@ fn click_button(h: &mut Harness<'_, App>, label: &str) {
 /// confirmation.
 #[test]
 fn approve_verify_and_export_from_the_plan_panel() {
-    let dir = std::env::temp_dir().join(format!("pivot-app-export-{}", std::process::id()));
+    let dir = common::scratch_dir("app-export");
     let _ = std::fs::remove_dir_all(&dir);
     let mut s = state("rect");
     s.folder = dir.display().to_string();
@@ -400,7 +400,7 @@ fn approve_verify_and_export_from_the_plan_panel() {
 /// error naming the file and keeps the previous part; a plan file opens with its part and plays.
 #[test]
 fn loading_parts_and_plan_files() {
-    let dir = std::env::temp_dir().join(format!("pivot-app-open-{}", std::process::id()));
+    let dir = common::scratch_dir("app-open");
     std::fs::create_dir_all(&dir).unwrap();
     let Some(mut h) = harness(state("rect")) else {
         return;
@@ -623,7 +623,7 @@ impl egui::DroppedFile for Dropped {
 /// mass (or density) chosen beside it; a corrupt drop shows its error and keeps the part.
 #[test]
 fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
-    let dir = std::env::temp_dir().join(format!("pivot-app-drop-{}", std::process::id()));
+    let dir = common::scratch_dir("app-drop");
     std::fs::create_dir_all(&dir).unwrap();
     let Some(mut h) = harness(state("rect")) else {
         return;

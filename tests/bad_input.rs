@@ -1,6 +1,8 @@
 //! Bad input gets a clear error naming the problem and the input: from the library as a typed
 //! error, from the CLI as a message on stderr and exit code 2, never a panic.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -8,7 +10,7 @@ use pivot::core::block::{Block, BlockError, BlockOptions, MassSpec, Mesh};
 use pivot::core::Point3;
 
 fn tmp(name: &str, contents: &[u8]) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("pivot-bad-input-{}", std::process::id()));
+    let dir = common::scratch_dir("bad-input");
     std::fs::create_dir_all(&dir).unwrap();
     let p = dir.join(name);
     std::fs::write(&p, contents).unwrap();

@@ -1,5 +1,7 @@
 //! The `pivot analyze` command as a user runs it: text output, JSON, units, meshes.
 
+mod common;
+
 use std::process::Command;
 
 fn run(args: &[&str]) -> (i32, String, String) {
@@ -55,7 +57,7 @@ fn analyze_json_is_versioned_and_complete() {
 #[test]
 fn millimetre_stl_with_unit_option_matches_metres() {
     // An ASCII STL of a 40 mm cube in millimetres, and a binary STL of the same cube in metres.
-    let dir = std::env::temp_dir().join(format!("pivot-cli-{}", std::process::id()));
+    let dir = common::scratch_dir("cli");
     std::fs::create_dir_all(&dir).unwrap();
     let m = pivot::io::blocks::box_mesh(40.0, 40.0, 40.0);
     let mut ascii = String::from("solid cube\n");
@@ -127,7 +129,7 @@ impl Drop for EllipsoidStl {
 }
 
 fn ellipsoid_stl(name: &str) -> EllipsoidStl {
-    let dir = std::env::temp_dir().join(format!("pivot-cli-{name}-{}", std::process::id()));
+    let dir = common::scratch_dir(&format!("cli-{name}"));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("ellipsoid.stl");
     let mesh = pivot::io::blocks::icosphere_mesh(3, [0.05, 0.04, 0.03]);
@@ -240,7 +242,7 @@ fn planning_to_a_marginal_pose_warns() {
 /// `--report` tabulates; a corrupt plan file is refused with exit code 2 and the reason.
 #[test]
 fn plans_are_verified_in_3d_from_the_cli() {
-    let dir = std::env::temp_dir().join(format!("pivot-verify-{}", std::process::id()));
+    let dir = common::scratch_dir("verify");
     std::fs::create_dir_all(&dir).unwrap();
     let plan = dir.join("r.json");
     let p = plan.to_str().unwrap();

@@ -1,6 +1,8 @@
 //! `pivot approve`, `pivot export` and `pivot import-rapid` as a user runs them, on a copy of
 //! a committed plan fixture.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -22,7 +24,7 @@ fn run(args: &[&str], env: &[(&str, &str)]) -> (i32, String, String) {
 }
 
 fn workdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pivot-cli-export-{tag}-{}", std::process::id()));
+    let d = common::scratch_dir(&format!("cli-export-{tag}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.2.json");

@@ -20,7 +20,7 @@ fn run_env(args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
 }
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("pivot-cli-render-{}", std::process::id()));
+    let dir = common::scratch_dir("cli-render");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

@@ -1,5 +1,7 @@
 //! Planning pivots end to end, and plan files: what they hold, and that bad ones are refused.
 
+mod common;
+
 use pivot::core::ids::FacetId;
 use std::process::Command;
 
@@ -143,7 +145,7 @@ fn plan_file_holds_the_interface_fields_and_round_trips() {
     let q = file.start_pose.quaternion;
     assert!((q.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-12);
     // Round trip through disk.
-    let dir = std::env::temp_dir().join(format!("pivot-plan-{}", std::process::id()));
+    let dir = common::scratch_dir("plan");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("plan.json");
     file.save(&path).unwrap();
@@ -257,7 +259,7 @@ fn pose_names_resolve_or_fail_clearly() {
 
 #[test]
 fn plan_command_writes_a_plan_and_reports_bad_poses() {
-    let dir = std::env::temp_dir().join(format!("pivot-plan-cli-{}", std::process::id()));
+    let dir = common::scratch_dir("plan-cli");
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("p.json");
     let run = |args: &[&str]| {
@@ -1086,7 +1088,7 @@ fn the_time_compression_releases_sooner_and_keeps_robustness() {
     // It exports: the plan file carries the set-down speed the run used.
     let g = Gripper::default();
     let r = Robot::default();
-    let mut file = pivot::io::plan::PlanFile::from_plan(&fast, &b, &g, &r);
+    let mut file = PlanFile::from_plan(&fast, &b, &g, &r);
     assert_eq!(*file.segment_speeds.last().unwrap(), sd);
     pivot::io::approval::approve(&mut file, "Test".into(), "now".into(), None, true).unwrap();
     let options = pivot::io::rapid::ExportOptions::new(pivot::io::rapid::Stamp {
@@ -1105,7 +1107,7 @@ fn the_time_compression_releases_sooner_and_keeps_robustness() {
 }
 
 /// The end state of a run's pivot path: the swing's amplitude there (rad).
-fn end_amplitude(p: &pivot::core::plan::PivotPlan) -> f64 {
+fn end_amplitude(p: &PivotPlan) -> f64 {
     let end = p.run.pivot.end_time();
     let last = p.run.samples.iter().rfind(|s| s.t <= end + 1e-9).unwrap();
     pivot::core::action::swing_amplitude(&p.setup.body, last.phi, last.omega)

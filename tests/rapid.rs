@@ -5,6 +5,8 @@
 //! trip export -> import under our time-law model. Record the goldens again with
 //! `UPDATE_GOLDEN=1 cargo test --test rapid` after a deliberate change, and read the diff.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use pivot::core::analysis::stable::Stability;
@@ -61,7 +63,7 @@ fn golden(name: &str, text: &str) {
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pivot-rapid-{tag}-{}", std::process::id()));
+    let d = common::scratch_dir(&format!("rapid-{tag}"));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
     d

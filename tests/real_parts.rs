@@ -360,7 +360,7 @@ fn convex_fast_path_matches_the_hull_path() {
 /// An STL file round trip (float32 coordinates) of the ellipsoid keeps its two real poses.
 #[test]
 fn ellipsoid_from_a_float32_stl() {
-    let dir = std::env::temp_dir().join(format!("pivot-real-parts-{}", std::process::id()));
+    let dir = scratch_dir("real-parts");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("ellipsoid.stl");
     pivot::io::mesh::save_stl(

@@ -535,7 +535,7 @@ fn check_snapshot(name: &str, img: &image::RgbaImage) {
         .count();
     let fraction = differ as f64 / (img.width() * img.height()) as f64;
     if fraction > FRACTION_TOL {
-        let out = std::env::temp_dir().join(format!("{name}.actual.png"));
+        let out = common::scratch_dir("render").join(format!("{name}.actual.png"));
         let _ = img.save(&out);
         panic!(
             "{name}: {:.3}% of pixels differ (limit {:.3}%); actual image at {}",
@@ -608,7 +608,7 @@ fn a_facet_spanning_a_concavity_is_drawn_translucent_and_picked() {
     let Some(ctx) = gpu() else { return };
     // The L profile extruded 40 mm.
     let mesh = prism_mesh(&common::L_PROFILE, 0.04);
-    let block = pivot::core::block::Block::from_mesh("L", &mesh, &Default::default()).unwrap();
+    let block = Block::from_mesh("L", &mesh, &Default::default()).unwrap();
     let stability = Stability::new(&block);
     let on_mesh: Vec<FacetId> = block.mesh_triangle_facets().into_iter().flatten().collect();
     let virtual_facet = block

@@ -61,13 +61,21 @@ impl eframe::App for EframeApp {
     }
 }
 
+/// The settings file of a run that remembers nothing: eframe's storage for this process only,
+/// removed when the window closes.
+#[expect(
+    clippy::disallowed_methods,
+    reason = "a scratch file removed when the app closes, never a user's file"
+)]
+fn scratch_settings() -> PathBuf {
+    std::env::temp_dir().join(format!("pivot-planner-defaults-{}.ron", std::process::id()))
+}
+
 /// Opens the app window and runs until it closes.
 pub fn run(options: AppOptions) -> Result<(), String> {
     // eframe loads egui's memory (panel sizes) from its storage whenever there is one: without
     // persistence it gets a file of its own that starts empty and is removed afterwards.
-    let scratch = (!options.persist).then(|| {
-        std::env::temp_dir().join(format!("pivot-planner-defaults-{}.ron", std::process::id()))
-    });
+    let scratch = (!options.persist).then(scratch_settings);
     let persistence_path = scratch.clone().or_else(|| options.settings.clone());
     let native = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()

@@ -370,8 +370,7 @@ impl Default for Settings {
         Settings {
             part: None,
             part_is_mesh: false,
-            folder: std::env::temp_dir()
-                .join("pivot-planner")
+            folder: crate::io::folders::default_save_folder()
                 .display()
                 .to_string(),
             approver: String::new(),
@@ -519,8 +518,7 @@ impl AppState {
             session: Vec::new(),
             selected: None,
             confirm_approve: None,
-            folder: std::env::temp_dir()
-                .join("pivot-planner")
+            folder: crate::io::folders::default_save_folder()
                 .display()
                 .to_string(),
             approver: crate::io::approval::approver(None).unwrap_or_default(),

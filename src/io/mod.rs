@@ -5,6 +5,7 @@
 pub mod approval;
 pub mod blocks;
 pub mod document;
+pub mod folders;
 pub mod mesh;
 pub mod plan;
 pub mod rapid;

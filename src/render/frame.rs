@@ -174,8 +174,7 @@ impl FrameData {
             let rect = view.viewport.pixels(size);
             let u = uniform_of(view, [rect[2], rect[3]]);
             let at = i * VIEW_UNIFORM_STRIDE as usize;
-            uniforms[at..at + std::mem::size_of::<ViewUniform>()]
-                .copy_from_slice(bytemuck::bytes_of(&u));
+            uniforms[at..at + size_of::<ViewUniform>()].copy_from_slice(bytemuck::bytes_of(&u));
             let mut draw = ViewDraw {
                 rect,
                 ..Default::default()
@@ -237,7 +236,7 @@ impl FrameData {
                         resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                             buffer: b,
                             offset: 0,
-                            size: wgpu::BufferSize::new(std::mem::size_of::<ViewUniform>() as u64),
+                            size: wgpu::BufferSize::new(size_of::<ViewUniform>() as u64),
                         }),
                     }],
                 })

@@ -43,7 +43,7 @@ pub struct LinePipeline {
 impl LinePipeline {
     /// Builds it.
     pub fn new(s: &PipelineSetup) -> LinePipeline {
-        let pipeline = s.overlay("lines.wgsl", std::mem::size_of::<GpuLine>(), &ATTRS);
+        let pipeline = s.overlay("lines.wgsl", size_of::<GpuLine>(), &ATTRS);
         LinePipeline { pipeline }
     }
 }

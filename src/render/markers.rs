@@ -56,7 +56,7 @@ pub struct MarkerPipeline {
 impl MarkerPipeline {
     /// Builds it.
     pub fn new(s: &PipelineSetup) -> MarkerPipeline {
-        let pipeline = s.overlay("markers.wgsl", std::mem::size_of::<GpuMarker>(), &ATTRS);
+        let pipeline = s.overlay("markers.wgsl", size_of::<GpuMarker>(), &ATTRS);
         MarkerPipeline { pipeline }
     }
 }

@@ -138,9 +138,7 @@ impl Pipelines {
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<ViewUniform>() as u64
-                    ),
+                    min_binding_size: wgpu::BufferSize::new(size_of::<ViewUniform>() as u64),
                 },
                 count: None,
             }],

@@ -90,3 +90,15 @@ pub fn adapter_available() -> bool {
         }
     }
 }
+
+/// A scratch folder for one test's files, `pivot-{tag}-{pid}` in the system's temporary folder
+/// (created if missing). Tests' files are the one thing that belongs there.
+#[expect(
+    clippy::disallowed_methods,
+    reason = "tests' scratch files belong in the temporary folder"
+)]
+pub fn scratch_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("pivot-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
