@@ -8,10 +8,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 
 use pivot::core::analysis::stable::Stability;
+use pivot::core::grasp::{GraspOptions, GraspPlanner};
 use pivot::core::hardware::gripper::Gripper;
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
-use pivot::scene::build::grasp_overlay;
 use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
 
 const SIZE: [u32; 2] = [1280, 720];
@@ -38,7 +38,9 @@ fn bench(c: &mut Criterion) {
     let builder = SceneBuilder::new(&block, &stability, &gripper);
     let start = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
     let goal = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
-    let (candidates, grasp) = grasp_overlay(&block, &stability, &gripper, start, goal);
+    let overlay = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default())
+        .overlay(start, goal);
+    let (candidates, grasp) = (overlay.candidates, overlay.contacts);
     let pose = stability.pose_of_facet(start);
     let plain = SceneState {
         pose: pivot::core::ids::PoseIndex(0),

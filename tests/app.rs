@@ -184,14 +184,13 @@ fn dragging_the_scrub_slider_moves_the_block() {
 fn hovering_a_candidate_shows_its_failure() {
     let mut s = state("rect");
     // The goal chosen, the candidates shown, no plan (as before the planner answers).
-    let (start, goal) = (s.start(), FacetId(3));
+    let goal = FacetId(3);
     s.goal = Some(goal);
     s.goal_chosen = true;
-    let (b, st, g) = (&s.doc.block, &s.doc.stability, &s.doc.gripper);
-    let (candidates, grasp) = pivot::scene::build::grasp_overlay(b, st, g, start, goal);
-    s.candidate_option = pivot::scene::build::grasp_option(b, st, g, start, goal);
-    s.candidates = candidates;
-    s.grasp = grasp;
+    let overlay = s.grasp_overlay(goal);
+    s.candidate_option = overlay.option;
+    s.candidates = overlay.candidates;
+    s.grasp = overlay.contacts;
     s.gripper_style = pivot::scene::GripperStyle::Hidden;
     let Some(mut h) = harness(s) else {
         return;

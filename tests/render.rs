@@ -16,7 +16,7 @@ use pivot::core::hardware::gripper::Gripper;
 use pivot::core::{Point3, Real, Vector3};
 use pivot::io::blocks::BlockFile;
 use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
-use pivot::scene::build::{facet_colour, grasp_overlay, gripper_frame, id_colour};
+use pivot::scene::build::{facet_colour, gripper_frame, id_colour};
 use pivot::scene::palette::{self, Srgba};
 use pivot::scene::pick::{pick_facet, pick_sphere};
 use pivot::scene::{Camera, FacetColouring, NamedView, Scene, SceneBuilder, SceneState, ViewMode};
@@ -185,7 +185,9 @@ fn hover_lightens_one_facet_and_the_gripper_keeps_its_colour() {
     // The gripper closed on the -z to +x grasp: a palm face shows the gripper colour, lit.
     let start = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
     let goal = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
-    let (_, grasp) = grasp_overlay(&block, &stability, &gripper, start, goal);
+    let grasp = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default())
+        .overlay(start, goal)
+        .contacts;
     let [p1, p2] = grasp.expect("a feasible grasp");
     let pose = stability.pose_of_facet(start);
     let rest = stability.poses[pose].rest;

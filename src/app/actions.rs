@@ -6,7 +6,6 @@ use super::state::{AppState, Hovered, Planning, ShownPlan};
 use crate::core::ids::FacetId;
 use crate::core::Real;
 use crate::io::plan::PlanFile;
-use crate::scene::build::{grasp_option, grasp_overlay};
 use crate::scene::{GripperStyle, NamedView, ViewMode};
 
 /// One user action.
@@ -373,12 +372,11 @@ fn load_part(
 /// re-plan after the pause (or the Plan button).
 fn model_changed(state: &mut AppState) {
     if let Some(goal) = state.goal {
-        let (start, d) = (state.start(), &state.doc);
-        let (candidates, grasp) = grasp_overlay(&d.block, &d.stability, &d.gripper, start, goal);
-        state.candidates = candidates;
-        state.candidate_option = grasp_option(&d.block, &d.stability, &d.gripper, start, goal);
+        let overlay = state.grasp_overlay(goal);
+        state.candidates = overlay.candidates;
+        state.candidate_option = overlay.option;
         if state.plan.is_none() {
-            state.grasp = grasp;
+            state.grasp = overlay.contacts;
         }
     }
     state.params_changed = Some(std::time::Instant::now());
@@ -614,22 +612,10 @@ fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
     });
     state.goal = Some(f);
     state.goal_chosen = true;
-    let (candidates, grasp) = grasp_overlay(
-        &state.doc.block,
-        &state.doc.stability,
-        &state.doc.gripper,
-        start,
-        f,
-    );
-    state.candidates = candidates;
-    state.grasp = grasp;
-    state.candidate_option = grasp_option(
-        &state.doc.block,
-        &state.doc.stability,
-        &state.doc.gripper,
-        start,
-        f,
-    );
+    let overlay = state.grasp_overlay(f);
+    state.candidates = overlay.candidates;
+    state.grasp = overlay.contacts;
+    state.candidate_option = overlay.option;
     start_plan(state, jobs, f, None);
 }
 

@@ -713,17 +713,28 @@ impl AppState {
             }
     }
 
+    /// The grasp planner of the open part with the user's grasp options.
+    fn grasp_planner(&self) -> crate::core::grasp::GraspPlanner<'_> {
+        crate::core::grasp::GraspPlanner::new(
+            &self.doc.block,
+            &self.doc.stability,
+            &self.doc.gripper,
+            self.options.grasp.clone(),
+        )
+    }
+
+    /// The grasp overlay (shown option, candidates, contacts) of the pivot from the start to
+    /// `goal`, with the user's grasp options: one analysis.
+    pub fn grasp_overlay(&self, goal: FacetId) -> crate::core::grasp::GraspOverlay {
+        self.grasp_planner().overlay(self.start(), goal)
+    }
+
     /// Why a candidate fails, with the checks' figures (the checks run on its line as it is).
     pub fn candidate_detail(&self, i: usize) -> Option<String> {
         let c = self.candidates.get(i)?;
         let option = self.candidate_option.as_ref()?;
         let goal = self.goal?;
-        let planner = crate::core::grasp::GraspPlanner::new(
-            &self.doc.block,
-            &self.doc.stability,
-            &self.doc.gripper,
-            self.options.grasp.clone(),
-        );
+        let planner = self.grasp_planner();
         let r = planner.evaluate_line(self.start(), goal, option, &c.line_point);
         let failed: Vec<String> = r
             .checks

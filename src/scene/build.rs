@@ -488,6 +488,40 @@ impl SceneBuilder {
         }
     }
 
+    /// The facets' outlines: every edge once in the outline colour, except that the hovered
+    /// facet's edges are drawn white and the goal's in the goal colour.
+    fn outline_lines(&self, state: &SceneState, pose: &Isometry3, lines: &mut Vec<Line>) {
+        let highlighted = |f: FacetId| Some(f) == state.goal || Some(f) == state.hover;
+        // A curved part has hundreds of small facets: lighter, thinner outlines keep its
+        // colours readable.
+        let (plain, plain_width) = if self.block.facets.len() > MANY_FACETS {
+            (palette::OUTLINE.mix(palette::WHITE, 0.55), 1.0)
+        } else {
+            (palette::OUTLINE, 1.5)
+        };
+        for (f, segs) in self.outlines.iter().enumerate() {
+            let f = FacetId(f);
+            let (colour, width) = if Some(f) == state.goal {
+                (palette::GOAL, 3.5)
+            } else if Some(f) == state.hover {
+                (palette::WHITE, 2.5)
+            } else {
+                (plain, plain_width)
+            };
+            for &(a, b, nb) in segs {
+                if !highlighted(f) && (highlighted(nb) || nb < f) {
+                    continue;
+                }
+                lines.push(Line {
+                    a: *pose * a,
+                    b: *pose * b,
+                    colour,
+                    width,
+                });
+            }
+        }
+    }
+
     fn scene_view(&self, state: &SceneState, viewport: Viewport) -> View {
         let mut view = View::new(viewport, state.camera);
         let pose = self.object_pose(state);
@@ -515,37 +549,7 @@ impl SceneBuilder {
                 ..MeshInstance::new(virtual_facets.clone(), to_matrix(&pose))
             });
         }
-        // Outlines: every edge once in the outline colour, except that the hovered facet's
-        // edges are drawn white and the goal's in the goal colour.
-        let highlighted = |f: FacetId| Some(f) == state.goal || Some(f) == state.hover;
-        // A curved part has hundreds of small facets: lighter, thinner outlines keep its
-        // colours readable.
-        let (plain, plain_width) = if self.block.facets.len() > MANY_FACETS {
-            (palette::OUTLINE.mix(palette::WHITE, 0.55), 1.0)
-        } else {
-            (palette::OUTLINE, 1.5)
-        };
-        for (f, segs) in self.outlines.iter().enumerate() {
-            let f = FacetId(f);
-            let (colour, width) = if Some(f) == state.goal {
-                (palette::GOAL, 3.5)
-            } else if Some(f) == state.hover {
-                (palette::WHITE, 2.5)
-            } else {
-                (plain, plain_width)
-            };
-            for &(a, b, nb) in segs {
-                if !highlighted(f) && (highlighted(nb) || nb < f) {
-                    continue;
-                }
-                view.lines.push(Line {
-                    a: pose * a,
-                    b: pose * b,
-                    colour,
-                    width,
-                });
-            }
-        }
+        self.outline_lines(state, &pose, &mut view.lines);
         // Candidate grasps at the rest pose: discs on the contact faces, nudged off the surface
         // along the axis, sized to the candidate grid. (A caller playing a plan passes them only
         // while the block still rests in its start pose.)
@@ -665,54 +669,3 @@ pub fn candidate_marker_diameter(candidates: &[Candidate]) -> Real {
 }
 
 pub use crate::core::replay::playback::gripper_frame;
-
-/// Candidate grasps for a pivot from `start` to `goal` (facets), around its best option (or the
-/// first option when none is feasible), and the best grasp's contacts when it is feasible: what
-/// the viewer shows when a goal is picked.
-pub fn grasp_overlay(
-    block: &Block,
-    stability: &Stability,
-    gripper: &Gripper,
-    start: FacetId,
-    goal: FacetId,
-) -> (Vec<Candidate>, Option<[Point3; 2]>) {
-    match grasp_option(block, stability, gripper, start, goal) {
-        Some(r) => {
-            let planner = crate::core::grasp::GraspPlanner::new(
-                block,
-                stability,
-                gripper,
-                crate::core::grasp::GraspOptions::default(),
-            );
-            (
-                planner.candidates(start, goal, &r),
-                r.grasp
-                    .as_ref()
-                    .filter(|_| r.feasible)
-                    .map(|g| [g.p1, g.p2]),
-            )
-        }
-        None => (Vec::new(), None),
-    }
-}
-
-/// The grasp option a pivot shows (the analysis's best, else its most promising), whose axis
-/// the candidates lie on.
-pub fn grasp_option(
-    block: &Block,
-    stability: &Stability,
-    gripper: &Gripper,
-    start: FacetId,
-    goal: FacetId,
-) -> Option<crate::core::grasp::GraspReport> {
-    if start == goal || stability.pose_by_facet(goal).is_none() {
-        return None;
-    }
-    let planner = crate::core::grasp::GraspPlanner::new(
-        block,
-        stability,
-        gripper,
-        crate::core::grasp::GraspOptions::default(),
-    );
-    planner.analyze(start, goal).shown_option().cloned()
-}

@@ -76,10 +76,10 @@ pub(crate) enum CameraArg {
 }
 
 pub(crate) fn render(args: &RenderArgs) -> Result<()> {
+    use pivot::core::grasp::{GraspOptions, GraspPlanner};
     use pivot::render::{
         target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
     };
-    use pivot::scene::build::grasp_overlay;
     use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState};
 
     let size = parse_size(&args.size)?;
@@ -93,8 +93,14 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
     // The grasp for --from/--to, and its candidates.
     let (candidates, grasp_contacts) = match (playback, goal) {
         (None, Some(goal)) => {
-            let (c, g) = grasp_overlay(block, stability, gripper, start_facet, goal);
-            (if args.candidates { c } else { Vec::new() }, g)
+            let planner = GraspPlanner::new(block, stability, gripper, GraspOptions::default());
+            let o = planner.overlay(start_facet, goal);
+            let c = if args.candidates {
+                o.candidates
+            } else {
+                Vec::new()
+            };
+            (c, o.contacts)
         }
         _ => (Vec::new(), None),
     };

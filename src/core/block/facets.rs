@@ -219,6 +219,46 @@ fn adopt_slivers(adjacent: &[[u32; 3]], owner: &mut [usize], groups: &mut Vec<Ve
     }
 }
 
+/// A facet's geometry in provisional numbering.
+struct Raw {
+    normal: Vector3,
+    offset: Real,
+    area: Real,
+    centroid: Point3,
+    flatness: Real,
+    triangles: Vec<u32>,
+}
+
+/// The area-weighted plane of the hull triangles `tris` (areas `areas`) and how far they are
+/// from it.
+fn raw_facet(hull: &Hull, areas: &[Real], tris: Vec<u32>) -> Raw {
+    let mut nsum = Vector3::zeros();
+    let mut csum = Vector3::zeros();
+    let mut asum = 0.0;
+    for &t in &tris {
+        let t = t as usize;
+        nsum += hull.normals[t] * areas[t];
+        csum += tri_centroid(hull, t) * areas[t];
+        asum += areas[t];
+    }
+    let normal = nsum.normalize();
+    let centroid = Point3::from(csum / asum);
+    let offset = normal.dot(&centroid.coords);
+    let flatness = tris
+        .iter()
+        .flat_map(|&t| hull.triangles[t as usize])
+        .map(|v| (normal.dot(&hull.vertices[v as usize].coords) - offset).abs())
+        .fold(0.0, Real::max);
+    Raw {
+        normal,
+        offset,
+        area: asum,
+        centroid,
+        flatness,
+        triangles: tris,
+    }
+}
+
 /// Region-growing merge of hull triangles into planar facets (see the module docs).
 pub(super) fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
     let nt = hull.triangles.len();
@@ -238,43 +278,9 @@ pub(super) fn merge_facets(hull: &mut Hull, tol: Real) -> Vec<Facet> {
     );
 
     // Facet geometry in provisional numbering.
-    struct Raw {
-        normal: Vector3,
-        offset: Real,
-        area: Real,
-        centroid: Point3,
-        flatness: Real,
-        triangles: Vec<u32>,
-    }
     let raws: Vec<Raw> = groups
         .into_iter()
-        .map(|tris| {
-            let mut nsum = Vector3::zeros();
-            let mut csum = Vector3::zeros();
-            let mut asum = 0.0;
-            for &t in &tris {
-                let t = t as usize;
-                nsum += hull.normals[t] * areas[t];
-                csum += tri_centroid(hull, t) * areas[t];
-                asum += areas[t];
-            }
-            let normal = nsum.normalize();
-            let centroid = Point3::from(csum / asum);
-            let offset = normal.dot(&centroid.coords);
-            let flatness = tris
-                .iter()
-                .flat_map(|&t| hull.triangles[t as usize])
-                .map(|v| (normal.dot(&hull.vertices[v as usize].coords) - offset).abs())
-                .fold(0.0, Real::max);
-            Raw {
-                normal,
-                offset,
-                area: asum,
-                centroid,
-                flatness,
-                triangles: tris,
-            }
-        })
+        .map(|tris| raw_facet(hull, &areas, tris))
         .collect();
 
     // Canonical ids: sort by rounded normal (z, y, x), then offset.

@@ -237,10 +237,28 @@ pub fn settle(body: &PlanarBody, params: &DynamicsParams, start: &Flight) -> Set
     roll
 }
 
+/// Turning about outline vertex `k` at angle `phi` in the direction `s` (the rate's sign): the
+/// neighbour that reaches the table first, and the turn it takes.
+fn next_contact(body: &PlanarBody, k: usize, phi: Real, s: Real) -> (usize, Real) {
+    let n = body.outline.len();
+    let about = |i: usize| rotate2(phi, from_com(body, i));
+    [(k + n - 1) % n, (k + 1) % n]
+        .into_iter()
+        .map(|j| {
+            let d = {
+                let (a, b) = (about(j), about(k));
+                [a[0] - b[0], a[1] - b[1]]
+            };
+            let a = d[1].max(0.0).atan2(d[0]);
+            (j, if s < 0.0 { a } else { std::f64::consts::PI - a })
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .expect("an outline has neighbours")
+}
+
 /// Rolls the block from turning about vertex `k` at angle `phi` with rate `omega` until it
 /// rests (see the module docs).
 fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Settling {
-    let n = body.outline.len();
     let (m, ic) = (body.mass, body.inertia);
     let about = |i: usize, phi: Real| rotate2(phi, from_com(body, i));
     let pivot_inertia = |i: usize| {
@@ -274,19 +292,7 @@ fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Sett
             }
         }
         let s = omega.signum();
-        // The neighbour that reaches the table first turning this way, and the turn it takes.
-        let (j, theta) = [(k + n - 1) % n, (k + 1) % n]
-            .into_iter()
-            .map(|j| {
-                let d = {
-                    let (a, b) = (about(j, phi), about(k, phi));
-                    [a[0] - b[0], a[1] - b[1]]
-                };
-                let a = d[1].max(0.0).atan2(d[0]);
-                (j, if s < 0.0 { a } else { std::f64::consts::PI - a })
-            })
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .expect("an outline has neighbours");
+        let (j, theta) = next_contact(body, k, phi, s);
         let rn = rc[0].hypot(rc[1]);
         let alpha = rc[1].atan2(rc[0]);
         let end = alpha + s * theta;

@@ -235,17 +235,11 @@ impl GraspPlanner<'_> {
         }
         let value = worst.0.min(finger_gap) - slack;
         // Worst point: the hull vertex reaching farthest toward the palm at the worst angle.
-        let iso = pose_at(worst.1);
-        let (mut wp, mut wz) = (block.hull.vertices[0], Real::NEG_INFINITY);
-        for p in &block.hull.vertices {
-            let x = iso * p;
-            let lateral = x.y.abs() <= 0.5 * g.palm_width + limit;
-            let z = x.z + if lateral { 1.0 } else { 0.0 };
-            if z > wz {
-                wz = z;
-                wp = *p;
-            }
-        }
+        let wp = nearest_to_palm(
+            &block.hull.vertices,
+            &pose_at(worst.1),
+            0.5 * g.palm_width + limit,
+        );
         (
             CheckResult {
                 check: Check::Rotation,
@@ -362,6 +356,22 @@ impl GraspPlanner<'_> {
             margin,
         )
     }
+}
+
+/// The vertex of `vertices` (object frame) that reaches farthest toward the palm in the gripper
+/// frame `iso`, those within `half_width` of the palm's middle (its clearance included) first.
+fn nearest_to_palm(vertices: &[Point3], iso: &Iso<Real>, half_width: Real) -> Point3 {
+    let (mut wp, mut wz) = (vertices[0], Real::NEG_INFINITY);
+    for p in vertices {
+        let x = iso * p;
+        let lateral = x.y.abs() <= half_width;
+        let z = x.z + if lateral { 1.0 } else { 0.0 };
+        if z > wz {
+            wz = z;
+            wp = *p;
+        }
+    }
+    wp
 }
 
 #[cfg(test)]

@@ -53,7 +53,10 @@ use crate::core::{Point3, Real, Vector3};
 mod adjust;
 mod candidates;
 mod checks;
+mod overlay;
 mod setup;
+
+pub use overlay::GraspOverlay;
 
 use setup::Frame;
 

@@ -99,6 +99,41 @@ pub fn gradient(
     g
 }
 
+/// The L-BFGS descent direction for the projected gradient `pg` from the stored step and
+/// gradient-change pairs `mem` (the two-loop recursion), zero where a bound blocks descent.
+fn lbfgs_direction(mem: &[(Vec<Real>, Vec<Real>)], pg: &[Real]) -> Vec<Real> {
+    let n = pg.len();
+    let mut q = pg.to_vec();
+    let mut alphas = Vec::with_capacity(mem.len());
+    for (s, y) in mem.iter().rev() {
+        let rho = 1.0 / dot(y, s);
+        let a = rho * dot(s, &q);
+        for i in 0..n {
+            q[i] -= a * y[i];
+        }
+        alphas.push((a, rho));
+    }
+    if let Some((s, y)) = mem.last() {
+        let gamma = dot(s, y) / dot(y, y);
+        for v in &mut q {
+            *v *= gamma;
+        }
+    }
+    for ((s, y), (a, rho)) in mem.iter().zip(alphas.iter().rev()) {
+        let b = rho * dot(y, &q);
+        for i in 0..n {
+            q[i] += s[i] * (a - b);
+        }
+    }
+    let mut d: Vec<Real> = q.iter().map(|v| -v).collect();
+    for i in 0..n {
+        if pg[i] == 0.0 {
+            d[i] = 0.0;
+        }
+    }
+    d
+}
+
 /// Minimises `f` over the box `[lo, hi]` from `x0`.
 pub fn minimize(
     f: &mut dyn FnMut(&[Real]) -> Real,
@@ -142,35 +177,7 @@ pub fn minimize(
             stop = StopReason::Gradient;
             break;
         }
-        // Two-loop recursion on the projected gradient.
-        let mut q = pg.clone();
-        let mut alphas = Vec::with_capacity(mem.len());
-        for (s, y) in mem.iter().rev() {
-            let rho = 1.0 / dot(y, s);
-            let a = rho * dot(s, &q);
-            for i in 0..n {
-                q[i] -= a * y[i];
-            }
-            alphas.push((a, rho));
-        }
-        if let Some((s, y)) = mem.last() {
-            let gamma = dot(s, y) / dot(y, y);
-            for v in &mut q {
-                *v *= gamma;
-            }
-        }
-        for ((s, y), (a, rho)) in mem.iter().zip(alphas.iter().rev()) {
-            let b = rho * dot(y, &q);
-            for i in 0..n {
-                q[i] += s[i] * (a - b);
-            }
-        }
-        let mut d: Vec<Real> = q.iter().map(|v| -v).collect();
-        for i in 0..n {
-            if pg[i] == 0.0 {
-                d[i] = 0.0;
-            }
-        }
+        let mut d = lbfgs_direction(&mem, &pg);
         if dot(&d, &pg) >= 0.0 {
             d = pg.iter().map(|v| -v).collect();
             mem.clear();

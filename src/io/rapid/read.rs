@@ -135,6 +135,30 @@ fn err(line: usize, message: impl Into<String>) -> ReadError {
     }
 }
 
+/// Where the number starting at `k` ends: digits and points, then an optional exponent.
+fn number_end(chars: &[char], mut k: usize) -> usize {
+    while k < chars.len() && (chars[k].is_ascii_digit() || chars[k] == '.') {
+        k += 1;
+    }
+    if k < chars.len() && (chars[k] == 'E' || chars[k] == 'e') {
+        k += 1;
+        if k < chars.len() && (chars[k] == '+' || chars[k] == '-') {
+            k += 1;
+        }
+        while k < chars.len() && chars[k].is_ascii_digit() {
+            k += 1;
+        }
+    }
+    k
+}
+
+/// The one-character symbol `c`, if RAPID has it.
+fn symbol(c: char) -> Option<&'static str> {
+    const SYMBOLS: &str = ",;[]()\\-+*/:=.<>";
+    let i = SYMBOLS.find(c)?;
+    Some(&SYMBOLS[i..i + 1])
+}
+
 fn tokenize(text: &str) -> Result<Vec<(usize, Tok)>, ReadError> {
     let mut out = Vec::new();
     let mut in_header = false;
@@ -193,18 +217,7 @@ fn tokenize(text: &str) -> Result<Vec<(usize, Tok)>, ReadError> {
                 || (c == '.' && chars.get(k + 1).is_some_and(char::is_ascii_digit))
             {
                 let start = k;
-                while k < chars.len() && (chars[k].is_ascii_digit() || chars[k] == '.') {
-                    k += 1;
-                }
-                if k < chars.len() && (chars[k] == 'E' || chars[k] == 'e') {
-                    k += 1;
-                    if k < chars.len() && (chars[k] == '+' || chars[k] == '-') {
-                        k += 1;
-                    }
-                    while k < chars.len() && chars[k].is_ascii_digit() {
-                        k += 1;
-                    }
-                }
+                k = number_end(&chars, k);
                 let s: String = chars[start..k].iter().collect();
                 let v: Real = s
                     .parse()
@@ -214,25 +227,8 @@ fn tokenize(text: &str) -> Result<Vec<(usize, Tok)>, ReadError> {
                 out.push((line, Tok::Sym(":=")));
                 k += 2;
             } else {
-                let sym = match c {
-                    ',' => ",",
-                    ';' => ";",
-                    '[' => "[",
-                    ']' => "]",
-                    '(' => "(",
-                    ')' => ")",
-                    '\\' => "\\",
-                    '-' => "-",
-                    '+' => "+",
-                    '*' => "*",
-                    '/' => "/",
-                    ':' => ":",
-                    '=' => "=",
-                    '.' => ".",
-                    '<' => "<",
-                    '>' => ">",
-                    _ => return Err(err(line, format!("unexpected character `{c}`"))),
-                };
+                let sym =
+                    symbol(c).ok_or_else(|| err(line, format!("unexpected character `{c}`")))?;
                 out.push((line, Tok::Sym(sym)));
                 k += 1;
             }
