@@ -381,7 +381,7 @@ fn ellipsoid_from_a_float32_stl() {
 /// RGB channels) is under 40% of the pose's own colour's, which real poses keep.
 #[test]
 fn marginal_poses_are_drawn_nearly_grey() {
-    use pivot::scene::build::facet_colour;
+    use pivot::scene::colouring::facet_colour;
     use pivot::scene::palette::pose_colour;
     use pivot::scene::FacetColouring;
     let part = block(&icosphere_mesh(3, [0.05, 0.04, 0.03]));

@@ -9,29 +9,11 @@
 //! them (shortest text that reads back to the same `f64`), so a file re-read and re-written hashes
 //! the same.
 
-use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use thiserror::Error;
 
+pub use super::plan::Approval;
 use super::plan::PlanFile;
-
-/// The record `pivot approve` writes into a plan file.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Approval {
-    /// Who approved it (never empty).
-    pub by: String,
-    /// When (RFC 3339, UTC, seconds).
-    pub at: String,
-    /// `sha256:` and the hex digest of the plan's canonical content when it was approved.
-    pub hash: String,
-    /// The approver's note.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub note: Option<String>,
-    /// The state of the 3D verification when approved: `verified`, or why it was approved
-    /// without one (`--unverified`).
-    pub verification: String,
-}
 
 /// Where a plan's approval stands.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,7 +11,8 @@
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::plan::PlanFile;
+use super::approval::content_hash;
+use super::plan::{PlanFile, VerificationRecord};
 use crate::core::action::Perturbation;
 use crate::core::block::Block;
 use crate::core::ids::FacetId;
@@ -284,4 +285,31 @@ pub fn verify_file(
         agreement,
         max_turn_difference,
     })
+}
+
+impl From<&Verification> for VerificationRecord {
+    fn from(v: &Verification) -> Self {
+        VerificationRecord {
+            settings: v.settings.clone(),
+            nominal_facet: v.nominal.replay.facet,
+            nominal_success: v.nominal.success,
+            nominal_driven: v.nominal.replay.driven,
+            samples: v.samples.len(),
+            replay_fraction: v.replay_fraction,
+            predicted_fraction: v.predicted_fraction,
+            agreement: v.agreement,
+            max_turn_difference: v.max_turn_difference,
+            plan_hash: None,
+        }
+    }
+}
+
+impl PlanFile {
+    /// Records a 3D verification of this content (with its hash, so a later change to the
+    /// plan shows the verification as stale).
+    pub fn record_verification(&mut self, v: &Verification) {
+        let mut record = VerificationRecord::from(v);
+        record.plan_hash = Some(content_hash(self));
+        self.verification = Some(record);
+    }
 }

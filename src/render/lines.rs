@@ -2,7 +2,7 @@
 //! draw per view: Mesa's software rasteriser runs thousands of tiny instances far slower than
 //! the same triangles in one draw).
 
-use super::pipelines::PipelineSetup;
+use super::pipeline_setup::PipelineSetup;
 use crate::scene::Line;
 
 /// One segment as uploaded.

@@ -1,7 +1,7 @@
 //! Round markers: each a quad of six vertices in one vertex buffer (see `lines`), shaded as a
 //! rimmed disc.
 
-use super::pipelines::PipelineSetup;
+use super::pipeline_setup::PipelineSetup;
 use crate::scene::{Marker, MarkerShape};
 
 /// One marker as uploaded.

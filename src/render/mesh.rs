@@ -1,7 +1,7 @@
 //! Mesh pipelines: opaque flat-shaded meshes, transparent ghosts, and contact shadows (the
 //! mesh flattened onto the table, one layer via the stencil).
 
-use super::pipelines::{blended, depth_test_only, depth_write, PipelineSetup};
+use super::pipeline_setup::{blended, depth_test_only, depth_write, PipelineSetup};
 use super::shaders;
 use crate::scene::{MeshInstance, MeshVertex};
 

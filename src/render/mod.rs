@@ -11,6 +11,7 @@ pub(crate) mod frame;
 pub(crate) mod lines;
 pub(crate) mod markers;
 pub(crate) mod mesh;
+pub(crate) mod pipeline_setup;
 pub(crate) mod pipelines;
 pub mod renderer;
 pub mod shaders;

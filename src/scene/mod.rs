@@ -4,13 +4,15 @@
 
 pub mod build;
 pub mod camera;
+pub mod colouring;
 pub mod description;
 pub mod palette;
 pub mod pick;
 pub mod sphere;
 
-pub use build::{FacetColouring, GripperStyle, SceneBuilder, SceneState, ViewMode};
+pub use build::{GripperStyle, SceneBuilder, SceneState, ViewMode};
 pub use camera::{Camera, NamedView, Projection};
+pub use colouring::FacetColouring;
 pub use description::{
     Lighting, Line, Marker, MarkerShape, MeshGeometry, MeshInstance, MeshVertex, Scene, Table,
     View, Viewport,

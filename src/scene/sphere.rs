@@ -8,8 +8,8 @@ use std::sync::Arc;
 
 use nalgebra::Matrix4;
 
-use super::build::facet_colour;
 use super::camera::Camera;
+use super::colouring::{facet_colour, FacetColouring};
 use super::description::{Line, MeshGeometry, MeshInstance, MeshVertex, View};
 use super::palette::{self, Srgba};
 use crate::core::analysis::sphere::angle_between;
@@ -64,7 +64,7 @@ impl SphereContent {
         let mut verts = Vec::new();
         for (t, tri) in hull.triangles.iter().enumerate() {
             let facet = hull.facet_of[t];
-            let colour = facet_colour(stability, facet, super::FacetColouring::ByPose);
+            let colour = facet_colour(stability, facet, FacetColouring::ByPose);
             let [a, b, c] = tri.map(|i| hull.vertices[i as usize]);
             let span = angle_between(&dir(&a), &dir(&b))
                 .max(angle_between(&dir(&b), &dir(&c)))

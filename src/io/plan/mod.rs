@@ -204,7 +204,7 @@ pub struct PlanFile {
     /// Who approved the plan for export, when, and the hash of what they approved
     /// (`pivot approve`). Absent: not approved.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub approval: Option<crate::io::approval::Approval>,
+    pub approval: Option<Approval>,
     /// Where the plan came from when it was rebuilt from a RAPID module (`pivot import-rapid`):
     /// its cost and optimiser report are then the original plan's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -272,21 +272,22 @@ pub struct ImportRecord {
     pub original_hash: String,
 }
 
-impl From<&crate::io::verify::Verification> for VerificationRecord {
-    fn from(v: &crate::io::verify::Verification) -> Self {
-        VerificationRecord {
-            settings: v.settings.clone(),
-            nominal_facet: v.nominal.replay.facet,
-            nominal_success: v.nominal.success,
-            nominal_driven: v.nominal.replay.driven,
-            samples: v.samples.len(),
-            replay_fraction: v.replay_fraction,
-            predicted_fraction: v.predicted_fraction,
-            agreement: v.agreement,
-            max_turn_difference: v.max_turn_difference,
-            plan_hash: None,
-        }
-    }
+/// The record `pivot approve` writes into a plan file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Approval {
+    /// Who approved it (never empty).
+    pub by: String,
+    /// When (RFC 3339, UTC, seconds).
+    pub at: String,
+    /// `sha256:` and the hex digest of the plan's canonical content when it was approved.
+    pub hash: String,
+    /// The approver's note.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
+    /// The state of the 3D verification when approved: `verified`, or why it was approved
+    /// without one (`--unverified`).
+    pub verification: String,
 }
 
 /// The verdicts recorded with a plan.
@@ -579,14 +580,6 @@ impl PlanFile {
             finger_speed: 0.5 * self.gripper.travel_speed(),
             approach_height: self.action.approach_height,
         }
-    }
-
-    /// Records a 3D verification of this content (with its hash, so a later change to the
-    /// plan shows the verification as stale).
-    pub fn record_verification(&mut self, v: &crate::io::verify::Verification) {
-        let mut record = VerificationRecord::from(v);
-        record.plan_hash = Some(crate::io::approval::content_hash(self));
-        self.verification = Some(record);
     }
 
     /// Writes the plan atomically (temporary file, then rename).
