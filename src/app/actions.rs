@@ -45,6 +45,10 @@ pub enum Action {
     Fit,
     /// Solid, translucent, hidden gripper.
     CycleGripper,
+    /// Draw the gripper this way.
+    SetGripperStyle(GripperStyle),
+    /// Show these views.
+    SetViewMode(ViewMode),
     /// Show or hide the candidates.
     ToggleCandidates,
     /// Scene, sphere, both.
@@ -191,6 +195,8 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
                 GripperStyle::Hidden => GripperStyle::Solid,
             }
         }
+        Action::SetGripperStyle(style) => state.gripper_style = style,
+        Action::SetViewMode(mode) => state.mode = mode,
         Action::ToggleCandidates => state.show_candidates = !state.show_candidates,
         Action::CycleViews => {
             state.mode = match state.mode {

@@ -233,100 +233,8 @@ impl App {
                 ui.heading("Part & poses");
                 self.part_controls(ui);
                 ui.separator();
-                let (start, goal) = (self.state.start(), self.state.goal);
-                let stab = self.state.doc.stability.clone();
-                ui.label(format!(
-                    "{} stable poses (click to start there)",
-                    stab.poses.len()
-                ));
-                let mut set_start = None;
-                egui::ScrollArea::vertical()
-                    .max_height(300.0)
-                    .show(ui, |ui| {
-                        for marginal in [false, true] {
-                            let poses: Vec<_> = stab
-                                .poses
-                                .iter()
-                                .filter(|p| p.marginal == marginal)
-                                .collect();
-                            if marginal && !poses.is_empty() {
-                                ui.label(
-                                    RichText::new(format!("marginal ({})", poses.len())).weak(),
-                                );
-                            }
-                            for p in poses {
-                                let tag = if p.facet == start {
-                                    " (start)"
-                                } else if Some(p.facet) == goal {
-                                    " (goal)"
-                                } else {
-                                    ""
-                                };
-                                let text = format!(
-                                    "facet {:>2}  {:>5.1}%{tag}",
-                                    p.facet,
-                                    p.probability * 100.0
-                                );
-                                let c = colour(palette::pose_colour(stab.pose_of_facet(p.facet)));
-                                ui.horizontal(|ui| {
-                                    let (r, _) = ui
-                                        .allocate_exact_size(Vec2::new(12.0, 12.0), Sense::hover());
-                                    ui.painter().rect_filled(r, 2.0, c);
-                                    if ui.selectable_label(p.facet == start, text).clicked() {
-                                        set_start = Some(p.facet);
-                                    }
-                                });
-                            }
-                        }
-                    });
-                if let Some(f) = set_start {
-                    self.act(Action::SetStart(f));
-                }
-                ui.separator();
-                ui.heading("Show");
-                let mut cands = self.state.show_candidates;
-                if ui.checkbox(&mut cands, "Candidate grasps (C)").changed() {
-                    self.act(Action::ToggleCandidates);
-                }
-                ui.horizontal(|ui| {
-                    ui.label("Gripper (G)");
-                    for (s, name) in [
-                        (GripperStyle::Solid, "solid"),
-                        (GripperStyle::Translucent, "see-through"),
-                        (GripperStyle::Hidden, "hidden"),
-                    ] {
-                        if ui
-                            .selectable_label(self.state.gripper_style == s, name)
-                            .clicked()
-                        {
-                            self.state.gripper_style = s;
-                        }
-                    }
-                });
-                ui.horizontal(|ui| {
-                    ui.label("Views (V)");
-                    for (m, name) in [
-                        (ViewMode::Both, "both"),
-                        (ViewMode::Scene, "3D"),
-                        (ViewMode::Sphere, "sphere"),
-                    ] {
-                        if ui.selectable_label(self.state.mode == m, name).clicked() {
-                            self.state.mode = m;
-                        }
-                    }
-                });
-                ui.horizontal(|ui| {
-                    for (v, name) in [
-                        (NamedView::Iso, "Iso"),
-                        (NamedView::Front, "Front"),
-                        (NamedView::Side, "Side"),
-                        (NamedView::Top, "Top"),
-                    ] {
-                        if ui.button(name).clicked() {
-                            self.act(Action::View(v));
-                        }
-                    }
-                });
+                self.pose_list(ui);
+                self.show_section(ui);
                 self.matrix_section(ui);
                 if self.state.show_candidates && !self.state.candidates.is_empty() {
                     ui.separator();
@@ -335,6 +243,103 @@ impl App {
                 }
             });
         self.panel_rects.push(("part", shown.response.rect));
+    }
+
+    /// The stable poses, real ones first, marginal ones apart; a click starts from one.
+    fn pose_list(&mut self, ui: &mut egui::Ui) {
+        let (start, goal) = (self.state.start(), self.state.goal);
+        let stab = self.state.doc.stability.clone();
+        ui.label(format!(
+            "{} stable poses (click to start there)",
+            stab.poses.len()
+        ));
+        let mut set_start = None;
+        egui::ScrollArea::vertical()
+            .max_height(300.0)
+            .show(ui, |ui| {
+                for marginal in [false, true] {
+                    let poses: Vec<_> = stab
+                        .poses
+                        .iter()
+                        .filter(|p| p.marginal == marginal)
+                        .collect();
+                    if marginal && !poses.is_empty() {
+                        ui.label(RichText::new(format!("marginal ({})", poses.len())).weak());
+                    }
+                    for p in poses {
+                        let tag = if p.facet == start {
+                            " (start)"
+                        } else if Some(p.facet) == goal {
+                            " (goal)"
+                        } else {
+                            ""
+                        };
+                        let text =
+                            format!("facet {:>2}  {:>5.1}%{tag}", p.facet, p.probability * 100.0);
+                        let c = colour(palette::pose_colour(stab.pose_of_facet(p.facet)));
+                        ui.horizontal(|ui| {
+                            let (r, _) =
+                                ui.allocate_exact_size(Vec2::new(12.0, 12.0), Sense::hover());
+                            ui.painter().rect_filled(r, 2.0, c);
+                            if ui.selectable_label(p.facet == start, text).clicked() {
+                                set_start = Some(p.facet);
+                            }
+                        });
+                    }
+                }
+            });
+        if let Some(f) = set_start {
+            self.act(Action::SetStart(f));
+        }
+    }
+
+    /// What is shown: candidates, the gripper's style, the views, the named views.
+    fn show_section(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        ui.heading("Show");
+        let mut cands = self.state.show_candidates;
+        if ui.checkbox(&mut cands, "Candidate grasps (C)").changed() {
+            self.act(Action::ToggleCandidates);
+        }
+        ui.horizontal(|ui| {
+            ui.label("Gripper (G)");
+            for (s, name) in [
+                (GripperStyle::Solid, "solid"),
+                (GripperStyle::Translucent, "see-through"),
+                (GripperStyle::Hidden, "hidden"),
+            ] {
+                if ui
+                    .selectable_label(self.state.gripper_style == s, name)
+                    .clicked()
+                {
+                    self.act(Action::SetGripperStyle(s));
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            ui.label("Views (V)");
+            for (m, name) in [
+                (ViewMode::Both, "both"),
+                (ViewMode::Scene, "3D"),
+                (ViewMode::Sphere, "sphere"),
+            ] {
+                if ui.selectable_label(self.state.mode == m, name).clicked() {
+                    self.act(Action::SetViewMode(m));
+                }
+            }
+        });
+        ui.horizontal(|ui| {
+            for (v, name) in [
+                (NamedView::Iso, "Iso"),
+                (NamedView::Front, "Front"),
+                (NamedView::Side, "Side"),
+                (NamedView::Top, "Top"),
+            ] {
+                if ui.button(name).clicked() {
+                    self.act(Action::View(v));
+                }
+            }
+        });
     }
 }
 /// The candidate colours, one swatch per check.

@@ -261,6 +261,11 @@ fn next_contact(body: &PlanarBody, k: usize, phi: Real, s: Real) -> (usize, Real
 fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Settling {
     let (m, ic) = (body.mass, body.inertia);
     let about = |i: usize, phi: Real| rotate2(phi, from_com(body, i));
+    // The COM relative to vertex `i`.
+    let com_from = |i: usize, phi: Real| {
+        let r = about(i, phi);
+        [-r[0], -r[1]]
+    };
     let pivot_inertia = |i: usize| {
         let r = from_com(body, i);
         ic + m * (r[0] * r[0] + r[1] * r[1])
@@ -279,10 +284,7 @@ fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Sett
     let mut settled = false;
     for _ in 0..MAX_ROLL_STEPS {
         // COM relative to the pivot.
-        let rc = {
-            let r = about(k, phi);
-            [-r[0], -r[1]]
-        };
+        let rc = com_from(k, phi);
         let ip = pivot_inertia(k);
         if omega == 0.0 {
             // At rest on one vertex: gravity turns it toward the side its COM is on.
@@ -319,10 +321,7 @@ fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Sett
         let e_j = energy - m * G * (z_end - z0);
         let w = s * (2.0 * e_j.max(0.0) / ip).sqrt();
         phi += s * theta;
-        let rk = {
-            let r = about(k, phi);
-            [-r[0], -r[1]]
-        };
+        let rk = com_from(k, phi);
         let v = [-w * rk[1], w * rk[0]];
         let state = Flight {
             com: [0.0; 2],
@@ -335,10 +334,7 @@ fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Sett
         let e_after = 0.5 * pivot_inertia(j) * w_after * w_after;
         if w_after * s <= 0.0 || e_after < REST_ENERGY {
             // It rests on the edge (k, j); the barrier ahead is tipping over j from rest.
-            let rj = {
-                let r = about(j, phi);
-                [-r[0], -r[1]]
-            };
+            let rj = com_from(j, phi);
             let b = m * G * (rj[0].hypot(rj[1]) - rj[1]);
             note(
                 Pass {

@@ -171,24 +171,16 @@ impl GraspPlanner<'_> {
         let finger = Cuboid::new(shape.fingers[0].half);
         let fingers = [shape.fingers[0].centre, shape.fingers[1].centre];
         // Gripper-frame coordinates of the hull vertices.
-        let local: Vec<Vector3> = block
-            .hull
-            .vertices
-            .iter()
-            .map(|p| {
-                let d = p - pg;
-                Vector3::new(d.dot(&fr.n), d.dot(&s), d.dot(&a))
-            })
-            .collect();
+        let local = gripper_coordinates(&block.hull.vertices, &pg, [&fr.n, &s, &a]);
         let r_max = local
             .iter()
             .map(|v| (v.y * v.y + v.z * v.z).sqrt())
             .fold(0.0, Real::max);
-        let n_min = local.iter().map(|v| v.x).fold(Real::INFINITY, Real::min);
-        let n_max = local
+        let (n_min, n_max) = local
             .iter()
-            .map(|v| v.x)
-            .fold(Real::NEG_INFINITY, Real::max);
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v.x), hi.max(v.x))
+            });
         // Rotation about n preserves n-coordinates: the fingers (outboard slabs) are checked once.
         let finger_gap = (n_min - inner1).min(inner2 - n_max);
         let steps = ((to - from).abs() / self.options.sweep_step)
@@ -356,6 +348,18 @@ impl GraspPlanner<'_> {
             margin,
         )
     }
+}
+
+/// `vertices` (object frame) in the gripper frame at `origin` with the axes `axes` (grasp axis,
+/// lateral, approach).
+fn gripper_coordinates(vertices: &[Point3], origin: &Point3, axes: [&Vector3; 3]) -> Vec<Vector3> {
+    vertices
+        .iter()
+        .map(|p| {
+            let d = p - origin;
+            Vector3::new(d.dot(axes[0]), d.dot(axes[1]), d.dot(axes[2]))
+        })
+        .collect()
 }
 
 /// The vertex of `vertices` (object frame) that reaches farthest toward the palm in the gripper
