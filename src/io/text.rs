@@ -8,7 +8,15 @@ use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::plan::baseline::{pick_and_place, BaselineOptions};
 use crate::core::plan::{robust, usable, PivotPlan};
-use crate::core::Point3;
+use crate::core::{Point3, Real};
+
+/// Writes a line into a String (which cannot fail).
+macro_rules! put {
+    ($o:expr, $($arg:tt)*) => {{
+        use std::fmt::Write;
+        let _ = writeln!($o, $($arg)*);
+    }};
+}
 
 /// A point in millimetres, one decimal, without "-0.0".
 pub fn mm(p: &Point3) -> String {
@@ -62,6 +70,15 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
             " (NOT the goal)"
         }
     );
+    write_outcome(&mut text, p, gripper);
+    write_effort(&mut text, p, base.total, base.pick_places);
+    text
+}
+
+/// The outcome lines of [`describe_plan`]: landing, grip, slip, jam, robustness.
+fn write_outcome(text: &mut String, p: &PivotPlan, gripper: &Gripper) {
+    use std::fmt::Write;
+    let o = &p.run.outcome;
     let _ = writeln!(
         text,
         "  margin: {:.1} deg inside the goal's capture region; touchdown energy {:.2e} J, {} bounce(s), {} impact(s) rolling to rest; closest pass {:.2e} J short of tipping over ({:.2e} J barrier)",
@@ -111,13 +128,19 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
             String::new()
         }
     );
+}
+
+/// The effort lines of [`describe_plan`]: time beside the baseline's `baseline` s in
+/// `pick_places` pick-and-places, the optimiser, the time compression.
+fn write_effort(text: &mut String, p: &PivotPlan, baseline: Real, pick_places: usize) {
+    use std::fmt::Write;
     let _ = writeln!(
         text,
         "  time: pivot {:.2} s (closing to release), whole action {:.2} s (approach to retreat); pick-and-place baseline {:.2} s ({}x)",
         p.run.timeline.pivot_time(),
         p.run.timeline.total(),
-        base.total,
-        base.pick_places
+        baseline,
+        pick_places
     );
     let _ = writeln!(
         text,
@@ -150,7 +173,6 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
             let _ = writeln!(text, "    {b}");
         }
     }
-    text
 }
 
 /// How a plan's grasp pivots the block, in words.
@@ -210,16 +232,22 @@ pub fn format_analysis(
     stability: &Stability,
     pivots: Option<&[PivotAnalysis]>,
 ) -> String {
-    use std::fmt::Write;
     let mut o = String::new();
-    // Writing to a String cannot fail.
-    macro_rules! println {
-        ($($arg:tt)*) => { let _ = writeln!(o, $($arg)*); };
+    write_block(&mut o, block, stability);
+    write_poses(&mut o, stability);
+    if let Some(pivots) = pivots {
+        write_pivots(&mut o, pivots);
     }
+    o
+}
+
+/// The block and its facets, as [`format_analysis`] prints them.
+fn write_block(o: &mut String, block: &Block, stability: &Stability) {
     let m = &block.mass;
     let (lo, hi) = block.mesh.bounds();
     let ext = hi - lo;
-    println!(
+    put!(
+        o,
         "Block {}: {:.1} x {:.1} x {:.1} mm, mass {:.1} g, density {:.0} kg/m^3 ({}{})",
         block.name,
         ext.x * 1e3,
@@ -233,22 +261,27 @@ pub fn format_analysis(
         },
         if m.user_com { ", COM given" } else { "" }
     );
-    println!("  centre of mass {} mm", mm(&m.com));
+    put!(o, "  centre of mass {} mm", mm(&m.com));
     let slivers = block.sliver.iter().filter(|&&s| s).count();
     if slivers > 0 {
-        println!(
+        put!(o,
             "  {slivers} sliver triangles (no area: kept for closedness and mass, skipped for normals)"
         );
     }
-    println!(
+    put!(
+        o,
         "\nFacets: {} (merge tolerance {:.3} mm)",
         block.facets.len(),
         block.facet_tolerance * 1e3
     );
-    println!("  id  normal                    area mm^2  stable  margin mm  settles on");
+    put!(
+        o,
+        "  id  normal                    area mm^2  stable  margin mm  settles on"
+    );
     for f in &block.facets {
         let s = &stability.facets[f.id];
-        println!(
+        put!(
+            o,
             "  {:>2}  ({:>6.3}, {:>6.3}, {:>6.3})  {:>10.1}  {:>6}  {:>9.2}  {}",
             f.id,
             f.normal.x,
@@ -260,8 +293,13 @@ pub fn format_analysis(
             s.settles_on
         );
     }
+}
+
+/// The stable poses, then the marginal ones.
+fn write_poses(o: &mut String, stability: &Stability) {
     let marginal = stability.poses.iter().filter(|p| p.marginal).count();
-    println!(
+    put!(
+        o,
         "\nStable poses: {} (probabilities sum to {:.12}){}",
         stability.poses.len(),
         stability.total_probability(),
@@ -274,11 +312,12 @@ pub fn format_analysis(
             String::new()
         }
     );
-    println!(
+    put!(o,
         "  facet  probability  solid angle sr  margin mm  COM height mm  barrier mm  barrier %  capture facets"
     );
     for p in stability.poses.iter().filter(|p| !p.marginal) {
-        println!(
+        put!(
+            o,
             "  {:>5}  {:>11.4}  {:>14.4}  {:>9.2}  {:>13.2}  {:>10.2}  {:>9.2}  [{}]{}",
             p.facet,
             p.probability,
@@ -303,7 +342,7 @@ pub fn format_analysis(
         );
     }
     if marginal > 0 {
-        println!(
+        put!(o,
             "\nMarginal poses: {marginal} (a touch tips the block off them; left out of the pivot matrix{})",
             if stability.options.include_marginal {
                 " unless --include-marginal, given here"
@@ -311,9 +350,13 @@ pub fn format_analysis(
                 ", --include-marginal keeps them"
             }
         );
-        println!("  facet  probability  COM height mm  barrier mm  barrier %  tips into");
+        put!(
+            o,
+            "  facet  probability  COM height mm  barrier mm  barrier %  tips into"
+        );
         for p in stability.poses.iter().filter(|p| p.marginal) {
-            println!(
+            put!(
+                o,
                 "  {:>5}  {:>11.4}  {:>13.2}  {:>10.3}  {:>9.3}  {}",
                 p.facet,
                 p.probability,
@@ -325,10 +368,11 @@ pub fn format_analysis(
             );
         }
     }
-    let Some(pivots) = pivots else {
-        return o;
-    };
-    println!("\nPivot matrix (from -> to, by facet id):");
+}
+
+/// The pivot matrix: each pivot's grasp, or why none is feasible.
+fn write_pivots(o: &mut String, pivots: &[PivotAnalysis]) {
+    put!(o, "\nPivot matrix (from -> to, by facet id):");
     for p in pivots {
         let head = format!(
             "  {:>2} -> {:<2} {:>5.1} deg",
@@ -337,21 +381,21 @@ pub fn format_analysis(
             p.angle.to_degrees()
         );
         match p.best_option() {
-            Some(o) => {
-                let g = o.grasp.as_ref().expect("feasible grasps have contacts");
-                let how = match o.strategy {
+            Some(best) => {
+                let g = best.grasp.as_ref().expect("feasible grasps have contacts");
+                let how = match best.strategy {
                     Strategy::Direct => "quasi-static".to_string(),
                     Strategy::ViaIntermediate { via } => format!("dynamic, via facet {via}"),
                     Strategy::BelowCom { side } => {
                         format!("axis below COM, falls over by gravity (side {side:+})")
                     }
                 };
-                let moved: Vec<String> = o
+                let moved: Vec<String> = best
                     .adjustments
                     .iter()
                     .map(|a| format!("{} {:.1} mm", a.check.name(), a.moved * 1e3))
                     .collect();
-                println!(
+                put!(o,
                     "{head}  feasible  {how}; p1 {} p2 {} mm, arm {:.1} mm, capture margin {:.1} deg{}",
                     mm(&g.p1),
                     mm(&g.p2),
@@ -366,8 +410,8 @@ pub fn format_analysis(
             }
             None => {
                 let mut reasons: Vec<String> = Vec::new();
-                for o in &p.options {
-                    let failing = o.checks.iter().filter(|c| c.evaluated && !c.passed);
+                for option in &p.options {
+                    let failing = option.checks.iter().filter(|c| c.evaluated && !c.passed);
                     for c in failing {
                         let r = format!("{}: {}", c.check.name(), c.detail);
                         if !reasons.contains(&r) {
@@ -375,11 +419,10 @@ pub fn format_analysis(
                         }
                     }
                 }
-                println!("{head}  infeasible: {}", reasons.join("; "));
+                put!(o, "{head}  infeasible: {}", reasons.join("; "));
             }
         }
     }
-    o
 }
 
 /// The text `pivot verify` prints: the nominal replay, the 3D success fraction beside the

@@ -215,10 +215,9 @@ impl GraspPlanner<'_> {
                 }
             } else {
                 // Without a polyhedron (degenerate), fall back to vertex heights against the palm.
+                let (sb, cb) = beta.sin_cos();
                 for v in &local {
-                    let (sb, cb) = beta.sin_cos();
-                    let z = v.y * sb + v.z * cb;
-                    d = d.min(g.finger_depth - z);
+                    d = d.min(g.finger_depth - (v.y * sb + v.z * cb));
                 }
             }
             if d < worst.0 {
