@@ -26,9 +26,12 @@
 
 use serde::Serialize;
 
+pub use super::names::{PoseError, PoseSpec};
+pub use super::toppling::FacetStability;
+use super::toppling::{facet_stability, toppling_edge};
 use crate::core::analysis::barrier;
-use crate::core::analysis::sphere::{triangle_solid_angle, SphericalPolygon};
-use crate::core::block::{Block, Facet};
+use crate::core::analysis::sphere::SphericalPolygon;
+use crate::core::block::Block;
 use crate::core::ids::{FacetId, PoseIndex};
 use crate::core::{Isometry3, Point3, Real, Vector3};
 
@@ -54,31 +57,6 @@ impl Default for StabilityOptions {
         }
     }
 }
-
-/// Stability of one facet.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct FacetStability {
-    /// Facet id.
-    pub facet: FacetId,
-    /// COM projected onto the facet plane (m, object frame).
-    pub com_projection: Point3,
-    /// Signed distance from the projection to the polygon boundary (m, negative outside).
-    pub margin: Real,
-    /// Height of the COM above the table when resting on this facet (m).
-    pub com_height: Real,
-    /// Whether the facet is a stable pose.
-    pub stable: bool,
-    /// For an unstable facet: the facet it rolls onto next, and the edge it rolls across.
-    pub topples_to: Option<FacetId>,
-    /// Index of the polygon edge crossed when toppling.
-    pub toppling_edge: Option<usize>,
-    /// The stable facet it finally settles on (itself when stable).
-    pub settles_on: FacetId,
-    /// Solid angle of the facet's own central projection (sr).
-    pub solid_angle: Real,
-}
-
-crate::core::ids::index_by!(FacetId => FacetStability);
 
 /// A stable pose: a stable facet with its capture region.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -141,74 +119,9 @@ impl Stability {
     /// is used; the CLI checks it).
     pub fn with_options(block: &Block, options: StabilityOptions) -> Stability {
         let com = block.com();
-        let eps = block.size * 1e-9;
         let hull = &block.hull;
-        let mut facets: Vec<FacetStability> = block
-            .facets
-            .iter()
-            .map(|f| {
-                let proj = f.project(&com);
-                let margin = f.signed_boundary_distance(&proj);
-                let solid_angle = f
-                    .triangles
-                    .iter()
-                    .map(|&t| {
-                        let [a, b, c] =
-                            hull.triangles[t as usize].map(|i| hull.vertices[i as usize]);
-                        triangle_solid_angle(&com, &a, &b, &c)
-                    })
-                    .sum();
-                FacetStability {
-                    facet: f.id,
-                    com_projection: proj,
-                    margin,
-                    com_height: f.offset - f.normal.dot(&com.coords),
-                    stable: margin > eps,
-                    topples_to: None,
-                    toppling_edge: None,
-                    settles_on: f.id,
-                    solid_angle,
-                }
-            })
-            .collect();
-
-        // One toppling step for every unstable facet.
-        for f in &block.facets {
-            if facets[f.id].stable {
-                continue;
-            }
-            let chosen = toppling_edge(f, &facets[f.id].com_projection);
-            facets[f.id].toppling_edge = Some(chosen);
-            facets[f.id].topples_to = Some(f.edges[chosen].neighbor);
-        }
-
-        // Follow the graph to a stable facet; capped, never loops.
+        let facets = facet_stability(block);
         let nf = facets.len();
-        for start in 0..nf {
-            if facets[start].stable {
-                continue;
-            }
-            let mut cur = start;
-            let mut steps = 0;
-            while !facets[cur].stable && steps <= nf {
-                cur = facets[cur].topples_to.map_or(cur, |f| f.0);
-                steps += 1;
-            }
-            if !facets[cur].stable {
-                let n0 = block.facets[start].normal;
-                cur = (0..nf)
-                    .filter(|&g| facets[g].stable)
-                    .max_by(|&a, &b| {
-                        block.facets[a]
-                            .normal
-                            .dot(&n0)
-                            .total_cmp(&block.facets[b].normal.dot(&n0))
-                    })
-                    .unwrap_or(start);
-            }
-            facets[start].settles_on = FacetId(cur);
-        }
-
         let mut pose_of_facet = vec![PoseIndex(usize::MAX); nf];
         let mut poses = Vec::new();
         for f in 0..nf {
@@ -262,29 +175,7 @@ impl Stability {
             p.pass_direction = b.pass_direction;
             p.marginal = b.height < threshold;
         }
-        // Marginal poses tip over their passes until they reach a pose that is not marginal.
-        for i in 0..poses.len() {
-            if !poses[i].marginal {
-                poses[i].basin_probability += poses[i].probability;
-                continue;
-            }
-            let mut cur = i;
-            for _ in 0..poses.len() {
-                match found[cur].into {
-                    Some(next) if poses[next].marginal => cur = next.0,
-                    Some(next) => {
-                        cur = next.0;
-                        break;
-                    }
-                    None => break,
-                }
-            }
-            if !poses[cur].marginal {
-                poses[i].tips_into = Some(poses[cur].facet);
-                let pr = poses[i].probability;
-                poses[cur].basin_probability += pr;
-            }
-        }
+        tip_marginal_poses(&mut poses, &found);
         Stability {
             facets,
             poses,
@@ -385,36 +276,30 @@ impl Stability {
     }
 }
 
-/// The edge an unstable facet `f` topples across when the COM projects to `p` on its plane
-/// (see the module docs): the edge nearest `p`, or at a vertex the one of its two edges whose
-/// outward normal is most aligned with the vertex-to-`p` direction (ties to the lower
-/// neighbouring facet id).
-fn toppling_edge(f: &Facet, p: &Point3) -> usize {
-    let (_, edge, s) = f.nearest_boundary(p);
-    let n = f.vertices.len();
-    if s > 1e-12 && s < 1.0 - 1e-12 {
-        return edge;
-    }
-    // Vertex case: the two edges meeting at the vertex.
-    let (e1, e2, v) = if s <= 1e-12 {
-        ((edge + n - 1) % n, edge, f.vertices[edge])
-    } else {
-        (edge, (edge + 1) % n, f.vertices[(edge + 1) % n])
-    };
-    let dir = p - v;
-    let d1 = f.edge_outward(e1).dot(&dir);
-    let d2 = f.edge_outward(e2).dot(&dir);
-    let tol = 1e-12 * dir.norm().max(1e-300);
-    if (d1 - d2).abs() <= tol {
-        if f.edges[e1].neighbor <= f.edges[e2].neighbor {
-            e1
-        } else {
-            e2
+/// Marginal poses tip over their passes (`found`) until they reach a pose that is not marginal:
+/// each records the pose it tips into, whose basin probability takes its own.
+fn tip_marginal_poses(poses: &mut [StablePose], found: &[barrier::Barrier]) {
+    for i in 0..poses.len() {
+        if !poses[i].marginal {
+            poses[i].basin_probability += poses[i].probability;
+            continue;
         }
-    } else if d1 > d2 {
-        e1
-    } else {
-        e2
+        let mut cur = i;
+        for _ in 0..poses.len() {
+            match found[cur].into {
+                Some(next) if poses[next].marginal => cur = next.0,
+                Some(next) => {
+                    cur = next.0;
+                    break;
+                }
+                None => break,
+            }
+        }
+        if !poses[cur].marginal {
+            poses[i].tips_into = Some(poses[cur].facet);
+            let pr = poses[i].probability;
+            poses[cur].basin_probability += pr;
+        }
     }
 }
 
@@ -480,150 +365,4 @@ fn region_polygon(
         })
         .collect();
     SphericalPolygon { loops, solid_angle }
-}
-
-/// A way to name a stable pose: by facet id, or by an object-frame direction meaning the stable
-/// facet whose outward normal is nearest to it (among the poses that are not marginal, unless
-/// the analysis includes marginal poses). Parses `3`, `-z`, `+x`, `y`, `0.57,0.82,0`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PoseSpec {
-    /// A facet id.
-    Facet(FacetId),
-    /// A direction (not necessarily unit).
-    Direction(Vector3),
-}
-
-/// A pose name that does not resolve.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum PoseError {
-    /// Unparseable text.
-    #[error("`{0}` is neither a facet id nor a direction (use e.g. 3, -z, +x or 0.57,0.82,0)")]
-    Syntax(String),
-    /// No such facet.
-    #[error("there is no facet {id}; the block has facets 0 to {last}")]
-    NoFacet {
-        /// Requested id.
-        id: usize,
-        /// Highest id.
-        last: usize,
-    },
-    /// The facet is not a stable pose.
-    #[error("facet {facet} is not a stable pose: a block put down on it topples onto facet {settles_on}")]
-    Unstable {
-        /// Requested facet.
-        facet: FacetId,
-        /// Where it ends up.
-        settles_on: FacetId,
-    },
-    /// The block has no stable pose (cannot happen for a solid, whose lowest facet is stable;
-    /// kept for a hand-built analysis).
-    #[error("the block has no stable pose")]
-    NoStablePose,
-    /// Two stable facets are equally near the direction.
-    #[error("direction ({:.3}, {:.3}, {:.3}) is equally near facets {a} and {b}: name one by id", dir.x, dir.y, dir.z)]
-    Ambiguous {
-        /// The direction.
-        dir: Vector3,
-        /// One candidate.
-        a: FacetId,
-        /// The other.
-        b: FacetId,
-    },
-}
-
-impl std::str::FromStr for PoseSpec {
-    type Err = PoseError;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        let t = s.trim();
-        if let Ok(id) = t.parse::<usize>() {
-            return Ok(PoseSpec::Facet(FacetId(id)));
-        }
-        let axis = |c: char| match c {
-            'x' | 'X' => Some(Vector3::x()),
-            'y' | 'Y' => Some(Vector3::y()),
-            'z' | 'Z' => Some(Vector3::z()),
-            _ => None,
-        };
-        let chars: Vec<char> = t.chars().collect();
-        match chars.as_slice() {
-            [c] => {
-                if let Some(v) = axis(*c) {
-                    return Ok(PoseSpec::Direction(v));
-                }
-            }
-            [sign @ ('+' | '-'), c] => {
-                if let Some(v) = axis(*c) {
-                    return Ok(PoseSpec::Direction(if *sign == '-' { -v } else { v }));
-                }
-            }
-            _ => {}
-        }
-        let parts: Vec<&str> = t.split(',').map(str::trim).collect();
-        if parts.len() == 3 {
-            let v: Result<Vec<Real>, _> = parts.iter().map(|p| p.parse::<Real>()).collect();
-            if let Ok(v) = v {
-                let d = Vector3::new(v[0], v[1], v[2]);
-                if d.iter().all(|x| x.is_finite()) && d.norm() > 1e-12 {
-                    return Ok(PoseSpec::Direction(d));
-                }
-            }
-        }
-        Err(PoseError::Syntax(s.to_string()))
-    }
-}
-
-impl Stability {
-    /// Resolves a pose named in text (`3`, `-z`, `+x`, `0.57,0.82,0`): the one resolver the CLI,
-    /// the table and the app use, with the stability and ambiguity checks of
-    /// [`Stability::resolve`].
-    pub fn resolve_name(&self, block: &Block, text: &str) -> Result<FacetId, PoseError> {
-        self.resolve(block, &text.parse()?)
-    }
-
-    /// Resolves a pose name to a stable facet id.
-    pub fn resolve(&self, block: &Block, spec: &PoseSpec) -> Result<FacetId, PoseError> {
-        match *spec {
-            PoseSpec::Facet(id) => {
-                if id.0 >= block.facets.len() {
-                    return Err(PoseError::NoFacet {
-                        id: id.0,
-                        last: block.facets.len().saturating_sub(1),
-                    });
-                }
-                if !self.facets[id].stable {
-                    return Err(PoseError::Unstable {
-                        facet: id,
-                        settles_on: self.facets[id].settles_on,
-                    });
-                }
-                Ok(id)
-            }
-            PoseSpec::Direction(d) => {
-                let d = d.normalize();
-                // A direction names a real pose: marginal ones only with `include_marginal`, or
-                // when every pose is marginal (name them by id otherwise).
-                let candidates = self.matrix_facets();
-                let candidates = if candidates.is_empty() {
-                    self.poses.iter().map(|p| p.facet).collect()
-                } else {
-                    candidates
-                };
-                let mut ranked: Vec<(FacetId, Real)> = candidates
-                    .iter()
-                    .map(|&f| (f, block.facets[f].normal.dot(&d)))
-                    .collect();
-                ranked.sort_by(|a, b| b.1.total_cmp(&a.1));
-                match ranked.as_slice() {
-                    [] => Err(PoseError::NoStablePose),
-                    [(a, da), (b, db), ..] if (da - db).abs() < 1e-9 => Err(PoseError::Ambiguous {
-                        dir: d,
-                        a: *a.min(b),
-                        b: *a.max(b),
-                    }),
-                    [(a, _), ..] => Ok(*a),
-                }
-            }
-        }
-    }
 }

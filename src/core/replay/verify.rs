@@ -154,20 +154,28 @@ fn block_collider(block: &Block) -> Collider {
         .build()
 }
 
-/// Replays a held block: the hand moves it along `hand` until `release_at`, then it falls and
-/// settles. `dynamics` gives the fingertip torques, the table friction and the restitution.
-pub fn replay(
-    held: &HeldBlock<'_>,
-    hand: HandPath<'_>,
-    release_at: Real,
-    dynamics: &DynamicsParams,
-    settings: &ReplaySettings,
-) -> Replay {
+/// The rapier scene of a replay: the table, the block, the hand and the joint between them.
+struct Scene {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    joints: ImpulseJointSet,
+    multibody: MultibodyJointSet,
+    table: ColliderHandle,
+    block_collider: ColliderHandle,
+    body: RigidBodyHandle,
+    hand_body: RigidBodyHandle,
+    joint: Option<ImpulseJointHandle>,
+}
+
+/// The scene of `held` at the start, the hand at `hand_start`: the table and the block with
+/// the model's friction and restitution, the block's (scaled) mass properties, and the tips as
+/// a revolute joint whose motor is their Coulomb torque.
+fn scene(held: &HeldBlock<'_>, dynamics: &DynamicsParams, hand_start: Isometry3) -> Scene {
     let block = held.block;
     let mut bodies = RigidBodySet::new();
     let mut colliders = ColliderSet::new();
     let mut joints = ImpulseJointSet::new();
-    let mut multibody = MultibodyJointSet::new();
+    let multibody = MultibodyJointSet::new();
     let mu = dynamics.table_friction.unwrap_or(0.0);
     // The table: both coefficients equal to the model's, combined by Min and Max, so the
     // effective friction is mu and the restitution e.
@@ -195,12 +203,8 @@ pub fn replay(
     collider.set_restitution(dynamics.restitution);
     collider.set_restitution_combine_rule(CoefficientCombineRule::Max);
     let block_collider = colliders.insert_with_parent(collider, body, &mut bodies);
-    // The hand turns with nothing: its frame is the block's start orientation, so the joint's
-    // axis reads the same (object frame) in both bodies.
     let rot = held.start.rotation;
-    let hand_pose = |t: Real| Isometry3::from_parts(hand(t).coords.into(), rot);
-    let hand_body =
-        bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_pose(0.0)));
+    let hand_body = bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_start));
     let axis_object = rot.inverse() * held.axis;
     // The tips' Coulomb torque as the joint's velocity motor: target rate 0, force-based with
     // a damping far above the block's (rigid), its torque capped at tau_c: it holds the block
@@ -212,8 +216,45 @@ pub fn replay(
         .motor_model(MotorModel::ForceBased)
         .motor_velocity(0.0, STICK_DAMPING)
         .motor_max_force(dynamics.coulomb.max(0.0));
-    let mut joint_handle = Some(joints.insert(hand_body, body, joint, true));
+    let joint = Some(joints.insert(hand_body, body, joint, true));
+    Scene {
+        bodies,
+        colliders,
+        joints,
+        multibody,
+        table,
+        block_collider,
+        body,
+        hand_body,
+        joint,
+    }
+}
 
+/// Replays a held block: the hand moves it along `hand` until `release_at`, then it falls and
+/// settles. `dynamics` gives the fingertip torques, the table friction and the restitution.
+pub fn replay(
+    held: &HeldBlock<'_>,
+    hand: HandPath<'_>,
+    release_at: Real,
+    dynamics: &DynamicsParams,
+    settings: &ReplaySettings,
+) -> Replay {
+    // The hand turns with nothing: its frame is the block's start orientation, so the joint's
+    // axis reads the same (object frame) in both bodies.
+    let block = held.block;
+    let rot = held.start.rotation;
+    let hand_pose = |t: Real| Isometry3::from_parts(hand(t).coords.into(), rot);
+    let Scene {
+        mut bodies,
+        mut colliders,
+        mut joints,
+        mut multibody,
+        table,
+        block_collider,
+        body,
+        hand_body,
+        joint: mut joint_handle,
+    } = scene(held, dynamics, hand_pose(0.0));
     let params = IntegrationParameters {
         dt: settings.dt,
         num_solver_iterations: settings.solver_iterations,
