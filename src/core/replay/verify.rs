@@ -316,35 +316,20 @@ pub fn replay(
             &(),
             &(),
         );
-        let depth = narrow
-            .contact_pair(table, block_collider)
-            .map(|pair| {
-                pair.manifolds
-                    .iter()
-                    .flat_map(|m| m.points.iter())
-                    .map(|p| -p.dist)
-                    .fold(0.0, Real::max)
-            })
-            .unwrap_or(0.0);
+        let depth = penetration(&narrow, table, block_collider);
         out.max_penetration = out.max_penetration.max(depth);
         let b = &bodies[body];
         if held_now {
             out.held_penetration = out.held_penetration.max(depth);
-            if let Some(h) = joint_handle {
-                if let Some(j) = joints.get(h) {
-                    // rapier's solver iterations are substeps; the joint keeps the last
-                    // substep's impulse, over dt / iterations.
-                    let substep = settings.dt / settings.solver_iterations.max(1) as Real;
-                    let f = j.impulses.fixed_rows::<3>(0).norm() / substep;
-                    out.peak_joint_force = out.peak_joint_force.max(f);
-                }
+            if let Some(j) = joint_handle.and_then(|h| joints.get(h)) {
+                // rapier's solver iterations are substeps; the joint keeps the last substep's
+                // impulse, over dt / iterations.
+                let substep = settings.dt / settings.solver_iterations.max(1) as Real;
+                let f = j.impulses.fixed_rows::<3>(0).norm() / substep;
+                out.peak_joint_force = out.peak_joint_force.max(f);
             }
-            // Unwrapped: continuous past a half turn.
             let raw = turn_about(&(b.rotation() * rot.inverse()), &held.axis);
-            let prev = out.turn.last().map_or(0.0, |p| p.1);
-            let k = ((prev - raw) / std::f64::consts::TAU).round();
-            out.turn
-                .push((t + settings.dt, raw + k * std::f64::consts::TAU));
+            out.turn.push((t + settings.dt, unwrapped(&out.turn, raw)));
         } else {
             let still = b.linvel().norm() < 2e-3 && b.angvel().norm() < 2e-2;
             still_for = if still { still_for + settings.dt } else { 0.0 };
@@ -356,10 +341,35 @@ pub fn replay(
         }
     }
     out.driven = out.held_penetration > settings.driven_depth;
-    // The facet that ends down.
-    let r = bodies[body].rotation();
+    out.facet = facet_down(block, bodies[body].rotation());
+    out
+}
+
+/// How deep the block presses into the table now (m, 0 without contact).
+fn penetration(narrow: &NarrowPhase, table: ColliderHandle, block: ColliderHandle) -> Real {
+    narrow
+        .contact_pair(table, block)
+        .map(|pair| {
+            pair.manifolds
+                .iter()
+                .flat_map(|m| m.points.iter())
+                .map(|p| -p.dist)
+                .fold(0.0, Real::max)
+        })
+        .unwrap_or(0.0)
+}
+
+/// The turn `raw` (rad, within a half turn) made continuous with the recorded `turns`.
+fn unwrapped(turns: &[(Real, Real)], raw: Real) -> Real {
+    let prev = turns.last().map_or(0.0, |p| p.1);
+    let k = ((prev - raw) / std::f64::consts::TAU).round();
+    raw + k * std::f64::consts::TAU
+}
+
+/// The facet of `block` that points most nearly down when the block is turned by `r`.
+fn facet_down(block: &Block, r: &crate::core::UnitQuaternion) -> FacetId {
     let down = -Vector3::z();
-    out.facet = FacetId(
+    FacetId(
         block
             .facets
             .iter()
@@ -370,8 +380,7 @@ pub fn replay(
                     .total_cmp(&(r * b.1.normal).dot(&down))
             })
             .map_or(0, |(i, _)| i),
-    );
-    out
+    )
 }
 
 #[cfg(test)]
