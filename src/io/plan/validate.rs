@@ -6,16 +6,68 @@ use super::*;
 impl PlanFile {
     /// Checks the contents; `path` names the file in errors.
     pub fn validate(&self, path: &str) -> Result<(), PlanFileError> {
-        let bad = |message: String| PlanFileError::Invalid {
-            path: path.to_string(),
-            message,
-        };
+        self.invalid_reason()
+            .map_err(|message| PlanFileError::Invalid {
+                path: path.to_string(),
+                message,
+            })
+    }
+
+    /// What is wrong with the contents, in words, checked in order: the format, the numbers,
+    /// the part, the poses, the trajectory, the counts.
+    fn invalid_reason(&self) -> Result<(), String> {
         if self.format != PLAN_FORMAT {
-            return Err(bad(format!(
+            return Err(format!(
                 "format is `{}`, expected `{PLAN_FORMAT}`",
                 self.format
-            )));
+            ));
         }
+        self.check_numbers()?;
+        if !(self.object.facet_tolerance > 0.0 && self.object.facet_tolerance <= 0.1) {
+            return Err(format!(
+                "object.facet_tolerance must be in (0, 0.1], got {}",
+                self.object.facet_tolerance
+            ));
+        }
+        if self.object.vertices.len() < 4 {
+            return Err(format!(
+                "object.vertices has {} points; a solid needs at least 4",
+                self.object.vertices.len()
+            ));
+        }
+        if self.object.mass <= 0.0 {
+            return Err(format!(
+                "object.mass must be positive, got {}",
+                self.object.mass
+            ));
+        }
+        self.check_quaternions()?;
+        self.check_trajectory()?;
+        if self.segment_speeds.len() + 1 != self.waypoints.len()
+            || self.zone_radii.len() != self.waypoints.len()
+        {
+            return Err(format!(
+                "{} waypoints need {} segment speeds and {} zone radii, got {} and {}",
+                self.waypoints.len(),
+                self.waypoints.len().saturating_sub(1),
+                self.waypoints.len(),
+                self.segment_speeds.len(),
+                self.zone_radii.len()
+            ));
+        }
+        let n = self.trajectory.len();
+        if self.predicted.phi.len() != n
+            || self.predicted.omega.len() != n
+            || self.predicted.mode.len() != n
+        {
+            return Err("predicted phi/omega/mode do not match the trajectory samples".into());
+        }
+        Ok(())
+    }
+
+    /// Every recorded number finite, and the action options positive or non-negative as each
+    /// must be.
+    fn check_numbers(&self) -> Result<(), String> {
         let mut numbers: Vec<(&str, f64)> = vec![
             ("object.mass", self.object.mass),
             ("fingertip_damping", self.fingertip_damping),
@@ -92,32 +144,19 @@ impl PlanFile {
         ];
         numbers.extend(positive.iter().chain(&non_negative).copied());
         if let Some((name, v)) = numbers.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(bad(format!("{name} holds a non-finite number ({v})")));
+            return Err(format!("{name} holds a non-finite number ({v})"));
         }
         if let Some((name, v)) = positive.iter().find(|(_, v)| *v <= 0.0) {
-            return Err(bad(format!("{name} must be positive, got {v}")));
+            return Err(format!("{name} must be positive, got {v}"));
         }
         if let Some((name, v)) = non_negative.iter().find(|(_, v)| *v < 0.0) {
-            return Err(bad(format!("{name} must not be negative, got {v}")));
+            return Err(format!("{name} must not be negative, got {v}"));
         }
-        if !(self.object.facet_tolerance > 0.0 && self.object.facet_tolerance <= 0.1) {
-            return Err(bad(format!(
-                "object.facet_tolerance must be in (0, 0.1], got {}",
-                self.object.facet_tolerance
-            )));
-        }
-        if self.object.vertices.len() < 4 {
-            return Err(bad(format!(
-                "object.vertices has {} points; a solid needs at least 4",
-                self.object.vertices.len()
-            )));
-        }
-        if self.object.mass <= 0.0 {
-            return Err(bad(format!(
-                "object.mass must be positive, got {}",
-                self.object.mass
-            )));
-        }
+        Ok(())
+    }
+
+    /// The start and landing poses' quaternions are unit quaternions.
+    fn check_quaternions(&self) -> Result<(), String> {
         let qn = self
             .start_pose
             .quaternion
@@ -126,34 +165,40 @@ impl PlanFile {
             .sum::<f64>()
             .sqrt();
         if (qn - 1.0).abs() > 1e-6 {
-            return Err(bad(format!(
+            return Err(format!(
                 "start_pose.quaternion has norm {qn}, not a unit quaternion"
-            )));
+            ));
         }
         if let Some(rest) = &self.landing_pose {
             let qn = rest.quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
             if (qn - 1.0).abs() > 1e-6 {
-                return Err(bad(format!(
+                return Err(format!(
                     "landing_pose.quaternion has norm {qn}, not a unit quaternion"
-                )));
+                ));
             }
         }
+        Ok(())
+    }
+
+    /// The trajectory: at least two samples, increasing times at most 5 ms apart, the release
+    /// inside it.
+    fn check_trajectory(&self) -> Result<(), String> {
         if self.trajectory.len() < 2 {
-            return Err(bad("trajectory needs at least two samples".into()));
+            return Err("trajectory needs at least two samples".into());
         }
         for w in self.trajectory.windows(2) {
             if w[1].t <= w[0].t {
-                return Err(bad(format!(
+                return Err(format!(
                     "trajectory times are not increasing ({} then {})",
                     w[0].t, w[1].t
-                )));
+                ));
             }
             if w[1].t - w[0].t > 0.005 + 1e-9 {
-                return Err(bad(format!(
+                return Err(format!(
                     "trajectory samples {} s apart at t = {} (at most 5 ms)",
                     w[1].t - w[0].t,
                     w[0].t
-                )));
+                ));
             }
         }
         let (t0, t1) = (
@@ -161,30 +206,9 @@ impl PlanFile {
             self.trajectory[self.trajectory.len() - 1].t,
         );
         if self.release_at < t0 || self.release_at > t1 + 1e-9 {
-            return Err(bad(format!(
+            return Err(format!(
                 "release_at {} lies outside the trajectory ({t0} to {t1})",
                 self.release_at
-            )));
-        }
-        if self.segment_speeds.len() + 1 != self.waypoints.len()
-            || self.zone_radii.len() != self.waypoints.len()
-        {
-            return Err(bad(format!(
-                "{} waypoints need {} segment speeds and {} zone radii, got {} and {}",
-                self.waypoints.len(),
-                self.waypoints.len().saturating_sub(1),
-                self.waypoints.len(),
-                self.segment_speeds.len(),
-                self.zone_radii.len()
-            )));
-        }
-        let n = self.trajectory.len();
-        if self.predicted.phi.len() != n
-            || self.predicted.omega.len() != n
-            || self.predicted.mode.len() != n
-        {
-            return Err(bad(
-                "predicted phi/omega/mode do not match the trajectory samples".into(),
             ));
         }
         Ok(())
