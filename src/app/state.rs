@@ -166,6 +166,70 @@ pub struct Model {
     pub com: Point3,
 }
 
+/// Where a session plan's approval stands, as its badge shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ApprovalBadge {
+    /// Not approved.
+    #[default]
+    None,
+    /// Approved, and the approval holds.
+    Approved,
+    /// Approved, but the plan changed since: the approval is void.
+    Void,
+}
+
+impl ApprovalBadge {
+    /// Whether the approval holds.
+    pub fn holds(self) -> bool {
+        self == ApprovalBadge::Approved
+    }
+
+    /// The badge's text ("" for none).
+    pub fn label(self) -> &'static str {
+        match self {
+            ApprovalBadge::None => "",
+            ApprovalBadge::Approved => "approved",
+            ApprovalBadge::Void => "approval VOID",
+        }
+    }
+}
+
+/// Where a session plan's 3D verification stands, as its badge shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum VerificationBadge {
+    /// Not run.
+    #[default]
+    NotRun,
+    /// Passed, for this content.
+    Passed,
+    /// Failed.
+    Failed,
+    /// Run on other content: stale.
+    Stale,
+}
+
+impl VerificationBadge {
+    /// The badge's text ("" when not run).
+    pub fn label(self) -> &'static str {
+        match self {
+            VerificationBadge::NotRun => "",
+            VerificationBadge::Passed => "3D verified",
+            VerificationBadge::Failed => "3D FAILED",
+            VerificationBadge::Stale => "3D stale",
+        }
+    }
+}
+
+/// A session plan's badges as of its last change (each hashes the whole plan: not once a
+/// frame).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Badges {
+    /// The approval's.
+    pub approval: ApprovalBadge,
+    /// The 3D verification's.
+    pub verification: VerificationBadge,
+}
+
 /// A plan of this session (every hop the planner produced, and opened files).
 #[derive(Debug, Clone)]
 pub struct SessionPlan {
@@ -175,9 +239,8 @@ pub struct SessionPlan {
     pub name: String,
     /// Where it was last saved.
     pub saved_to: Option<std::path::PathBuf>,
-    /// Whether its approval holds, and its verification badge, as of the last change (each
-    /// hashes the whole plan: not once a frame).
-    pub badges: (bool, &'static str, &'static str),
+    /// Its approval and verification badges.
+    pub badges: Badges,
 }
 
 impl SessionPlan {
@@ -187,7 +250,7 @@ impl SessionPlan {
             file,
             name,
             saved_to: None,
-            badges: (false, "", ""),
+            badges: Badges::default(),
         };
         p.refresh();
         p
@@ -196,18 +259,21 @@ impl SessionPlan {
     /// Recomputes the badges after the file changed.
     pub fn refresh(&mut self) {
         use crate::io::approval::{self, ApprovalStatus, VerificationState};
-        let (holds, approval) = match approval::status(&self.file) {
-            ApprovalStatus::Approved(_) => (true, "approved"),
-            ApprovalStatus::Voided { .. } => (false, "approval VOID"),
-            ApprovalStatus::Unapproved => (false, ""),
+        let approval = match approval::status(&self.file) {
+            ApprovalStatus::Approved(_) => ApprovalBadge::Approved,
+            ApprovalStatus::Voided { .. } => ApprovalBadge::Void,
+            ApprovalStatus::Unapproved => ApprovalBadge::None,
         };
-        let verified = match approval::verification_state(&self.file) {
-            VerificationState::Passed => "3D verified",
-            VerificationState::NotRun => "",
-            VerificationState::Failed(_) => "3D FAILED",
-            VerificationState::Stale => "3D stale",
+        let verification = match approval::verification_state(&self.file) {
+            VerificationState::Passed => VerificationBadge::Passed,
+            VerificationState::NotRun => VerificationBadge::NotRun,
+            VerificationState::Failed(_) => VerificationBadge::Failed,
+            VerificationState::Stale => VerificationBadge::Stale,
         };
-        self.badges = (holds, approval, verified);
+        self.badges = Badges {
+            approval,
+            verification,
+        };
     }
 }
 
@@ -359,10 +425,60 @@ pub struct Settings {
     pub open_mass: Option<Real>,
     /// The camera: target x, y, z, yaw, pitch, distance.
     pub camera: Option<[Real; 6]>,
-    /// Gripper: 0 solid, 1 see-through, 2 hidden.
-    pub gripper: u8,
+    /// How the gripper is drawn: `"solid"`, `"translucent"` or `"hidden"` (settings written
+    /// before this read 0, 1 or 2, and still load).
+    #[serde(with = "gripper_setting")]
+    pub gripper: GripperStyle,
     /// Plots open.
     pub plots: bool,
+}
+
+/// The gripper style in the settings file: its name, or the number earlier versions wrote (0
+/// solid, 1 see-through, 2 hidden; any other number reads as see-through, as it did).
+mod gripper_setting {
+    use serde::de::{self, Visitor};
+    use serde::{Deserializer, Serializer};
+
+    use crate::scene::GripperStyle;
+
+    const NAMES: [(&str, GripperStyle); 3] = [
+        ("solid", GripperStyle::Solid),
+        ("translucent", GripperStyle::Translucent),
+        ("hidden", GripperStyle::Hidden),
+    ];
+
+    pub fn serialize<S: Serializer>(g: &GripperStyle, s: S) -> Result<S::Ok, S::Error> {
+        let name = NAMES.iter().find(|(_, v)| v == g).map_or("translucent", |(n, _)| n);
+        s.serialize_str(name)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<GripperStyle, D::Error> {
+        struct Style;
+        impl Visitor<'_> for Style {
+            type Value = GripperStyle;
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("\"solid\", \"translucent\", \"hidden\" or a number 0 to 2")
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<GripperStyle, E> {
+                Ok(match v {
+                    0 => GripperStyle::Solid,
+                    2 => GripperStyle::Hidden,
+                    _ => GripperStyle::Translucent,
+                })
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<GripperStyle, E> {
+                self.visit_u64(u64::try_from(v).unwrap_or(1))
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<GripperStyle, E> {
+                NAMES
+                    .iter()
+                    .find(|(n, _)| *n == v)
+                    .map(|(_, g)| *g)
+                    .ok_or_else(|| E::unknown_variant(v, &["solid", "translucent", "hidden"]))
+            }
+        }
+        d.deserialize_any(Style)
+    }
 }
 
 impl Default for Settings {
@@ -379,7 +495,7 @@ impl Default for Settings {
             open_density: 700.0,
             open_mass: None,
             camera: None,
-            gripper: 1,
+            gripper: GripperStyle::Translucent,
             plots: false,
         }
     }
@@ -406,11 +522,7 @@ impl AppState {
             camera: Some([
                 c.target.x, c.target.y, c.target.z, c.yaw, c.pitch, c.distance,
             ]),
-            gripper: match self.gripper_style {
-                GripperStyle::Solid => 0,
-                GripperStyle::Translucent => 1,
-                GripperStyle::Hidden => 2,
-            },
+            gripper: self.gripper_style,
             plots: self.show_plots,
         }
     }
@@ -438,11 +550,7 @@ impl AppState {
                 self.camera = Camera::orbit(Point3::new(x, y, z), yaw, pitch, d);
             }
         }
-        self.gripper_style = match s.gripper {
-            0 => GripperStyle::Solid,
-            2 => GripperStyle::Hidden,
-            _ => GripperStyle::Translucent,
-        };
+        self.gripper_style = s.gripper;
         self.show_plots = s.plots;
     }
 }
@@ -752,5 +860,25 @@ impl AppState {
     /// The block's pose in the world now (the playback's, or the start rest pose).
     pub fn object_pose(&self) -> Isometry3 {
         self.doc.builder.object_pose(&self.scene_state())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_keep_reading_the_old_gripper_number() {
+        // What a previous version wrote (RON, as eframe stores it), then what this one writes.
+        let old: Settings = ron::from_str("(gripper: 2, plots: true)").expect("old settings");
+        assert_eq!(old.gripper, GripperStyle::Hidden);
+        assert!(old.plots);
+        let solid: Settings = ron::from_str("(gripper: 0)").expect("old settings");
+        assert_eq!(solid.gripper, GripperStyle::Solid);
+        let written = ron::to_string(&old).expect("settings write");
+        assert!(written.contains("gripper:\"hidden\""), "{written}");
+        let back: Settings = ron::from_str(&written).expect("settings read back");
+        assert_eq!(back, old);
+        assert!(ron::from_str::<Settings>("(gripper: \"sideways\")").is_err());
     }
 }

@@ -322,7 +322,7 @@ impl App {
             .max_height(150.0)
             .show(ui, |ui| {
                 for (i, p) in self.state.session.iter().enumerate() {
-                    let (_, badge, ver) = p.badges;
+                    let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
                     let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
                     if ui
                         .selectable_label(self.state.selected == Some(i), text)
@@ -339,7 +339,7 @@ impl App {
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
             let big = |t: &str| egui::Button::new(RichText::new(t).size(15.0));
-            let approved = sel.is_some_and(|i| self.state.session[i].badges.0);
+            let approved = sel.is_some_and(|i| self.state.session[i].badges.approval.holds());
             let (label, a) = if approved {
                 ("Unapprove", sel.map(Action::Unapprove))
             } else {
@@ -371,7 +371,7 @@ impl App {
         });
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
-            let any = self.state.session.iter().any(|p| p.badges.0);
+            let any = self.state.session.iter().any(|p| p.badges.approval.holds());
             if ui
                 .add_enabled(
                     any,
