@@ -30,7 +30,9 @@ fn state(name: &str) -> AppState {
         block,
         stability,
         Gripper::default(),
-        "built-in".into(),
+        pivot::app::state::PartSource::Block(pivot::io::document::BlockSource::Builtin(
+            name.into(),
+        )),
     ));
     // Nothing from this machine's environment on screen (the snapshots).
     s.approver = String::new();

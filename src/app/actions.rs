@@ -2,7 +2,7 @@
 //! same actions, so what the tests drive is what a user drives.
 
 use super::jobs::{Jobs, PlanRequest};
-use super::state::{AppState, Hovered, Planning, ShownPlan};
+use super::state::{AppState, Hovered, PartSource, Planning, ShownPlan};
 use crate::core::ids::FacetId;
 use crate::core::Real;
 use crate::io::plan::PlanFile;
@@ -291,7 +291,7 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
                 source: crate::io::document::BlockSource::Builtin(name.clone()),
                 ..Default::default()
             };
-            load_part(state, jobs, &request, format!("built-in {name}"));
+            load_part(state, jobs, &request);
         }
         Action::Open(path) => open(state, jobs, &path),
         Action::SetMass(mass, com) => set_mass(state, jobs, mass, com),
@@ -338,19 +338,12 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
     }
 }
 
-fn load_part(
-    state: &mut AppState,
-    jobs: &mut Jobs,
-    request: &crate::io::document::BlockRequest,
-    source: String,
-) {
+fn load_part(state: &mut AppState, jobs: &mut Jobs, request: &crate::io::document::BlockRequest) {
     match crate::io::document::load_block(request) {
         Ok(block) => {
             jobs.cancel();
-            let stability = crate::core::analysis::stable::Stability::new(&block);
-            let mut doc =
-                super::state::Document::new(block, stability, state.doc.gripper.clone(), source);
-            doc.robot = state.doc.robot.clone();
+            let source = PartSource::Block(request.source.clone());
+            let doc = state.doc.for_part(block, source);
             state.replace_document(doc);
             let w: Vec<String> = state
                 .doc
@@ -405,14 +398,7 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
     let had_plan = state.plan.is_some() || state.planning.is_some();
     let planned_with = state.planned_with.take();
     jobs.cancel();
-    let stability = crate::core::analysis::stable::Stability::new(&block);
-    let mut doc = super::state::Document::new(
-        block,
-        stability,
-        state.doc.gripper.clone(),
-        state.doc.source.clone(),
-    );
-    doc.robot = state.doc.robot.clone();
+    let doc = state.doc.for_part(block, state.doc.source.clone());
     state.replace_document(doc);
     state.camera = camera;
     state.planned_with = planned_with;
@@ -464,16 +450,10 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
         match crate::io::document::load_plan(path, Default::default()) {
             Ok(doc) => {
                 jobs.cancel();
-                let source = format!(
-                    "from {}",
-                    path.file_name().map_or_else(
-                        || path.display().to_string(),
-                        |n| n.to_string_lossy().into_owned()
-                    )
-                );
+                let source = PartSource::Plan(path.to_path_buf());
                 let gripper = doc.file.gripper.clone();
-                let mut d = super::state::Document::new(doc.block, doc.stability, gripper, source);
-                d.robot = doc.file.robot.clone();
+                let d = super::state::Document::new(doc.block, doc.stability, gripper, source)
+                    .with_robot(doc.file.robot.clone());
                 state.replace_document(d);
                 let i = state.add_to_session(doc.file.clone());
                 state.session[i].saved_to = Some(path.to_path_buf());
@@ -492,7 +472,7 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
         }),
         ..Default::default()
     };
-    load_part(state, jobs, &request, format!("mesh {}", path.display()));
+    load_part(state, jobs, &request);
 }
 
 fn approve(state: &mut AppState, i: usize, unverified: bool) {

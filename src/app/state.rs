@@ -3,6 +3,7 @@
 //! each hop's playback placed where the hop before left the block), the playback clock, the
 //! cameras and what is drawn. egui panels read it; [`super::actions`] change it.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::core::analysis::stable::Stability;
@@ -14,6 +15,7 @@ use crate::core::ids::{FacetId, PoseIndex};
 use crate::core::plan::{PlanOptions, Route};
 use crate::core::replay::playback::Playback;
 use crate::core::{Isometry3, Point3, Real, Vector3};
+use crate::io::document::BlockSource;
 use crate::io::plan::PlanFile;
 use crate::scene::{
     Camera, FacetColouring, GripperStyle, NamedView, SceneBuilder, SceneState, ViewMode,
@@ -26,6 +28,33 @@ pub enum Hovered {
     Facet(FacetId),
     /// A candidate grasp (index into the candidates).
     Candidate(usize),
+}
+
+/// Where the shown part came from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PartSource {
+    /// A built-in block or a mesh file.
+    Block(BlockSource),
+    /// The part recorded in a plan file.
+    Plan(PathBuf),
+}
+
+impl std::fmt::Display for PartSource {
+    /// `built-in`, `mesh PATH` or `from FILE`, as the top bar shows it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PartSource::Block(BlockSource::Builtin(_)) => write!(f, "built-in"),
+            PartSource::Block(BlockSource::Mesh(p)) => write!(f, "mesh {}", p.display()),
+            PartSource::Plan(p) => write!(
+                f,
+                "from {}",
+                p.file_name().map_or_else(
+                    || p.display().to_string(),
+                    |n| n.to_string_lossy().into_owned()
+                )
+            ),
+        }
+    }
 }
 
 /// The part shown and everything derived from it.
@@ -41,13 +70,18 @@ pub struct Document {
     pub gripper: Gripper,
     /// The arm.
     pub robot: Robot,
-    /// Where it came from (for the title).
-    pub source: String,
+    /// Where it came from (for the title and the remembered settings).
+    pub source: PartSource,
 }
 
 impl Document {
-    /// A document of `block` with the default gripper and arm.
-    pub fn new(block: Block, stability: Stability, gripper: Gripper, source: String) -> Document {
+    /// A document of `block` with the default arm.
+    pub fn new(
+        block: Block,
+        stability: Stability,
+        gripper: Gripper,
+        source: PartSource,
+    ) -> Document {
         let builder = SceneBuilder::new(&block, &stability, &gripper);
         Document {
             block: Arc::new(block),
@@ -57,6 +91,17 @@ impl Document {
             robot: Robot::default(),
             source,
         }
+    }
+
+    /// The same document with the arm `robot`.
+    pub fn with_robot(self, robot: Robot) -> Document {
+        Document { robot, ..self }
+    }
+
+    /// A document of another part (its stable poses found) with this one's gripper and arm.
+    pub fn for_part(&self, block: Block, source: PartSource) -> Document {
+        let stability = Stability::new(&block);
+        Document::new(block, stability, self.gripper.clone(), source).with_robot(self.robot.clone())
     }
 }
 
@@ -238,7 +283,7 @@ pub struct SessionPlan {
     /// A short name: block and pivot.
     pub name: String,
     /// Where it was last saved.
-    pub saved_to: Option<std::path::PathBuf>,
+    pub saved_to: Option<PathBuf>,
     /// Its approval and verification badges.
     pub badges: Badges,
 }
@@ -448,7 +493,10 @@ mod gripper_setting {
     ];
 
     pub fn serialize<S: Serializer>(g: &GripperStyle, s: S) -> Result<S::Ok, S::Error> {
-        let name = NAMES.iter().find(|(_, v)| v == g).map_or("translucent", |(n, _)| n);
+        let name = NAMES
+            .iter()
+            .find(|(_, v)| v == g)
+            .map_or("translucent", |(n, _)| n);
         s.serialize_str(name)
     }
 
@@ -505,10 +553,12 @@ impl AppState {
     /// The settings to remember.
     pub fn settings(&self) -> Settings {
         let c = &self.camera;
-        let (part, part_is_mesh) = match self.doc.source.as_str() {
-            s if s.starts_with("built-in") => (Some(self.doc.block.name.clone()), false),
-            s if s.starts_with("mesh ") => (Some(s["mesh ".len()..].to_string()), true),
-            _ => (None, false),
+        let (part, part_is_mesh) = match &self.doc.source {
+            PartSource::Block(BlockSource::Builtin(_)) => {
+                (Some(self.doc.block.name.clone()), false)
+            }
+            PartSource::Block(BlockSource::Mesh(p)) => (Some(p.display().to_string()), true),
+            PartSource::Plan(_) => (None, false),
         };
         Settings {
             part,

@@ -111,13 +111,15 @@ pub(crate) fn load_view(
 }
 
 pub(crate) fn app(args: &ViewArgs) -> Result<()> {
+    use pivot::app::state::PartSource;
     use pivot::app::{AppOptions, AppState, Document};
+    use pivot::io::document::BlockSource;
     let size = parse_size(&args.size)?;
     let input = load_view(&args.block, &args.plan, &args.from, &args.to)?;
     let source = match (&args.plan, &args.block.mesh) {
-        (Some(p), _) => format!("from {}", p.display()),
-        (None, Some(m)) => format!("mesh {}", m.display()),
-        (None, None) => "built-in".into(),
+        (Some(p), _) => PartSource::Plan(p.clone()),
+        (None, Some(m)) => PartSource::Block(BlockSource::Mesh(m.clone())),
+        (None, None) => PartSource::Block(BlockSource::Builtin(input.block.name.clone())),
     };
     let doc = Document::new(input.block, input.stability, input.gripper, source);
     let mut state = AppState::new(doc);
