@@ -168,8 +168,7 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             let eye = c.eye_direction();
             let right = crate::core::Vector3::z().cross(&eye).normalize();
             let up = eye.cross(&right);
-            // The view's height covers 2 d tan(fov / 2) metres at the target.
-            let metres = 2.0 * c.distance * (22.5f64.to_radians()).tan() / height.max(1.0);
+            let metres = c.view_height() / height.max(1.0);
             c.target += (-right * dx + up * dy) * metres;
         }
         Action::Zoom(f, toward) => {
@@ -761,11 +760,9 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
     }
     match (jobs.running(), &mut state.planning) {
         (Some(r), Some(p)) if r.id == p.id => {
-            let changed = p.simulations != r.simulations;
             p.simulations = r.simulations;
             p.seconds = r.seconds;
             // The progress line shows the time too: it changes every frame while planning.
-            let _ = changed;
             true
         }
         _ => false,

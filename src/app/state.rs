@@ -447,6 +447,12 @@ pub struct AppState {
     pub params_changed: Option<std::time::Instant>,
 }
 
+/// How long after the last parameter change a quick plan is planned again by itself.
+pub const REPLAN_PAUSE: std::time::Duration = std::time::Duration::from_millis(600);
+
+/// A plan that took under this long (s) is quick: a parameter change re-plans it by itself.
+pub const QUICK_PLAN_SECONDS: f64 = 1.0;
+
 /// What the app remembers between runs (eframe's storage; `--no-persist` and the tests start
 /// from the defaults). egui remembers the window and panel sizes itself.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -540,7 +546,7 @@ impl Default for Settings {
             approver: String::new(),
             open_path: String::new(),
             open_mm: false,
-            open_density: 700.0,
+            open_density: crate::core::block::DEFAULT_DENSITY,
             open_mass: None,
             camera: None,
             gripper: GripperStyle::Translucent,
@@ -682,7 +688,7 @@ impl AppState {
             approver: crate::io::approval::approver(None).unwrap_or_default(),
             open_path: String::new(),
             open_unit: crate::io::mesh::Unit::M,
-            open_density: 700.0,
+            open_density: crate::core::block::DEFAULT_DENSITY,
             matrix: None,
             open_mass: None,
             planned_with: None,

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 use crate::core::analysis::stable::{Stability, StabilityOptions};
-use crate::core::block::{Block, BlockError, BlockOptions, MassSpec, DEFAULT_FACET_TOLERANCE};
+use crate::core::block::{
+    Block, BlockError, BlockOptions, MassSpec, DEFAULT_DENSITY, DEFAULT_FACET_TOLERANCE,
+};
 use crate::core::hardware::gripper::{Gripper, GripperError};
 use crate::core::replay::playback::Playback;
 use crate::core::Point3;
@@ -34,7 +36,7 @@ pub struct BlockRequest {
     pub unit: Unit,
     /// A centre of mass in the object frame, in `unit`.
     pub com: Option<[f64; 3]>,
-    /// Mass or density (default: the block file's, 700 kg/m^3 for meshes).
+    /// Mass or density (default: the block file's, [`DEFAULT_DENSITY`] for meshes).
     pub mass: Option<MassSpec>,
     /// Facet merge tolerance relative to the bounding-box diagonal.
     pub facet_tolerance: f64,
@@ -107,7 +109,7 @@ pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
         BlockSource::Mesh(path) => {
             let mesh = load_mesh(path, request.unit)?;
             let options = BlockOptions {
-                mass: request.mass.unwrap_or(MassSpec::Density(700.0)),
+                mass: request.mass.unwrap_or(MassSpec::Density(DEFAULT_DENSITY)),
                 com,
                 facet_tolerance: request.facet_tolerance,
                 unit: request.unit,

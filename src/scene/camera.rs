@@ -80,13 +80,16 @@ pub struct Camera {
     pub projection: Projection,
 }
 
+/// The vertical field of view of the perspective cameras (rad): 45 degrees.
+pub const FIELD_OF_VIEW: Real = std::f64::consts::FRAC_PI_4;
+
 /// Pitch limits: just above the table, just short of straight down (keeps `up` well defined).
 pub const PITCH_MIN: Real = 0.02;
 /// See [`PITCH_MIN`].
 pub const PITCH_MAX: Real = 1.56;
 
 impl Camera {
-    /// A perspective orbit camera (45 degree field of view).
+    /// A perspective orbit camera ([`FIELD_OF_VIEW`]).
     pub fn orbit(target: Point3, yaw: Real, pitch: Real, distance: Real) -> Camera {
         Camera {
             target,
@@ -94,16 +97,24 @@ impl Camera {
             pitch: pitch.clamp(PITCH_MIN, PITCH_MAX),
             distance,
             projection: Projection::Perspective {
-                fov_y: 45f64.to_radians(),
+                fov_y: FIELD_OF_VIEW,
             },
+        }
+    }
+
+    /// The height the view covers at the target (m): `2 d tan(fov / 2)` in perspective, twice
+    /// the half height in orthographic projection.
+    pub fn view_height(&self) -> Real {
+        match self.projection {
+            Projection::Perspective { fov_y } => 2.0 * self.distance * (0.5 * fov_y).tan(),
+            Projection::Orthographic { half_height } => 2.0 * half_height,
         }
     }
 
     /// A named view framing a sphere of radius `radius` around `target`.
     pub fn named(view: NamedView, target: Point3, radius: Real) -> Camera {
         let (yaw, pitch) = view.angles();
-        let fov: Real = 45f64.to_radians();
-        let distance = 1.15 * radius / (0.5 * fov).sin();
+        let distance = 1.15 * radius / (0.5 * FIELD_OF_VIEW).sin();
         Camera::orbit(target, yaw, pitch, distance)
     }
 

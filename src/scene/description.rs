@@ -340,12 +340,6 @@ impl View {
             markers: Vec::new(),
         }
     }
-
-    /// This view's size in pixels in a target of `size`.
-    pub fn pixel_size(&self, size: [u32; 2]) -> [u32; 2] {
-        let r = self.viewport.pixels(size);
-        [r[2], r[3]]
-    }
 }
 
 /// Everything drawn in one frame.

@@ -196,3 +196,39 @@ mod tests {
         }
     }
 }
+
+// The app's panels (text and fills on egui's light theme).
+
+/// An error's text in the panels.
+pub const ERROR_TEXT: Srgba = Srgba([190, 30, 30, 255]);
+/// A warning's or a change's text in the panels.
+pub const WARNING_TEXT: Srgba = Srgba([160, 100, 0, 255]);
+/// "Lands on the goal" in the plan summary.
+pub const SUCCESS_TEXT: Srgba = Srgba([30, 130, 55, 255]);
+/// "Not the goal" in the plan summary.
+pub const FAILURE_TEXT: Srgba = Srgba([190, 45, 35, 255]);
+/// An error over the 3D view (light on the scene).
+pub const ERROR_OVERLAY: Srgba = Srgba([255, 120, 110, 255]);
+/// A message over the 3D view.
+pub const MESSAGE_OVERLAY: Srgba = Srgba([250, 210, 120, 255]);
+/// A robust pivot in the matrix.
+pub const CELL_ROBUST: Srgba = Srgba([170, 225, 180, 255]);
+/// A fragile pivot in the matrix.
+pub const CELL_FRAGILE: Srgba = Srgba([245, 215, 140, 255]);
+/// An unusable or infeasible pivot in the matrix.
+pub const CELL_REFUSED: Srgba = Srgba([240, 170, 160, 255]);
+
+/// The action's phases on the timeline.
+pub const PHASE_APPROACH: Srgba = Srgba([90, 90, 90, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_CLOSE: Srgba = Srgba([120, 100, 160, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_PIVOT: Srgba = Srgba([70, 120, 190, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_SET_DOWN: Srgba = Srgba([60, 150, 150, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_RELEASE: Srgba = Srgba([200, 150, 60, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_FALL: Srgba = Srgba([190, 90, 80, 255]);
+/// See [`PHASE_APPROACH`].
+pub const PHASE_SETTLE: Srgba = Srgba([110, 110, 110, 255]);

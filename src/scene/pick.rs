@@ -6,15 +6,9 @@ use crate::core::ids::FacetId;
 use parry3d_f64::query::{Ray, RayCast};
 
 use super::camera::Camera;
-use super::description::{Scene, Viewport};
+use super::description::Viewport;
 use crate::core::block::Block;
 use crate::core::{Isometry3, Real, Vector3};
-
-/// The view under a target pixel and the pixel in that view's own coordinates.
-pub fn view_at(scene: &Scene, pixel: [Real; 2], size: [u32; 2]) -> Option<(usize, [Real; 2])> {
-    let viewports: Vec<Viewport> = scene.views.iter().map(|v| v.viewport).collect();
-    viewport_at(&viewports, pixel, size)
-}
 
 /// The viewport (last drawn first) under a target pixel and the pixel in its own coordinates.
 pub fn viewport_at(

@@ -133,11 +133,6 @@ impl SphereContent {
         }
     }
 
-    /// The fill geometry.
-    pub fn fill_geometry(&self) -> &Arc<MeshGeometry> {
-        &self.fill
-    }
-
     /// Adds the sphere's fill and outlines to a view; the goal pose's region is outlined in
     /// the goal colour, the hovered pose's in white. A boundary shared by two regions is drawn
     /// once.

@@ -11,7 +11,7 @@ use egui::{Color32, Key, Rect};
 
 use super::actions::{apply, poll, Action};
 use super::jobs::Jobs;
-use super::state::{AppState, Hovered};
+use super::state::{AppState, Hovered, QUICK_PLAN_SECONDS, REPLAN_PAUSE};
 use super::view::SceneTexture;
 
 mod part;
@@ -131,8 +131,12 @@ impl App {
         }
         // A changed parameter re-plans after a pause when planning is quick (under a second).
         if let Some(t) = self.state.params_changed {
-            let quick = self.state.plan.as_ref().is_some_and(|p| p.seconds < 1.0);
-            if quick && self.state.planning.is_none() && t.elapsed().as_secs_f64() > 0.6 {
+            let quick = self
+                .state
+                .plan
+                .as_ref()
+                .is_some_and(|p| p.seconds < QUICK_PLAN_SECONDS);
+            if quick && self.state.planning.is_none() && t.elapsed() > REPLAN_PAUSE {
                 self.act(Action::Replan);
             } else if quick {
                 ctx.request_repaint_after(std::time::Duration::from_millis(100));

@@ -60,7 +60,7 @@ impl App {
                             let (text, fill, tip) = match &c.plan {
                                 Ok(f) if c.robust => (
                                     format!("{:.1}", f.total_time),
-                                    Color32::from_rgb(170, 225, 180),
+                                    colour(palette::CELL_ROBUST),
                                     format!(
                                         "facet {s} -> {g}: robust, {:.0}% of draws land",
                                         100.0 * f.robust.success_fraction
@@ -68,7 +68,7 @@ impl App {
                                 ),
                                 Ok(f) if c.usable => (
                                     format!("{:.1}", f.total_time),
-                                    Color32::from_rgb(245, 215, 140),
+                                    colour(palette::CELL_FRAGILE),
                                     format!(
                                         "facet {s} -> {g}: FRAGILE, {:.0}% of draws land",
                                         100.0 * f.robust.success_fraction
@@ -76,7 +76,7 @@ impl App {
                                 ),
                                 Ok(f) => (
                                     "x".to_string(),
-                                    Color32::from_rgb(240, 170, 160),
+                                    colour(palette::CELL_REFUSED),
                                     format!(
                                         "facet {s} -> {g}: not usable (lands on facet {})",
                                         f.predicted.outcome.facet
@@ -84,7 +84,7 @@ impl App {
                                 ),
                                 Err(why) => (
                                     "x".to_string(),
-                                    Color32::from_rgb(240, 170, 160),
+                                    colour(palette::CELL_REFUSED),
                                     format!("facet {s} -> {g}: {why}"),
                                 ),
                             };

@@ -4,12 +4,13 @@
 use std::time::Instant;
 
 use eframe::egui;
-use egui::{Color32, RichText, Vec2};
+use egui::{RichText, Vec2};
 
-use super::App;
+use super::{colour, App};
 use crate::app::actions::Action;
 use crate::app::state::AppState;
 use crate::core::Real;
+use crate::scene::palette;
 
 impl App {
     pub(super) fn right_panel(&mut self, ui: &mut egui::Ui) {
@@ -145,7 +146,7 @@ impl App {
                 self.gripper_parameters(ui);
                 self.robot_parameters(ui);
                 if let Some(e) = &self.state.model_error {
-                    ui.label(RichText::new(e).color(Color32::from_rgb(190, 30, 30)));
+                    ui.label(RichText::new(e).color(colour(palette::ERROR_TEXT)));
                 }
             });
         if !changed.is_empty() {
@@ -154,7 +155,7 @@ impl App {
                     "changed since the shown plan: {}",
                     changed.join(", ")
                 ))
-                .color(Color32::from_rgb(160, 100, 0)),
+                .color(colour(palette::WARNING_TEXT)),
             );
         }
     }
@@ -465,7 +466,7 @@ impl App {
                         .collect::<Vec<_>>()
                         .join(" -> ")
                 ))
-                .color(Color32::from_rgb(160, 100, 0)),
+                .color(colour(palette::WARNING_TEXT)),
             );
         }
         for (i, h) in plan.hops.iter().enumerate() {
@@ -484,10 +485,10 @@ impl App {
             }
             let lands = if o.success {
                 RichText::new(format!("lands on facet {} (the goal)", o.facet))
-                    .color(Color32::from_rgb(30, 130, 55))
+                    .color(colour(palette::SUCCESS_TEXT))
             } else {
                 RichText::new(format!("lands on facet {}: NOT the goal", o.facet))
-                    .color(Color32::from_rgb(190, 45, 35))
+                    .color(colour(palette::FAILURE_TEXT))
             };
             ui.label(lands);
             ui.label(format!(

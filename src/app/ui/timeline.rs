@@ -3,9 +3,10 @@
 use eframe::egui;
 use egui::{Color32, Pos2, Rect, Sense, Vec2};
 
-use super::App;
+use super::{colour, App};
 use crate::app::actions::Action;
 use crate::core::Real;
+use crate::scene::palette;
 
 impl App {
     pub(super) fn bottom_panel(&mut self, ui: &mut egui::Ui) {
@@ -95,43 +96,43 @@ impl App {
                     tl.approach_start,
                     tl.close_start,
                     "approach",
-                    Color32::from_gray(90),
+                    colour(palette::PHASE_APPROACH),
                 ),
                 (
                     tl.close_start,
                     tl.pivot_start,
                     "close",
-                    Color32::from_rgb(120, 100, 160),
+                    colour(palette::PHASE_CLOSE),
                 ),
                 (
                     tl.pivot_start,
                     tl.set_down_start,
                     "pivot",
-                    Color32::from_rgb(70, 120, 190),
+                    colour(palette::PHASE_PIVOT),
                 ),
                 (
                     tl.set_down_start,
                     tl.open_start,
                     "set-down",
-                    Color32::from_rgb(60, 150, 150),
+                    colour(palette::PHASE_SET_DOWN),
                 ),
                 (
                     tl.open_start,
                     tl.release,
                     "release",
-                    Color32::from_rgb(200, 150, 60),
+                    colour(palette::PHASE_RELEASE),
                 ),
                 (
                     tl.release,
                     td.max(tl.release),
                     "fall",
-                    Color32::from_rgb(190, 90, 80),
+                    colour(palette::PHASE_FALL),
                 ),
                 (
                     td.max(tl.release),
                     h.playback.end_time(),
                     "settle",
-                    Color32::from_gray(110),
+                    colour(palette::PHASE_SETTLE),
                 ),
             ];
             for (a, b, name, c) in phases {

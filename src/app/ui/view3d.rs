@@ -3,10 +3,11 @@
 use eframe::egui;
 use egui::{Color32, PointerButton, Pos2, Rect, RichText, Sense, Vec2};
 
-use super::App;
+use super::{colour, App};
 use crate::app::actions::Action;
 use crate::app::state::Hovered;
 use crate::core::{Point3, Real};
+use crate::scene::palette;
 use crate::scene::pick::{pick_facet, pick_sphere, viewport_at};
 use crate::scene::Viewport;
 
@@ -55,13 +56,13 @@ impl App {
         if let Some(e) = self.state.error.clone().or(self.view_error.clone()) {
             lines.push((
                 format!("Error: {e}   (Esc dismisses)"),
-                Color32::from_rgb(255, 120, 110),
+                colour(palette::ERROR_OVERLAY),
             ));
         }
         if let Some(m) = &self.state.message {
             lines.push((
                 format!("{m}   (Esc dismisses)"),
-                Color32::from_rgb(250, 210, 120),
+                colour(palette::MESSAGE_OVERLAY),
             ));
         }
         if !lines.is_empty() {

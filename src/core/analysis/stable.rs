@@ -253,11 +253,6 @@ impl Stability {
             .map_or(FacetId(0), |p| p.facet)
     }
 
-    /// Whether stable facet `facet` is a marginal pose (false for an unstable facet).
-    pub fn is_marginal(&self, facet: FacetId) -> bool {
-        self.pose_by_facet(facet).is_some_and(|p| p.marginal)
-    }
-
     fn pairs_of(facets: &[FacetId]) -> Vec<(FacetId, FacetId)> {
         facets
             .iter()

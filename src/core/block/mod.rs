@@ -53,6 +53,9 @@ pub use patches::MeshPatches;
 /// built-in rectangular block).
 pub const DEFAULT_FACET_TOLERANCE: Real = 1e-3;
 
+/// Default density of a part (kg/m^3): hardwood (beech, maple) is 650-750 kg/m^3.
+pub const DEFAULT_DENSITY: Real = 700.0;
+
 /// Sliver tolerance, relative to the bounding-box diagonal: a mesh triangle is a *sliver* when
 /// its height over its longest edge (twice its area over that edge's length) is below this
 /// times the diagonal (0.1 um on a 100 mm part). CAD exports close T-junctions of split edges
@@ -194,8 +197,7 @@ pub struct BlockOptions {
 impl Default for BlockOptions {
     fn default() -> Self {
         Self {
-            // Hardwood (beech, maple) is 650-750 kg/m^3.
-            mass: MassSpec::Density(700.0),
+            mass: MassSpec::Density(DEFAULT_DENSITY),
             com: None,
             facet_tolerance: DEFAULT_FACET_TOLERANCE,
             unit: LengthUnit::M,
