@@ -163,40 +163,6 @@ pub const SHADOW: Srgba = Srgba([20, 24, 28, 90]);
 /// Ghost of the predicted final pose: alpha of its tint.
 pub const GHOST_ALPHA: u8 = 80;
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn srgb_round_trip() {
-        for b in 0..=255u8 {
-            let lin = Srgba([b, b, b, 255]).to_linear()[0];
-            assert_eq!(linear_to_srgb_byte(lin), b);
-        }
-    }
-
-    #[test]
-    fn status_colours_are_distinct_from_each_other() {
-        for (i, a) in STATUS_LEGEND.iter().enumerate() {
-            for b in &STATUS_LEGEND[i + 1..] {
-                assert!(status_colour(a.0).distance(status_colour(b.0)) > 60);
-            }
-        }
-    }
-
-    #[test]
-    fn first_poses_are_distinct() {
-        for i in 0..10 {
-            for j in i + 1..10 {
-                assert!(
-                    pose_colour(PoseIndex(i)).distance(pose_colour(PoseIndex(j))) > 30,
-                    "{i} {j}"
-                );
-            }
-        }
-    }
-}
-
 // The app's panels (text and fills on egui's light theme).
 
 /// An error's text in the panels.
@@ -232,3 +198,37 @@ pub const PHASE_RELEASE: Srgba = Srgba([200, 150, 60, 255]);
 pub const PHASE_FALL: Srgba = Srgba([190, 90, 80, 255]);
 /// See [`PHASE_APPROACH`].
 pub const PHASE_SETTLE: Srgba = Srgba([110, 110, 110, 255]);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_round_trip() {
+        for b in 0..=255u8 {
+            let lin = Srgba([b, b, b, 255]).to_linear()[0];
+            assert_eq!(linear_to_srgb_byte(lin), b);
+        }
+    }
+
+    #[test]
+    fn status_colours_are_distinct_from_each_other() {
+        for (i, a) in STATUS_LEGEND.iter().enumerate() {
+            for b in &STATUS_LEGEND[i + 1..] {
+                assert!(status_colour(a.0).distance(status_colour(b.0)) > 60);
+            }
+        }
+    }
+
+    #[test]
+    fn first_poses_are_distinct() {
+        for i in 0..10 {
+            for j in i + 1..10 {
+                assert!(
+                    pose_colour(PoseIndex(i)).distance(pose_colour(PoseIndex(j))) > 30,
+                    "{i} {j}"
+                );
+            }
+        }
+    }
+}
