@@ -754,7 +754,7 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
                 state.clock.t = 0.0;
                 state.planned_with = state.pending_options.take();
             }
-            Err(e) => state.error = Some(e),
+            Err(e) => state.error = Some(e.to_string()),
         }
         return true;
     }

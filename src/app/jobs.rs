@@ -13,7 +13,23 @@ use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::hooks::{Hooks, Progress};
 use crate::core::ids::FacetId;
-use crate::core::plan::{PlanOptions, Planner, Route};
+use crate::core::plan::{MatrixEntry, PlanError, PlanOptions, Planner, Route};
+use crate::io::verify::{Verification, VerifyError};
+
+/// Why a background job gave no result.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum JobError {
+    /// The planner refused or failed.
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+    /// The 3D verification could not run.
+    #[error(transparent)]
+    Verify(#[from] VerifyError),
+    /// The job's thread stopped without an answer (it panicked).
+    #[error("the {0} thread stopped unexpectedly")]
+    Lost(&'static str),
+}
 
 /// What to plan.
 #[derive(Debug, Clone)]
@@ -41,7 +57,7 @@ pub struct Finished {
     pub id: u64,
     /// The route (a direct pivot or a sequence), or why not (`Cancelled` never arrives: a
     /// cancelled job's result is dropped).
-    pub result: Result<Route, String>,
+    pub result: Result<Route, JobError>,
     /// Seconds it took.
     pub seconds: f64,
 }
@@ -76,14 +92,14 @@ pub struct Verified {
     /// See `plan`.
     pub hash: String,
     /// The verification, or why it could not run.
-    pub result: Result<crate::io::verify::Verification, String>,
+    pub result: Result<Verification, JobError>,
 }
 
 /// A finished pivot matrix.
 #[derive(Debug)]
 pub struct MatrixDone {
     /// Its entries (start, goal, plan or why not), or why it failed.
-    pub result: Result<Vec<crate::core::plan::MatrixEntry>, String>,
+    pub result: Result<Vec<MatrixEntry>, JobError>,
     /// Seconds it took.
     pub seconds: f64,
 }
@@ -180,7 +196,7 @@ impl Jobs {
             simulations.clone(),
             |p| p.simulations,
             move |planner, r, seconds| {
-                let result = planner.route(r.start, r.goal).map_err(|e| e.to_string());
+                let result = planner.route(r.start, r.goal).map_err(JobError::from);
                 // The receiver is gone when the job was superseded: nothing to report.
                 let _ = tx.send(Finished {
                     id,
@@ -207,8 +223,8 @@ impl Jobs {
         self.pool.spawn(move || {
             let hash = crate::io::approval::content_hash(&file);
             let settings = crate::core::replay::verify::ReplaySettings::default();
-            let result = crate::io::verify::verify_file(&file, &block, &settings, 0)
-                .map_err(|e| e.to_string());
+            let result =
+                crate::io::verify::verify_file(&file, &block, &settings, 0).map_err(JobError::from);
             let _ = tx.send(Verified {
                 plan: index,
                 hash,
@@ -225,23 +241,15 @@ impl Jobs {
 
     /// A finished verification.
     pub fn poll_verify(&mut self) -> Option<Verified> {
-        let (index, rx) = self.verify.as_ref()?;
-        match rx.try_recv() {
-            Ok(v) => {
-                self.verify = None;
-                Some(v)
-            }
-            Err(TryRecvError::Empty) => None,
-            Err(TryRecvError::Disconnected) => {
-                let plan = *index;
-                self.verify = None;
-                Some(Verified {
-                    plan,
-                    hash: String::new(),
-                    result: Err("the verification thread stopped unexpectedly".into()),
-                })
-            }
-        }
+        answer(
+            &mut self.verify,
+            |v| &v.1,
+            |(plan, _)| Verified {
+                plan,
+                hash: String::new(),
+                result: Err(JobError::Lost("verification")),
+            },
+        )
     }
 
     /// Plans the part's whole pivot matrix in the background (cancelling a running one).
@@ -258,7 +266,7 @@ impl Jobs {
             done.clone(),
             |p| p.done,
             move |planner, _, seconds| {
-                let result = planner.matrix().map_err(|e| e.to_string());
+                let result = planner.matrix().map_err(JobError::from);
                 let _ = tx.send(MatrixDone {
                     result,
                     seconds: seconds(),
@@ -289,21 +297,14 @@ impl Jobs {
 
     /// The matrix, once planned.
     pub fn poll_matrix(&mut self) -> Option<MatrixDone> {
-        let m = self.matrix.as_ref()?;
-        match m.rx.try_recv() {
-            Ok(d) => {
-                self.matrix = None;
-                Some(d)
-            }
-            Err(TryRecvError::Empty) => None,
-            Err(TryRecvError::Disconnected) => {
-                self.matrix = None;
-                Some(MatrixDone {
-                    result: Err("the matrix thread stopped unexpectedly".into()),
-                    seconds: 0.0,
-                })
-            }
-        }
+        answer(
+            &mut self.matrix,
+            |m| &m.rx,
+            |_| MatrixDone {
+                result: Err(JobError::Lost("matrix")),
+                seconds: 0.0,
+            },
+        )
     }
 
     /// Cancels the running job (its result is dropped).
@@ -325,22 +326,33 @@ impl Jobs {
 
     /// The running job's result, once it has one.
     pub fn poll(&mut self) -> Option<Finished> {
-        let j = self.current.as_ref()?;
-        match j.rx.try_recv() {
-            Ok(f) => {
-                self.current = None;
-                Some(f)
-            }
-            Err(TryRecvError::Empty) => None,
-            Err(TryRecvError::Disconnected) => {
-                // The worker panicked: report it rather than wait for ever.
-                let j = self.current.take().expect("checked");
-                Some(Finished {
-                    id: j.id,
-                    result: Err("the planning thread stopped unexpectedly".into()),
-                    seconds: j.started.elapsed().as_secs_f64(),
-                })
-            }
+        answer(
+            &mut self.current,
+            |j| &j.rx,
+            |j| Finished {
+                id: j.id,
+                result: Err(JobError::Lost("planning")),
+                seconds: j.started.elapsed().as_secs_f64(),
+            },
+        )
+    }
+}
+
+/// The answer of the job in `slot` (whose channel `rx` gives), emptying the slot: `None` while
+/// it runs; when its thread stopped without one (it panicked), what `lost` makes of the job,
+/// rather than a wait for ever.
+fn answer<J, T>(
+    slot: &mut Option<J>,
+    rx: impl Fn(&J) -> &Receiver<T>,
+    lost: impl FnOnce(J) -> T,
+) -> Option<T> {
+    let got = rx(slot.as_ref()?).try_recv();
+    match got {
+        Ok(t) => {
+            *slot = None;
+            Some(t)
         }
+        Err(TryRecvError::Empty) => None,
+        Err(TryRecvError::Disconnected) => slot.take().map(lost),
     }
 }
