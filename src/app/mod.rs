@@ -8,6 +8,7 @@
 //! - [`ui`]: the egui panels that read the state and send actions.
 
 pub mod actions;
+pub mod effects;
 pub mod jobs;
 pub mod state;
 pub mod ui;
@@ -129,7 +130,7 @@ pub fn run(options: AppOptions) -> Result<(), String> {
                     } else {
                         actions::Action::LoadBuiltin(part.clone())
                     };
-                    actions::apply(&mut app.state, &mut app.jobs, a);
+                    effects::dispatch(&mut app.state, &mut app.jobs, a);
                     // The remembered camera belongs to that part.
                     app.state.apply_settings(s);
                 }

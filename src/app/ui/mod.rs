@@ -9,7 +9,8 @@ use std::time::Instant;
 use eframe::{egui, egui_wgpu};
 use egui::{Color32, Key, Rect};
 
-use super::actions::{apply, poll, Action};
+use super::actions::{poll, Action};
+use super::effects::dispatch;
 use super::jobs::Jobs;
 use super::state::{AppState, Hovered, QUICK_PLAN_SECONDS, REPLAN_PAUSE};
 use super::view::SceneTexture;
@@ -85,7 +86,7 @@ impl App {
     }
 
     fn act(&mut self, a: Action) {
-        apply(&mut self.state, &mut self.jobs, a);
+        dispatch(&mut self.state, &mut self.jobs, a);
     }
 
     /// Waits for the running plan (tests; the app never blocks).
@@ -303,7 +304,7 @@ impl App {
                 });
             });
         if !open {
-            self.state.show_help = false;
+            self.act(Action::ToggleHelp);
         }
     }
 }

@@ -112,9 +112,9 @@ impl App {
     /// cancelled, so the app says so and points to the path field instead.
     pub(super) fn browse(&mut self) {
         if !super::dialog_backend_available() {
-            self.state.message = Some(
+            self.act(Action::Notify(
                 "no file dialog on this desktop (no portal or zenity): type the path into the file field and press Open, or drop the file onto the window".into(),
-            );
+            ));
             return;
         }
         let (tx, rx) = std::sync::mpsc::channel();
@@ -135,7 +135,7 @@ impl App {
         match rx.try_recv() {
             Ok(Some(path)) => {
                 self.dialog = None;
-                self.state.open_path = path.display().to_string();
+                self.act(Action::SetOpenPath(path.display().to_string()));
                 self.act(Action::Open(path));
             }
             Ok(None) | Err(std::sync::mpsc::TryRecvError::Disconnected) => self.dialog = None,
@@ -146,6 +146,11 @@ impl App {
     /// Built-ins, the Open field (with drag and drop as the other way in), unit and density.
     pub(super) fn part_controls(&mut self, ui: &mut egui::Ui) {
         let mut act = None;
+        // The Open fields are edited on copies and sent as actions.
+        let mut path = self.state.open_path.clone();
+        let mut unit = self.state.open_unit;
+        let mut density = self.state.open_density;
+        let mut open_mass = self.state.open_mass;
         ui.horizontal(|ui| {
             ui.label("built-in");
             for name in ["tri", "square", "rect"] {
@@ -157,13 +162,13 @@ impl App {
         ui.horizontal(|ui| {
             let l = ui.label("file");
             ui.add(
-                egui::TextEdit::singleline(&mut self.state.open_path)
+                egui::TextEdit::singleline(&mut path)
                     .hint_text("STL, OBJ or plan .json path")
                     .desired_width(130.0),
             )
             .labelled_by(l.id);
-            if ui.button("Open").clicked() && !self.state.open_path.trim().is_empty() {
-                act = Some(Action::Open(PathBuf::from(self.state.open_path.trim())));
+            if ui.button("Open").clicked() && !path.trim().is_empty() {
+                act = Some(Action::Open(PathBuf::from(path.trim())));
             }
         });
         ui.horizontal(|ui| {
@@ -182,11 +187,11 @@ impl App {
         ui.horizontal(|ui| {
             use crate::io::mesh::Unit;
             ui.label("mesh unit");
-            ui.selectable_value(&mut self.state.open_unit, Unit::M, "m");
-            ui.selectable_value(&mut self.state.open_unit, Unit::Mm, "mm");
+            ui.selectable_value(&mut unit, Unit::M, "m");
+            ui.selectable_value(&mut unit, Unit::Mm, "mm");
         });
         ui.horizontal(|ui| {
-            let mut by_mass = self.state.open_mass.is_some();
+            let mut by_mass = open_mass.is_some();
             ui.label("mesh");
             if ui.selectable_label(!by_mass, "density").clicked() {
                 by_mass = false;
@@ -194,11 +199,11 @@ impl App {
             if ui.selectable_label(by_mass, "mass").clicked() {
                 by_mass = true;
             }
-            match (by_mass, &mut self.state.open_mass) {
+            match (by_mass, &mut open_mass) {
                 (false, m) => {
                     *m = None;
                     ui.add(
-                        egui::DragValue::new(&mut self.state.open_density)
+                        egui::DragValue::new(&mut density)
                             .range(1.0..=30000.0)
                             .suffix(" kg/m3"),
                     );
@@ -221,6 +226,18 @@ impl App {
             }
         });
         ui.label(RichText::new("or drop a mesh or plan file onto the window").weak());
+        if path != self.state.open_path {
+            self.act(Action::SetOpenPath(path));
+        }
+        if unit != self.state.open_unit {
+            self.act(Action::SetOpenUnit(unit));
+        }
+        if density != self.state.open_density {
+            self.act(Action::SetOpenDensity(density));
+        }
+        if open_mass != self.state.open_mass {
+            self.act(Action::SetOpenMass(open_mass));
+        }
         if let Some(a) = act {
             self.act(a);
         }

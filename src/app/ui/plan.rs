@@ -1,8 +1,6 @@
 //! The right panel: the plan's start and goal, Plan and Play, the summary, the parameters, the
 //! session's plans (approve, verify, save, export) and the approval confirmation.
 
-use std::time::Instant;
-
 use eframe::egui;
 use egui::{RichText, Vec2};
 
@@ -79,7 +77,8 @@ impl App {
                     self.state.doc.gripper.grip_force_min,
                     self.state.doc.gripper.grip_force_max,
                 );
-                let o = &mut self.state.options;
+                let mut edited = self.state.options.clone();
+                let o = &mut edited;
                 let mut any = false;
                 egui::Grid::new("params").num_columns(2).show(ui, |ui| {
                     let l = ui.label("damping (N m s)");
@@ -140,7 +139,7 @@ impl App {
                     ui.end_row();
                 });
                 if any {
-                    self.state.params_changed = Some(Instant::now());
+                    self.act(Action::SetOptions(Box::new(edited)));
                 }
                 self.mass_parameters(ui);
                 self.gripper_parameters(ui);
@@ -167,7 +166,9 @@ impl App {
         ui.label(RichText::new("Part").strong());
         let m = self.state.doc.block.mass.clone();
         let solid_com = self.state.doc.block.com();
-        let (mass, com) = &mut self.state.mass_edit;
+        let before = self.state.mass_edit;
+        let (mut mass_v, mut com_v) = before;
+        let (mass, com) = (&mut mass_v, &mut com_v);
         egui::Grid::new("mass").num_columns(2).show(ui, |ui| {
             let l = ui.label("mass (g)");
             let mut g = *mass * 1e3;
@@ -217,6 +218,9 @@ impl App {
                 None => m.user_com,
             };
         let (mass, com) = (*mass, *com);
+        if (mass, com) != before {
+            self.act(Action::EditMass(mass, com));
+        }
         ui.horizontal(|ui| {
             if ui
                 .add_enabled(edited, egui::Button::new("Apply"))
@@ -397,19 +401,38 @@ impl App {
                 act = Some(Action::OpenFolder);
             }
         });
-        ui.horizontal(|ui| {
-            let l = ui.label("folder");
-            ui.add(egui::TextEdit::singleline(&mut self.state.folder).desired_width(200.0))
-                .labelled_by(l.id);
-        });
-        ui.horizontal(|ui| {
-            let l = ui.label("approver");
-            ui.add(egui::TextEdit::singleline(&mut self.state.approver).desired_width(180.0))
-                .labelled_by(l.id);
-        });
+        act = act.or(self.session_fields(ui));
         if let Some(a) = act {
             self.act(a);
         }
+    }
+
+    /// The folder and approver fields, edited on copies: the action of an edit.
+    fn session_fields(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let mut act = None;
+        ui.horizontal(|ui| {
+            let l = ui.label("folder");
+            let mut folder = self.state.folder.clone();
+            if ui
+                .add(egui::TextEdit::singleline(&mut folder).desired_width(200.0))
+                .labelled_by(l.id)
+                .changed()
+            {
+                act = Some(Action::SetFolder(folder));
+            }
+        });
+        ui.horizontal(|ui| {
+            let l = ui.label("approver");
+            let mut approver = self.state.approver.clone();
+            if ui
+                .add(egui::TextEdit::singleline(&mut approver).desired_width(180.0))
+                .labelled_by(l.id)
+                .changed()
+            {
+                act = Some(Action::SetApprover(approver));
+            }
+        });
+        act
     }
 
     /// Asks before approving a plan whose 3D verification did not pass.
@@ -418,7 +441,7 @@ impl App {
             return;
         };
         let Some(p) = self.state.session.get(i) else {
-            self.state.confirm_approve = None;
+            self.act(Action::CancelApprove);
             return;
         };
         let why = crate::io::approval::verification_state(&p.file).describe();
@@ -439,7 +462,7 @@ impl App {
                         act = Some(Action::ApproveUnverified(i));
                     }
                     if ui.button("Cancel").clicked() {
-                        self.state.confirm_approve = None;
+                        act = Some(Action::CancelApprove);
                     }
                 });
             });

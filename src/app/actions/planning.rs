@@ -1,0 +1,272 @@
+//! Choosing what to plan and planning it off the UI thread: the start, a goal or a candidate
+//! clicked, re-planning with changed options, cancelling, the pivot matrix, and taking the
+//! jobs' progress and results.
+
+use super::Action;
+use crate::app::jobs::{Jobs, PlanRequest};
+use crate::app::state::{AppState, Hovered, Planning, ShownPlan};
+use crate::core::ids::FacetId;
+use crate::io::plan::PlanFile;
+use crate::scene::NamedView;
+
+/// Applies a planning action (others are not this topic's and change nothing).
+pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
+    match action {
+        Action::Click(Hovered::Facet(f)) => choose_goal(state, jobs, f),
+        Action::Click(Hovered::Candidate(i)) => pick_candidate(state, jobs, i),
+        Action::Replan => {
+            if let Some(g) = state.goal {
+                start_plan(state, jobs, g, None);
+            }
+        }
+        Action::Cancel => {
+            jobs.cancel();
+            if state.planning.take().is_some() {
+                state.message = Some("planning cancelled".into());
+            }
+        }
+        Action::SetStart(f) if state.doc.stability.pose_by_facet(f).is_some() => {
+            state.pose = state.doc.stability.pose_of_facet(f);
+            state.plan = None;
+            state.clock = Default::default();
+            state.candidates.clear();
+            state.grasp = None;
+            state.goal = None;
+            jobs.cancel();
+            state.planning = None;
+            state.camera = state.doc.builder.camera(NamedView::Iso, state.pose);
+        }
+        Action::ComputeMatrix => {
+            state.matrix = None;
+            jobs.matrix(PlanRequest {
+                block: state.doc.block.clone(),
+                stability: state.doc.stability.clone(),
+                gripper: state.doc.gripper.clone(),
+                robot: state.doc.robot.clone(),
+                options: state.options.clone(),
+                start: state.start(),
+                goal: state.start(),
+            });
+        }
+        Action::MatrixCell(s, g) => {
+            let cell = state.matrix.as_ref().and_then(|m| m.cell(s, g)).cloned();
+            match cell.map(|c| c.plan) {
+                Some(Ok(file)) => {
+                    jobs.cancel();
+                    state.planning = None;
+                    state.add_to_session(file.clone());
+                    state.show_file(file);
+                }
+                Some(Err(why)) => {
+                    state.message = Some(format!("no pivot from facet {s} to facet {g}: {why}"))
+                }
+                None => {}
+            }
+        }
+        Action::SetOptions(o) => {
+            state.options = *o;
+            state.params_changed = Some(std::time::Instant::now());
+        }
+        _ => {}
+    }
+}
+
+/// A click on facet `f`: a stable facet becomes the goal and is planned at once; a marginal one
+/// plans with a warning; an unstable one says why it cannot be a goal.
+pub(super) fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
+    let stab = &state.doc.stability;
+    let start = state.start();
+    let Some(pose) = stab.pose_by_facet(f) else {
+        let into = stab.facets[f]
+            .topples_to
+            .map_or_else(String::new, |t| format!(" onto facet {t}"));
+        state.message = Some(format!(
+            "facet {f} is not a stable pose: a block set down on it topples{into}; click a stable facet"
+        ));
+        return;
+    };
+    if f == start {
+        state.message = Some(format!(
+            "facet {f} is already down: click another face to pivot onto"
+        ));
+        return;
+    }
+    state.message = pose.marginal.then(|| {
+        format!(
+            "facet {f} is a marginal pose (escape barrier {:.2} mm): a touch may tip the block off it",
+            pose.barrier * 1e3
+        )
+    });
+    state.goal = Some(f);
+    state.goal_chosen = true;
+    let overlay = state.grasp_overlay(f);
+    state.candidates = overlay.candidates;
+    state.grasp = overlay.contacts;
+    state.candidate_option = overlay.option;
+    start_plan(state, jobs, f, None);
+}
+
+/// A click on candidate `i`: a feasible one is planned with; an infeasible one says why.
+fn pick_candidate(state: &mut AppState, jobs: &mut Jobs, i: usize) {
+    let Some(c) = state.candidates.get(i).cloned() else {
+        return;
+    };
+    let Some(goal) = state.goal else { return };
+    if let Some(first) = c.failures.first() {
+        state.message = Some(format!(
+            "this grasp fails the {} check{}: it cannot be planned",
+            first.name(),
+            if c.failures.len() > 1 {
+                format!(
+                    " (and {})",
+                    c.failures[1..]
+                        .iter()
+                        .map(|f| f.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            } else {
+                String::new()
+            }
+        ));
+        return;
+    }
+    state.grasp = Some([c.p1, c.p2]);
+    start_plan(state, jobs, goal, Some(c.line_point));
+}
+
+fn start_plan(
+    state: &mut AppState,
+    jobs: &mut Jobs,
+    goal: FacetId,
+    line_point: Option<crate::core::Point3>,
+) {
+    let mut options = state.options.clone();
+    if let Some(q) = line_point {
+        options.axis = state.candidate_option.as_ref().map(|o| o.rotation.axis);
+        options.line_point = Some(q);
+    }
+    let request = PlanRequest {
+        block: state.doc.block.clone(),
+        stability: state.doc.stability.clone(),
+        gripper: state.doc.gripper.clone(),
+        robot: state.doc.robot.clone(),
+        options,
+        start: state.start(),
+        goal,
+    };
+    let id = jobs.plan(request);
+    state.planning = Some(Planning {
+        id,
+        pivot: (state.start(), goal),
+        simulations: 0,
+        seconds: 0.0,
+        picked: line_point.is_some(),
+    });
+    state.pending_options = Some(state.model());
+    state.params_changed = None;
+    state.plan = None;
+    state.clock = crate::app::state::Clock {
+        speed: state.clock.speed,
+        looping: state.clock.looping,
+        ..Default::default()
+    };
+    state.error = None;
+    if line_point.is_some() {
+        state.message = Some("planning with the grasp you picked".into());
+    }
+}
+
+/// Takes the running job's progress and, when it has finished, its plan. Returns whether
+/// anything changed.
+pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
+    if let Some(m) = jobs.poll_matrix() {
+        match m.result {
+            Ok(entries) => {
+                let d = &state.doc;
+                let cells = entries
+                    .iter()
+                    .map(|e| {
+                        let (plan, usable, robust) = match &e.plan {
+                            Ok(p) => (
+                                Ok(PlanFile::from_plan(p, &d.block, &d.gripper, &d.robot)),
+                                crate::core::plan::usable(p),
+                                crate::core::plan::robust(p),
+                            ),
+                            Err(why) => (Err(why.to_string()), false, false),
+                        };
+                        crate::app::state::MatrixCell {
+                            start: e.start,
+                            goal: e.goal,
+                            plan,
+                            robust,
+                            usable,
+                        }
+                    })
+                    .collect();
+                state.matrix = Some(crate::app::state::Matrix {
+                    facets: d.stability.matrix_facets(),
+                    cells,
+                    seconds: m.seconds,
+                });
+            }
+            Err(e) => state.error = Some(format!("pivot matrix: {e}")),
+        }
+        return true;
+    }
+    if let Some(v) = jobs.poll_verify() {
+        match (state.session.get_mut(v.plan), v.result) {
+            (Some(p), Ok(ver)) if crate::io::approval::content_hash(&p.file) == v.hash => {
+                p.file.record_verification(&ver);
+                p.refresh();
+                state.message = Some(format!(
+                    "{}: 3D verification {}",
+                    p.name,
+                    crate::io::approval::verification_state(&p.file).describe()
+                ));
+            }
+            (Some(p), Ok(_)) => {
+                state.message = Some(format!(
+                    "{}: the plan changed while it was verified; verify again",
+                    p.name
+                ));
+            }
+            (_, Err(e)) => state.error = Some(format!("3D verification: {e}")),
+            (None, _) => {}
+        }
+        return true;
+    }
+    if let Some(f) = jobs.poll() {
+        let current = state.planning.as_ref().is_some_and(|p| p.id == f.id);
+        if !current {
+            return false;
+        }
+        let picked = state.planning.take().is_some_and(|p| p.picked);
+        match f.result {
+            Ok(route) => {
+                let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                for h in &plan.hops {
+                    state.add_to_session(h.file.clone());
+                }
+                state.camera = state
+                    .doc
+                    .builder
+                    .playback_camera(NamedView::Iso, &plan.hops[0].playback);
+                state.plan = Some(plan);
+                state.clock.t = 0.0;
+                state.planned_with = state.pending_options.take();
+            }
+            Err(e) => state.error = Some(e.to_string()),
+        }
+        return true;
+    }
+    match (jobs.running(), &mut state.planning) {
+        (Some(r), Some(p)) if r.id == p.id => {
+            p.simulations = r.simulations;
+            p.seconds = r.seconds;
+            // The progress line shows the time too: it changes every frame while planning.
+            true
+        }
+        _ => false,
+    }
+}

@@ -1,0 +1,72 @@
+//! The plans of the session: selecting one, approving, revoking, verifying in 3D, and the
+//! saves and exports they ask for (effects the job layer runs), the folder and the approver.
+
+use super::{Action, Effect};
+use crate::app::jobs::Jobs;
+use crate::app::state::AppState;
+
+/// Applies a session action (others are not this topic's and change nothing); returns what
+/// it asks the outside world to do.
+pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effect> {
+    match action {
+        Action::SelectPlan(i) => {
+            if let Some(p) = state.session.get(i) {
+                let file = p.file.clone();
+                state.selected = Some(i);
+                jobs.cancel();
+                state.planning = None;
+                state.show_file(file);
+            }
+        }
+        Action::Approve(i) => approve(state, i, false),
+        Action::ApproveUnverified(i) => approve(state, i, true),
+        Action::Unapprove(i) => {
+            if let Some(p) = state.session.get_mut(i) {
+                crate::io::approval::revoke(&mut p.file);
+                p.refresh();
+                state.message = Some(format!("{}: approval removed", p.name));
+            }
+        }
+        Action::Verify(i) => {
+            if let Some(p) = state.session.get(i) {
+                state.confirm_approve = None;
+                jobs.verify(i, p.file.clone(), state.doc.block.clone());
+            }
+        }
+        Action::Save(i) => return vec![Effect::Save(vec![i])],
+        Action::SaveAll => return vec![Effect::Save((0..state.session.len()).collect())],
+        Action::ExportApproved => return vec![Effect::Export],
+        Action::OpenFolder => return vec![Effect::OpenFolder],
+        Action::SetFolder(f) => state.folder = f,
+        Action::SetApprover(a) => state.approver = a,
+        Action::CancelApprove => state.confirm_approve = None,
+        _ => {}
+    }
+    Vec::new()
+}
+
+fn approve(state: &mut AppState, i: usize, unverified: bool) {
+    use crate::io::approval;
+    let by = match approval::approver(Some(&state.approver)) {
+        Ok(b) => b,
+        Err(e) => {
+            state.error = Some(format!("{e} (type a name in the approver field)"));
+            return;
+        }
+    };
+    let Some(p) = state.session.get_mut(i) else {
+        return;
+    };
+    match approval::approve(&mut p.file, by, approval::now(), None, unverified) {
+        Ok(a) => {
+            p.refresh();
+            state.confirm_approve = None;
+            state.message = Some(format!(
+                "{}: approved by {} ({})",
+                p.name, a.by, a.verification
+            ));
+        }
+        Err(approval::ApprovalError::Unverified(_)) => state.confirm_approve = Some(i),
+        Err(e) => state.error = Some(e.to_string()),
+    }
+}

@@ -1,0 +1,114 @@
+//! The job layer's synchronous side: what actions ask of the outside world (saving plan files,
+//! exporting RAPID, opening the folder in the file manager), run after the action changed the
+//! state, with what happened reported back into it.
+
+use crate::app::actions::{apply, Action, Effect};
+use crate::app::jobs::Jobs;
+use crate::app::state::AppState;
+use crate::core::plan::hop_file_name;
+
+/// Applies `action` and runs the effects it asks for.
+pub fn dispatch(state: &mut AppState, jobs: &mut Jobs, action: Action) {
+    for effect in apply(state, jobs, action) {
+        run(state, effect);
+    }
+}
+
+/// Runs one effect.
+pub fn run(state: &mut AppState, effect: Effect) {
+    match effect {
+        Effect::Save(plans) => {
+            let n = plans.into_iter().filter(|&i| save(state, i)).count();
+            if n > 1 {
+                state.message = Some(format!("saved {n} plans into {}", state.folder));
+            }
+        }
+        Effect::Export => export(state),
+        Effect::OpenFolder => open_folder(state),
+    }
+}
+
+/// Opens the folder in the desktop's file manager (`xdg-open`).
+fn open_folder(state: &mut AppState) {
+    let opened = std::process::Command::new("xdg-open")
+        .arg(&state.folder)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn();
+    if let Err(e) = opened {
+        state.error = Some(format!(
+            "cannot open {} (xdg-open: {e}); the files are there",
+            state.folder
+        ));
+    }
+}
+
+/// Saves session plan `i` into the folder; whether it did.
+fn save(state: &mut AppState, i: usize) -> bool {
+    let folder = std::path::PathBuf::from(&state.folder);
+    let Some(p) = state.session.get_mut(i) else {
+        return false;
+    };
+    if let Err(e) = std::fs::create_dir_all(&folder) {
+        state.error = Some(format!("cannot create {}: {e}", folder.display()));
+        return false;
+    }
+    let name: String = p
+        .name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let path = hop_file_name(&folder.join(format!("{name}.json")), i + 1);
+    match p.file.save(&path) {
+        Ok(()) => {
+            state.message = Some(format!("saved {}", path.display()));
+            p.saved_to = Some(path);
+            true
+        }
+        Err(e) => {
+            state.error = Some(e.to_string());
+            false
+        }
+    }
+}
+
+/// Exports every approved session plan as RAPID into the folder (the exporter of
+/// `pivot export`).
+fn export(state: &mut AppState) {
+    use crate::io::rapid;
+    let plans: Vec<rapid::ExportPlan> = state
+        .session
+        .iter()
+        .filter(|p| crate::io::approval::status(&p.file).holds())
+        .map(|p| rapid::ExportPlan {
+            path: p
+                .saved_to
+                .as_ref()
+                .map_or_else(|| p.name.clone(), |s| s.display().to_string()),
+            file: p.file.clone(),
+        })
+        .collect();
+    if plans.is_empty() {
+        state.error = Some("no approved plan to export: approve one first".into());
+        return;
+    }
+    let options = rapid::ExportOptions::new(rapid::Stamp {
+        version: env!("CARGO_PKG_VERSION").into(),
+        date: crate::io::approval::now(),
+        user: state.approver.clone(),
+    });
+    let dir = std::path::PathBuf::from(&state.folder);
+    match rapid::export_modules(&plans, &options).and_then(|m| rapid::write_modules(&m, &dir, true))
+    {
+        Ok(paths) => {
+            state.message = Some(format!(
+                "exported {} RAPID module{} into {}",
+                paths.len(),
+                if paths.len() == 1 { "" } else { "s" },
+                dir.display()
+            ));
+        }
+        Err(e) => state.error = Some(e.to_string()),
+    }
+}
