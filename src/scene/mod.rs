@@ -6,6 +6,7 @@ pub mod build;
 pub mod camera;
 pub mod colouring;
 pub mod description;
+mod geometry;
 pub mod palette;
 pub mod pick;
 pub mod sphere;

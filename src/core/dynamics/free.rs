@@ -3,6 +3,7 @@
 //! integrated with the shared RK4 step, and the pendulum's energy.
 
 use super::*;
+use crate::core::numeric::scalar::Scalar;
 
 /// The free-mode driving torque (N m): inertial forcing by the arm, gravity and viscous damping,
 /// the left of the equation of motion moved right. Generic so that the same arithmetic yields

@@ -1,0 +1,617 @@
+//! The hybrid integrator: RK4 with a fixed step onto the time law's breakpoints and the sample
+//! instants, contact selection, events (lift-off, impacts, jams) located to 1e-12 s.
+
+use super::{
+    free_acceleration, free_drive, ArmMotion, DynamicsParams, Event, EventKind, Mode, PlanarBody,
+    Sample, Simulation, State, G,
+};
+use crate::core::numeric::math::rotate2;
+use crate::core::numeric::scalar::Scalar;
+use crate::core::trajectory::{Kinematics, P2};
+use crate::core::Real;
+
+/// Integrates the hybrid model for one body.
+pub struct Simulator<'a> {
+    body: &'a PlanarBody,
+    params: &'a DynamicsParams,
+}
+
+const SINGULAR_RX: Real = 1e-5;
+/// Most kinetic energy the arm may add to the block through an impact before the block counts
+/// as jammed (J; see `transition`): 0.1 mJ, about 2 rad/s for the built-in blocks.
+const GAIN_JAM: Real = 1e-4;
+const SLIDE_SMOOTHING: Real = 1e-4;
+// Tight, so that costs built on simulations are smooth enough for finite differences.
+const EVENT_TIME_TOL: Real = 1e-12;
+
+impl<'a> Simulator<'a> {
+    /// A simulator for a body with model parameters.
+    pub fn new(body: &'a PlanarBody, params: &'a DynamicsParams) -> Self {
+        Self { body, params }
+    }
+
+    /// Free-mode torques other than the contact: `f` in the module docs, Coulomb as kinetic.
+    fn free_torque(&self, phi: Real, omega: Real, k: &Kinematics) -> (Real, Real) {
+        (
+            free_drive(self.body, self.params, phi, omega, k),
+            self.params.coulomb,
+        )
+    }
+
+    /// Angular acceleration in free mode, with Coulomb sticking when at rest.
+    fn free_accel(&self, phi: Real, omega: Real, k: &Kinematics) -> Real {
+        free_acceleration(self.body, self.params, phi, omega, k)
+    }
+
+    /// Contact mode: angular acceleration and normal force with vertex `v` on the table.
+    /// None when singular.
+    fn contact_accel(
+        &self,
+        phi: Real,
+        omega: Real,
+        v: usize,
+        k: &Kinematics,
+    ) -> Option<(Real, Real)> {
+        let r = rotate2(phi, self.body.outline[v]);
+        if r[0].abs() < SINGULAR_RX {
+            return None;
+        }
+        let acc = (r[1] * omega * omega - k.a[1]) / r[0];
+        let (drive, tc) = self.free_torque(phi, omega, k);
+        // The tips' Coulomb torque opposes the block's turn in the fingers: its rate, or at
+        // rest the acceleration the contact imposes (kinetic from the onset of slip).
+        let turning = if omega != 0.0 { omega } else { acc };
+        let f = if turning == 0.0 {
+            drive
+        } else {
+            drive - tc * turning.signum()
+        };
+        let sigma = self.friction_ratio(phi, omega, v, k);
+        let lever = r[0] + sigma * r[1];
+        let n = if lever.abs() < 1e-12 {
+            0.0
+        } else {
+            (self.body.axis_inertia() * acc - f) / lever
+        };
+        Some((acc, n))
+    }
+
+    /// The table's friction force over its normal force at contact vertex `v` (sliding
+    /// Coulomb friction, smoothed near zero slip): the friction on the block is `-ratio * n`
+    /// along x.
+    fn friction_ratio(&self, phi: Real, omega: Real, v: usize, k: &Kinematics) -> Real {
+        let r = rotate2(phi, self.body.outline[v]);
+        match self.params.table_friction {
+            Some(mu) => {
+                let slide = k.v[0] - r[1] * omega;
+                mu * (slide / SLIDE_SMOOTHING).tanh()
+            }
+            None => 0.0,
+        }
+    }
+
+    /// The table's force on the block in a state (N; x, z): the normal force up and the sliding
+    /// friction against the slip, zero when free.
+    pub fn table_force(&self, arm: &dyn ArmMotion, s: &State) -> [Real; 2] {
+        let Some(v) = s.contact else {
+            return [0.0, 0.0];
+        };
+        let k = arm.at(s.t);
+        match self.contact_accel(s.phi, s.omega, v, &k) {
+            Some((_, n)) => [-self.friction_ratio(s.phi, s.omega, v, &k) * n, n],
+            None => [0.0, 0.0],
+        }
+    }
+
+    fn accel(&self, phi: Real, omega: Real, contact: Option<usize>, k: &Kinematics) -> Real {
+        match contact {
+            Some(v) => self
+                .contact_accel(phi, omega, v, k)
+                .map_or_else(|| self.free_accel(phi, omega, k), |(a, _)| a),
+            None => self.free_accel(phi, omega, k),
+        }
+    }
+
+    fn rk4(&self, arm: &dyn ArmMotion, s: &State, h: Real) -> State {
+        // Every stage uses the acceleration of the phase this step lies in (steps never cross
+        // a breakpoint), so a step ending on one keeps its own phase's acceleration.
+        let mid = s.t + 0.5 * h;
+        let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at_in(t, mid));
+        let (phi, omega) = rk4_step(f, s.t, s.phi, s.omega, h);
+        let w = s.omega;
+        let mut out = State {
+            t: s.t + h,
+            phi,
+            omega,
+            contact: s.contact,
+        };
+        // Coulomb: a rate that changes sign within a step stops there and sticks.
+        if self.params.coulomb > 0.0 && s.contact.is_none() && w != 0.0 && out.omega * w < 0.0 {
+            out.omega = 0.0;
+        }
+        if let Some(v) = s.contact {
+            self.project(arm, &mut out, v);
+        }
+        out
+    }
+
+    /// Projects a contact state back onto the constraint `u_z + r_z = 0` (Newton) and its rate.
+    fn project(&self, arm: &dyn ArmMotion, s: &mut State, v: usize) {
+        let k = arm.at(s.t);
+        for _ in 0..3 {
+            let r = rotate2(s.phi, self.body.outline[v]);
+            if r[0].abs() < SINGULAR_RX {
+                return;
+            }
+            s.phi -= (k.p[1] + r[1]) / r[0];
+        }
+        let r = rotate2(s.phi, self.body.outline[v]);
+        if r[0].abs() >= SINGULAR_RX {
+            s.omega = -k.v[1] / r[0];
+        }
+    }
+
+    /// Height of every outline vertex above the table.
+    fn heights(&self, phi: Real, u: &P2) -> impl Iterator<Item = (usize, Real)> + '_ {
+        let u = *u;
+        self.body
+            .outline
+            .iter()
+            .enumerate()
+            .map(move |(i, v)| (i, u[1] + rotate2(phi, *v)[1]))
+    }
+
+    /// The lowest outline vertex and its height.
+    pub fn lowest(&self, phi: Real, u: &P2) -> (usize, Real) {
+        self.heights(phi, u)
+            .fold((0, Real::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+    }
+
+    /// Normal force in a state (0 when free).
+    pub fn normal_force(&self, arm: &dyn ArmMotion, s: &State) -> Real {
+        match s.contact {
+            Some(v) => self
+                .contact_accel(s.phi, s.omega, v, &arm.at(s.t))
+                .map_or(0.0, |(_, n)| n),
+            None => 0.0,
+        }
+    }
+
+    /// Friction force the fingertips must transmit to carry the block (N): the force the grasp
+    /// exerts on the block, `m (a_com - g) - table force` (the table's normal force and, while
+    /// the contact slides, its friction), resolved per contact (two tips share it).
+    pub fn grip_demand(&self, arm: &dyn ArmMotion, s: &State) -> Real {
+        let b = self.body;
+        let k = arm.at(s.t);
+        let a = self.accel(s.phi, s.omega, s.contact, &k);
+        let (sn, cs) = s.phi.sin_cos();
+        // COM = u + l (sin, -cos): acceleration u'' + l phi'' (cos, sin) + l phi'^2 (-sin, cos).
+        let ax = k.a[0] + b.arm * (a * cs - s.omega * s.omega * sn);
+        let az = k.a[1] + b.arm * (a * sn + s.omega * s.omega * cs);
+        let table = self.table_force(arm, s);
+        let fx = b.mass * ax - table[0];
+        let fz = b.mass * (az + G) - table[1];
+        0.5 * fx.hypot(fz)
+    }
+
+    /// The mode the block starts in when resting on the table at `t0` with angle `phi0` (at
+    /// rest): among the vertices on the table, the one whose contact keeps a non-negative normal
+    /// force while no other is driven into the table; free if none.
+    pub fn initial_contact(&self, arm: &dyn ArmMotion, t0: Real, phi0: Real) -> Option<usize> {
+        let s = State {
+            t: t0,
+            phi: phi0,
+            omega: 0.0,
+            contact: None,
+        };
+        match self.select_contact(arm, &s, 1e-6) {
+            Selection::Contact(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// Chooses the mode when one or more outline vertices touch the table: among the touching
+    /// vertices, the one whose contact keeps a non-negative normal force while no other touching
+    /// vertex is driven into the table (largest force wins); else free if free motion drives
+    /// none into the table; else jammed. `probe` looks that far ahead for the arm's acceleration
+    /// (its acceleration jumps at breakpoints).
+    fn select_contact(&self, arm: &dyn ArmMotion, s: &State, probe: Real) -> Selection {
+        let k = arm.at(s.t + probe);
+        let tol = 1e-7 * (1.0 + self.body.arm.abs() * 100.0);
+        let support: Vec<usize> = self
+            .heights(s.phi, &arm.at(s.t).p)
+            .filter(|&(_, z)| z <= tol)
+            .map(|(i, _)| i)
+            .collect();
+        if support.is_empty() {
+            return Selection::Free;
+        }
+        // Vertical velocity and acceleration of outline vertex j for a given phi''.
+        let vertical = |j: usize, acc: Real| {
+            let r = rotate2(s.phi, self.body.outline[j]);
+            (
+                k.v[1] + r[0] * s.omega,
+                k.a[1] + r[0] * acc - r[1] * s.omega * s.omega,
+            )
+        };
+        let fine = |j: usize, acc: Real| {
+            let (v, a) = vertical(j, acc);
+            v > 1e-6 || (v >= -1e-6 && a >= -1e-6)
+        };
+        let mut best: Option<(usize, Real)> = None;
+        // A vertex leaving the table (a bounce) cannot be the contact.
+        for &c in support.iter().filter(|&&c| vertical(c, 0.0).0 <= 1e-6) {
+            let Some((acc, n)) = self.contact_accel(s.phi, s.omega, c, &k) else {
+                continue;
+            };
+            let others = support.iter().all(|&j| j == c || fine(j, acc));
+            if others && n >= 0.0 && best.is_none_or(|(_, bn)| n > bn) {
+                best = Some((c, n));
+            }
+        }
+        if let Some((c, _)) = best {
+            return Selection::Contact(c);
+        }
+        let acc = self.free_accel(s.phi, s.omega, &k);
+        if support.iter().all(|&j| fine(j, acc)) {
+            Selection::Free
+        } else {
+            Selection::Jammed
+        }
+    }
+
+    /// Simulates from `start` until `t_end`, recording a sample every `sample_dt`.
+    pub fn run(
+        &self,
+        arm: &dyn ArmMotion,
+        start: State,
+        t_end: Real,
+        sample_dt: Real,
+    ) -> Simulation {
+        let mut s = start;
+        let mut samples = Vec::new();
+        let mut events = Vec::new();
+        let mut jammed = false;
+        let mut peak_grip: Real = 0.0;
+        let mut breaks: Vec<Real> = arm
+            .breakpoints()
+            .into_iter()
+            .filter(|&b| b > s.t && b < t_end)
+            .collect();
+        breaks.push(t_end);
+        breaks.sort_by(Real::total_cmp);
+        let mut bi = 0;
+        let mut next_sample = s.t;
+        let record = |s: &State, samples: &mut Vec<Sample>| {
+            let k = arm.at(s.t);
+            samples.push(Sample {
+                t: s.t,
+                phi: s.phi,
+                omega: s.omega,
+                mode: if s.contact.is_some() {
+                    Mode::Contact
+                } else {
+                    Mode::Free
+                },
+                normal_force: self.normal_force(arm, s),
+                u: k.p,
+            });
+        };
+        let h0 = self.params.step;
+        while s.t < t_end - 1e-12 {
+            if s.t >= next_sample - 1e-12 {
+                record(&s, &mut samples);
+                peak_grip = peak_grip.max(self.grip_demand(arm, &s));
+                next_sample += sample_dt;
+            }
+            while bi < breaks.len() && breaks[bi] <= s.t + 1e-12 {
+                bi += 1;
+            }
+            let limit = breaks.get(bi).copied().unwrap_or(t_end).min(next_sample);
+            let h = h0.min(limit - s.t).max(1e-9);
+            let next = self.rk4(arm, &s, h);
+            match self.detect(arm, &s, &next) {
+                None => s = next,
+                Some(_) => {
+                    // Bisect the step for the earliest event.
+                    let (mut lo, mut hi) = (0.0, h);
+                    while hi - lo > EVENT_TIME_TOL {
+                        let mid = 0.5 * (lo + hi);
+                        if self.detect(arm, &s, &self.rk4(arm, &s, mid)).is_some() {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    let at = self.rk4(arm, &s, hi);
+                    let kind = self.detect(arm, &s, &at).expect("event inside the bracket");
+                    s = self.transition(arm, at, kind, &mut events);
+                    if matches!(events.last(), Some(e) if e.kind == EventKind::Jammed) {
+                        jammed = true;
+                        break;
+                    }
+                    // Chattering (events piling up within microseconds) means the block is
+                    // pinned between the table and the arm: report it as jammed.
+                    if events.len() >= 64 && s.t - events[events.len() - 64].t < 1e-4 {
+                        events.push(Event {
+                            t: s.t,
+                            kind: EventKind::Jammed,
+                        });
+                        jammed = true;
+                        break;
+                    }
+                }
+            }
+        }
+        record(&s, &mut samples);
+        Simulation {
+            samples,
+            events,
+            last: s,
+            jammed,
+            peak_grip_demand: peak_grip,
+        }
+    }
+
+    /// Which event, if any, happened between `a` and `b` (same mode).
+    fn detect(&self, arm: &dyn ArmMotion, a: &State, b: &State) -> Option<Pending> {
+        let kb = arm.at(b.t);
+        match a.contact {
+            Some(v) => {
+                let r = rotate2(b.phi, self.body.outline[v]);
+                // The contact passes under the axis, or the axis rises beyond its reach.
+                let reach = self.body.outline[v][0].hypot(self.body.outline[v][1]);
+                if r[0].abs() < SINGULAR_RX * 10.0
+                    || r[0] * rotate2(a.phi, self.body.outline[v])[0] < 0.0
+                    || kb.p[1] > reach
+                {
+                    return Some(Pending::Singular);
+                }
+                if let Some((_, n)) = self.contact_accel(b.phi, b.omega, v, &kb) {
+                    if n < 0.0 {
+                        return Some(Pending::LiftOff);
+                    }
+                }
+                let tol = 1e-9;
+                self.heights(b.phi, &kb.p)
+                    .filter(|&(i, z)| i != v && z < -tol)
+                    .min_by(|x, y| x.1.total_cmp(&y.1))
+                    .map(|(i, _)| Pending::Touch(i))
+            }
+            None => {
+                let (i, z) = self.lowest(b.phi, &kb.p);
+                (z < -1e-9).then_some(Pending::Touch(i))
+            }
+        }
+    }
+
+    fn transition(
+        &self,
+        arm: &dyn ArmMotion,
+        mut s: State,
+        p: Pending,
+        events: &mut Vec<Event>,
+    ) -> State {
+        let k = arm.at(s.t);
+        match p {
+            Pending::LiftOff => {
+                s.contact = None;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::LiftOff,
+                });
+            }
+            Pending::Singular => {
+                s.contact = None;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::Singular,
+                });
+            }
+            Pending::Touch(j) => {
+                let r = rotate2(s.phi, self.body.outline[j]);
+                let vz = k.v[1] + r[0] * s.omega;
+                let m = self.body.axis_inertia();
+                let before = 0.5 * m * s.omega * s.omega;
+                // Newton's impact law at the vertex (the arm holds the axis): its vertical
+                // velocity becomes -e vz, or zero below the cut-off.
+                if r[0].abs() >= SINGULAR_RX && vz < 0.0 {
+                    let after = if -vz > self.params.bounce_cutoff {
+                        -self.params.restitution * vz
+                    } else {
+                        0.0
+                    };
+                    s.omega = (after - k.v[1]) / r[0];
+                }
+                let after = 0.5 * m * s.omega * s.omega;
+                events.push(Event {
+                    t: s.t,
+                    kind: EventKind::Impact {
+                        vertex: j,
+                        energy_lost: (before - after).max(0.0),
+                        energy_gained: (after - before).max(0.0),
+                    },
+                });
+                // The arm driving a contact into the table: the block would have to be flung
+                // round by the position-controlled axis to get out of the way (near plumb below
+                // the axis, at many times the arm's speed). Beyond a small kick (GAIN_JAM, and a
+                // tenth of what it had) it jams: in a cell the tips slip, the part is crushed or
+                // the arm stalls, and no plan should count on which.
+                if after - before > GAIN_JAM + 0.1 * before {
+                    s.contact = None;
+                    events.push(Event {
+                        t: s.t,
+                        kind: EventKind::Jammed,
+                    });
+                    return s;
+                }
+                match self.select_contact(arm, &s, 1e-9) {
+                    Selection::Contact(c) => {
+                        s.contact = Some(c);
+                        self.project(arm, &mut s, c);
+                    }
+                    Selection::Free => s.contact = None,
+                    Selection::Jammed => {
+                        s.contact = None;
+                        events.push(Event {
+                            t: s.t,
+                            kind: EventKind::Jammed,
+                        });
+                    }
+                }
+            }
+        }
+        s
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Selection {
+    Contact(usize),
+    Free,
+    Jammed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Pending {
+    LiftOff,
+    Singular,
+    Touch(usize),
+}
+
+/// One classical RK4 step of `phi'' = f(t, phi, phi')` from `(t, p, w)` over `h`.
+pub fn rk4_step<S: Scalar>(f: impl Fn(S, S, S) -> S, t: S, p: S, w: S, h: S) -> (S, S) {
+    let (half, two, sixth) = (S::cst(0.5), S::cst(2.0), S::cst(1.0 / 6.0));
+    let k1p = w;
+    let k1w = f(t, p, w);
+    let k2p = w + half * h * k1w;
+    let k2w = f(t + half * h, p + half * h * k1p, k2p);
+    let k3p = w + half * h * k2w;
+    let k3w = f(t + half * h, p + half * h * k2p, k3p);
+    let k4p = w + h * k3w;
+    let k4w = f(t + h, p + h * k3p, k4p);
+    (
+        p + h * sixth * (k1p + two * k2p + two * k3p + k4p),
+        w + h * sixth * (k1w + two * k2w + two * k3w + k4w),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::trajectory::Kinematics;
+
+    /// An arm from (0, 5 cm) at velocity `v` and constant acceleration `a` (m/s, m/s^2).
+    struct Steady {
+        v: P2,
+        a: P2,
+    }
+
+    impl ArmMotion for Steady {
+        fn at(&self, t: Real) -> Kinematics {
+            let (v, a) = (self.v, self.a);
+            Kinematics {
+                p: [
+                    v[0] * t + 0.5 * a[0] * t * t,
+                    0.05 + v[1] * t + 0.5 * a[1] * t * t,
+                ],
+                v: [v[0] + a[0] * t, v[1] + a[1] * t],
+                a,
+            }
+        }
+        fn breakpoints(&self) -> Vec<Real> {
+            Vec::new()
+        }
+    }
+
+    /// The 60 x 60 mm block the tests below hold 20 mm above its COM.
+    fn test_body() -> PlanarBody {
+        PlanarBody {
+            mass: 0.07,
+            inertia: 3e-5,
+            arm: 0.02,
+            outline: vec![[-0.03, -0.04], [0.03, -0.04], [0.03, 0.02], [-0.03, 0.02]],
+        }
+    }
+
+    /// A block resting on a corner while the arm drags it: the grip carries what the table does
+    /// not, the sliding friction included. Newton's second law for the block, m a_com = grip +
+    /// table + m g, holds to 1e-12 N, with the table's friction mu times its normal force
+    /// against the slip.
+    #[test]
+    fn the_grip_carries_the_table_friction_of_a_sliding_contact() {
+        let body = test_body();
+        let params = DynamicsParams {
+            table_friction: Some(0.5),
+            ..DynamicsParams::default()
+        };
+        let sim = Simulator::new(&body, &params);
+        let arm = Steady {
+            v: [0.2, 0.0],
+            a: [0.0, 0.0],
+        };
+        let k = arm.at(0.0);
+        // A corner that presses on the table (turned either way, either lower corner).
+        let (s, acc, n) = [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)]
+            .into_iter()
+            .find_map(|(phi, v)| {
+                let (acc, n) = sim.contact_accel(phi, 0.0, v, &k)?;
+                (n > 0.0).then_some((
+                    State {
+                        t: 0.0,
+                        phi,
+                        omega: 0.0,
+                        contact: Some(v),
+                    },
+                    acc,
+                    n,
+                ))
+            })
+            .expect("one corner presses on the table");
+        let table = sim.table_force(&arm, &s);
+        assert!((table[1] - n).abs() < 1e-15);
+        // Sliding fast against the smoothing: friction is mu n against the slip (+x here).
+        assert!((table[0] + 0.5 * n).abs() < 1e-9 * n, "{table:?}");
+        // The grip force from Newton's law, with the COM's acceleration in closed form.
+        let (sn, cs) = s.phi.sin_cos();
+        let ax = k.a[0] + body.arm * acc * cs;
+        let az = k.a[1] + body.arm * acc * sn;
+        let grip = [body.mass * ax - table[0], body.mass * (az + G) - table[1]];
+        let demand = sim.grip_demand(&arm, &s);
+        assert!((2.0 * demand - grip[0].hypot(grip[1])).abs() < 1e-12);
+        // Without the friction term the demand would be smaller by a clear margin.
+        let without = [body.mass * ax, grip[1]];
+        assert!(2.0 * demand - without[0].hypot(without[1]) > 1e-3);
+    }
+
+    /// At rest on a corner while the arm starts to lift, the block is made to turn in the
+    /// fingers (the contact fixes its acceleration), and the tips' Coulomb torque resists that
+    /// turn from its onset: the normal force is `(M phi'' - f + tau_c sign(phi'')) / (r_x + sigma
+    /// r_z)`. Without it (the torque left out at zero rate) the contact and the free mode
+    /// disagreed about lift-off and the block chattered on the table.
+    #[test]
+    fn coulomb_torque_resists_the_turn_a_contact_imposes_from_rest() {
+        let body = test_body();
+        let params = DynamicsParams {
+            coulomb: 2e-3,
+            table_friction: None,
+            ..DynamicsParams::default()
+        };
+        let sim = Simulator::new(&body, &params);
+        let arm = Steady {
+            v: [0.0, 0.0],
+            a: [0.0, 2.0],
+        };
+        let k = arm.at(0.0);
+        for (phi, v) in [(0.3, 0), (0.3, 1), (-0.3, 0), (-0.3, 1)] {
+            let Some((acc, n)) = sim.contact_accel(phi, 0.0, v, &k) else {
+                continue;
+            };
+            let r = rotate2(phi, body.outline[v]);
+            let drive = free_drive(&body, &params, phi, 0.0, &k);
+            let expected = (body.axis_inertia() * acc - drive + 2e-3 * acc.signum()) / r[0];
+            assert!(acc != 0.0);
+            assert!((n - expected).abs() < 1e-12, "{phi} {v}: {n} vs {expected}");
+        }
+    }
+}
