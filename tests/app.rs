@@ -35,8 +35,8 @@ fn state(name: &str) -> AppState {
         )),
     ));
     // Nothing from this machine's environment on screen (the snapshots).
-    s.approver = String::new();
-    s.folder = "/tmp/pivot-planner".into();
+    s.session.approver = String::new();
+    s.session.folder = "/tmp/pivot-planner".into();
     s
 }
 
@@ -59,7 +59,7 @@ fn harness(state: AppState) -> Option<Harness<'static, App>> {
 
 /// A harness whose app has planned `goal` from its start pose (the plan shown).
 fn planned(mut s: AppState, goal: FacetId) -> Option<Harness<'static, App>> {
-    s.pending_goal = Some(goal);
+    s.selection.pending_goal = Some(goal);
     let mut h = harness(s)?;
     h.run_steps(2);
     assert!(h
@@ -112,18 +112,18 @@ fn clicking_a_facet_plans_that_goal() {
     let pos = screen_of(&h, &c);
     h.hover_at(pos);
     h.run_steps(2);
-    assert_eq!(h.state().state.hover, Some(Hovered::Facet(goal)));
+    assert_eq!(h.state().state.selection.hover, Some(Hovered::Facet(goal)));
     click(&mut h, pos);
-    assert_eq!(h.state().state.goal, Some(goal));
+    assert_eq!(h.state().state.selection.goal, Some(goal));
     // Planning runs off the UI thread: frames go on while it computes.
-    assert!(h.state().state.planning.is_some());
+    assert!(h.state().state.planning.job.is_some());
     h.run_steps(3);
     assert!(h
         .state_mut()
         .wait_for_plan(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     let s = &h.state().state;
-    let plan = s.plan.as_ref().expect("a plan");
+    let plan = s.playback.plan.as_ref().expect("a plan");
     assert_eq!(plan.hops.last().unwrap().file.goal_facet, goal);
     assert!(plan.hops[0].file.predicted.outcome.success);
     // The summary says so.
@@ -157,8 +157,8 @@ fn dragging_the_scrub_slider_moves_the_block() {
     h.run_steps(2);
     let app = h.state();
     let s = &app.state;
-    let plan = s.plan.as_ref().unwrap();
-    let t = s.clock.t;
+    let plan = s.playback.plan.as_ref().unwrap();
+    let t = s.playback.clock.t;
     assert!(
         t > 0.3 * plan.duration() && t < 0.8 * plan.duration(),
         "t = {t}"
@@ -187,22 +187,23 @@ fn hovering_a_candidate_shows_its_failure() {
     let mut s = state("rect");
     // The goal chosen, the candidates shown, no plan (as before the planner answers).
     let goal = FacetId(3);
-    s.goal = Some(goal);
-    s.goal_chosen = true;
+    s.selection.goal = Some(goal);
+    s.selection.goal_chosen = true;
     let overlay = s.grasp_overlay(goal);
-    s.candidate_option = overlay.option;
-    s.candidates = overlay.candidates;
-    s.grasp = overlay.contacts;
-    s.gripper_style = pivot::scene::GripperStyle::Hidden;
+    s.selection.candidate_option = overlay.option;
+    s.selection.candidates = overlay.candidates;
+    s.selection.grasp = overlay.contacts;
+    s.view.gripper_style = pivot::scene::GripperStyle::Hidden;
     let Some(mut h) = harness(s) else {
         return;
     };
     // A candidate that fails, on a face the iso view sees (its first contact in front).
     let (k, p) = {
         let s = &h.state().state;
-        let eye = s.camera.eye();
-        let rest = s.doc.stability.poses[s.pose].rest;
-        s.candidates
+        let eye = s.view.camera.eye();
+        let rest = s.doc.stability.poses[s.selection.pose].rest;
+        s.selection
+            .candidates
             .iter()
             .enumerate()
             .filter(|(_, c)| !c.failures.is_empty())
@@ -216,10 +217,10 @@ fn hovering_a_candidate_shows_its_failure() {
     let pos = screen_of(&h, &p);
     h.hover_at(pos);
     h.run_steps(3);
-    assert_eq!(h.state().state.hover, Some(Hovered::Candidate(k)));
+    assert_eq!(h.state().state.selection.hover, Some(Hovered::Candidate(k)));
     // The tooltip names the failed check with its figures.
     let detail = h.state().state.candidate_detail(k).unwrap();
-    let first = h.state().state.candidates[k].failures[0].name();
+    let first = h.state().state.selection.candidates[k].failures[0].name();
     assert!(detail.contains(first), "{detail}");
     assert!(detail.chars().any(|c| c.is_ascii_digit()), "{detail}");
     // Wait out the tooltip delay, then it is on screen.
@@ -233,10 +234,11 @@ fn hovering_a_candidate_shows_its_failure() {
         .is_some());
     // Clicking it does not plan, and says why.
     click(&mut h, pos);
-    assert!(h.state().state.planning.is_none());
+    assert!(h.state().state.planning.job.is_none());
     assert!(h
         .state()
         .state
+        .notices
         .message
         .as_deref()
         .is_some_and(|m| m.contains("cannot be planned")));
@@ -272,30 +274,30 @@ fn keys_play_step_and_switch_views() {
         return;
     };
     assert!(
-        h.state().state.plan.is_some(),
+        h.state().state.playback.plan.is_some(),
         "{:?}",
-        h.state().state.error
+        h.state().state.notices.error
     );
     h.key_press(egui::Key::ArrowRight);
     h.step();
-    let t = h.state().state.clock.t;
+    let t = h.state().state.playback.clock.t;
     assert!((t - pivot::app::actions::FRAME).abs() < 1e-12, "{t}");
     h.key_press(egui::Key::Space);
     h.step();
-    assert!(h.state().state.clock.playing);
+    assert!(h.state().state.playback.clock.playing);
     h.key_press(egui::Key::Space);
     h.step();
-    assert!(!h.state().state.clock.playing);
+    assert!(!h.state().state.playback.clock.playing);
     h.key_press(egui::Key::G);
     h.step();
     assert_eq!(
-        h.state().state.gripper_style,
+        h.state().state.view.gripper_style,
         pivot::scene::GripperStyle::Hidden
     );
     h.key_press(egui::Key::F1);
     h.run_steps(2);
     h.get_by_label("Help: mouse and keys");
-    let _: Real = h.state().state.clock.speed;
+    let _: Real = h.state().state.playback.clock.speed;
 }
 
 /// A sequence plays hop after hop, each hop starting where the one before left the block (no
@@ -341,17 +343,17 @@ fn approve_verify_and_export_from_the_plan_panel() {
     let dir = common::scratch_dir("app-export");
     let _ = std::fs::remove_dir_all(&dir);
     let mut s = state("rect");
-    s.folder = dir.display().to_string();
-    s.approver = "Kit Tester".into();
+    s.session.folder = dir.display().to_string();
+    s.session.approver = "Kit Tester".into();
     let Some(mut h) = planned(s, FacetId(3)) else {
         return;
     };
-    assert_eq!(h.state().state.session.len(), 1);
+    assert_eq!(h.state().state.session.plans.len(), 1);
     // Unverified: Approve asks, Cancel keeps it unapproved.
     click_button(&mut h, "Approve");
     h.get_by_label("Approve without a 3D verification?");
     click_button(&mut h, "Cancel");
-    assert!(!h.state().state.session[0].file.approved);
+    assert!(!h.state().state.session.plans[0].file.approved);
     // Verify, then Approve needs no confirmation.
     click_button(&mut h, "Verify");
     assert!(h
@@ -359,12 +361,12 @@ fn approve_verify_and_export_from_the_plan_panel() {
         .wait_for_verification(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     assert_eq!(
-        pivot::io::approval::verification_state(&h.state().state.session[0].file),
+        pivot::io::approval::verification_state(&h.state().state.session.plans[0].file),
         pivot::io::approval::VerificationState::Passed
     );
     click_button(&mut h, "Approve");
-    assert!(h.state().state.confirm_approve.is_none());
-    let f = &h.state().state.session[0].file;
+    assert!(h.state().state.session.confirm_approve.is_none());
+    let f = &h.state().state.session.plans[0].file;
     assert!(pivot::io::approval::status(f).holds());
     assert_eq!(f.approval.as_ref().unwrap().by, "Kit Tester");
     click_button(&mut h, "Export approved");
@@ -373,27 +375,32 @@ fn approve_verify_and_export_from_the_plan_panel() {
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "mod"))
         .collect();
-    assert_eq!(written.len(), 1, "{:?}", h.state().state.error);
+    assert_eq!(written.len(), 1, "{:?}", h.state().state.notices.error);
     let text = std::fs::read_to_string(&written[0]).unwrap();
     pivot::io::rapid::read::check_module(&text, 2.5).unwrap();
     assert!(text.contains("Approval: approved by Kit Tester"));
     assert!(h
         .state()
         .state
+        .notices
         .message
         .as_deref()
         .is_some_and(|m| m.contains("exported 1 RAPID module")));
     // Save writes the plan file, approval and verification included.
     click_button(&mut h, "Save");
-    let saved = h.state().state.session[0].saved_to.clone().unwrap();
+    let saved = h.state().state.session.plans[0].saved_to.clone().unwrap();
     let back = pivot::io::plan::PlanFile::load(&saved).unwrap();
     assert!(pivot::io::approval::status(&back).holds());
     // A plan approved unverified: the confirmation's "Approve anyway".
     click_button(&mut h, "Unapprove");
-    h.state_mut().state.session[0].file.verification = None;
+    h.state_mut().state.session.plans[0].file.verification = None;
     click_button(&mut h, "Approve");
     click_button(&mut h, "Approve anyway");
-    let a = h.state().state.session[0].file.approval.clone().unwrap();
+    let a = h.state().state.session.plans[0]
+        .file
+        .approval
+        .clone()
+        .unwrap();
     assert!(a.verification.starts_with("approved unverified"), "{a:?}");
 }
 
@@ -411,29 +418,30 @@ fn loading_parts_and_plan_files() {
     assert_eq!(h.state().state.doc.stability.poses.len(), 5);
     let bad = dir.join("broken.stl");
     std::fs::write(&bad, "solid x\n facet normal 0 0 1\n garbage\nendsolid\n").unwrap();
-    h.state_mut().state.open_path = bad.display().to_string();
+    h.state_mut().state.forms.open_path = bad.display().to_string();
     click_button(&mut h, "Open");
     let s = &h.state().state;
     assert_eq!(s.doc.block.name, "tri", "the previous part stays");
-    let e = s.error.clone().expect("an error");
+    let e = s.notices.error.clone().expect("an error");
     assert!(e.contains("broken.stl"), "{e}");
     h.get_by_label_contains("Error:");
     // A plan file: its part, played from t = 0.
     let plan =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.2.json");
-    h.state_mut().state.open_path = plan.display().to_string();
+    h.state_mut().state.forms.open_path = plan.display().to_string();
     click_button(&mut h, "Open");
     let s = &h.state().state;
     assert!(
-        s.error.is_none() || s.error.as_deref() == Some(e.as_str()),
+        s.notices.error.is_none() || s.notices.error.as_deref() == Some(e.as_str()),
         "{:?}",
-        s.error
+        s.notices.error
     );
-    let shown = s.plan.as_ref().expect("the plan is shown");
+    let shown = s.playback.plan.as_ref().expect("the plan is shown");
     assert_eq!(shown.hops[0].file.goal_facet, FacetId(3));
     assert_eq!(s.doc.block.facets.len(), 6);
     assert!(s
         .session
+        .plans
         .iter()
         .any(|p| p.saved_to.as_deref() == Some(plan.as_path())));
 }
@@ -446,12 +454,12 @@ fn a_matrix_cell_loads_its_plan() {
     };
     click_button(&mut h, "Compute matrix");
     let t0 = std::time::Instant::now();
-    while h.state().state.matrix.is_none() && t0.elapsed().as_secs() < 120 {
+    while h.state().state.planning.matrix.is_none() && t0.elapsed().as_secs() < 120 {
         h.step();
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     h.run_steps(2);
-    let m = h.state().state.matrix.clone().expect("the matrix");
+    let m = h.state().state.planning.matrix.clone().expect("the matrix");
     assert_eq!(m.cells.len(), 20);
     // The first robust cell from the start pose.
     let start = h.state().state.start();
@@ -471,10 +479,10 @@ fn a_matrix_cell_loads_its_plan() {
     h.hover_at(target.center());
     click(&mut h, target.center());
     let s = &h.state().state;
-    let shown = s.plan.as_ref().expect("a plan loads");
+    let shown = s.playback.plan.as_ref().expect("a plan loads");
     assert_eq!(shown.hops[0].file.start_facet, start);
     assert_eq!(shown.hops[0].file.goal_facet, goal);
-    assert!(!s.session.is_empty());
+    assert!(!s.session.plans.is_empty());
 }
 
 /// A changed parameter is listed as changed since the shown plan and, when planning is quick,
@@ -488,10 +496,10 @@ fn a_changed_parameter_replans_by_itself() {
         let st = &mut h.state_mut().state;
         assert!(st.changed_since_plan().is_empty());
         // As the damping field would: a new value, now.
-        st.options.dynamics.damping *= 2.0;
-        st.params_changed = Some(std::time::Instant::now());
+        st.planning.options.dynamics.damping *= 2.0;
+        st.planning.params_changed = Some(std::time::Instant::now());
         // Planning counts as quick here whatever this machine took.
-        st.plan.as_mut().unwrap().seconds = 0.5;
+        st.playback.plan.as_mut().unwrap().seconds = 0.5;
     }
     h.run_steps(1);
     let changed = h.state().state.changed_since_plan();
@@ -502,30 +510,30 @@ fn a_changed_parameter_replans_by_itself() {
     h.get_by_label_contains("changed since the shown plan");
     // After the pause it plans again, with the new value.
     let t0 = std::time::Instant::now();
-    while h.state().state.planning.is_none() && t0.elapsed().as_secs() < 5 {
+    while h.state().state.planning.job.is_none() && t0.elapsed().as_secs() < 5 {
         h.step();
         std::thread::sleep(std::time::Duration::from_millis(50));
     }
-    assert!(h.state().state.planning.is_some(), "no re-plan started");
+    assert!(h.state().state.planning.job.is_some(), "no re-plan started");
     assert!(h
         .state_mut()
         .wait_for_plan(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     assert!(h.state().state.changed_since_plan().is_empty());
-    assert!(h.state().state.plan.is_some());
+    assert!(h.state().state.playback.plan.is_some());
 }
 
 /// What the app remembers between runs comes back as it was.
 #[test]
 fn settings_round_trip() {
     let mut a = state("rect");
-    a.folder = "/tmp/somewhere".into();
-    a.approver = "Remembered".into();
-    a.open_unit = pivot::io::mesh::Unit::Mm;
-    a.open_density = 1200.0;
-    a.gripper_style = pivot::scene::GripperStyle::Hidden;
-    a.show_plots = true;
-    a.camera.yaw += 0.3;
+    a.session.folder = "/tmp/somewhere".into();
+    a.session.approver = "Remembered".into();
+    a.forms.open_unit = pivot::io::mesh::Unit::Mm;
+    a.forms.open_density = 1200.0;
+    a.view.gripper_style = pivot::scene::GripperStyle::Hidden;
+    a.view.show_plots = true;
+    a.view.camera.yaw += 0.3;
     let s = a.settings();
     assert_eq!(s.part.as_deref(), Some("rect"));
     let text = serde_json::to_string(&s).unwrap();
@@ -551,14 +559,14 @@ fn the_file_dialog_falls_back_to_the_path_field() {
         return;
     };
     click_button(&mut h, "Browse...");
-    let m = h.state().state.message.clone().unwrap_or_default();
+    let m = h.state().state.notices.message.clone().unwrap_or_default();
     assert!(m.contains("no file dialog"), "{m}");
     h.get_by_label_contains("type the path into the file field");
     let plan =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.1.json");
-    h.state_mut().state.open_path = plan.display().to_string();
+    h.state_mut().state.forms.open_path = plan.display().to_string();
     click_button(&mut h, "Open");
-    assert!(h.state().state.plan.is_some());
+    assert!(h.state().state.playback.plan.is_some());
 }
 
 /// A snapshot of each panel with every panel filled: an opened plan file (no planning time on
@@ -571,13 +579,13 @@ fn snapshot_of_each_panel_with_a_plan() {
     };
     let plan =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/rapid/seq.2.json");
-    h.state_mut().state.open_path = plan.display().to_string();
+    h.state_mut().state.forms.open_path = plan.display().to_string();
     click_button(&mut h, "Open");
     // Nothing machine-specific on screen: the typed path and the folder.
-    h.state_mut().state.open_path = String::new();
-    h.state_mut().state.folder = "/tmp/pivot-planner".into();
-    h.state_mut().state.show_plots = true;
-    h.state_mut().state.clock.t = 1.2;
+    h.state_mut().state.forms.open_path = String::new();
+    h.state_mut().state.session.folder = "/tmp/pivot-planner".into();
+    h.state_mut().state.view.show_plots = true;
+    h.state_mut().state.playback.clock.t = 1.2;
     h.run_steps(3);
     h.get_by_label_contains("lands on facet 3 (the goal)");
     h.get_by_label("phi (deg)");
@@ -635,8 +643,12 @@ fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
     h.get_by_label("mm").click();
     h.get_by_label("mass").click();
     h.run_steps(2);
-    assert_eq!(h.state().state.open_mass, Some(0.1), "the mass choice");
-    h.state_mut().state.open_mass = Some(0.25);
+    assert_eq!(
+        h.state().state.forms.open_mass,
+        Some(0.1),
+        "the mass choice"
+    );
+    h.state_mut().state.forms.open_mass = Some(0.25);
     let drop = |h: &mut Harness<'_, App>, p: &std::path::Path| {
         h.input_mut()
             .dropped_files
@@ -645,7 +657,7 @@ fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
     };
     drop(&mut h, &stl);
     let s = &h.state().state;
-    assert_eq!(s.doc.block.name, "box80.stl", "{:?}", s.error);
+    assert_eq!(s.doc.block.name, "box80.stl", "{:?}", s.notices.error);
     let (lo, hi) = s.doc.block.mesh.bounds();
     assert!(
         ((hi - lo).x - 0.08).abs() < 1e-9,
@@ -659,7 +671,7 @@ fn dropping_a_mesh_opens_it_with_its_unit_and_mass() {
     drop(&mut h, &bad);
     let s = &h.state().state;
     assert_eq!(s.doc.block.name, "box80.stl", "the previous part stays");
-    let e = s.error.clone().expect("an error");
+    let e = s.notices.error.clone().expect("an error");
     assert!(e.contains("broken.obj"), "{e}");
     h.get_by_label_contains("Error:");
 }
@@ -690,13 +702,13 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
     h.run_steps(2);
     let s = &h.state().state;
     assert_eq!(s.doc.gripper.grip_force_max, 235.0);
-    let e = s.model_error.clone().expect("a model error");
+    let e = s.notices.model_error.clone().expect("a model error");
     assert!(e.contains("grip_force_max"), "{e}");
     h.get_by_label_contains("not applied");
     h.get_by_label("grip force max (N)")
         .set_value_accesskit(200.0);
     h.run_steps(2);
-    assert!(h.state().state.model_error.is_none());
+    assert!(h.state().state.notices.model_error.is_none());
     // The mass: Apply rebuilds the part and plans the shown pivot again with it.
     h.get_by_label("mass (g)").set_value_accesskit(500.0);
     h.run_steps(2);
@@ -704,13 +716,13 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
         .click_accesskit();
     h.run_steps(2);
     assert!((h.state().state.doc.block.mass.mass - 0.5).abs() < 1e-12);
-    assert!(h.state().state.planning.is_some(), "a re-plan started");
+    assert!(h.state().state.planning.job.is_some(), "a re-plan started");
     assert!(h
         .state_mut()
         .wait_for_plan(std::time::Duration::from_secs(60)));
     h.run_steps(2);
     let s = &h.state().state;
-    let shown = s.plan.as_ref().expect("re-planned");
+    let shown = s.playback.plan.as_ref().expect("re-planned");
     assert!((shown.hops[0].file.object.mass - 0.5).abs() < 1e-12);
     assert_eq!(shown.hops[0].file.gripper.stroke, 0.06);
     assert_eq!(shown.hops[0].file.robot.max_tcp_speed, 1.0);
@@ -720,14 +732,14 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
     let com = s.doc.block.com();
     h.get_by_label("COM override").click_accesskit();
     h.run_steps(2);
-    assert_eq!(h.state().state.mass_edit.1, Some(com));
-    h.state_mut().state.mass_edit.1 = Some(com + pivot::core::Vector3::new(1.0, 0.0, 0.0));
+    assert_eq!(h.state().state.forms.mass_edit.1, Some(com));
+    h.state_mut().state.forms.mass_edit.1 = Some(com + pivot::core::Vector3::new(1.0, 0.0, 0.0));
     h.run_steps(1);
     h.get_by_role_and_label(Role::Button, "Apply")
         .click_accesskit();
     h.run_steps(2);
     let s = &h.state().state;
-    let e = s.error.clone().expect("refused");
+    let e = s.notices.error.clone().expect("refused");
     assert!(e.contains("not strictly inside"), "{e}");
     assert!(!s.doc.block.mass.user_com, "the part stays");
     assert_eq!(s.doc.stability.poses.len(), before);

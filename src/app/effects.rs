@@ -20,7 +20,8 @@ pub fn run(state: &mut AppState, effect: Effect) {
         Effect::Save(plans) => {
             let n = plans.into_iter().filter(|&i| save(state, i)).count();
             if n > 1 {
-                state.message = Some(format!("saved {n} plans into {}", state.folder));
+                state.notices.message =
+                    Some(format!("saved {n} plans into {}", state.session.folder));
             }
         }
         Effect::Export => export(state),
@@ -31,27 +32,27 @@ pub fn run(state: &mut AppState, effect: Effect) {
 /// Opens the folder in the desktop's file manager (`xdg-open`).
 fn open_folder(state: &mut AppState) {
     let opened = std::process::Command::new("xdg-open")
-        .arg(&state.folder)
+        .arg(&state.session.folder)
         .stdin(std::process::Stdio::null())
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn();
     if let Err(e) = opened {
-        state.error = Some(format!(
+        state.notices.error = Some(format!(
             "cannot open {} (xdg-open: {e}); the files are there",
-            state.folder
+            state.session.folder
         ));
     }
 }
 
 /// Saves session plan `i` into the folder; whether it did.
 fn save(state: &mut AppState, i: usize) -> bool {
-    let folder = std::path::PathBuf::from(&state.folder);
-    let Some(p) = state.session.get_mut(i) else {
+    let folder = std::path::PathBuf::from(&state.session.folder);
+    let Some(p) = state.session.plans.get_mut(i) else {
         return false;
     };
     if let Err(e) = std::fs::create_dir_all(&folder) {
-        state.error = Some(format!("cannot create {}: {e}", folder.display()));
+        state.notices.error = Some(format!("cannot create {}: {e}", folder.display()));
         return false;
     }
     let name: String = p
@@ -62,12 +63,12 @@ fn save(state: &mut AppState, i: usize) -> bool {
     let path = hop_file_name(&folder.join(format!("{name}.json")), i + 1);
     match p.file.save(&path) {
         Ok(()) => {
-            state.message = Some(format!("saved {}", path.display()));
+            state.notices.message = Some(format!("saved {}", path.display()));
             p.saved_to = Some(path);
             true
         }
         Err(e) => {
-            state.error = Some(e.to_string());
+            state.notices.error = Some(e.to_string());
             false
         }
     }
@@ -79,6 +80,7 @@ fn export(state: &mut AppState) {
     use crate::io::rapid;
     let plans: Vec<rapid::ExportPlan> = state
         .session
+        .plans
         .iter()
         .filter(|p| crate::io::approval::status(&p.file).holds())
         .map(|p| rapid::ExportPlan {
@@ -90,25 +92,25 @@ fn export(state: &mut AppState) {
         })
         .collect();
     if plans.is_empty() {
-        state.error = Some("no approved plan to export: approve one first".into());
+        state.notices.error = Some("no approved plan to export: approve one first".into());
         return;
     }
     let options = rapid::ExportOptions::new(rapid::Stamp {
         version: env!("CARGO_PKG_VERSION").into(),
         date: crate::io::approval::now(),
-        user: state.approver.clone(),
+        user: state.session.approver.clone(),
     });
-    let dir = std::path::PathBuf::from(&state.folder);
+    let dir = std::path::PathBuf::from(&state.session.folder);
     match rapid::export_modules(&plans, &options).and_then(|m| rapid::write_modules(&m, &dir, true))
     {
         Ok(paths) => {
-            state.message = Some(format!(
+            state.notices.message = Some(format!(
                 "exported {} RAPID module{} into {}",
                 paths.len(),
                 if paths.len() == 1 { "" } else { "s" },
                 dir.display()
             ));
         }
-        Err(e) => state.error = Some(e.to_string()),
+        Err(e) => state.notices.error = Some(e.to_string()),
     }
 }

@@ -107,18 +107,18 @@ pub fn run(options: AppOptions) -> Result<(), String> {
             if let Some(s) = &settings {
                 // A part asked for on the command line keeps its own Open fields.
                 let given = (
-                    state.open_path.clone(),
-                    state.open_unit,
-                    state.open_density,
-                    state.open_mass,
+                    state.forms.open_path.clone(),
+                    state.forms.open_unit,
+                    state.forms.open_density,
+                    state.forms.open_mass,
                 );
                 state.apply_settings(s);
                 if !restore_part && !given.0.is_empty() {
                     (
-                        state.open_path,
-                        state.open_unit,
-                        state.open_density,
-                        state.open_mass,
+                        state.forms.open_path,
+                        state.forms.open_unit,
+                        state.forms.open_density,
+                        state.forms.open_mass,
                     ) = given;
                 }
             }

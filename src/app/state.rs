@@ -361,13 +361,30 @@ pub struct Planning {
     pub picked: bool,
 }
 
-/// Everything the app shows.
+/// Everything the app shows, grouped by what it is about.
 #[derive(Debug)]
 pub struct AppState {
     /// The part.
     pub doc: Document,
-    /// Planner options.
-    pub options: PlanOptions,
+    /// What is chosen and pointed at.
+    pub selection: Selection,
+    /// How the views show it.
+    pub view: ViewState,
+    /// The shown plan and its playback clock..
+    pub playback: PlaybackState,
+    /// What plans are made with and the planning under way.
+    pub planning: PlanningState,
+    /// The plans of this session, the one selected, an approval waiting for confirmation, and where and by whom they are saved, approved and exported..
+    pub session: Session,
+    /// What the panels' fields hold before it is applied.
+    pub forms: Forms,
+    /// What the user is told.
+    pub notices: Notices,
+}
+
+/// What is chosen and pointed at: the start pose, the goal, the hovered item, the candidate grasps.
+#[derive(Debug)]
+pub struct Selection {
     /// The start pose.
     pub pose: PoseIndex,
     /// The goal facet.
@@ -380,6 +397,15 @@ pub struct AppState {
     pub candidate_option: Option<crate::core::grasp::GraspReport>,
     /// The chosen grasp's contacts, drawn before a plan plays.
     pub grasp: Option<[Point3; 2]>,
+    /// Whether a goal was ever chosen (the hint line shows until then).
+    pub goal_chosen: bool,
+    /// A goal to plan as soon as the app runs (`pivot app --to`).
+    pub pending_goal: Option<FacetId>,
+}
+
+/// How the views show it: the cameras, the gripper's style, which views, the candidates, plots and help shown.
+#[derive(Debug)]
+pub struct ViewState {
     /// Show the candidates.
     pub show_candidates: bool,
     /// How the gripper is drawn.
@@ -390,26 +416,44 @@ pub struct AppState {
     pub sphere_camera: Option<Camera>,
     /// Which views.
     pub mode: ViewMode,
-    /// The shown plan.
-    pub plan: Option<ShownPlan>,
-    /// The playback clock.
-    pub clock: Clock,
-    /// The running planning job.
-    pub planning: Option<Planning>,
-    /// A message for the user (a warning or what happened), dismissable.
-    pub message: Option<String>,
-    /// An error, dismissable.
-    pub error: Option<String>,
-    /// Whether a goal was ever chosen (the hint line shows until then).
-    pub goal_chosen: bool,
     /// Show the plots.
     pub show_plots: bool,
     /// Show the help overlay.
     pub show_help: bool,
-    /// A goal to plan as soon as the app runs (`pivot app --to`).
-    pub pending_goal: Option<FacetId>,
+}
+
+/// The shown plan and its playback clock.
+#[derive(Debug)]
+pub struct PlaybackState {
+    /// The shown plan.
+    pub plan: Option<ShownPlan>,
+    /// The playback clock.
+    pub clock: Clock,
+}
+
+/// What plans are made with and the planning under way: the options, the running job, what the shown and the running plan were planned with, the pivot matrix.
+#[derive(Debug)]
+pub struct PlanningState {
+    /// Planner options.
+    pub options: PlanOptions,
+    /// The running planning job.
+    pub job: Option<Planning>,
+    /// What the shown plan was planned with (what changed since is listed).
+    pub planned_with: Option<Model>,
+    /// What the running plan is planned with.
+    pub pending_options: Option<Model>,
+    /// When a parameter last changed without a re-plan since (re-plans by itself after a short
+    /// pause when planning takes under a second).
+    pub params_changed: Option<std::time::Instant>,
+    /// The part's pivot matrix, once planned.
+    pub matrix: Option<Matrix>,
+}
+
+/// The plans of this session, the one selected, an approval waiting for confirmation, and where and by whom they are saved, approved and exported.
+#[derive(Debug)]
+pub struct Session {
     /// The plans of this session.
-    pub session: Vec<SessionPlan>,
+    pub plans: Vec<SessionPlan>,
     /// The session plan selected (shown in the plan panel's list).
     pub selected: Option<usize>,
     /// A session plan waiting for the user to confirm approving it without a passing 3D
@@ -419,20 +463,19 @@ pub struct AppState {
     pub folder: String,
     /// Who approves (defaults to the user name from the environment).
     pub approver: String,
+}
+
+/// What the panels' fields hold before it is applied: the Open fields, the edited mass, gripper and arm limits.
+#[derive(Debug)]
+pub struct Forms {
     /// The path typed into the Open field (an STL/OBJ mesh or a plan file).
     pub open_path: String,
     /// Unit of a mesh file's coordinates.
     pub open_unit: crate::io::mesh::Unit,
     /// Density for a mesh (kg/m^3).
     pub open_density: Real,
-    /// The part's pivot matrix, once planned.
-    pub matrix: Option<Matrix>,
     /// Total mass (kg) for a mesh opened next; `None`: from the density.
     pub open_mass: Option<Real>,
-    /// What the shown plan was planned with (what changed since is listed).
-    pub planned_with: Option<Model>,
-    /// What the running plan is planned with.
-    pub pending_options: Option<Model>,
     /// The part's mass (kg) and centre of mass override (m, object frame) as edited, applied
     /// by [`super::actions::Action::SetMass`] (the stable poses are found again).
     pub mass_edit: (Real, Option<Point3>),
@@ -440,11 +483,17 @@ pub struct AppState {
     pub gripper_edit: Gripper,
     /// See `gripper_edit`.
     pub robot_edit: Robot,
+}
+
+/// What the user is told: a message, an error, why an edited model was not applied (each dismissable).
+#[derive(Debug)]
+pub struct Notices {
+    /// A message for the user (a warning or what happened), dismissable.
+    pub message: Option<String>,
+    /// An error, dismissable.
+    pub error: Option<String>,
     /// Why the edited gripper or arm limits were not applied.
     pub model_error: Option<String>,
-    /// When a parameter last changed without a re-plan since (re-plans by itself after a short
-    /// pause when planning takes under a second).
-    pub params_changed: Option<std::time::Instant>,
 }
 
 /// How long after the last parameter change a quick plan is planned again by itself.
@@ -558,7 +607,7 @@ impl Default for Settings {
 impl AppState {
     /// The settings to remember.
     pub fn settings(&self) -> Settings {
-        let c = &self.camera;
+        let c = &self.view.camera;
         let (part, part_is_mesh) = match &self.doc.source {
             PartSource::Block(BlockSource::Builtin(_)) => {
                 (Some(self.doc.block.name.clone()), false)
@@ -569,45 +618,45 @@ impl AppState {
         Settings {
             part,
             part_is_mesh,
-            folder: self.folder.clone(),
-            approver: self.approver.clone(),
-            open_path: self.open_path.clone(),
-            open_mm: self.open_unit == crate::io::mesh::Unit::Mm,
-            open_density: self.open_density,
-            open_mass: self.open_mass,
+            folder: self.session.folder.clone(),
+            approver: self.session.approver.clone(),
+            open_path: self.forms.open_path.clone(),
+            open_mm: self.forms.open_unit == crate::io::mesh::Unit::Mm,
+            open_density: self.forms.open_density,
+            open_mass: self.forms.open_mass,
             camera: Some([
                 c.target.x, c.target.y, c.target.z, c.yaw, c.pitch, c.distance,
             ]),
-            gripper: self.gripper_style,
-            plots: self.show_plots,
+            gripper: self.view.gripper_style,
+            plots: self.view.show_plots,
         }
     }
 
     /// Takes remembered settings (the part is the caller's to load).
     pub fn apply_settings(&mut self, s: &Settings) {
         if !s.folder.is_empty() {
-            self.folder = s.folder.clone();
+            self.session.folder = s.folder.clone();
         }
         if !s.approver.is_empty() {
-            self.approver = s.approver.clone();
+            self.session.approver = s.approver.clone();
         }
-        self.open_path = s.open_path.clone();
-        self.open_unit = if s.open_mm {
+        self.forms.open_path = s.open_path.clone();
+        self.forms.open_unit = if s.open_mm {
             crate::io::mesh::Unit::Mm
         } else {
             crate::io::mesh::Unit::M
         };
         if s.open_density.is_finite() && s.open_density > 0.0 {
-            self.open_density = s.open_density;
+            self.forms.open_density = s.open_density;
         }
-        self.open_mass = s.open_mass.filter(|m| m.is_finite() && *m > 0.0);
+        self.forms.open_mass = s.open_mass.filter(|m| m.is_finite() && *m > 0.0);
         if let Some([x, y, z, yaw, pitch, d]) = s.camera {
             if [x, y, z, yaw, pitch, d].iter().all(|v| v.is_finite()) && d > 0.0 {
-                self.camera = Camera::orbit(Point3::new(x, y, z), yaw, pitch, d);
+                self.view.camera = Camera::orbit(Point3::new(x, y, z), yaw, pitch, d);
             }
         }
-        self.gripper_style = s.gripper;
-        self.show_plots = s.plots;
+        self.view.gripper_style = s.gripper;
+        self.view.show_plots = s.plots;
     }
 }
 
@@ -658,46 +707,60 @@ impl AppState {
         let (gripper_edit, robot_edit) = (doc.gripper.clone(), doc.robot.clone());
         AppState {
             doc,
-            options: PlanOptions::default(),
-            pose,
-            goal: None,
-            hover: None,
-            candidates: Vec::new(),
-            candidate_option: None,
-            grasp: None,
-            show_candidates: true,
-            gripper_style: GripperStyle::Translucent,
-            camera,
-            sphere_camera: None,
-            mode: ViewMode::Both,
-            plan: None,
-            clock: Clock::default(),
-            planning: None,
-            message: None,
-            error: None,
-            goal_chosen: false,
-            show_plots: false,
-            show_help: false,
-            pending_goal: None,
-            session: Vec::new(),
-            selected: None,
-            confirm_approve: None,
-            folder: crate::io::folders::default_save_folder()
-                .display()
-                .to_string(),
-            approver: crate::io::approval::approver(None).unwrap_or_default(),
-            open_path: String::new(),
-            open_unit: crate::io::mesh::Unit::M,
-            open_density: crate::core::block::DEFAULT_DENSITY,
-            matrix: None,
-            open_mass: None,
-            planned_with: None,
-            pending_options: None,
-            mass_edit,
-            gripper_edit,
-            robot_edit,
-            model_error: None,
-            params_changed: None,
+            selection: Selection {
+                pose,
+                goal: None,
+                hover: None,
+                candidates: Vec::new(),
+                candidate_option: None,
+                grasp: None,
+                goal_chosen: false,
+                pending_goal: None,
+            },
+            view: ViewState {
+                show_candidates: true,
+                gripper_style: GripperStyle::Translucent,
+                camera,
+                sphere_camera: None,
+                mode: ViewMode::Both,
+                show_plots: false,
+                show_help: false,
+            },
+            playback: PlaybackState {
+                plan: None,
+                clock: Clock::default(),
+            },
+            planning: PlanningState {
+                options: PlanOptions::default(),
+                job: None,
+                planned_with: None,
+                pending_options: None,
+                params_changed: None,
+                matrix: None,
+            },
+            session: Session {
+                plans: Vec::new(),
+                selected: None,
+                confirm_approve: None,
+                folder: crate::io::folders::default_save_folder()
+                    .display()
+                    .to_string(),
+                approver: crate::io::approval::approver(None).unwrap_or_default(),
+            },
+            forms: Forms {
+                open_path: String::new(),
+                open_unit: crate::io::mesh::Unit::M,
+                open_density: crate::core::block::DEFAULT_DENSITY,
+                open_mass: None,
+                mass_edit,
+                gripper_edit,
+                robot_edit,
+            },
+            notices: Notices {
+                message: None,
+                error: None,
+                model_error: None,
+            },
         }
     }
 
@@ -705,18 +768,18 @@ impl AppState {
     /// plans and the folder, approver and open fields stay.
     pub fn replace_document(&mut self, doc: Document) {
         let mut next = AppState::new(doc);
-        next.session = std::mem::take(&mut self.session);
-        next.selected = self.selected;
-        next.folder = std::mem::take(&mut self.folder);
-        next.approver = std::mem::take(&mut self.approver);
-        next.open_path = std::mem::take(&mut self.open_path);
-        next.open_unit = self.open_unit;
-        next.open_density = self.open_density;
-        next.open_mass = self.open_mass;
-        next.options = self.options.clone();
-        next.gripper_style = self.gripper_style;
-        next.mode = self.mode;
-        next.show_candidates = self.show_candidates;
+        next.session.plans = std::mem::take(&mut self.session.plans);
+        next.session.selected = self.session.selected;
+        next.session.folder = std::mem::take(&mut self.session.folder);
+        next.session.approver = std::mem::take(&mut self.session.approver);
+        next.forms.open_path = std::mem::take(&mut self.forms.open_path);
+        next.forms.open_unit = self.forms.open_unit;
+        next.forms.open_density = self.forms.open_density;
+        next.forms.open_mass = self.forms.open_mass;
+        next.planning.options = self.planning.options.clone();
+        next.view.gripper_style = self.view.gripper_style;
+        next.view.mode = self.view.mode;
+        next.view.show_candidates = self.view.show_candidates;
         *self = next;
     }
 
@@ -726,20 +789,20 @@ impl AppState {
             "{} {} -> {}",
             self.doc.block.name, file.start_facet, file.goal_facet
         );
-        self.session.push(SessionPlan::new(file, name));
-        self.selected = Some(self.session.len() - 1);
-        self.session.len() - 1
+        self.session.plans.push(SessionPlan::new(file, name));
+        self.session.selected = Some(self.session.plans.len() - 1);
+        self.session.plans.len() - 1
     }
 
     /// Shows an opened plan file (its part is this document's): one hop, from its start pose.
     pub fn show_file(&mut self, file: PlanFile) {
         let playback = file.playback(&self.doc.block, &self.doc.stability);
-        self.pose = self.doc.stability.pose_of_facet(file.start_facet);
-        self.goal = Some(file.goal_facet);
-        self.goal_chosen = true;
-        self.camera = self.doc.builder.playback_camera(NamedView::Iso, &playback);
+        self.selection.pose = self.doc.stability.pose_of_facet(file.start_facet);
+        self.selection.goal = Some(file.goal_facet);
+        self.selection.goal_chosen = true;
+        self.view.camera = self.doc.builder.playback_camera(NamedView::Iso, &playback);
         let offset = -playback.start_time();
-        self.plan = Some(ShownPlan {
+        self.playback.plan = Some(ShownPlan {
             facets: vec![file.start_facet, file.goal_facet],
             hops: vec![Hop {
                 file,
@@ -750,49 +813,49 @@ impl AppState {
             seconds: 0.0,
             picked_grasp: false,
         });
-        self.clock = Clock::default();
+        self.playback.clock = Clock::default();
     }
 
     /// The start facet.
     pub fn start(&self) -> FacetId {
-        self.doc.stability.poses[self.pose].facet
+        self.doc.stability.poses[self.selection.pose].facet
     }
 
     /// The hop shown now and its own time.
     pub fn shown_hop(&self) -> Option<(usize, &Hop, Real)> {
-        self.plan.as_ref()?.at(self.clock.t)
+        self.playback.plan.as_ref()?.at(self.playback.clock.t)
     }
 
     /// What the renderer draws now.
     pub fn scene_state(&self) -> SceneState<'_> {
-        let hover = match self.hover {
+        let hover = match self.selection.hover {
             Some(Hovered::Facet(f)) => Some(f),
             _ => None,
         };
         let playback = self.shown_hop().map(|(_, h, t)| (&h.playback, t));
         SceneState {
-            pose: self.pose,
+            pose: self.selection.pose,
             hover,
-            goal: self.goal,
+            goal: self.selection.goal,
             candidates: if self.candidates_visible() {
-                &self.candidates
+                &self.selection.candidates
             } else {
                 &[]
             },
-            grasp: self.grasp,
+            grasp: self.selection.grasp,
             playback,
-            camera: self.camera,
-            sphere_camera: self.sphere_camera,
-            mode: self.mode,
+            camera: self.view.camera,
+            sphere_camera: self.view.sphere_camera,
+            mode: self.view.mode,
             colouring: FacetColouring::ByPose,
-            gripper: self.gripper_style,
+            gripper: self.view.gripper_style,
         }
     }
 
     /// The options and model a plan started now would use.
     pub fn model(&self) -> Model {
         Model {
-            options: self.options.clone(),
+            options: self.planning.options.clone(),
             gripper: self.doc.gripper.clone(),
             robot: self.doc.robot.clone(),
             mass: self.doc.block.mass.mass,
@@ -803,7 +866,7 @@ impl AppState {
     /// What differs between the options and model now and those the shown plan was planned
     /// with.
     pub fn changed_since_plan(&self) -> Vec<String> {
-        let Some(was) = &self.planned_with else {
+        let Some(was) = &self.planning.planned_with else {
             return Vec::new();
         };
         let now = self.model();
@@ -870,7 +933,7 @@ impl AppState {
     /// Whether the candidates are shown: switched on, and the block rests in its start pose
     /// (no plan, or the first hop before its pivot starts).
     pub fn candidates_visible(&self) -> bool {
-        self.show_candidates
+        self.view.show_candidates
             && match self.shown_hop() {
                 None => true,
                 Some((i, _, t)) => i == 0 && t <= 0.0,
@@ -883,7 +946,7 @@ impl AppState {
             &self.doc.block,
             &self.doc.stability,
             &self.doc.gripper,
-            self.options.grasp.clone(),
+            self.planning.options.grasp.clone(),
         )
     }
 
@@ -895,9 +958,9 @@ impl AppState {
 
     /// Why a candidate fails, with the checks' figures (the checks run on its line as it is).
     pub fn candidate_detail(&self, i: usize) -> Option<String> {
-        let c = self.candidates.get(i)?;
-        let option = self.candidate_option.as_ref()?;
-        let goal = self.goal?;
+        let c = self.selection.candidates.get(i)?;
+        let option = self.selection.candidate_option.as_ref()?;
+        let goal = self.selection.goal?;
         let planner = self.grasp_planner();
         let r = planner.evaluate_line(self.start(), goal, option, &c.line_point);
         let failed: Vec<String> = r

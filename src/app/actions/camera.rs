@@ -9,20 +9,23 @@ use crate::scene::{GripperStyle, NamedView, ViewMode};
 /// Applies a view action (others are not this topic's and change nothing).
 pub(super) fn apply(state: &mut AppState, action: Action) {
     match action {
-        Action::Hover(h) => state.hover = h,
-        Action::Orbit(dx, dy) => state.camera.drag(dx, dy),
+        Action::Hover(h) => state.selection.hover = h,
+        Action::Orbit(dx, dy) => state.view.camera.drag(dx, dy),
         Action::TurnSphere(dx, dy) => {
             // The sphere view's own default: between the down direction and the goal.
-            let mut c = state.sphere_camera.unwrap_or_else(|| {
+            let mut c = state.view.sphere_camera.unwrap_or_else(|| {
                 let down = state.doc.builder.down_direction(&state.scene_state());
-                let goal = state.goal.map(|g| state.doc.block.facets[g].normal);
+                let goal = state
+                    .selection
+                    .goal
+                    .map(|g| state.doc.block.facets[g].normal);
                 crate::scene::sphere::SphereContent::camera_between(&down, goal.as_ref())
             });
             c.drag_free(dx, dy);
-            state.sphere_camera = Some(c);
+            state.view.sphere_camera = Some(c);
         }
         Action::Pan(dx, dy, height) => {
-            let c = &mut state.camera;
+            let c = &mut state.view.camera;
             let eye = c.eye_direction();
             let right = crate::core::Vector3::z().cross(&eye).normalize();
             let up = eye.cross(&right);
@@ -31,7 +34,7 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
         }
         Action::Zoom(f, toward) => {
             let f = f.clamp(0.2, 5.0);
-            let c = &mut state.camera;
+            let c = &mut state.view.camera;
             if let Some(p) = toward {
                 // Zoom about the point under the cursor: it stays where it is on screen.
                 c.target = p + (c.target - p) * f;
@@ -39,36 +42,36 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
             c.zoom(f);
         }
         Action::View(v) => {
-            state.camera = match state.shown_hop() {
+            state.view.camera = match state.shown_hop() {
                 Some((_, h, _)) => state.doc.builder.playback_camera(v, &h.playback),
-                None => state.doc.builder.camera(v, state.pose),
+                None => state.doc.builder.camera(v, state.selection.pose),
             };
         }
         Action::Fit => apply(state, Action::View(NamedView::Iso)),
         Action::CycleGripper => {
-            state.gripper_style = match state.gripper_style {
+            state.view.gripper_style = match state.view.gripper_style {
                 GripperStyle::Solid => GripperStyle::Translucent,
                 GripperStyle::Translucent => GripperStyle::Hidden,
                 GripperStyle::Hidden => GripperStyle::Solid,
             }
         }
-        Action::SetGripperStyle(style) => state.gripper_style = style,
-        Action::SetViewMode(mode) => state.mode = mode,
-        Action::ToggleCandidates => state.show_candidates = !state.show_candidates,
+        Action::SetGripperStyle(style) => state.view.gripper_style = style,
+        Action::SetViewMode(mode) => state.view.mode = mode,
+        Action::ToggleCandidates => state.view.show_candidates = !state.view.show_candidates,
         Action::CycleViews => {
-            state.mode = match state.mode {
+            state.view.mode = match state.view.mode {
                 ViewMode::Both => ViewMode::Scene,
                 ViewMode::Scene => ViewMode::Sphere,
                 ViewMode::Sphere => ViewMode::Both,
             }
         }
-        Action::TogglePlots => state.show_plots = !state.show_plots,
-        Action::ToggleHelp => state.show_help = !state.show_help,
+        Action::TogglePlots => state.view.show_plots = !state.view.show_plots,
+        Action::ToggleHelp => state.view.show_help = !state.view.show_help,
         Action::Dismiss => {
-            state.message = None;
-            state.error = None;
+            state.notices.message = None;
+            state.notices.error = None;
         }
-        Action::Notify(m) => state.message = Some(m),
+        Action::Notify(m) => state.notices.message = Some(m),
         _ => {}
     }
 }

@@ -20,36 +20,36 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         Action::Open(path) => open(state, jobs, &path),
         Action::SetMass(mass, com) => set_mass(state, jobs, mass, com),
         Action::SetGripper(g) => {
-            state.gripper_edit = (*g).clone();
+            state.forms.gripper_edit = (*g).clone();
             match g.validate() {
-                Ok(()) if *g == state.doc.gripper => state.model_error = None,
+                Ok(()) if *g == state.doc.gripper => state.notices.model_error = None,
                 Ok(()) => {
-                    state.model_error = None;
+                    state.notices.model_error = None;
                     state.doc.gripper = *g;
                     let d = &mut state.doc;
                     d.builder = crate::scene::SceneBuilder::new(&d.block, &d.stability, &d.gripper);
                     model_changed(state);
                 }
-                Err(e) => state.model_error = Some(format!("not applied: {e}")),
+                Err(e) => state.notices.model_error = Some(format!("not applied: {e}")),
             }
         }
         Action::SetRobot(r) => {
-            state.robot_edit = (*r).clone();
+            state.forms.robot_edit = (*r).clone();
             match r.validate() {
-                Ok(()) if *r == state.doc.robot => state.model_error = None,
+                Ok(()) if *r == state.doc.robot => state.notices.model_error = None,
                 Ok(()) => {
-                    state.model_error = None;
+                    state.notices.model_error = None;
                     state.doc.robot = *r;
                     model_changed(state);
                 }
-                Err(e) => state.model_error = Some(format!("not applied: {e}")),
+                Err(e) => state.notices.model_error = Some(format!("not applied: {e}")),
             }
         }
-        Action::EditMass(mass, com) => state.mass_edit = (mass, com),
-        Action::SetOpenPath(p) => state.open_path = p,
-        Action::SetOpenUnit(u) => state.open_unit = u,
-        Action::SetOpenDensity(d) => state.open_density = d,
-        Action::SetOpenMass(m) => state.open_mass = m,
+        Action::EditMass(mass, com) => state.forms.mass_edit = (mass, com),
+        Action::SetOpenPath(p) => state.forms.open_path = p,
+        Action::SetOpenUnit(u) => state.forms.open_unit = u,
+        Action::SetOpenDensity(d) => state.forms.open_density = d,
+        Action::SetOpenMass(m) => state.forms.open_mass = m,
         _ => {}
     }
 }
@@ -75,26 +75,26 @@ fn load_part(state: &mut AppState, jobs: &mut Jobs, request: &crate::io::documen
                 })
                 .collect();
             if !w.is_empty() {
-                state.message = Some(format!("warning: {}", w.join("; ")));
+                state.notices.message = Some(format!("warning: {}", w.join("; ")));
             }
         }
         // The previous part stays.
-        Err(e) => state.error = Some(e.to_string()),
+        Err(e) => state.notices.error = Some(e.to_string()),
     }
 }
 
 /// After the gripper or the arm changed: the candidates of the chosen pivot again, and a
 /// re-plan after the pause (or the Plan button).
 fn model_changed(state: &mut AppState) {
-    if let Some(goal) = state.goal {
+    if let Some(goal) = state.selection.goal {
         let overlay = state.grasp_overlay(goal);
-        state.candidates = overlay.candidates;
-        state.candidate_option = overlay.option;
-        if state.plan.is_none() {
-            state.grasp = overlay.contacts;
+        state.selection.candidates = overlay.candidates;
+        state.selection.candidate_option = overlay.option;
+        if state.playback.plan.is_none() {
+            state.selection.grasp = overlay.contacts;
         }
     }
-    state.params_changed = Some(std::time::Instant::now());
+    state.planning.params_changed = Some(std::time::Instant::now());
 }
 
 /// The part with another mass and centre of mass; the previous part stays when it fails.
@@ -106,22 +106,22 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
     {
         Ok(b) => b,
         Err(e) => {
-            state.error = Some(format!("mass properties not applied: {e}"));
+            state.notices.error = Some(format!("mass properties not applied: {e}"));
             return;
         }
     };
-    let (start, goal, camera) = (state.start(), state.goal, state.camera);
-    let had_plan = state.plan.is_some() || state.planning.is_some();
-    let planned_with = state.planned_with.take();
+    let (start, goal, camera) = (state.start(), state.selection.goal, state.view.camera);
+    let had_plan = state.playback.plan.is_some() || state.planning.job.is_some();
+    let planned_with = state.planning.planned_with.take();
     jobs.cancel();
     let doc = state.doc.for_part(block, state.doc.source.clone());
     state.replace_document(doc);
-    state.camera = camera;
-    state.planned_with = planned_with;
+    state.view.camera = camera;
+    state.planning.planned_with = planned_with;
     let stab = state.doc.stability.clone();
     let mut notes = Vec::new();
     if stab.pose_by_facet(start).is_some() {
-        state.pose = stab.pose_of_facet(start);
+        state.selection.pose = stab.pose_of_facet(start);
     } else {
         notes.push(format!(
             "facet {start} is no longer a stable pose: the start is facet {}",
@@ -133,8 +133,8 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
             if had_plan {
                 choose_goal(state, jobs, g);
             } else {
-                state.goal = Some(g);
-                state.goal_chosen = true;
+                state.selection.goal = Some(g);
+                state.selection.goal_chosen = true;
             }
         }
         Some(g) => notes.push(format!("facet {g} is no longer a goal: choose another")),
@@ -153,7 +153,7 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
             stab.poses.len()
         ),
     );
-    state.message = Some(notes.join("; "));
+    state.notices.message = Some(notes.join("; "));
 }
 
 /// Opens a mesh or a plan file; a bad file leaves the document as it was.
@@ -172,19 +172,19 @@ fn open(state: &mut AppState, jobs: &mut Jobs, path: &std::path::Path) {
                     .with_robot(doc.file.robot.clone());
                 state.replace_document(d);
                 let i = state.add_to_session(doc.file.clone());
-                state.session[i].saved_to = Some(path.to_path_buf());
+                state.session.plans[i].saved_to = Some(path.to_path_buf());
                 state.show_file(doc.file);
             }
-            Err(e) => state.error = Some(e.to_string()),
+            Err(e) => state.notices.error = Some(e.to_string()),
         }
         return;
     }
     let request = crate::io::document::BlockRequest {
         source: crate::io::document::BlockSource::Mesh(path.to_path_buf()),
-        unit: state.open_unit,
-        mass: Some(match state.open_mass {
+        unit: state.forms.open_unit,
+        mass: Some(match state.forms.open_mass {
             Some(m) => crate::core::block::MassSpec::Mass(m),
-            None => crate::core::block::MassSpec::Density(state.open_density),
+            None => crate::core::block::MassSpec::Density(state.forms.open_density),
         }),
         ..Default::default()
     };

@@ -15,57 +15,66 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         Action::Click(Hovered::Facet(f)) => choose_goal(state, jobs, f),
         Action::Click(Hovered::Candidate(i)) => pick_candidate(state, jobs, i),
         Action::Replan => {
-            if let Some(g) = state.goal {
+            if let Some(g) = state.selection.goal {
                 start_plan(state, jobs, g, None);
             }
         }
         Action::Cancel => {
             jobs.cancel();
-            if state.planning.take().is_some() {
-                state.message = Some("planning cancelled".into());
+            if state.planning.job.take().is_some() {
+                state.notices.message = Some("planning cancelled".into());
             }
         }
         Action::SetStart(f) if state.doc.stability.pose_by_facet(f).is_some() => {
-            state.pose = state.doc.stability.pose_of_facet(f);
-            state.plan = None;
-            state.clock = Default::default();
-            state.candidates.clear();
-            state.grasp = None;
-            state.goal = None;
+            state.selection.pose = state.doc.stability.pose_of_facet(f);
+            state.playback.plan = None;
+            state.playback.clock = Default::default();
+            state.selection.candidates.clear();
+            state.selection.grasp = None;
+            state.selection.goal = None;
             jobs.cancel();
-            state.planning = None;
-            state.camera = state.doc.builder.camera(NamedView::Iso, state.pose);
+            state.planning.job = None;
+            state.view.camera = state
+                .doc
+                .builder
+                .camera(NamedView::Iso, state.selection.pose);
         }
         Action::ComputeMatrix => {
-            state.matrix = None;
+            state.planning.matrix = None;
             jobs.matrix(PlanRequest {
                 block: state.doc.block.clone(),
                 stability: state.doc.stability.clone(),
                 gripper: state.doc.gripper.clone(),
                 robot: state.doc.robot.clone(),
-                options: state.options.clone(),
+                options: state.planning.options.clone(),
                 start: state.start(),
                 goal: state.start(),
             });
         }
         Action::MatrixCell(s, g) => {
-            let cell = state.matrix.as_ref().and_then(|m| m.cell(s, g)).cloned();
+            let cell = state
+                .planning
+                .matrix
+                .as_ref()
+                .and_then(|m| m.cell(s, g))
+                .cloned();
             match cell.map(|c| c.plan) {
                 Some(Ok(file)) => {
                     jobs.cancel();
-                    state.planning = None;
+                    state.planning.job = None;
                     state.add_to_session(file.clone());
                     state.show_file(file);
                 }
                 Some(Err(why)) => {
-                    state.message = Some(format!("no pivot from facet {s} to facet {g}: {why}"))
+                    state.notices.message =
+                        Some(format!("no pivot from facet {s} to facet {g}: {why}"))
                 }
                 None => {}
             }
         }
         Action::SetOptions(o) => {
-            state.options = *o;
-            state.params_changed = Some(std::time::Instant::now());
+            state.planning.options = *o;
+            state.planning.params_changed = Some(std::time::Instant::now());
         }
         _ => {}
     }
@@ -80,40 +89,42 @@ pub(super) fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
         let into = stab.facets[f]
             .topples_to
             .map_or_else(String::new, |t| format!(" onto facet {t}"));
-        state.message = Some(format!(
+        state.notices.message = Some(format!(
             "facet {f} is not a stable pose: a block set down on it topples{into}; click a stable facet"
         ));
         return;
     };
     if f == start {
-        state.message = Some(format!(
+        state.notices.message = Some(format!(
             "facet {f} is already down: click another face to pivot onto"
         ));
         return;
     }
-    state.message = pose.marginal.then(|| {
+    state.notices.message = pose.marginal.then(|| {
         format!(
             "facet {f} is a marginal pose (escape barrier {:.2} mm): a touch may tip the block off it",
             pose.barrier * 1e3
         )
     });
-    state.goal = Some(f);
-    state.goal_chosen = true;
+    state.selection.goal = Some(f);
+    state.selection.goal_chosen = true;
     let overlay = state.grasp_overlay(f);
-    state.candidates = overlay.candidates;
-    state.grasp = overlay.contacts;
-    state.candidate_option = overlay.option;
+    state.selection.candidates = overlay.candidates;
+    state.selection.grasp = overlay.contacts;
+    state.selection.candidate_option = overlay.option;
     start_plan(state, jobs, f, None);
 }
 
 /// A click on candidate `i`: a feasible one is planned with; an infeasible one says why.
 fn pick_candidate(state: &mut AppState, jobs: &mut Jobs, i: usize) {
-    let Some(c) = state.candidates.get(i).cloned() else {
+    let Some(c) = state.selection.candidates.get(i).cloned() else {
         return;
     };
-    let Some(goal) = state.goal else { return };
+    let Some(goal) = state.selection.goal else {
+        return;
+    };
     if let Some(first) = c.failures.first() {
-        state.message = Some(format!(
+        state.notices.message = Some(format!(
             "this grasp fails the {} check{}: it cannot be planned",
             first.name(),
             if c.failures.len() > 1 {
@@ -131,7 +142,7 @@ fn pick_candidate(state: &mut AppState, jobs: &mut Jobs, i: usize) {
         ));
         return;
     }
-    state.grasp = Some([c.p1, c.p2]);
+    state.selection.grasp = Some([c.p1, c.p2]);
     start_plan(state, jobs, goal, Some(c.line_point));
 }
 
@@ -141,9 +152,13 @@ fn start_plan(
     goal: FacetId,
     line_point: Option<crate::core::Point3>,
 ) {
-    let mut options = state.options.clone();
+    let mut options = state.planning.options.clone();
     if let Some(q) = line_point {
-        options.axis = state.candidate_option.as_ref().map(|o| o.rotation.axis);
+        options.axis = state
+            .selection
+            .candidate_option
+            .as_ref()
+            .map(|o| o.rotation.axis);
         options.line_point = Some(q);
     }
     let request = PlanRequest {
@@ -156,24 +171,24 @@ fn start_plan(
         goal,
     };
     let id = jobs.plan(request);
-    state.planning = Some(Planning {
+    state.planning.job = Some(Planning {
         id,
         pivot: (state.start(), goal),
         simulations: 0,
         seconds: 0.0,
         picked: line_point.is_some(),
     });
-    state.pending_options = Some(state.model());
-    state.params_changed = None;
-    state.plan = None;
-    state.clock = crate::app::state::Clock {
-        speed: state.clock.speed,
-        looping: state.clock.looping,
+    state.planning.pending_options = Some(state.model());
+    state.planning.params_changed = None;
+    state.playback.plan = None;
+    state.playback.clock = crate::app::state::Clock {
+        speed: state.playback.clock.speed,
+        looping: state.playback.clock.looping,
         ..Default::default()
     };
-    state.error = None;
+    state.notices.error = None;
     if line_point.is_some() {
-        state.message = Some("planning with the grasp you picked".into());
+        state.notices.message = Some("planning with the grasp you picked".into());
     }
 }
 
@@ -204,63 +219,63 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
                         }
                     })
                     .collect();
-                state.matrix = Some(crate::app::state::Matrix {
+                state.planning.matrix = Some(crate::app::state::Matrix {
                     facets: d.stability.matrix_facets(),
                     cells,
                     seconds: m.seconds,
                 });
             }
-            Err(e) => state.error = Some(format!("pivot matrix: {e}")),
+            Err(e) => state.notices.error = Some(format!("pivot matrix: {e}")),
         }
         return true;
     }
     if let Some(v) = jobs.poll_verify() {
-        match (state.session.get_mut(v.plan), v.result) {
+        match (state.session.plans.get_mut(v.plan), v.result) {
             (Some(p), Ok(ver)) if crate::io::approval::content_hash(&p.file) == v.hash => {
                 p.file.record_verification(&ver);
                 p.refresh();
-                state.message = Some(format!(
+                state.notices.message = Some(format!(
                     "{}: 3D verification {}",
                     p.name,
                     crate::io::approval::verification_state(&p.file).describe()
                 ));
             }
             (Some(p), Ok(_)) => {
-                state.message = Some(format!(
+                state.notices.message = Some(format!(
                     "{}: the plan changed while it was verified; verify again",
                     p.name
                 ));
             }
-            (_, Err(e)) => state.error = Some(format!("3D verification: {e}")),
+            (_, Err(e)) => state.notices.error = Some(format!("3D verification: {e}")),
             (None, _) => {}
         }
         return true;
     }
     if let Some(f) = jobs.poll() {
-        let current = state.planning.as_ref().is_some_and(|p| p.id == f.id);
+        let current = state.planning.job.as_ref().is_some_and(|p| p.id == f.id);
         if !current {
             return false;
         }
-        let picked = state.planning.take().is_some_and(|p| p.picked);
+        let picked = state.planning.job.take().is_some_and(|p| p.picked);
         match f.result {
             Ok(route) => {
                 let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
                 for h in &plan.hops {
                     state.add_to_session(h.file.clone());
                 }
-                state.camera = state
+                state.view.camera = state
                     .doc
                     .builder
                     .playback_camera(NamedView::Iso, &plan.hops[0].playback);
-                state.plan = Some(plan);
-                state.clock.t = 0.0;
-                state.planned_with = state.pending_options.take();
+                state.playback.plan = Some(plan);
+                state.playback.clock.t = 0.0;
+                state.planning.planned_with = state.planning.pending_options.take();
             }
-            Err(e) => state.error = Some(e.to_string()),
+            Err(e) => state.notices.error = Some(e.to_string()),
         }
         return true;
     }
-    match (jobs.running(), &mut state.planning) {
+    match (jobs.running(), &mut state.planning.job) {
         (Some(r), Some(p)) if r.id == p.id => {
             p.simulations = r.simulations;
             p.seconds = r.seconds;

@@ -10,36 +10,36 @@ use crate::app::state::AppState;
 pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effect> {
     match action {
         Action::SelectPlan(i) => {
-            if let Some(p) = state.session.get(i) {
+            if let Some(p) = state.session.plans.get(i) {
                 let file = p.file.clone();
-                state.selected = Some(i);
+                state.session.selected = Some(i);
                 jobs.cancel();
-                state.planning = None;
+                state.planning.job = None;
                 state.show_file(file);
             }
         }
         Action::Approve(i) => approve(state, i, false),
         Action::ApproveUnverified(i) => approve(state, i, true),
         Action::Unapprove(i) => {
-            if let Some(p) = state.session.get_mut(i) {
+            if let Some(p) = state.session.plans.get_mut(i) {
                 crate::io::approval::revoke(&mut p.file);
                 p.refresh();
-                state.message = Some(format!("{}: approval removed", p.name));
+                state.notices.message = Some(format!("{}: approval removed", p.name));
             }
         }
         Action::Verify(i) => {
-            if let Some(p) = state.session.get(i) {
-                state.confirm_approve = None;
+            if let Some(p) = state.session.plans.get(i) {
+                state.session.confirm_approve = None;
                 jobs.verify(i, p.file.clone(), state.doc.block.clone());
             }
         }
         Action::Save(i) => return vec![Effect::Save(vec![i])],
-        Action::SaveAll => return vec![Effect::Save((0..state.session.len()).collect())],
+        Action::SaveAll => return vec![Effect::Save((0..state.session.plans.len()).collect())],
         Action::ExportApproved => return vec![Effect::Export],
         Action::OpenFolder => return vec![Effect::OpenFolder],
-        Action::SetFolder(f) => state.folder = f,
-        Action::SetApprover(a) => state.approver = a,
-        Action::CancelApprove => state.confirm_approve = None,
+        Action::SetFolder(f) => state.session.folder = f,
+        Action::SetApprover(a) => state.session.approver = a,
+        Action::CancelApprove => state.session.confirm_approve = None,
         _ => {}
     }
     Vec::new()
@@ -47,26 +47,26 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Ve
 
 fn approve(state: &mut AppState, i: usize, unverified: bool) {
     use crate::io::approval;
-    let by = match approval::approver(Some(&state.approver)) {
+    let by = match approval::approver(Some(&state.session.approver)) {
         Ok(b) => b,
         Err(e) => {
-            state.error = Some(format!("{e} (type a name in the approver field)"));
+            state.notices.error = Some(format!("{e} (type a name in the approver field)"));
             return;
         }
     };
-    let Some(p) = state.session.get_mut(i) else {
+    let Some(p) = state.session.plans.get_mut(i) else {
         return;
     };
     match approval::approve(&mut p.file, by, approval::now(), None, unverified) {
         Ok(a) => {
             p.refresh();
-            state.confirm_approve = None;
-            state.message = Some(format!(
+            state.session.confirm_approve = None;
+            state.notices.message = Some(format!(
                 "{}: approved by {} ({})",
                 p.name, a.by, a.verification
             ));
         }
-        Err(approval::ApprovalError::Unverified(_)) => state.confirm_approve = Some(i),
-        Err(e) => state.error = Some(e.to_string()),
+        Err(approval::ApprovalError::Unverified(_)) => state.session.confirm_approve = Some(i),
+        Err(e) => state.notices.error = Some(e.to_string()),
     }
 }

@@ -92,11 +92,11 @@ impl App {
     /// Waits for the running plan (tests; the app never blocks).
     pub fn wait_for_plan(&mut self, timeout: std::time::Duration) -> bool {
         let t0 = Instant::now();
-        while self.state.planning.is_some() && t0.elapsed() < timeout {
+        while self.state.planning.job.is_some() && t0.elapsed() < timeout {
             poll(&mut self.state, &mut self.jobs);
             std::thread::sleep(std::time::Duration::from_millis(10));
         }
-        self.state.planning.is_none()
+        self.state.planning.job.is_none()
     }
 
     /// Waits for the running 3D verification (tests).
@@ -122,7 +122,7 @@ impl App {
         let dt = self.last_frame.map_or(0.0, |l| (now - l).as_secs_f64());
         self.last_frame = Some(now);
         self.act(Action::Tick(dt.min(0.1)));
-        if let Some(g) = self.state.pending_goal.take() {
+        if let Some(g) = self.state.selection.pending_goal.take() {
             self.act(Action::Click(Hovered::Facet(g)));
         }
         let changed = poll(&mut self.state, &mut self.jobs);
@@ -131,13 +131,14 @@ impl App {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         // A changed parameter re-plans after a pause when planning is quick (under a second).
-        if let Some(t) = self.state.params_changed {
+        if let Some(t) = self.state.planning.params_changed {
             let quick = self
                 .state
+                .playback
                 .plan
                 .as_ref()
                 .is_some_and(|p| p.seconds < QUICK_PLAN_SECONDS);
-            if quick && self.state.planning.is_none() && t.elapsed() > REPLAN_PAUSE {
+            if quick && self.state.planning.job.is_none() && t.elapsed() > REPLAN_PAUSE {
                 self.act(Action::Replan);
             } else if quick {
                 ctx.request_repaint_after(std::time::Duration::from_millis(100));
@@ -161,15 +162,15 @@ impl App {
         self.left_panel(ui);
         self.right_panel(ui);
         egui::CentralPanel::no_frame().show(ui, |ui| self.central(ui));
-        if self.state.show_help {
+        if self.state.view.show_help {
             self.help(&ctx);
         }
         self.confirm(&ctx);
         // Redraw only on change: while playing, while a plan computes (its progress), and for
         // a scripted screenshot.
-        if self.state.clock.playing {
+        if self.state.playback.clock.playing {
             ctx.request_repaint();
-        } else if self.state.planning.is_some()
+        } else if self.state.planning.job.is_some()
             || self.jobs.verifying().is_some()
             || self.jobs.matrix_progress().is_some()
             || changed
@@ -251,7 +252,7 @@ impl App {
                     if ui.button("Help (F1)").clicked() {
                         self.act(Action::ToggleHelp);
                     }
-                    if let Some(p) = self.state.planning.clone() {
+                    if let Some(p) = self.state.planning.job.clone() {
                         if ui.button("Cancel").clicked() {
                             self.act(Action::Cancel);
                         }

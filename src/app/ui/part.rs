@@ -34,7 +34,7 @@ impl App {
             act = Some(Action::ComputeMatrix);
         }
         let mut cells = Vec::new();
-        if let Some(m) = &self.state.matrix {
+        if let Some(m) = &self.state.planning.matrix {
             ui.label(
                 RichText::new(format!(
                     "rows: from, columns: to; action time in s (planned in {:.1} s)",
@@ -118,7 +118,7 @@ impl App {
             return;
         }
         let (tx, rx) = std::sync::mpsc::channel();
-        let start = PathBuf::from(&self.state.folder);
+        let start = PathBuf::from(&self.state.session.folder);
         std::thread::spawn(move || {
             let picked = rfd::FileDialog::new()
                 .add_filter("parts and plans", &["stl", "STL", "obj", "OBJ", "json"])
@@ -147,10 +147,10 @@ impl App {
     pub(super) fn part_controls(&mut self, ui: &mut egui::Ui) {
         let mut act = None;
         // The Open fields are edited on copies and sent as actions.
-        let mut path = self.state.open_path.clone();
-        let mut unit = self.state.open_unit;
-        let mut density = self.state.open_density;
-        let mut open_mass = self.state.open_mass;
+        let mut path = self.state.forms.open_path.clone();
+        let mut unit = self.state.forms.open_unit;
+        let mut density = self.state.forms.open_density;
+        let mut open_mass = self.state.forms.open_mass;
         ui.horizontal(|ui| {
             ui.label("built-in");
             for name in ["tri", "square", "rect"] {
@@ -226,16 +226,16 @@ impl App {
             }
         });
         ui.label(RichText::new("or drop a mesh or plan file onto the window").weak());
-        if path != self.state.open_path {
+        if path != self.state.forms.open_path {
             self.act(Action::SetOpenPath(path));
         }
-        if unit != self.state.open_unit {
+        if unit != self.state.forms.open_unit {
             self.act(Action::SetOpenUnit(unit));
         }
-        if density != self.state.open_density {
+        if density != self.state.forms.open_density {
             self.act(Action::SetOpenDensity(density));
         }
-        if open_mass != self.state.open_mass {
+        if open_mass != self.state.forms.open_mass {
             self.act(Action::SetOpenMass(open_mass));
         }
         if let Some(a) = act {
@@ -253,7 +253,7 @@ impl App {
                 self.pose_list(ui);
                 self.show_section(ui);
                 self.matrix_section(ui);
-                if self.state.show_candidates && !self.state.candidates.is_empty() {
+                if self.state.view.show_candidates && !self.state.selection.candidates.is_empty() {
                     ui.separator();
                     ui.label("Candidate colours");
                     legend(ui);
@@ -264,7 +264,7 @@ impl App {
 
     /// The stable poses, real ones first, marginal ones apart; a click starts from one.
     fn pose_list(&mut self, ui: &mut egui::Ui) {
-        let (start, goal) = (self.state.start(), self.state.goal);
+        let (start, goal) = (self.state.start(), self.state.selection.goal);
         let stab = self.state.doc.stability.clone();
         ui.label(format!(
             "{} stable poses (click to start there)",
@@ -314,7 +314,7 @@ impl App {
     fn show_section(&mut self, ui: &mut egui::Ui) {
         ui.separator();
         ui.heading("Show");
-        let mut cands = self.state.show_candidates;
+        let mut cands = self.state.view.show_candidates;
         if ui.checkbox(&mut cands, "Candidate grasps (C)").changed() {
             self.act(Action::ToggleCandidates);
         }
@@ -326,7 +326,7 @@ impl App {
                 (GripperStyle::Hidden, "hidden"),
             ] {
                 if ui
-                    .selectable_label(self.state.gripper_style == s, name)
+                    .selectable_label(self.state.view.gripper_style == s, name)
                     .clicked()
                 {
                     self.act(Action::SetGripperStyle(s));
@@ -340,7 +340,10 @@ impl App {
                 (ViewMode::Scene, "3D"),
                 (ViewMode::Sphere, "sphere"),
             ] {
-                if ui.selectable_label(self.state.mode == m, name).clicked() {
+                if ui
+                    .selectable_label(self.state.view.mode == m, name)
+                    .clicked()
+                {
                     self.act(Action::SetViewMode(m));
                 }
             }

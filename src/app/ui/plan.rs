@@ -18,7 +18,7 @@ impl App {
                 ui.heading("Plan");
                 let start = self.state.start();
                 ui.label(format!("start: facet {start} down"));
-                match self.state.goal {
+                match self.state.selection.goal {
                     Some(g) => ui.label(format!("goal: facet {g} down")),
                     None => ui.label("goal: click a face in the 3D view"),
                 };
@@ -29,9 +29,10 @@ impl App {
                         egui::Button::new(RichText::new(t).size(17.0))
                             .min_size(Vec2::new(72.0, 30.0))
                     };
-                    let can = self.state.goal.is_some() && self.state.planning.is_none();
+                    let can =
+                        self.state.selection.goal.is_some() && self.state.planning.job.is_none();
                     let plan = ui.add_enabled(can, big("Plan"));
-                    let plan = if self.state.goal.is_none() {
+                    let plan = if self.state.selection.goal.is_none() {
                         plan.on_disabled_hover_text("choose a goal first: click a face")
                     } else {
                         plan.on_disabled_hover_text("planning now")
@@ -39,8 +40,8 @@ impl App {
                     if plan.clicked() {
                         self.act(Action::Replan);
                     }
-                    let has = self.state.plan.is_some();
-                    let label = if self.state.clock.playing {
+                    let has = self.state.playback.plan.is_some();
+                    let label = if self.state.playback.clock.playing {
                         "Pause"
                     } else {
                         "Play"
@@ -77,7 +78,7 @@ impl App {
                     self.state.doc.gripper.grip_force_min,
                     self.state.doc.gripper.grip_force_max,
                 );
-                let mut edited = self.state.options.clone();
+                let mut edited = self.state.planning.options.clone();
                 let o = &mut edited;
                 let mut any = false;
                 egui::Grid::new("params").num_columns(2).show(ui, |ui| {
@@ -144,7 +145,7 @@ impl App {
                 self.mass_parameters(ui);
                 self.gripper_parameters(ui);
                 self.robot_parameters(ui);
-                if let Some(e) = &self.state.model_error {
+                if let Some(e) = &self.state.notices.model_error {
                     ui.label(RichText::new(e).color(colour(palette::ERROR_TEXT)));
                 }
             });
@@ -166,7 +167,7 @@ impl App {
         ui.label(RichText::new("Part").strong());
         let m = self.state.doc.block.mass.clone();
         let solid_com = self.state.doc.block.com();
-        let before = self.state.mass_edit;
+        let before = self.state.forms.mass_edit;
         let (mut mass_v, mut com_v) = before;
         let (mass, com) = (&mut mass_v, &mut com_v);
         egui::Grid::new("mass").num_columns(2).show(ui, |ui| {
@@ -248,7 +249,7 @@ impl App {
     pub(super) fn gripper_parameters(&mut self, ui: &mut egui::Ui) {
         ui.separator();
         ui.label(RichText::new("Gripper").strong());
-        let mut g = self.state.gripper_edit.clone();
+        let mut g = self.state.forms.gripper_edit.clone();
         let mut any = false;
         egui::Grid::new("gripper").num_columns(2).show(ui, |ui| {
             for (name, v, scale, speed) in [
@@ -287,7 +288,7 @@ impl App {
     pub(super) fn robot_parameters(&mut self, ui: &mut egui::Ui) {
         ui.separator();
         ui.label(RichText::new("Arm limits").strong());
-        let mut r = self.state.robot_edit.clone();
+        let mut r = self.state.forms.robot_edit.clone();
         let mut any = false;
         egui::Grid::new("robot").num_columns(2).show(ui, |ui| {
             for (name, v, speed) in [
@@ -319,18 +320,18 @@ impl App {
         ui.heading("Plans in this session");
         let verifying = self.jobs.verifying();
         let mut act = None;
-        if self.state.session.is_empty() {
+        if self.state.session.plans.is_empty() {
             ui.label(RichText::new("none yet: plan a pivot").weak());
         }
         egui::ScrollArea::vertical()
             .id_salt("session")
             .max_height(150.0)
             .show(ui, |ui| {
-                for (i, p) in self.state.session.iter().enumerate() {
+                for (i, p) in self.state.session.plans.iter().enumerate() {
                     let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
                     let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
                     if ui
-                        .selectable_label(self.state.selected == Some(i), text)
+                        .selectable_label(self.state.session.selected == Some(i), text)
                         .clicked()
                     {
                         act = Some(Action::SelectPlan(i));
@@ -339,12 +340,13 @@ impl App {
             });
         let sel = self
             .state
+            .session
             .selected
-            .filter(|&i| i < self.state.session.len());
+            .filter(|&i| i < self.state.session.plans.len());
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
             let big = |t: &str| egui::Button::new(RichText::new(t).size(15.0));
-            let approved = sel.is_some_and(|i| self.state.session[i].badges.approval.holds());
+            let approved = sel.is_some_and(|i| self.state.session.plans[i].badges.approval.holds());
             let (label, a) = if approved {
                 ("Unapprove", sel.map(Action::Unapprove))
             } else {
@@ -376,7 +378,12 @@ impl App {
         });
         ui.horizontal(|ui| {
             ui.visuals_mut().disabled_alpha = 0.7;
-            let any = self.state.session.iter().any(|p| p.badges.approval.holds());
+            let any = self
+                .state
+                .session
+                .plans
+                .iter()
+                .any(|p| p.badges.approval.holds());
             if ui
                 .add_enabled(
                     any,
@@ -390,7 +397,7 @@ impl App {
             }
             if ui
                 .add_enabled(
-                    !self.state.session.is_empty(),
+                    !self.state.session.plans.is_empty(),
                     egui::Button::new("Save all"),
                 )
                 .clicked()
@@ -412,7 +419,7 @@ impl App {
         let mut act = None;
         ui.horizontal(|ui| {
             let l = ui.label("folder");
-            let mut folder = self.state.folder.clone();
+            let mut folder = self.state.session.folder.clone();
             if ui
                 .add(egui::TextEdit::singleline(&mut folder).desired_width(200.0))
                 .labelled_by(l.id)
@@ -423,7 +430,7 @@ impl App {
         });
         ui.horizontal(|ui| {
             let l = ui.label("approver");
-            let mut approver = self.state.approver.clone();
+            let mut approver = self.state.session.approver.clone();
             if ui
                 .add(egui::TextEdit::singleline(&mut approver).desired_width(180.0))
                 .labelled_by(l.id)
@@ -437,10 +444,10 @@ impl App {
 
     /// Asks before approving a plan whose 3D verification did not pass.
     pub(super) fn confirm(&mut self, ctx: &egui::Context) {
-        let Some(i) = self.state.confirm_approve else {
+        let Some(i) = self.state.session.confirm_approve else {
             return;
         };
-        let Some(p) = self.state.session.get(i) else {
+        let Some(p) = self.state.session.plans.get(i) else {
             self.act(Action::CancelApprove);
             return;
         };
@@ -473,8 +480,8 @@ impl App {
 
     /// The shown plan's outcome.
     pub(super) fn summary(&mut self, ui: &mut egui::Ui) {
-        let Some(plan) = &self.state.plan else {
-            if self.state.planning.is_some() {
+        let Some(plan) = &self.state.playback.plan else {
+            if self.state.planning.job.is_some() {
                 ui.label("planning...");
             }
             return;

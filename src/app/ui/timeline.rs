@@ -11,13 +11,13 @@ use crate::scene::palette;
 impl App {
     pub(super) fn bottom_panel(&mut self, ui: &mut egui::Ui) {
         let shown = egui::Panel::bottom("timeline").show(ui, |ui| {
-            let Some(plan) = self.state.plan.clone() else {
+            let Some(plan) = self.state.playback.plan.clone() else {
                 ui.label("Timeline: plan a pivot to play it back (space plays, arrows step).");
                 return;
             };
             let end = plan.duration();
             ui.horizontal(|ui| {
-                let label = if self.state.clock.playing {
+                let label = if self.state.playback.clock.playing {
                     "Pause"
                 } else {
                     "Play"
@@ -39,7 +39,7 @@ impl App {
                 {
                     self.act(Action::Step(1));
                 }
-                let mut t = self.state.clock.t;
+                let mut t = self.state.playback.clock.t;
                 let w = (ui.available_width() - 440.0).max(120.0);
                 ui.spacing_mut().slider_width = w;
                 // Shown to the centisecond, never rounded: the clock keeps its own value.
@@ -51,7 +51,7 @@ impl App {
                 if r.changed() {
                     self.act(Action::Seek(t));
                 }
-                let mut speed = self.state.clock.speed;
+                let mut speed = self.state.playback.clock.speed;
                 ui.spacing_mut().slider_width = 60.0;
                 if ui
                     .add(
@@ -63,17 +63,17 @@ impl App {
                 {
                     self.act(Action::SetSpeed(speed));
                 }
-                let mut l = self.state.clock.looping;
+                let mut l = self.state.playback.clock.looping;
                 if ui.checkbox(&mut l, "loop").changed() {
                     self.act(Action::SetLoop(l));
                 }
-                let mut p = self.state.show_plots;
+                let mut p = self.state.view.show_plots;
                 if ui.checkbox(&mut p, "plots").changed() {
                     self.act(Action::TogglePlots);
                 }
             });
             self.phases(ui, &plan);
-            if self.state.show_plots {
+            if self.state.view.show_plots {
                 self.plots(ui, &plan);
             }
         });
@@ -167,7 +167,7 @@ impl App {
                 }
             }
         }
-        let cursor = x(self.state.clock.t);
+        let cursor = x(self.state.playback.clock.t);
         painter.vline(
             cursor,
             rect.y_range(),
@@ -205,7 +205,7 @@ impl App {
             "hand height (mm)",
             "hand x (mm)",
         ];
-        let t = self.state.clock.t;
+        let t = self.state.playback.clock.t;
         let mut seek = None;
         ui.columns(4, |cols| {
             for (k, col) in cols.iter_mut().enumerate() {

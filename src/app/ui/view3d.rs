@@ -50,16 +50,16 @@ impl App {
         // The hint line, errors and messages over the view: labels (so screen readers and the
         // tests see them), never catching the view's clicks.
         let mut lines: Vec<(String, Color32)> = Vec::new();
-        if !self.state.goal_chosen {
+        if !self.state.selection.goal_chosen {
             lines.push(("Click a face of the block (or its region on the sphere) to make it the goal: the planner runs at once. Drag to orbit, shift-drag to pan, wheel to zoom, F1 for help.".into(), Color32::WHITE));
         }
-        if let Some(e) = self.state.error.clone().or(self.view_error.clone()) {
+        if let Some(e) = self.state.notices.error.clone().or(self.view_error.clone()) {
             lines.push((
                 format!("Error: {e}   (Esc dismisses)"),
                 colour(palette::ERROR_OVERLAY),
             ));
         }
-        if let Some(m) = &self.state.message {
+        if let Some(m) = &self.state.notices.message {
             lines.push((
                 format!("{m}   (Esc dismisses)"),
                 colour(palette::MESSAGE_OVERLAY),
@@ -106,9 +106,10 @@ impl App {
             let pose = self.state.object_pose();
             // Candidates first: their discs sit on the surface.
             if self.state.candidates_visible() {
-                let rest = self.state.doc.stability.poses[self.state.pose].rest;
+                let rest = self.state.doc.stability.poses[self.state.selection.pose].rest;
                 let near = self
                     .state
+                    .selection
                     .candidates
                     .iter()
                     .enumerate()
@@ -169,7 +170,7 @@ impl App {
         let hovered = resp.hover_pos().and_then(|p| self.pick(p, rect, ppp, size));
         if !resp.dragged() {
             let h = hovered.map(|h| h.0);
-            if h != self.state.hover {
+            if h != self.state.selection.hover {
                 self.act(Action::Hover(h));
             }
         }

@@ -123,23 +123,23 @@ pub(crate) fn app(args: &ViewArgs) -> Result<()> {
     };
     let doc = Document::new(input.block, input.stability, input.gripper, source);
     let mut state = AppState::new(doc);
-    state.pose = input.pose;
-    state.camera = state
+    state.selection.pose = input.pose;
+    state.view.camera = state
         .doc
         .builder
-        .camera(pivot::scene::NamedView::Iso, state.pose);
+        .camera(pivot::scene::NamedView::Iso, state.selection.pose);
     if let (None, Some(m)) = (&args.plan, &args.block.mesh) {
         // The Open fields say how this mesh was read.
-        state.open_path = m.display().to_string();
-        state.open_unit = args.block.unit.into();
+        state.forms.open_path = m.display().to_string();
+        state.forms.open_unit = args.block.unit.into();
         if let Some(d) = args.block.density {
-            state.open_density = d;
+            state.forms.open_density = d;
         }
-        state.open_mass = args.block.mass;
+        state.forms.open_mass = args.block.mass;
     }
     match (&args.plan, input.plan_file) {
         (Some(_), Some(file)) => state.show_file(file),
-        _ => state.pending_goal = input.goal,
+        _ => state.selection.pending_goal = input.goal,
     }
     let screenshot = args
         .screenshot
