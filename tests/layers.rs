@@ -1,7 +1,7 @@
-//! House rules on the source tree's shape, held by a test rather than by memory: the planning
-//! core imports nothing of io, scene, render, the app or the table; scene and render never call
-//! the planner; the app's panels send actions rather than assign to the state; and no two files
-//! import each other, directly or round a loop.
+//! House rules on the source tree's shape, held by a test rather than by memory: no source file
+//! over 600 lines; the planning core imports nothing of io, scene, render, the app or the table;
+//! scene and render never call the planner; the app's panels send actions rather than assign to
+//! the state; and no two files import each other, directly or round a loop.
 //!
 //! Imports are read as text: every `crate::...` path and every `super::...` path in the code
 //! (comments and strings left out), resolved to the file that defines the module it names. A
@@ -505,4 +505,73 @@ fn the_rules_find_what_they_look_for() {
         components(&adj).iter().any(|c| c.len() == 2),
         "b and c import each other"
     );
+}
+
+/// The most lines a source file may have: past it, the concerns inside have names of their own.
+const MAX_FILE_LINES: usize = 600;
+
+#[test]
+fn no_source_file_is_over_600_lines() {
+    let long: Vec<String> = sources()
+        .iter()
+        .map(|(f, text)| (f, text.lines().count()))
+        .filter(|(_, n)| *n > MAX_FILE_LINES)
+        .map(|(f, n)| format!("{f}: {n} lines"))
+        .collect();
+    assert!(
+        long.is_empty(),
+        "split these by concept:\n{}",
+        long.join("\n")
+    );
+}
+
+/// An assignment to the app's state (`self.state.x = ...`, `self.state.x.y += ...`), or a
+/// mutable borrow of it (`&mut self.state.x`), in `code`: the panels read the state and send
+/// actions. Handing the state to the action and job layer (`dispatch`, `poll`) is the door.
+fn state_writes(code: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for line in code.lines() {
+        let t = line.trim();
+        let door = ["dispatch(&mut self.state,", "poll(&mut self.state,"]
+            .iter()
+            .any(|d| t.contains(d));
+        if t.contains("&mut self.state") && !door {
+            out.push(t.to_string());
+            continue;
+        }
+        let Some(i) = t.find("self.state.") else {
+            continue;
+        };
+        let rest = &t[i + "self.state.".len()..];
+        let path_end = rest
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == '.'))
+            .unwrap_or(rest.len());
+        let after = rest[path_end..].trim_start();
+        let assigns = ["= ", "+=", "-=", "*=", "/="]
+            .iter()
+            .any(|op| after.starts_with(op))
+            && !after.starts_with("==");
+        if assigns {
+            out.push(t.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn the_panels_send_actions_rather_than_change_the_state() {
+    let mut bad = Vec::new();
+    for (f, text) in sources().iter().filter(|(f, _)| f.starts_with("app/ui/")) {
+        for w in state_writes(&code(text)) {
+            bad.push(format!("{f}: {w}"));
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "the panels change the state:\n{}",
+        bad.join("\n")
+    );
+    // The reader finds what it looks for.
+    let sample = "let a = self.state.goal;\nself.state.clock.t = 1.0;\nui.add(x(&mut self.state.folder));\nif self.state.mode == m {}\ndispatch(&mut self.state, &mut self.jobs, a);";
+    assert_eq!(state_writes(sample).len(), 2, "{:?}", state_writes(sample));
 }

@@ -17,6 +17,7 @@ use super::view::SceneTexture;
 
 mod part;
 mod plan;
+mod session;
 mod timeline;
 mod view3d;
 use crate::core::Real;
