@@ -37,6 +37,8 @@
 //!
 //! Units are SI everywhere inside (m, kg, s, rad); millimetres only at the CLI edge (`--unit mm`).
 
+#![warn(missing_docs)]
+
 #[cfg(feature = "render")]
 pub mod app;
 pub mod core;

@@ -31,6 +31,8 @@ pub fn mm(p: &Point3) -> String {
     format!("({:.1}, {:.1}, {:.1})", c(p.x), c(p.y), c(p.z))
 }
 
+/// The text `pivot plan` prints for one plan: the grasp, the prediction, the grip, robustness,
+/// time beside the pick-and-place baseline, the optimiser and the time compression.
 pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotPlan) -> String {
     let g = p.grasp.grasp.as_ref().expect("plans have grasps");
     let o = &p.run.outcome;
@@ -184,6 +186,7 @@ pub fn strategy_name(s: &Strategy) -> String {
     }
 }
 
+/// The plan matrix as `pivot plan --all` prints it: each ordered pair's plan or why none.
 pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -> String {
     use std::fmt::Write;
     let mut o = String::new();
@@ -227,6 +230,8 @@ pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -
     o
 }
 
+/// The analysis as `pivot analyze` prints it: the block and its facets, the stable and
+/// marginal poses, and the pivot matrix when given.
 pub fn format_analysis(
     block: &Block,
     stability: &Stability,
