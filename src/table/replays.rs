@@ -3,9 +3,10 @@
 use thiserror::Error;
 
 use super::{Matrices, TableRow};
+use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
-use crate::core::plan::usable;
+use crate::core::plan::{usable, PivotPlan};
 use crate::core::replay::verify::ReplaySettings;
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
 use crate::io::plan::PlanFile;
@@ -39,8 +40,7 @@ pub fn replay_rows(
     for row in rows {
         let Ok(p) = &row.plan else { continue };
         let block = BlockFile::builtin(row.case.block)?.build(&Overrides::default())?;
-        let file = PlanFile::from_plan(p, &block, gripper, robot);
-        let v = verify_file(&file, &block, &settings, extra)?;
+        let v = replay(p, &block, gripper, robot, &settings, extra)?;
         let a = p.grasp.rotation.axis;
         let axis = ["x", "y", "z"][a.iamax()];
         let name = format!(
@@ -69,10 +69,23 @@ pub fn replay_matrices(
             if !usable(p) {
                 continue;
             }
-            let file = PlanFile::from_plan(p, &block, gripper, robot);
-            let v = verify_file(&file, &block, &settings, extra)?;
+            let v = replay(p, &block, gripper, robot, &settings, extra)?;
             checked.push((format!("{name} {}->{}", e.start, e.goal), v));
         }
     }
     Ok(checked)
+}
+
+/// Plan `p` of `block` replayed in 3D through its plan file: its recorded draws and `extra`
+/// fresh ones.
+fn replay(
+    p: &PivotPlan,
+    block: &Block,
+    gripper: &Gripper,
+    robot: &Robot,
+    settings: &ReplaySettings,
+    extra: usize,
+) -> Result<Verification, ReplayError> {
+    let file = PlanFile::from_plan(p, block, gripper, robot);
+    Ok(verify_file(&file, block, settings, extra)?)
 }

@@ -117,6 +117,12 @@ impl Export<'_> {
         }
     }
 
+    /// "Exported DATE by USER.", from the stamp.
+    fn exported_line(&self) -> String {
+        let stamp = &self.options.stamp;
+        format!("Exported {} by {}.", ascii(&stamp.date), ascii(&stamp.user))
+    }
+
     /// The lines every module opens with; `forced` when a plan in it is not approved.
     fn stamp_lines(&self, forced: bool) -> Vec<String> {
         let o = self.options;
@@ -125,11 +131,7 @@ impl Export<'_> {
                 "Pivot Planner {}: a pivot plan as RAPID for an ABB IRB 140 on an IRC5.",
                 ascii(&o.stamp.version)
             ),
-            format!(
-                "Exported {} by {}.",
-                ascii(&o.stamp.date),
-                ascii(&o.stamp.user)
-            ),
+            self.exported_line(),
             "Units: mm, degrees, s. Positions are in the work object wPivotTable (the table frame, z up, table top at z = 0).".into(),
             format!(
                 "Signals (from the I/O configuration): {} closes the gripper, {} opens it.",
@@ -255,11 +257,7 @@ impl Export<'_> {
                     "Pivot Planner {}: entry routine {main} calling the exported plans in order.",
                     ascii(&o.stamp.version)
                 ),
-                format!(
-                    "Exported {} by {}.",
-                    ascii(&o.stamp.date),
-                    ascii(&o.stamp.user)
-                ),
+                self.exported_line(),
                 "Load it with the plans' modules.".into(),
             ],
             tool: None,

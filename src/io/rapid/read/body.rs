@@ -46,32 +46,14 @@ pub(super) fn read_body(p: &mut Parser) -> Result<Vec<Line>, ReadError> {
 /// A `MoveL` or `MoveJ` (`linear`) on `line`: target, speed, zone, tool and an optional
 /// `\WObj`; any other optional argument is refused.
 fn read_move(p: &mut Parser, line: usize, linear: bool) -> Result<Line, ReadError> {
-    if p.is_sym("\\") {
-        p.pos += 1;
-        let opt = p.ident("an optional argument")?;
-        return Err(err(
-            line,
-            format!("the optional argument \\{opt} is not accepted"),
-        ));
-    }
+    no_option(p, line, "")?;
     let target = p.argument("target")?;
     p.sym(",")?;
     let speed = p.argument("speed")?;
-    if p.is_sym("\\") {
-        p.pos += 1;
-        let opt = p.ident("an optional argument")?;
-        return Err(err(line, format!("the optional argument \\{opt} is not accepted (speeds come from the declared speeddata)")));
-    }
+    no_option(p, line, " (speeds come from the declared speeddata)")?;
     p.sym(",")?;
     let zone = p.argument("zone")?;
-    if p.is_sym("\\") {
-        p.pos += 1;
-        let opt = p.ident("an optional argument")?;
-        return Err(err(
-            line,
-            format!("the optional argument \\{opt} is not accepted"),
-        ));
-    }
+    no_option(p, line, "")?;
     p.sym(",")?;
     let tool = p.argument("tool")?;
     let mut wobj = "wobj0".to_string();
@@ -159,4 +141,17 @@ fn read_setting(p: &mut Parser, word: &str, line: usize) -> Result<Step, ReadErr
             }
         }
     })
+}
+
+/// Refuses an optional argument (`\Name`) at the cursor, saying why with `note`.
+fn no_option(p: &mut Parser, line: usize, note: &str) -> Result<(), ReadError> {
+    if p.is_sym("\\") {
+        p.pos += 1;
+        let opt = p.ident("an optional argument")?;
+        return Err(err(
+            line,
+            format!("the optional argument \\{opt} is not accepted{note}"),
+        ));
+    }
+    Ok(())
 }
