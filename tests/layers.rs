@@ -181,7 +181,7 @@ fn modules(files: &BTreeMap<String, String>) -> BTreeMap<Vec<String>, String> {
 }
 
 /// The absolute module path a path written in `module` means.
-fn absolute(module: &[String], file: &str, path: &str) -> Vec<String> {
+fn absolute(module: &[String], path: &str) -> Vec<String> {
     let mut segs: Vec<&str> = path.split("::").collect();
     let mut base: Vec<String> = if segs[0] == "crate" {
         segs.remove(0);
@@ -190,7 +190,6 @@ fn absolute(module: &[String], file: &str, path: &str) -> Vec<String> {
         // In a mod.rs (or lib.rs) the module is the folder; `super` is its parent.
         module.to_vec()
     };
-    let _ = file;
     while segs.first() == Some(&"super") {
         segs.remove(0);
         base.pop();
@@ -269,7 +268,7 @@ fn reexport_map(
                     m.extend(local.split("::").map(String::from));
                     m
                 } else {
-                    absolute(&module, f, &full)
+                    absolute(&module, &full)
                 };
                 map.insert(name, abs);
             }
@@ -292,7 +291,7 @@ fn graph(files: &BTreeMap<String, String>) -> BTreeMap<String, BTreeMap<String, 
             if reexport {
                 continue;
             }
-            let abs = absolute(&module, f, &p);
+            let abs = absolute(&module, &p);
             if let Some(to) = resolve(&abs, &mods, &reexports) {
                 // A child naming its own ancestors' module path (e.g. `super::X` defined in
                 // the parent's mod.rs) is an edge like any other; a file naming itself is not.

@@ -5,7 +5,7 @@
 use crate::app::actions::{apply, Action, Effect};
 use crate::app::jobs::Jobs;
 use crate::app::state::AppState;
-use crate::core::plan::hop_file_name;
+use crate::io::plan::hop_file_name;
 
 /// Applies `action` and runs the effects it asks for.
 pub fn dispatch(state: &mut AppState, jobs: &mut Jobs, action: Action) {

@@ -9,8 +9,8 @@ use clap::Args;
 use pivot::core::block::Block;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::ids::FacetId;
-use pivot::core::plan::{hop_file_name, PlanOptions, Planner, RobustMode};
-use pivot::io::plan::PlanFile;
+use pivot::core::plan::{PlanOptions, Planner, RobustMode};
+use pivot::io::plan::{hop_file_name, PlanFile};
 use pivot::io::text;
 
 use crate::args::{load_block, load_gripper, load_stability, BlockArgs};

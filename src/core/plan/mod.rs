@@ -53,5 +53,5 @@ pub use report::{
     Compression, CostTerms, OptimReport, RobustReport, SampleOutcome, SpeedBound, ROBUST_TARGET,
 };
 pub use robustness::evaluate_path;
-pub use route::{hop_file_name, plan_pivot, Route};
+pub use route::{plan_pivot, Route};
 pub use samples::{ErrorModel, ErrorSample};

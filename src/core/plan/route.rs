@@ -1,8 +1,6 @@
 //! A route from one pose to another: the direct pivot when it is robust, else the fastest
 //! sequence of re-planned hops ([`Planner::route`], the CLI's `pivot plan` and the app's goal
-//! click); and how a route's hops are named on disk.
-
-use std::path::{Path, PathBuf};
+//! click).
 
 use super::error::PlanError;
 use super::matrix::plan_sequence;
@@ -32,12 +30,6 @@ impl Route {
     pub fn total_time(&self) -> Real {
         self.plans.iter().map(|p| p.run.timeline.total()).sum()
     }
-}
-
-/// The file of hop `k` (from 1) of a sequence saved as `base`: `{stem}.{k}.json` beside it
-/// (`plan.json` -> `plan.1.json`, `plan.2.json`, ...), what the CLI and the app both write.
-pub fn hop_file_name(base: &Path, k: usize) -> PathBuf {
-    base.with_extension(format!("{k}.json"))
 }
 
 impl Planner<'_> {

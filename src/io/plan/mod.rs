@@ -24,6 +24,13 @@ use crate::core::trajectory::TimeLaw;
 mod convert;
 mod validate;
 
+/// The file of hop `k` (from 1) of a sequence saved as `base`: `{stem}.{k}.json` beside it
+/// (`plan.json` -> `plan.1.json`, `plan.2.json`, ...), what the CLI writes for a route's hops
+/// and the app for the plans of a session.
+pub fn hop_file_name(base: &Path, k: usize) -> std::path::PathBuf {
+    base.with_extension(format!("{k}.json"))
+}
+
 /// Version tag of plan files.
 pub const PLAN_FORMAT: &str = "pivot-plan/1";
 
