@@ -95,7 +95,7 @@ pub fn unstable_colour(i: PoseIndex) -> Srgba {
     pose_colour(i).mix(WHITE, UNSTABLE_TINT)
 }
 
-/// A marginal pose (a touch tips the block off it: see `core::stable`) and the facets that
+/// A marginal pose (a touch tips the block off it: see `core::analysis::stable`) and the facets that
 /// topple into it are drawn in its colour mixed toward grey by this fraction, so that a curved
 /// part's few real poses stand out among its many tessellation artefacts.
 pub const MARGINAL_TINT: f32 = 0.75;

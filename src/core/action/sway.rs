@@ -20,7 +20,7 @@
 //! finds no move within the arm's speed.
 //!
 //! This is the guess; the planner refines it on the full model (finite acceleration,
-//! nonlinear swing, Coulomb friction in the tips), see `plan::pivot`.
+//! nonlinear swing, Coulomb friction in the tips), see `plan::compress::anti_sway`.
 
 use super::Real;
 use crate::core::dynamics::{DynamicsParams, PlanarBody, G};

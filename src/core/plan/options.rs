@@ -106,9 +106,9 @@ pub struct PlanOptions {
     /// planner's adjustments; it fails with the checks' reasons when infeasible.
     #[serde(skip)]
     pub line_point: Option<crate::core::Point3>,
-    /// Make the optimised plan faster where robustness allows (see `compress` in the pivot
-    /// planner): the set-down and slow segments sped up, candidate by candidate, keeping one
-    /// only when its nominal landing keeps its margin and its robust fraction does not drop
+    /// Make the optimised plan faster where robustness allows (`plan::compress`, the time
+    /// compression): the set-down and slow segments sped up, candidate by candidate, keeping
+    /// one only when its nominal landing keeps its margin and its robust fraction does not drop
     /// below the slower plan's (or 95%). Default true.
     pub compress: bool,
 }
