@@ -744,3 +744,31 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
     assert!(!s.doc.block.mass.user_com, "the part stays");
     assert_eq!(s.doc.stability.poses.len(), before);
 }
+
+/// Options out of range are refused with the reason and the last valid ones kept; valid ones
+/// apply and start the pause before a quick re-plan. (No window: the action layer alone.)
+#[test]
+fn options_out_of_range_are_not_applied() {
+    use pivot::app::actions::Action;
+    use pivot::app::effects::dispatch;
+    let mut s = state("rect");
+    let mut jobs = pivot::app::jobs::Jobs::new();
+    let before = s.planning.options.clone();
+    let mut bad = before.clone();
+    bad.grip_safety = 0.5;
+    dispatch(&mut s, &mut jobs, Action::SetOptions(Box::new(bad)));
+    assert_eq!(s.planning.options, before);
+    assert!(s.planning.params_changed.is_none());
+    let why = s.notices.model_error.clone().unwrap_or_default();
+    assert!(why.contains("grip safety factor 0.5"), "{why}");
+    let mut good = before.clone();
+    good.weights.delta = 0.1;
+    dispatch(
+        &mut s,
+        &mut jobs,
+        Action::SetOptions(Box::new(good.clone())),
+    );
+    assert_eq!(s.planning.options, good);
+    assert!(s.planning.params_changed.is_some());
+    assert!(s.notices.model_error.is_none());
+}

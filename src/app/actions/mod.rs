@@ -108,7 +108,8 @@ pub enum Action {
     SetGripper(Box<crate::core::hardware::gripper::Gripper>),
     /// Use these arm limits (applied when they validate).
     SetRobot(Box<crate::core::hardware::robot::Robot>),
-    /// Plan with these options (the cost weights and model parameters edited).
+    /// Plan with these options (the cost weights and model parameters edited; applied when
+    /// they validate, else the panel says why).
     SetOptions(Box<crate::core::plan::PlanOptions>),
     /// The part's mass (kg) and centre of mass override as edited (applied by `SetMass`).
     EditMass(Real, Option<crate::core::Point3>),

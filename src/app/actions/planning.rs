@@ -72,10 +72,14 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
                 None => {}
             }
         }
-        Action::SetOptions(o) => {
-            state.planning.options = *o;
-            state.planning.params_changed = Some(std::time::Instant::now());
-        }
+        Action::SetOptions(o) => match o.validate() {
+            Ok(()) => {
+                state.notices.model_error = None;
+                state.planning.options = *o;
+                state.planning.params_changed = Some(std::time::Instant::now());
+            }
+            Err(e) => state.notices.model_error = Some(format!("not applied: {e}")),
+        },
         _ => {}
     }
 }
