@@ -186,13 +186,7 @@ fn dragging_the_scrub_slider_moves_the_block() {
 fn hovering_a_candidate_shows_its_failure() {
     let mut s = state("rect");
     // The goal chosen, the candidates shown, no plan (as before the planner answers).
-    let goal = FacetId(3);
-    s.selection.goal = Some(goal);
-    s.selection.goal_chosen = true;
-    let overlay = s.grasp_overlay(goal);
-    s.selection.candidate_option = overlay.option;
-    s.selection.candidates = overlay.candidates;
-    s.selection.grasp = overlay.contacts;
+    s.choose_goal(FacetId(3));
     s.view.gripper_style = pivot::scene::GripperStyle::Hidden;
     let Some(mut h) = harness(s) else {
         return;

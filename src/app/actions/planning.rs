@@ -110,12 +110,7 @@ pub(super) fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
             pose.barrier * 1e3
         )
     });
-    state.selection.goal = Some(f);
-    state.selection.goal_chosen = true;
-    let overlay = state.grasp_overlay(f);
-    state.selection.candidates = overlay.candidates;
-    state.selection.grasp = overlay.contacts;
-    state.selection.candidate_option = overlay.option;
+    state.choose_goal(f);
     start_plan(state, jobs, f, None);
 }
 

@@ -434,6 +434,17 @@ impl AppState {
         self.grasp_planner().overlay(self.start(), goal)
     }
 
+    /// Makes `goal` the chosen goal and shows its grasp overlay: the candidates, the option they
+    /// lie on and the grasp's contacts (as before the planner answers).
+    pub fn choose_goal(&mut self, goal: FacetId) {
+        self.selection.goal = Some(goal);
+        self.selection.goal_chosen = true;
+        let overlay = self.grasp_overlay(goal);
+        self.selection.candidates = overlay.candidates;
+        self.selection.grasp = overlay.contacts;
+        self.selection.candidate_option = overlay.option;
+    }
+
     /// Why a candidate fails, with the checks' figures (the checks run on its line as it is).
     pub fn candidate_detail(&self, i: usize) -> Option<String> {
         let c = self.selection.candidates.get(i)?;
