@@ -862,7 +862,7 @@ fn plan_files_record_the_error_model_and_every_draw() {
 /// The grip force is part of the plan: a wooden block is held at the gripper's 20 N minimum
 /// (its tips carry well under what 20 N holds), a steel one of the same size needs more, and
 /// the planner raises the force until the tips' friction holds the safety factor times the
-/// plan's own peak demand. The nominal Coulomb torque follows the force (Hertz).
+/// plan's own peak demand. The nominal Coulomb torque follows the force (the contact law on the part's material).
 #[test]
 fn the_grip_force_is_chosen_against_the_slip_check() {
     use pivot::core::block::MassSpec;
@@ -889,7 +889,7 @@ fn the_grip_force_is_chosen_against_the_slip_check() {
             "{density}: {force} N for {} N",
             p.run.grip_demand
         );
-        assert_eq!(p.options.dynamics.coulomb, gripper.spin_torque(force));
+        assert_eq!(p.options.dynamics.coulomb, gripper.spin_torque(force, &b.material));
         if density < 1000.0 {
             assert_eq!(force, gripper.grip_force_min, "wood: the minimum");
         } else {

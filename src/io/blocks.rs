@@ -19,6 +19,7 @@ use serde::Deserialize;
 use thiserror::Error;
 
 use crate::core::block::{Block, BlockError, BlockOptions, MassSpec, Mesh};
+use crate::core::hardware::material::Material;
 use crate::core::Point3;
 
 /// The built-in blocks, by command-line name.
@@ -97,6 +98,10 @@ pub struct BlockFile {
     pub density: Option<f64>,
     /// Mass (kg).
     pub mass: Option<f64>,
+    /// What the part is made of: a built-in name or every property (default wood). Without a
+    /// density or a mass, the material's density.
+    #[serde(default)]
+    pub material: Option<Material>,
     /// Optional centre of mass (m).
     pub com: Option<[f64; 3]>,
     #[serde(rename = "box")]
@@ -139,7 +144,10 @@ impl BlockFile {
             (Some(_), Some(_)) => Err(self.shape_err("give either density or mass, not both")),
             (_, Some(m)) => Ok(MassSpec::Mass(m)),
             (Some(d), None) => Ok(MassSpec::Density(d)),
-            (None, None) => Err(self.shape_err("give a density (kg/m^3) or a mass (kg)")),
+            (None, None) => match &self.material {
+                Some(m) => Ok(MassSpec::Density(m.density)),
+                None => Err(self.shape_err("give a density (kg/m^3), a mass (kg) or a material")),
+            },
         }
     }
 
@@ -179,10 +187,18 @@ impl BlockFile {
 
     /// Builds the block with the file's mass and COM, overridden by `options` where set.
     pub fn build(&self, overrides: &Overrides) -> Result<Block, BlockFileError> {
-        let mass = match overrides.mass {
-            Some(m) => m,
-            None => self.mass_spec()?,
+        // A material given on the command line brings its density, unless a mass or a
+        // density is given too.
+        let mass = match (overrides.mass, &overrides.material) {
+            (Some(m), _) => m,
+            (None, Some(m)) => MassSpec::Density(m.density),
+            (None, None) => self.mass_spec()?,
         };
+        let material = overrides
+            .material
+            .clone()
+            .or_else(|| self.material.clone())
+            .unwrap_or_default();
         let com = overrides
             .com
             .or(self.com.map(|c| Point3::new(c[0], c[1], c[2])));
@@ -198,10 +214,12 @@ impl BlockFile {
             Shape::Mesh(m) => Block::from_mesh(&self.name, &m, &options),
             Shape::Points(p) => Block::from_points(&self.name, &p, &options),
         };
-        built.map_err(|error| BlockFileError::Block {
-            source_name: self.name.clone(),
-            error,
-        })
+        built
+            .map(|b| b.with_material(material))
+            .map_err(|error| BlockFileError::Block {
+                source_name: self.name.clone(),
+                error,
+            })
     }
 }
 
@@ -223,4 +241,6 @@ pub struct Overrides {
     pub com: Option<Point3>,
     /// Relative facet tolerance.
     pub facet_tolerance: Option<f64>,
+    /// The part's material.
+    pub material: Option<Material>,
 }

@@ -12,6 +12,7 @@ use crate::core::block::{
     Block, BlockError, BlockOptions, MassSpec, DEFAULT_DENSITY, DEFAULT_FACET_TOLERANCE,
 };
 use crate::core::hardware::gripper::{Gripper, GripperError};
+use crate::core::hardware::material::Material;
 use crate::core::replay::playback::Playback;
 use crate::core::Point3;
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
@@ -40,6 +41,9 @@ pub struct BlockRequest {
     pub mass: Option<MassSpec>,
     /// Facet merge tolerance relative to the bounding-box diagonal.
     pub facet_tolerance: f64,
+    /// The part's material (default: the block file's, wood for meshes); without a mass or a
+    /// density, its density.
+    pub material: Option<Material>,
 }
 
 impl Default for BlockRequest {
@@ -50,6 +54,7 @@ impl Default for BlockRequest {
             com: None,
             mass: None,
             facet_tolerance: DEFAULT_FACET_TOLERANCE,
+            material: None,
         }
     }
 }
@@ -108,8 +113,10 @@ pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
     match &request.source {
         BlockSource::Mesh(path) => {
             let mesh = load_mesh(path, request.unit)?;
+            let material = request.material.clone().unwrap_or_default();
+            let density = request.material.as_ref().map_or(DEFAULT_DENSITY, |m| m.density);
             let options = BlockOptions {
-                mass: request.mass.unwrap_or(MassSpec::Density(DEFAULT_DENSITY)),
+                mass: request.mass.unwrap_or(MassSpec::Density(density)),
                 com,
                 facet_tolerance: request.facet_tolerance,
                 unit: request.unit,
@@ -118,16 +125,19 @@ pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_else(|| path.display().to_string());
-            Block::from_mesh(&name, &mesh, &options).map_err(|source| DocumentError::Part {
-                path: path.display().to_string(),
-                source,
-            })
+            Block::from_mesh(&name, &mesh, &options)
+                .map(|b| b.with_material(material))
+                .map_err(|source| DocumentError::Part {
+                    path: path.display().to_string(),
+                    source,
+                })
         }
         BlockSource::Builtin(name) => {
             let overrides = Overrides {
                 mass: request.mass,
                 com,
                 facet_tolerance: Some(request.facet_tolerance),
+                material: request.material.clone(),
             };
             Ok(BlockFile::builtin(name)?.build(&overrides)?)
         }

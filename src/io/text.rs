@@ -115,21 +115,38 @@ fn write_outcome(text: &mut String, p: &PivotPlan, gripper: &Gripper) {
             "  jammed: the block is pressed flat against the table by the arm"
         );
     }
+    let successes = p.robust.successes();
     let _ = writeln!(
         text,
-        "  robust: {:.0}% of {} sampled model errors succeed (worst margin {:.1} deg){}",
-        p.robust.success_fraction * 100.0,
+        "  robust: {} ({successes} of {} held-out draws land, worst margin {:.1} deg)",
+        p.robust.summary(),
         p.robust.samples,
         p.robust.worst_angle_margin.to_degrees(),
-        if usable(p) && !robust(p) {
-            format!(
-                "; FRAGILE: below the {:.0}% target",
-                100.0 * crate::core::plan::ROBUST_TARGET
-            )
-        } else {
-            String::new()
-        }
     );
+    if usable(p) && !robust(p) {
+        let _ = writeln!(
+            text,
+            "  FRAGILE: below the {:.0}% target: {}",
+            100.0 * crate::core::plan::ROBUST_TARGET,
+            p.fragile_reason().unwrap_or_default()
+        );
+    }
+    write_sensitivity(text, &p.sensitivity);
+}
+
+/// The sensitivity table: each error alone, where the plan still lands.
+pub fn write_sensitivity(text: &mut String, rows: &[crate::core::plan::Sensitivity]) {
+    use std::fmt::Write;
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        text,
+        "  sensitivity (each error alone, the others nominal; searched to twice the model's range):"
+    );
+    for r in rows {
+        let _ = writeln!(text, "    {}", r.row());
+    }
 }
 
 /// The effort lines of [`describe_plan`]: time beside the baseline's `baseline` s in
@@ -205,7 +222,7 @@ pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -
             Ok(p) => {
                 let _ = writeln!(
                     o,
-                    "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>5.0}%  {:>7.2}  {:>8.2}  {}",
+                    "  {:>4} -> {:<3} {:<10}  {:>10.1}  {:>6}  {:>7.2}  {:>8.2}  {}",
                     e.start,
                     e.goal,
                     if robust(p) {
@@ -216,7 +233,7 @@ pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -
                         "unreliable"
                     },
                     p.run.outcome.angle_margin.to_degrees(),
-                    p.robust.success_fraction * 100.0,
+                    p.robust.short(),
                     p.run.timeline.pivot_time(),
                     p.run.timeline.total(),
                     strategy_name(&p.grasp.strategy)

@@ -16,7 +16,7 @@ use super::plan::{PlanFile, VerificationRecord};
 use crate::core::action::Perturbation;
 use crate::core::block::Block;
 use crate::core::ids::FacetId;
-use crate::core::plan::ErrorSample;
+use crate::core::plan::{DrawSet, ErrorSample};
 use crate::core::replay::verify::{replay, HeldBlock, Replay, ReplaySettings};
 use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError};
 use crate::core::{Point3, Real, Vector3};
@@ -136,18 +136,20 @@ fn arm(file: &PlanFile, plane: &Plane, e: &Perturbation, law: TimeLaw) -> Result
         accel,
         law,
         0.0,
-    )?;
+    )?
+    .settled(e.settle);
+    // Fine stops at the pivot path's end and the set-down's settle as the planner's do.
     let set_down = Executed::new(
         &pts[n - 2..],
         &file.segment_speeds[n - 2..],
         file.robot.max_tcp_speed,
         accel,
         law,
-        pivot.end_time(),
+        pivot.end_time() + e.settle,
     )?;
     let release_delay = file.gripper.travel_time(file.action.release_opening);
-    let release_at =
-        (set_down.end_time() + release_delay + e.release_shift).max(set_down.start_time());
+    let release_at = (set_down.end_time() + e.settle + release_delay + e.release_shift)
+        .max(set_down.start_time());
     Ok(Arm {
         pivot,
         set_down,
@@ -168,7 +170,19 @@ fn replay_draw(
     let law = draw.map_or(file.time_law, |d| d.law);
     let dynamics = draw.map_or_else(|| file.model.clone(), |d| d.dynamics(&file.model));
     let a = arm(file, plane, e, law)?;
-    let start = file.start_isometry();
+    // A yawed grasp: the block stands turned by -yaw about the vertical through the planned
+    // grasp midpoint.
+    let start = {
+        let m = file
+            .waypoints
+            .first()
+            .map_or(Point3::origin(), |p| plane.to_world(&plane.to_plane(p)));
+        let turn = nalgebra::Isometry3::rotation_wrt_point(
+            nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -e.yaw),
+            m,
+        );
+        turn * file.start_isometry()
+    };
     let first = plane.to_world(&a.pivot.at(0.0).p);
     let shift = plane.e_x * e.com_shift[0] + Vector3::z() * e.com_shift[1] + plane.w * e.com_along;
     let held = HeldBlock {
@@ -220,12 +234,10 @@ pub fn verify_file(
         .iter()
         .map(|o| o.sample.clone())
         .collect();
-    let fresh = {
-        let mut m = file.error_model.clone();
-        // Past the report's draws and the robust objective's (which follow them), with room.
-        m.first_sample += recorded.len() + 4096;
-        m.samples(extra, &file.model)
-    };
+    // A stream of their own: none of the planner's draw sets.
+    let fresh = file
+        .error_model
+        .draws(DrawSet::Fresh(0), extra, &file.model);
     let draws: Vec<(Option<usize>, ErrorSample)> = recorded
         .into_iter()
         .enumerate()

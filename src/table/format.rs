@@ -10,11 +10,11 @@ use crate::io::text::strategy_name;
 pub fn format_table(rows: &[TableRow]) -> String {
     use std::fmt::Write;
     let mut o = String::new();
-    let _ = writeln!(o, "Table I: execution times (s). Ours: release (from the gripper closed to the block free), the pivot from the start of closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline; paper: measured means.");
+    let _ = writeln!(o, "Table I: execution times (s). Ours: release (from the gripper closed to the block free), the pivot from the start of closing to release, the whole action (approach to retreat), the modelled pick-and-place baseline (full stroke, 0.5 m/s, the wrist after the lift) and the same baseline like for like with the pivot (its opening, speeds and acceleration, the wrist turning during the lift); paper: measured means.");
     let _ = writeln!(
         o,
-        "  {:<11} {:>8} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
-        "rotation", "release", "pivot", "action", "baseline", "paper p&p", "paper pivot"
+        "  {:<11} {:>8} {:>9} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
+        "rotation", "release", "pivot", "action", "baseline", "like4like", "paper p&p", "paper pivot"
     );
     for row in rows {
         let c = &row.case;
@@ -22,12 +22,13 @@ pub fn format_table(rows: &[TableRow]) -> String {
             Ok(p) => {
                 let _ = writeln!(
                     o,
-                    "  {:<11} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {:.0}%; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N)",
+                    "  {:<11} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {}; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N)",
                     c.label,
                     p.run.release_at,
                     p.run.timeline.pivot_time(),
                     p.run.timeline.total(),
                     row.baseline.as_ref().map_or(f64::NAN, |b| b.total),
+                    row.like_for_like.as_ref().map_or(f64::NAN, |b| b.total),
                     c.paper_pick_place,
                     c.paper_pivot,
                     c.note,
@@ -39,7 +40,7 @@ pub fn format_table(rows: &[TableRow]) -> String {
                     } else {
                         "UNRELIABLE"
                     },
-                    p.robust.success_fraction * 100.0,
+                    p.robust.short(),
                     p.run.outcome.angle_margin.to_degrees(),
                     p.dead_band().to_degrees(),
                     p.options.action.grip_force
@@ -85,12 +86,12 @@ pub fn format_matrix_times(matrices: &[(String, Vec<MatrixEntry>)]) -> String {
                     times.push(p.run.release_at);
                     let _ = writeln!(
                         o,
-                        "  {name:<7} {:>2} -> {:<2} {:>6.2} {:>6.2}  {:>4.0}%{}",
+                        "  {name:<7} {:>2} -> {:<2} {:>6.2} {:>6.2}  {:>5}{}",
                         e.start,
                         e.goal,
                         p.run.release_at,
                         p.run.timeline.total(),
-                        p.robust.success_fraction * 100.0,
+                        p.robust.short(),
                         if robust(p) { "" } else { "  (not robust)" }
                     );
                 }

@@ -22,7 +22,9 @@ pub use replays::{replay_matrices, replay_rows, Replays};
 use crate::core::analysis::stable::{PoseSpec, Stability};
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
-use crate::core::plan::baseline::{pick_and_place, BaselineOptions, BaselineTime};
+use crate::core::plan::baseline::{
+    like_for_like, pick_and_place, BaselineOptions, BaselineTime, PivotMotion,
+};
 use crate::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
 use crate::core::{Real, Vector3};
 use crate::io::blocks::{BlockFile, BlockFileError, Overrides};
@@ -57,8 +59,10 @@ pub struct TableRow {
     pub case: TableCase,
     /// Our plan.
     pub plan: Result<PivotPlan, PlanError>,
-    /// Our baseline.
+    /// Our baseline (the full stroke, 0.5 m/s, the wrist after the lift).
     pub baseline: Option<BaselineTime>,
+    /// The baseline moving like for like with the pivot ([`like_for_like`]).
+    pub like_for_like: Option<BaselineTime>,
 }
 
 /// The seven cases with the paper's figures.
@@ -176,12 +180,26 @@ pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, Bloc
         let baseline = plan.as_ref().ok().map(|p| {
             let width = p.grasp.grasp.as_ref().map_or(0.0, |g| g.width);
             let angle = case.baseline_angle.unwrap_or(p.grasp.rotation.angle);
-            pick_and_place(angle, width, gripper, robot, &BaselineOptions::default())
+            let old = pick_and_place(angle, width, gripper, robot, &BaselineOptions::default());
+            let a = &p.options.action;
+            let motion = PivotMotion {
+                opening: (2.0 * a.approach_margin).min((gripper.max_opening() - width).max(0.0)),
+                approach_speed: a.approach_speed,
+                lift_speed: p.path.speeds.iter().copied().fold(a.approach_speed, Real::max),
+                accel: robot.max_tcp_accel * a.accel_fraction,
+            };
+            let like = like_for_like(angle, gripper, robot, &motion, &BaselineOptions::default());
+            (old, like)
         });
+        let (baseline, like_for_like) = match baseline {
+            Some((old, like)) => (Some(old), Some(like)),
+            None => (None, None),
+        };
         rows.push(TableRow {
             case,
             plan,
             baseline,
+            like_for_like,
         });
     }
     Ok(rows)

@@ -62,16 +62,16 @@ impl App {
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_ROBUST),
                                     format!(
-                                        "facet {s} -> {g}: robust, {:.0}% of draws land",
-                                        100.0 * f.robust.success_fraction
+                                        "facet {s} -> {g}: robust, {}",
+                                        f.robust.summary()
                                     ),
                                 ),
                                 Ok(f) if c.usable => (
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_FRAGILE),
                                     format!(
-                                        "facet {s} -> {g}: FRAGILE, {:.0}% of draws land",
-                                        100.0 * f.robust.success_fraction
+                                        "facet {s} -> {g}: FRAGILE, {}",
+                                        f.robust.summary()
                                     ),
                                 ),
                                 Ok(f) => (

@@ -363,9 +363,8 @@ impl App {
             ));
             let robust = f.verdict.as_ref().is_some_and(|v| v.robust);
             ui.label(format!(
-                "robust: {:.0}% of {} draws{}",
-                100.0 * f.robust.success_fraction,
-                f.robust.samples,
+                "robust: {}{}",
+                f.robust.summary(),
                 if robust { "" } else { " (FRAGILE)" }
             ));
             ui.label(format!(

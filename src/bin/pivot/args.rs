@@ -8,6 +8,7 @@ use clap::Args;
 use pivot::core::analysis::stable::{Stability, StabilityOptions};
 use pivot::core::block::{Block, BlockWarning, MassSpec};
 use pivot::core::hardware::gripper::Gripper;
+use pivot::core::hardware::material::Material;
 use pivot::io::document::{self, BlockRequest, BlockSource};
 use pivot::io::mesh::Unit;
 
@@ -50,6 +51,11 @@ pub(crate) struct BlockArgs {
     /// Total mass in kg (spread uniformly).
     #[arg(long, allow_negative_numbers = true)]
     pub(crate) mass: Option<f64>,
+    /// What the part is made of: wood, pom, aluminium or steel (default: the block file's,
+    /// wood for meshes). It sets the fingertips' contact law and, without --density or
+    /// --mass, the density.
+    #[arg(long)]
+    pub(crate) material: Option<String>,
     /// Facet merge tolerance relative to the bounding-box diagonal.
     #[arg(long, default_value_t = pivot::core::block::DEFAULT_FACET_TOLERANCE, allow_negative_numbers = true)]
     pub(crate) facet_tol: f64,
@@ -103,6 +109,12 @@ pub(crate) fn load_block(args: &BlockArgs) -> Result<Block> {
         com,
         mass,
         facet_tolerance: args.facet_tol,
+        material: args
+            .material
+            .as_deref()
+            .map(Material::named)
+            .transpose()
+            .context("--material")?,
     };
     let block = document::load_block(&request)?;
     for w in &block.warnings {

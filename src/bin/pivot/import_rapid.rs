@@ -72,7 +72,7 @@ fn describe_import(original: &PlanFile, file: &PlanFile) -> String {
         .fold(0.0, f64::max);
     let verdict = file.verdict.as_ref();
     format!(
-        "Program {}: lands on facet {} ({}), capture margin {:.1} deg\n  release at {:.3} s (plan {:.3} s), action {:.2} s (plan {:.2} s)\n  hand path differs from the plan's by up to {:.3} mm over the common samples\n  robust: {:.0}% of {} of the plan's model-error draws land{}\n",
+        "Program {}: lands on facet {} ({}), capture margin {:.1} deg\n  release at {:.3} s (plan {:.3} s), action {:.2} s (plan {:.2} s)\n  hand path differs from the plan's by up to {:.3} mm over the common samples\n  robust: {} (the plan's held-out draws){}\n",
         file.imported.as_ref().map_or("", |i| i.routine.as_str()),
         o.facet,
         if o.success { "the goal" } else { "NOT the goal" },
@@ -82,8 +82,7 @@ fn describe_import(original: &PlanFile, file: &PlanFile) -> String {
         file.total_time,
         original.total_time,
         deviation * 1e3,
-        100.0 * file.robust.success_fraction,
-        file.robust.samples,
+        file.robust.summary(),
         match verdict {
             Some(v) if v.robust => String::new(),
             Some(v) if v.usable => " (FRAGILE)".into(),

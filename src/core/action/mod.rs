@@ -70,6 +70,10 @@ pub struct ActionOptions {
     pub grip_force: Real,
     /// Required gap between the fingers and the table along the whole path (m). Default 2 mm.
     pub hand_clearance: Real,
+    /// The most the tips' Coulomb torque may be, as a factor of the nominal: the set-down keeps
+    /// the block's lowest point clear over the dead band at this torque (the error model's top,
+    /// 3 by default).
+    pub coulomb_top: Real,
     /// Sample interval of the recorded trajectory (s). Default 5 ms.
     pub sample_dt: Real,
     /// Fly-by zone radius at the pivot path's interior waypoints (m); 0 = `fine` stops
@@ -93,6 +97,7 @@ impl Default for ActionOptions {
             law: TimeLaw::Trapezoid,
             grip_force: 60.0,
             hand_clearance: 0.002,
+            coulomb_top: 3.0,
             sample_dt: 0.005,
             zone: 0.0,
             approach_margin: 0.010,
@@ -233,6 +238,15 @@ pub struct Perturbation {
     pub release_shift: Real,
     /// Relative controller acceleration error (0.3 = 30% more).
     pub accel_scale: Real,
+    /// The settling dwell at each fine stop (s): the controller waits this long at a `fine`
+    /// point before the next move starts (and before the open command).
+    #[serde(default)]
+    pub settle: Real,
+    /// The grasp axis's yaw about the vertical against the block (rad): the hand's motion
+    /// seen in the block's rotation plane shrinks by its cosine, and a COM error along the
+    /// axis moves into the plane by its sine.
+    #[serde(default)]
+    pub yaw: Real,
 }
 
 /// The trajectory decision variables: waypoint offsets from the start grasp point (m) and one

@@ -27,7 +27,12 @@ pub fn simulate(
         options,
         ..
     } = *context;
-    let (body, phi0, u0) = perturbed(setup, error);
+    // The COM's offset along the grasp axis from the grasp midpoint, which a yawed grasp
+    // turns into the rotation plane.
+    let along = (block.com() - nalgebra::center(&setup.contacts[0], &setup.contacts[1]))
+        .dot(&setup.axis)
+        + error.com_along;
+    let (body, phi0, u0) = perturbed(setup, error, along);
     let accel = robot.max_tcp_accel * options.accel_fraction * (1.0 + error.accel_scale);
     let zones = path
         .zones
@@ -41,7 +46,8 @@ pub fn simulate(
         accel,
         options.law,
         0.0,
-    )?;
+    )?
+    .settled(error.settle);
     let sim = Simulator::new(&body, dynamics);
     let start = State {
         t: 0.0,
@@ -59,11 +65,13 @@ pub fn simulate(
         robot.max_tcp_speed,
         accel,
         options.law,
-        pivot.end_time(),
+        // The pivot path ends at a fine stop: the controller settles before the set-down.
+        pivot.end_time() + error.settle,
     )?;
     let release_delay = gripper.travel_time(options.release_opening);
-    let release_at =
-        (set_down.end_time() + release_delay + error.release_shift).max(set_down.start_time());
+    // The set-down ends at a fine stop too: the open command waits for it to settle.
+    let release_at = (set_down.end_time() + error.settle + release_delay + error.release_shift)
+        .max(set_down.start_time());
     let second = if first.jammed {
         first.clone()
     } else {
@@ -132,19 +140,24 @@ pub fn swing_amplitude(body: &PlanarBody, phi: Real, omega: Real) -> Real {
 }
 
 /// The planar body under the model error `error` (a COM or grasp shift moves the axis relative
-/// to the body), its start angle and the grasp point's start.
-fn perturbed(setup: &PivotSetup, error: &Perturbation) -> (PlanarBody, Real, [Real; 2]) {
+/// to the body; a yawed grasp turns the COM's offset `along` the axis from the grasp midpoint
+/// into the plane), its start angle and the grasp point's start.
+fn perturbed(setup: &PivotSetup, error: &Perturbation, along: Real) -> (PlanarBody, Real, [Real; 2]) {
     let mut body = setup.body.clone();
     body.mass *= 1.0 + error.mass_scale;
     body.inertia *= 1.0 + error.mass_scale;
     let mut phi0 = setup.phi0;
-    if error.com_shift != [0.0; 2] || error.grasp_shift != [0.0; 2] {
+    if error.com_shift != [0.0; 2] || error.grasp_shift != [0.0; 2] || error.yaw != 0.0 {
+        let com_nominal = rotate2(setup.phi0, [0.0, -body.arm]);
+        // The block turned by -yaw about the vertical through the grasp midpoint (e_x = z x
+        // axis): its COM's horizontal offset in the plane becomes x cos(yaw) - along sin(yaw).
+        let x = com_nominal[0] + error.com_shift[0];
+        let turned = x * (error.yaw.cos() - 1.0) - along * error.yaw.sin();
         // Start-pose offsets relative to the nominal axis.
         let d = [
-            error.com_shift[0] - error.grasp_shift[0],
+            error.com_shift[0] - error.grasp_shift[0] + turned,
             error.com_shift[1] - error.grasp_shift[1],
         ];
-        let com_nominal = rotate2(setup.phi0, [0.0, -body.arm]);
         let com = [com_nominal[0] + d[0], com_nominal[1] + d[1]];
         let new_phi0 = com[0].atan2(-com[1]);
         body.arm = com[0].hypot(com[1]);
@@ -180,7 +193,7 @@ fn release_height(
     let (setup, dynamics, options) = (context.setup, context.dynamics, context.options);
     // Set-down: lower until the block's lowest point is `clearance` up, at its current angle;
     // a block that hangs at rest in the tips' grip may sit anywhere in their Coulomb dead
-    // band about plumb (1.5 times the nominal torque, the top of the error model's range), so
+    // band about plumb (`coulomb_top` times the nominal torque, the error model's top), so
     // then the lowest point over the band (where a block stops inside it is not predictable).
     // A block still swinging when the set-down starts may reach any angle its energy allows
     // (damping and the tips' friction only take energy out): then the lowest point over that
@@ -190,7 +203,7 @@ fn release_height(
     } else if last.omega.abs() > 0.05 {
         swing_amplitude(body, last.phi, last.omega)
     } else {
-        body.dead_band(1.5 * dynamics.coulomb)
+        body.dead_band(options.coulomb_top * dynamics.coulomb)
     };
     let low = (-16..=16)
         .map(|i| band * Real::from(i) / 16.0)

@@ -30,6 +30,7 @@ use parry3d_f64::shape::{ConvexPolyhedron, TriMesh};
 use serde::Serialize;
 use thiserror::Error;
 
+use crate::core::hardware::material::Material;
 use crate::core::{Matrix3, Point3, Real, Vector3};
 
 mod facets;
@@ -269,6 +270,9 @@ pub struct Block {
     pub facets: Vec<Facet>,
     /// Mass properties.
     pub mass: MassProperties,
+    /// What the part is made of (default wood): with the tips' material it gives the
+    /// fingertips' Coulomb torque.
+    pub material: Material,
     /// Bounding-box diagonal (m).
     pub size: Real,
     /// Absolute facet tolerance used (m).
@@ -379,6 +383,7 @@ impl Block {
             hull,
             facets,
             mass,
+            material: Material::default(),
             size,
             facet_tolerance: tol,
             relative_facet_tolerance: options.facet_tolerance,
@@ -404,6 +409,12 @@ impl Block {
         let mut b = self.clone();
         b.mass = mass::mass_properties(&self.mesh, &self.hull, self.closed, &options, self.size)?;
         Ok(b)
+    }
+
+    /// The same part of material `material` (the mass properties stay as they are).
+    pub fn with_material(mut self, material: Material) -> Block {
+        self.material = material;
+        self
     }
 
     /// Planar patches of the part's real surface (computed on first use).

@@ -261,7 +261,9 @@ impl GraspPlanner<'_> {
     /// The quasi-static Coulomb dead band with moment arm `l` (rad): the tips' torque at the
     /// gripper's minimum force against gravity's `m g l` ([`Gripper::spin_torque`]).
     pub(super) fn dead_band(&self, l: Real) -> Real {
-        let tau = self.gripper.spin_torque(self.gripper.grip_force_min);
+        let tau = self
+            .gripper
+            .spin_torque(self.gripper.grip_force_min, &self.block.material);
         let ratio = tau / (self.block.mass.mass * crate::core::dynamics::G * l);
         if ratio.is_finite() && ratio < 1.0 {
             ratio.asin()
@@ -306,7 +308,9 @@ impl GraspPlanner<'_> {
         // Below the COM: gravity's torque at the start, with the COM the placement tolerance
         // nearer plumb over the axis, against the tips' Coulomb torque.
         let offset = (l * d.dot(&fr.e2)).abs();
-        let hold = self.gripper.spin_torque(self.gripper.grip_force_min)
+        let hold = self
+            .gripper
+            .spin_torque(self.gripper.grip_force_min, &self.block.material)
             / (self.block.mass.mass * crate::core::dynamics::G);
         let starts = !fr.falls_over || offset - self.options.placement_tolerance > hold;
         let target_facet = self.stability.poses[target].facet;

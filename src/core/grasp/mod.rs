@@ -95,8 +95,13 @@ pub struct GraspOptions {
     pub candidate_grid: usize,
     /// How far the COM may lie from where the grasp assumes it, grasp placement included (m):
     /// a block grasped below its COM must still start to fall over with the COM this much
-    /// nearer the axis. Default 3.5 mm (the error model's 2 mm COM and 1.5 mm grasp errors).
+    /// nearer the axis. Default 4.5 mm (the error model's 3 mm COM and 1.5 mm grasp errors;
+    /// the planner sets it from its error model).
     pub placement_tolerance: Real,
+    /// The most the tips' Coulomb torque may be, as a factor of the contact law's (the error
+    /// model's top, 3 by default; the planner sets it from its error model): a grasp below the
+    /// COM must start to fall over against it.
+    pub coulomb_top: Real,
 }
 
 impl Default for GraspOptions {
@@ -110,7 +115,8 @@ impl Default for GraspOptions {
             min_moment_arm: 0.003,
             max_adjustments: 40,
             candidate_grid: 11,
-            placement_tolerance: 0.0035,
+            placement_tolerance: 0.0045,
+            coulomb_top: 3.0,
         }
     }
 }

@@ -59,7 +59,7 @@ impl GraspPlanner<'_> {
                 // Halfway from the COM to the start facet, offset sideways by a quarter of the
                 // COM height so that the block falls to the chosen side, or further when the
                 // tips' Coulomb torque would hold it up: gravity's torque at the start must beat
-                // 1.5 times the nominal one with the placement errors against it.
+                // the top of the error model's range of it with the placement errors against it.
                 let h = self
                     .stability
                     .facets
@@ -67,7 +67,10 @@ impl GraspPlanner<'_> {
                     .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
                     .map(|f| f.com_height)
                     .unwrap_or_else(|| self.block.exit_triangle(&c, &fr.e1).1);
-                let hold = 1.5 * self.gripper.spin_torque(self.gripper.grip_force_min)
+                let hold = self.options.coulomb_top
+                    * self
+                        .gripper
+                        .spin_torque(self.gripper.grip_force_min, &self.block.material)
                     / (self.block.mass.mass * crate::core::dynamics::G);
                 let sideways = (0.25 * h).max(self.options.placement_tolerance + hold);
                 c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * sideways)

@@ -13,6 +13,7 @@ use crate::core::Vector3;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use super::material::{Material, MaterialError, TipContact};
 use crate::core::Real;
 
 /// Every dimension of the gripper (SI units).
@@ -46,14 +47,14 @@ pub struct Gripper {
     pub grip_force_max: Real,
     /// Coulomb friction between the steel tips and the part. Chosen: 0.4 (steel on wood).
     pub tip_friction: Real,
-    /// Effective elastic modulus of a tip pressed on the part, `E* = 1 / ((1 - nu1^2) / E1 +
-    /// (1 - nu2^2) / E2)` (Pa), for the Hertz contact behind the fingertip Coulomb torque
-    /// ([`Gripper::spin_torque`]). Default 12 GPa: steel (200 GPa, nu 0.3) on hardwood loaded
-    /// along the grain (E_L about 12.6 GPa, nu 0.4; USDA Wood Handbook FPL-GTR-282, ch. 5).
-    /// Across the grain (E_R, E_T are 5-15% of E_L) E* is about 1.4 GPa and the torque twice as
-    /// large, but the paper's 25 of 25 successes bound it: at that torque the tips' dead band
-    /// (45 degrees) would swallow the triangle's 90-degree capture margin (45 degrees).
-    pub contact_modulus: Real,
+    /// The tips' material: a built-in name (`"steel"`, the acorn nuts) or its properties
+    /// (modulus, Poisson's ratio, hardness, density). With the part's material it gives the
+    /// contact law behind the fingertip Coulomb torque ([`Gripper::spin_torque`]).
+    pub tip_material: Material,
+    /// An effective contact modulus `E*` (Pa) that replaces the one the two materials give
+    /// (files from before materials carry 12 GPa here: steel on hardwood along the grain).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub contact_modulus: Option<Real>,
     /// Time to open and then close over the full stroke (s). Measured in the paper: 4.84 s.
     pub full_cycle_time: Real,
     /// Closing speed range (m/s). Robotiq 2F-85: 20-150 mm/s.
@@ -88,7 +89,8 @@ impl Default for Gripper {
             grip_force_min: 20.0,
             grip_force_max: 235.0,
             tip_friction: 0.4,
-            contact_modulus: 12e9,
+            tip_material: Material::steel(),
+            contact_modulus: None,
             full_cycle_time: 4.84,
             closing_speed_min: 0.020,
             closing_speed_max: 0.150,
@@ -190,24 +192,24 @@ impl Gripper {
         stroke_used.abs() / self.travel_speed()
     }
 
-    /// Radius of one tip's Hertz contact on the part at grip force `force` (m): a sphere of
-    /// radius R on a flat, `a = (3 F R / (4 E*))^(1/3)` (K. L. Johnson, Contact Mechanics, 1985,
-    /// eq. 4.22).
-    pub fn contact_radius(&self, force: Real) -> Real {
-        (3.0 * force.max(0.0) * self.tip_radius / (4.0 * self.contact_modulus)).cbrt()
+    /// One tip's contact on a part of material `part` at grip force `force`: the contact law
+    /// of [`crate::core::hardware::material`] (Hertz while the mean pressure stays below the
+    /// softer side's hardness, fully plastic beyond it).
+    pub fn tip_contact(&self, force: Real, part: &Material) -> TipContact {
+        let modulus = self
+            .contact_modulus
+            .unwrap_or_else(|| self.tip_material.contact_modulus(part));
+        let hardness = self.tip_material.hardness.min(part.hardness);
+        TipContact::new(self.tip_radius, force, modulus, hardness, self.tip_friction)
     }
 
-    /// Fingertip Coulomb torque about the grasp axis at grip force `force` (N m, both tips
-    /// together). The block turns about the tips' common normal, so each Hertz contact spins on
-    /// its own axis: Coulomb friction `mu p` over the Hertz pressure `p0 sqrt(1 - r^2 / a^2)`
-    /// (with `F = 2/3 pi a^2 p0`) resists with `M = 3 pi mu F a / 16` (Johnson 1985, sec. 7.2,
-    /// the torsion of a Hertz contact at full slip). It grows as `F^(4/3)`: 1.7 mN m at the
-    /// Robotiq's 20 N minimum, 7.5 mN m at 60 N for the default tips.
-    pub fn spin_torque(&self, force: Real) -> Real {
-        2.0 * 3.0 * std::f64::consts::PI / 16.0
-            * self.tip_friction
-            * force.max(0.0)
-            * self.contact_radius(force)
+    /// Fingertip Coulomb torque about the grasp axis at grip force `force` on a part of
+    /// material `part` (N m, both tips together). The block turns about the tips' common
+    /// normal, so each contact spins on its own axis at full slip ([`TipContact`]). Steel tips
+    /// on wood yield: 4.3 mN m at the Robotiq's 20 N minimum (the elastic Hertz contact alone
+    /// would give 1.6).
+    pub fn spin_torque(&self, force: Real, part: &Material) -> Real {
+        2.0 * self.tip_contact(force, part).torque
     }
 
     /// Largest part width the fingertips can close on (m).
@@ -217,7 +219,7 @@ impl Gripper {
 
     /// Checks every dimension.
     pub fn validate(&self) -> Result<(), GripperError> {
-        let positive: [(&'static str, Real); 15] = [
+        let positive: [(&'static str, Real); 14] = [
             ("stroke", self.stroke),
             ("tip_radius", self.tip_radius),
             ("finger_width", self.finger_width),
@@ -228,7 +230,6 @@ impl Gripper {
             ("grip_force_min", self.grip_force_min),
             ("grip_force_max", self.grip_force_max),
             ("tip_friction", self.tip_friction),
-            ("contact_modulus", self.contact_modulus),
             ("full_cycle_time", self.full_cycle_time),
             ("closing_speed_min", self.closing_speed_min),
             ("closing_speed_max", self.closing_speed_max),
@@ -242,6 +243,25 @@ impl Gripper {
                     why: "must be a positive finite number",
                 });
             }
+        }
+        if let Some(e) = self.contact_modulus {
+            if !(e.is_finite() && e > 0.0) {
+                return Err(GripperError {
+                    name: "contact_modulus",
+                    value: e,
+                    why: "must be a positive finite number",
+                });
+            }
+        }
+        if let Err(e) = self.tip_material.validate() {
+            return Err(GripperError {
+                name: "tip_material",
+                value: Real::NAN,
+                why: match e {
+                    MaterialError::Invalid { what, .. } => what,
+                    MaterialError::Unknown(_) => "unknown",
+                },
+            });
         }
         for (name, value) in [
             ("tip_protrusion", self.tip_protrusion),
@@ -306,39 +326,53 @@ pub fn gripper_rotation(axis: &Vector3, up: &Vector3) -> nalgebra::UnitQuaternio
 mod tests {
     use super::*;
 
-    /// The spin torque against the integral it stands for: Coulomb friction `mu p(r)` at radius
-    /// r over the Hertz pressure `p0 sqrt(1 - r^2 / a^2)`, `F = 2/3 pi a^2 p0`, summed over the
-    /// contact disc by the midpoint rule (1e-6 relative), for both tips; and the contact radius
-    /// grows as `F^(1/3)` (so the torque as `F^(4/3)`).
+    /// The spin torque against the integral it stands for, friction `mu p(r)` at radius r
+    /// summed over the contact disc by the midpoint rule (1e-6 relative), for both tips: over
+    /// the Hertz pressure `p0 sqrt(1 - r^2 / a^2)` (`F = 2/3 pi a^2 p0`) where the contact
+    /// stays elastic (steel tips on aluminium), over the uniform pressure `H` where it yields
+    /// (steel tips on wood); the Hertz radius grows as `F^(1/3)`.
     #[test]
-    fn the_spin_torque_is_the_integral_of_hertz_pressure_friction() {
+    fn the_spin_torque_is_the_integral_of_the_contact_pressure_friction() {
         let g = Gripper::default();
-        for force in [20.0, 60.0, 235.0] {
-            let a = g.contact_radius(force);
-            let p0 = 3.0 * force / (2.0 * std::f64::consts::PI * a * a);
+        let integral = |a: Real, p: &dyn Fn(Real) -> Real| -> Real {
             let n = 20000;
             let dr = a / n as Real;
-            let one_tip: Real = (0..n)
+            (0..n)
                 .map(|i| {
                     let r = (i as Real + 0.5) * dr;
-                    let p = p0 * (1.0 - r * r / (a * a)).sqrt();
-                    g.tip_friction * p * r * 2.0 * std::f64::consts::PI * r * dr
+                    g.tip_friction * p(r) * r * 2.0 * std::f64::consts::PI * r * dr
                 })
-                .sum();
-            let torque = g.spin_torque(force);
-            assert!(
-                (torque - 2.0 * one_tip).abs() < 1e-6 * torque,
-                "{force} N: {torque} vs {}",
-                2.0 * one_tip
-            );
+                .sum()
+        };
+        let (al, wood) = (Material::aluminium(), Material::wood());
+        for force in [20.0, 60.0] {
+            let c = g.tip_contact(force, &al);
+            assert!(!c.plastic, "steel on aluminium stays elastic at {force} N");
+            let a = c.elastic_radius;
+            let p0 = 3.0 * force / (2.0 * std::f64::consts::PI * a * a);
+            let one_tip = integral(a, &|r| p0 * (1.0 - r * r / (a * a)).sqrt());
+            let torque = g.spin_torque(force, &al);
+            assert!((torque - 2.0 * one_tip).abs() < 1e-6 * torque, "{torque} vs {one_tip}");
         }
-        let ratio = g.contact_radius(160.0) / g.contact_radius(20.0);
+        for force in [20.0, 235.0] {
+            let c = g.tip_contact(force, &wood);
+            assert!(c.plastic, "steel on wood yields at {force} N");
+            let a = c.plastic_radius;
+            let one_tip = integral(a, &|_| wood.hardness);
+            let torque = g.spin_torque(force, &wood);
+            assert!((torque - 2.0 * one_tip).abs() < 1e-6 * torque, "{torque} vs {one_tip}");
+        }
+        let ratio =
+            g.tip_contact(160.0, &al).elastic_radius / g.tip_contact(20.0, &al).elastic_radius;
         assert!((ratio - 2.0).abs() < 1e-12);
-        // The stated default: 1.7 mN m at the Robotiq's 20 N minimum.
-        assert!(
-            (g.spin_torque(20.0) - 1.74e-3).abs() < 0.01e-3,
-            "{}",
-            g.spin_torque(20.0)
-        );
+        // The stated default: 4.3 mN m on wood at the Robotiq's 20 N minimum (1.7 elastic).
+        let t = g.spin_torque(20.0, &wood);
+        assert!((t - 4.26e-3).abs() < 0.01e-3, "{t}");
+        // A file's contact modulus replaces the materials' (files from before materials).
+        let old = Gripper {
+            contact_modulus: Some(12e9),
+            ..Gripper::default()
+        };
+        assert!(old.tip_contact(20.0, &wood).elastic_radius > g.tip_contact(20.0, &wood).elastic_radius);
     }
 }

@@ -1,6 +1,8 @@
 //! Numerical tools the stages share: gravity and small helpers (`math`), the scalar type the
-//! differentiated code is written over (`scalar`), and the bounded optimiser (`optimize`).
+//! differentiated code is written over (`scalar`), the bounded optimiser (`optimize`) and
+//! exact binomial bounds (`stats`).
 
 pub mod math;
 pub mod optimize;
 pub mod scalar;
+pub mod stats;

@@ -11,14 +11,18 @@
 //! speeds, and for dynamic pivots "lift quickly then jerk backwards and down" both ways); the
 //! cheapest wins.
 //!
-//! Robustness: the plan is re-simulated under a fixed, deterministic set of model errors (a
-//! Halton sequence, [`ErrorModel`], over: damping x0.5-1.5, Coulomb torque 0 to 2 mN m, COM +-2 mm and
-//! grasp placement +-1.5 mm in the plane, release instant +-50 ms, controller acceleration
-//! +-30%, every other sample on the jerk-limited time law, table friction 0.3-1.0); the success
-//! fraction is reported over the first `robust_report_samples`. The robust objective adds the
-//! weighted mean shortfall of the capture margin below `required_margin` over `robust_samples`
-//! further samples (distinct from the report's, so the report is not trained on); it runs as a
-//! compass search from the nominal optimum, by default when it fits the simulation budget.
+//! Robustness: the plan is re-simulated under draws of the error model of a real cell
+//! ([`ErrorModel`]: fingertip damping x0.5-1.5 and Coulomb torque x0.5-3 of the contact law's,
+//! COM +-3 mm, mass +-10%, grasp +-1.5 mm, placement on the table +-2 mm and +-3 deg, grasp
+//! yaw +-3 deg, release latency 0-60 ms and jitter +-10 ms, settling 0-40 ms at each fine stop,
+//! the TCP acceleration x0.4-1.1, either time law, table friction 0.3-1.0, restitution
+//! 0-0.3). Each use has its own scramble of an Owen-scrambled Sobol sequence ([`DrawSet`]): the
+//! robust objective's `robust_samples`, the selection draws every choice among candidates reads
+//! (the compression, the anti-sway moves), and the held-out `robust_report_samples` (256) the
+//! plan reports, which no decision reads. Every check is judged on every draw (jam, grip,
+//! clearance, rotation, landing); the report gives the successes and their one-sided 95%
+//! Clopper-Pearson lower bound ([`HeldOut`]), and a plan is robust when that bound reaches
+//! [`ROBUST_TARGET`].
 //!
 //! Files, in the order a plan is made: `planner` (the planning context, [`Planner`]: part,
 //! poses, hardware, options, hooks), `options`, `samples` (the model-error draws), `problem`
@@ -41,6 +45,7 @@ mod report;
 mod robustness;
 mod route;
 mod samples;
+mod sensitivity;
 
 pub mod baseline;
 
@@ -50,8 +55,10 @@ pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS,
 pub use pivot_plan::{robust, usable, PivotPlan};
 pub use planner::Planner;
 pub use report::{
-    Compression, CostTerms, OptimReport, RobustReport, SampleOutcome, SpeedBound, ROBUST_TARGET,
+    Compression, CostTerms, DrawCheck, HeldOut, OptimReport, RobustReport, SampleOutcome,
+    SpeedBound, ROBUST_TARGET,
 };
 pub use robustness::evaluate_path;
 pub use route::{plan_pivot, Route};
-pub use samples::{ErrorModel, ErrorSample};
+pub use sensitivity::Sensitivity;
+pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};

@@ -70,7 +70,7 @@ pub struct PlanOptions {
     pub grasp: GraspOptions,
     /// Model parameters of the nominal plan.
     pub dynamics: DynamicsParams,
-    /// Samples of the robustness report.
+    /// Held-out draws of the robustness report (no decision reads them). Default 256.
     pub robust_report_samples: usize,
     /// When to optimise the robust objective.
     pub robust: RobustMode,
@@ -125,7 +125,7 @@ impl Default for PlanOptions {
                 step: 1e-3,
                 ..DynamicsParams::default()
             },
-            robust_report_samples: 32,
+            robust_report_samples: 256,
             robust: RobustMode::Auto,
             robust_samples: 16,
             robust_evaluations: 120,

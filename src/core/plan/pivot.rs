@@ -10,7 +10,8 @@ use super::pivot_plan::PivotPlan;
 use super::planner::Planner;
 use super::problem::{Problem, SimFailure};
 use super::report::{Compression, OptimReport};
-use super::robustness::robustness;
+use super::robustness::{held_out_report, robustness_over};
+use super::sensitivity::sensitivity;
 use crate::core::action::{ActionRun, PivotSetup};
 use crate::core::grasp::{best_option_index, Check, CheckResult, GraspPlanner, GraspReport};
 use crate::core::hooks::Stage;
@@ -32,8 +33,14 @@ impl Planner<'_> {
             let mut o = options.clone();
             o.action.grip_force = force;
             if options.coulomb_from_grip {
-                o.dynamics.coulomb = gripper.spin_torque(force);
+                o.dynamics.coulomb = gripper.spin_torque(force, &self.block.material);
             }
+            // The grasp and the set-down allow for the error model's ranges: the COM and grasp
+            // errors, the top of the Coulomb torque's.
+            let e = &options.errors;
+            o.grasp.placement_tolerance = e.com_shift + e.grasp_shift;
+            o.grasp.coulomb_top = e.coulomb_scale[1];
+            o.action.coulomb_top = e.coulomb_scale[1];
             o
         };
         let mut force = options.grip_force.unwrap_or(gripper.grip_force_min);
@@ -63,7 +70,7 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
     let options = ctx.options;
     let report = choose_grasp(ctx, start, goal)?;
     let setup = PivotSetup::new(ctx.block, ctx.stability, &report, start, goal, ctx.gripper)?;
-    let problem = Problem::new(*ctx, setup);
+    let problem = Problem::new(*ctx, setup, report.clone());
     let starts = initial_paths(&problem, &report);
     let initial_cost = problem.cost(&problem.encode(&starts[0]));
     let best = optimise_starts(&problem, &starts, Objective::Nominal, &problem.hi);
@@ -80,9 +87,13 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
     };
     // The plan commands the set-down its nominal run found; the samples replay that command.
     path.set_down = Some(run.set_down_height);
-    let robust = robustness(&problem, &path, options.robust_report_samples);
-    let (path, run, robust, compression) = if options.compresses() {
-        compress(&problem, &starts, path, run, robust)
+    let (path, run, compression) = if options.compresses() {
+        // Every choice the compression makes reads the selection draws only.
+        let selected = robustness_over(&problem, &path, &problem.selection);
+        let simulated = selected.samples;
+        let (path, run, _, mut c) = compress(&problem, &starts, path, run, selected);
+        c.simulations += simulated;
+        (path, run, c)
     } else {
         let c = Compression {
             release_before: run.release_at,
@@ -90,8 +101,11 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
             cost_before: problem.terms(&run).total,
             ..Default::default()
         };
-        (path, run, robust, c)
+        (path, run, c)
     };
+    // The report: held-out draws no decision read, and each error alone.
+    let robust = held_out_report(&problem, &path);
+    let sensitivity = sensitivity(&problem, &path);
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
@@ -115,13 +129,14 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
             best_start: best.start,
             iterations: m.iterations,
             evaluations: best.evaluations,
-            simulations: optimum.simulations + compression.simulations,
+            simulations: optimum.simulations + compression.simulations + robust.samples,
             robust_stage: optimum.robust_stage,
             stop: m.stop,
             initial_cost,
             compression,
         },
         robust,
+        sensitivity,
         rotation,
         options: plan_options,
     })

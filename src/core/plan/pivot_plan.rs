@@ -1,8 +1,9 @@
 //! A planned pivot and the two verdicts on it: usable (it lands, nothing jams, the grip holds)
-//! and robust (it lands in [`ROBUST_TARGET`] of its report's draws).
+//! and robust (its held-out lower bound reaches [`ROBUST_TARGET`]).
 
 use super::options::PlanOptions;
 use super::report::{CostTerms, OptimReport, RobustReport, ROBUST_TARGET};
+use super::sensitivity::Sensitivity;
 use crate::core::action::{ActionRun, PathParams, PivotSetup};
 use crate::core::grasp::{CheckResult, GraspReport};
 use crate::core::ids::FacetId;
@@ -27,8 +28,10 @@ pub struct PivotPlan {
     pub cost: CostTerms,
     /// Optimiser report.
     pub optim: OptimReport,
-    /// Robustness.
+    /// Robustness over the held-out draws.
     pub robust: RobustReport,
+    /// The sensitivity table: each error dimension alone, the range over which it lands.
+    pub sensitivity: Vec<Sensitivity>,
     /// The rotation check over every angle the nominal simulation turns the block through while
     /// it is held (and the angles the grasp check swept): a dynamic path's overshoot or a swing
     /// back past the start must not hit the palm or the fingers either.
@@ -47,10 +50,15 @@ impl PivotPlan {
     }
 }
 
-/// Whether a usable plan is also robust: at least [`ROBUST_TARGET`] of its report's samples
-/// land on the goal.
+/// Whether a usable plan is also robust: the lower bound of its held-out draws (95%
+/// confidence) reaches [`ROBUST_TARGET`]. A report without held-out statistics (a file from an
+/// older version) is not robust.
 pub fn robust(p: &PivotPlan) -> bool {
-    usable(p) && p.robust.samples > 0 && p.robust.success_fraction >= ROBUST_TARGET
+    usable(p)
+        && p
+            .robust
+            .held_out
+            .is_some_and(|h| h.samples > 0 && h.lower_bound >= ROBUST_TARGET)
 }
 
 /// Whether a plan can be used: it lands on the goal, the grip holds, nothing jams, the hand
@@ -61,4 +69,21 @@ pub fn usable(p: &PivotPlan) -> bool {
         && p.run.grip_holds
         && !p.run.jammed
         && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9
+}
+
+impl PivotPlan {
+    /// Why a usable plan is not robust, in words: the held-out bound and what breaks it (the
+    /// sensitivity rows whose landing range falls inside the model's), or `None` when robust.
+    pub fn fragile_reason(&self) -> Option<String> {
+        if robust(self) {
+            return None;
+        }
+        let bound = self.robust.summary();
+        let breaks: Vec<String> = self.sensitivity.iter().filter_map(Sensitivity::breaks).collect();
+        Some(if breaks.is_empty() {
+            format!("{bound}; no single error breaks it: the errors together do")
+        } else {
+            format!("{bound}; {}", breaks.join("; "))
+        })
+    }
 }

@@ -6,8 +6,9 @@
 use super::options::PlanOptions;
 use super::planner::Planner;
 use super::report::CostTerms;
-use super::samples::ErrorSample;
+use super::samples::{DrawSet, ErrorSample};
 use crate::core::action::{self, ActionError, ActionRun, PathParams, Perturbation, PivotSetup};
+use crate::core::grasp::{GraspPlanner, GraspReport};
 use crate::core::dynamics::DynamicsParams;
 use crate::core::hooks::{SimulationCounter, Stage};
 use crate::core::trajectory::TimeLaw;
@@ -28,9 +29,9 @@ const MIN_SEGMENT_SPEED: Real = 0.02;
 /// What a path that cannot be simulated (or a cancelled call) costs in every objective.
 pub(super) const UNSIMULATABLE_COST: Real = 1e6;
 
-/// Model-error draws the time compression judges its candidates on (after the report's and
-/// the robust objective's).
-pub(super) const COMPRESS_SAMPLES: usize = 64;
+/// The selection draws: every choice among candidates (the time compression, the anti-sway
+/// moves) is judged on these, never on the held-out draws the plan reports.
+pub(super) const SELECTION_SAMPLES: usize = 64;
 
 /// What the landing-judged cost charges per second to release, against its 1 per radian of
 /// capture margin short of `required_margin` (0.1 s weighs as 5.7 degrees). Chosen among the
@@ -38,9 +39,9 @@ pub(super) const COMPRESS_SAMPLES: usize = 64;
 /// soonest; the robustness rules of the compression keep what it finds honest.
 const HONEST_TIME_WEIGHT: Real = 1.0;
 
-/// The optimisation problem of one pivot: the planning context, the setup, the bounds of the
-/// scaled variables (waypoint offsets in units of [`POS_SCALE`], then segment speeds) and the
-/// model-error samples.
+/// The optimisation problem of one pivot: the planning context, the setup, the grasp, the
+/// bounds of the scaled variables (waypoint offsets in units of [`POS_SCALE`], then segment
+/// speeds) and the model-error draws of each use.
 pub(super) struct Problem<'a> {
     /// The planning context (its options are this grip force's).
     pub ctx: Planner<'a>,
@@ -52,9 +53,14 @@ pub(super) struct Problem<'a> {
     pub hi: Vec<Real>,
     /// Segments of the pivot path.
     pub k: usize,
-    /// The model-error samples: the report's first, then the robust objective's own, then the
-    /// compression's ([`COMPRESS_SAMPLES`]).
-    pub samples: Vec<ErrorSample>,
+    /// The grasp the setup is of (its rotation check is judged again on each draw's turn).
+    pub grasp: GraspReport,
+    /// The robust objective's draws (`robust_samples`).
+    pub objective: Vec<ErrorSample>,
+    /// The selection draws ([`SELECTION_SAMPLES`]) every choice among candidates reads.
+    pub selection: Vec<ErrorSample>,
+    /// The held-out draws (`robust_report_samples`) the plan's report is made of.
+    pub held_out: Vec<ErrorSample>,
     counter: SimulationCounter,
 }
 
@@ -74,8 +80,8 @@ fn smooth(v: Real) -> Real {
 impl<'a> Problem<'a> {
     /// The problem: bounds (waypoints within [`WORKSPACE_SIDEWAYS`] and [`WORKSPACE_UP`], the
     /// fingers above the table; speeds from 2 cm/s to the arm's limit) and the model-error
-    /// samples (the report's first, then the robust objective's own, then the compression's).
-    pub fn new(ctx: Planner<'a>, setup: PivotSetup) -> Problem<'a> {
+    /// draws of each use, each its own scramble ([`DrawSet`]).
+    pub fn new(ctx: Planner<'a>, setup: PivotSetup, grasp: GraspReport) -> Problem<'a> {
         let options = ctx.options;
         let k = options.waypoints.max(2) - 1;
         let z_floor = (setup.finger_drop + options.action.hand_clearance) - setup.u0[1];
@@ -87,16 +93,12 @@ impl<'a> Problem<'a> {
         }
         lo.extend(std::iter::repeat_n(MIN_SEGMENT_SPEED, k));
         hi.extend(std::iter::repeat_n(ctx.robot.max_tcp_speed, k));
-        let compress = if options.compresses() {
-            COMPRESS_SAMPLES
-        } else {
-            0
-        };
+        let (errors, nominal) = (&options.errors, &options.dynamics);
         Problem {
-            samples: options.errors.samples(
-                options.robust_report_samples + options.robust_samples + compress,
-                &options.dynamics,
-            ),
+            objective: errors.draws(DrawSet::Objective, options.robust_samples, nominal),
+            selection: errors.draws(DrawSet::Selection, SELECTION_SAMPLES, nominal),
+            held_out: errors.draws(DrawSet::HeldOut, options.robust_report_samples, nominal),
+            grasp,
             ctx,
             setup,
             lo,
@@ -190,6 +192,33 @@ impl<'a> Problem<'a> {
             + self.penalty(run)
     }
 
+    /// Whether a run's turn while held keeps the hand clear of the block: within the turn the
+    /// grasp's own check swept it passes; beyond it, the rotation check is run over the run's
+    /// turn (from its own start angle).
+    pub fn rotation_clear(&self, run: &ActionRun) -> bool {
+        let Some(first) = run.samples.first() else {
+            return false;
+        };
+        let (mut lo, mut hi): (Real, Real) = (0.0, 0.0);
+        for s in run.samples.iter().filter(|s| s.t <= run.release_at) {
+            lo = lo.min(s.phi - first.phi);
+            hi = hi.max(s.phi - first.phi);
+        }
+        let swept = self.grasp.swept;
+        if lo >= swept.min(0.0) - 1e-9 && hi <= swept.max(0.0) + 1e-9 {
+            return true;
+        }
+        let planner = GraspPlanner::new(
+            self.ctx.block,
+            self.ctx.stability,
+            self.ctx.gripper,
+            self.options().grasp.clone(),
+        );
+        planner
+            .rotation_over(self.setup.start, self.setup.goal, &self.grasp, lo, hi)
+            .is_some_and(|c| c.passed)
+    }
+
     /// The nominal objective's terms for a run.
     pub fn terms(&self, run: &ActionRun) -> CostTerms {
         let w = &self.options().weights;
@@ -244,8 +273,7 @@ impl<'a> Problem<'a> {
             }
             Err(_) => return UNSIMULATABLE_COST,
         };
-        let (r, n) = (o.robust_report_samples, o.robust_samples);
-        let samples = &self.samples[r.min(self.samples.len())..(r + n).min(self.samples.len())];
+        let samples = &self.objective;
         if samples.is_empty() {
             return nominal;
         }

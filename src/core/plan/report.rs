@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::samples::ErrorSample;
+use crate::core::numeric::stats::clopper_pearson_lower;
 use crate::core::ids::FacetId;
 use crate::core::numeric::optimize::StopReason;
 use crate::core::Real;
@@ -45,6 +46,82 @@ pub struct RobustReport {
     /// Every sample's draw and outcome, in order (so another tool can replay the same draws).
     #[serde(default)]
     pub outcomes: Vec<SampleOutcome>,
+    /// The held-out statistics, when these draws are the held-out ones no decision saw (a
+    /// plan's report). Files written before held-out draws have none: their figure is
+    /// "statistics from an older version", never robust.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_out: Option<HeldOut>,
+}
+
+/// A plan's held-out statistics: successes of draws no decision read, and how sure that
+/// makes us.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HeldOut {
+    /// Held-out draws simulated.
+    pub samples: usize,
+    /// How many landed on the goal (every check passing).
+    pub successes: usize,
+    /// The one-sided Clopper-Pearson lower bound on the success probability at
+    /// [`HeldOut::CONFIDENCE`].
+    pub lower_bound: Real,
+}
+
+impl HeldOut {
+    /// The confidence of the lower bound.
+    pub const CONFIDENCE: Real = 0.95;
+
+    /// The statistics of `successes` of `samples` held-out draws.
+    pub fn new(successes: usize, samples: usize) -> HeldOut {
+        HeldOut {
+            samples,
+            successes,
+            lower_bound: clopper_pearson_lower(successes, samples, Self::CONFIDENCE),
+        }
+    }
+}
+
+impl RobustReport {
+    /// The lower bound a decision reads from these draws: the Clopper-Pearson bound of their
+    /// successes (the selection draws' estimate, or the held-out bound).
+    pub fn lower_bound(&self) -> Real {
+        clopper_pearson_lower(self.successes(), self.samples, HeldOut::CONFIDENCE)
+    }
+
+    /// How many of the draws landed.
+    pub fn successes(&self) -> usize {
+        if self.outcomes.len() == self.samples {
+            self.outcomes.iter().filter(|o| o.success).count()
+        } else {
+            (self.success_fraction * self.samples as Real).round() as usize
+        }
+    }
+
+    /// What the figure says, as the app, the CLI and the RAPID header show it: "lands in at
+    /// least 97% (95% confidence, 256 draws)", or for a file from before held-out draws
+    /// "statistics from an older version (100% of 32 draws)".
+    pub fn summary(&self) -> String {
+        match &self.held_out {
+            Some(h) => format!(
+                "lands in at least {:.0}% ({:.0}% confidence, {} draws)",
+                (100.0 * h.lower_bound).floor(),
+                100.0 * HeldOut::CONFIDENCE,
+                h.samples
+            ),
+            None => format!(
+                "statistics from an older version ({:.0}% of {} draws)",
+                100.0 * self.success_fraction,
+                self.samples
+            ),
+        }
+    }
+
+    /// The short form for tables: "at least 97%" or "older stats".
+    pub fn short(&self) -> String {
+        match &self.held_out {
+            Some(h) => format!(">={:.0}%", (100.0 * h.lower_bound).floor()),
+            None => "older stats".into(),
+        }
+    }
 }
 
 /// One robustness sample: the model errors drawn and what happened.
@@ -58,6 +135,42 @@ pub struct SampleOutcome {
     pub facet: Option<FacetId>,
     /// Signed angular margin inside the goal's capture region (rad).
     pub angle_margin: Real,
+    /// The first check the draw failed (none when it landed). Files written before every
+    /// check was judged per draw have none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed: Option<DrawCheck>,
+}
+
+/// A check a model-error draw is judged on, in the order they are judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DrawCheck {
+    /// The action could not be simulated.
+    Simulated,
+    /// The block jammed against the table while held.
+    Jam,
+    /// The tips were asked more friction than the grip gives: the block slips in the grip.
+    Grip,
+    /// The fingers came nearer the table than the hand clearance.
+    Clearance,
+    /// The block turned into the palm or the fingers while held.
+    Rotation,
+    /// It landed on another facet, or stood short of the goal's capture margin.
+    Landing,
+}
+
+impl DrawCheck {
+    /// In words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            DrawCheck::Simulated => "could not be simulated",
+            DrawCheck::Jam => "jams",
+            DrawCheck::Grip => "slips in the grip",
+            DrawCheck::Clearance => "fingers below their clearance",
+            DrawCheck::Rotation => "turns into the hand",
+            DrawCheck::Landing => "lands off the goal",
+        }
+    }
 }
 
 /// What the optimiser did.
@@ -141,5 +254,7 @@ impl Compression {
     }
 }
 
-/// The share of model-error samples a plan must land for it to be reported robust.
+/// The lower bound on its success probability (95% confidence, over held-out draws) a plan
+/// must reach for it to be reported robust; selection decisions read the same bound over the
+/// selection draws.
 pub const ROBUST_TARGET: Real = 0.95;

@@ -2,72 +2,74 @@
 //! check the time compression judges candidates with. Also [`evaluate_path`], which judges a
 //! given path (a program read back from RAPID) as the planner judges its own.
 
-use std::ops::Range;
-
 use rayon::prelude::*;
 
 use super::problem::Problem;
-use super::report::{RobustReport, SampleOutcome};
+use super::report::{DrawCheck, HeldOut, RobustReport, SampleOutcome};
 use super::samples::ErrorSample;
 use crate::core::action::{self, ActionRun, PathParams, Perturbation};
 use crate::core::hooks::Stage;
+use crate::core::numeric::stats::clopper_pearson_lower;
 use crate::core::Real;
 
 /// Draws a batch of [`passes_over`] replays before it counts the failures.
 const BATCH: usize = 8;
 
-/// The robustness report: the plan re-simulated under the first `n` model-error samples.
-pub(super) fn robustness(problem: &Problem<'_>, path: &PathParams, n: usize) -> RobustReport {
-    robustness_over(problem, path, 0..n)
+/// The plan's report: the plan re-simulated under the held-out draws, which no decision read,
+/// with their statistics ([`HeldOut`]).
+pub(super) fn held_out_report(problem: &Problem<'_>, path: &PathParams) -> RobustReport {
+    let mut report = robustness_over(problem, path, &problem.held_out);
+    let successes = report.outcomes.iter().filter(|o| o.success).count();
+    report.held_out = Some(HeldOut::new(successes, report.samples));
+    report
 }
 
-/// The samples of `range` that the problem holds.
-fn held<'p>(problem: &'p Problem<'_>, range: Range<usize>) -> &'p [ErrorSample] {
-    let end = range.end.min(problem.samples.len());
-    &problem.samples[range.start.min(end)..end]
+/// The most failures of `n` draws that keep the Clopper-Pearson lower bound at or above
+/// `floor` (none when even all successes fall short).
+pub(super) fn failures_allowed(n: usize, floor: Real) -> Option<usize> {
+    (0..=n).take_while(|&f| clopper_pearson_lower(n - f, n, HeldOut::CONFIDENCE) >= floor - 1e-12).last()
 }
 
-/// Whether the plan lands in at least `floor` of the model-error samples in `range`, judged in
-/// batches of [`BATCH`] that stop once too many have failed; returns the verdict and the
-/// simulations run.
+/// The plan's report over the draws `samples` when it fails at most `allowed` of them, judged
+/// in batches of [`BATCH`] that stop once too many have failed; with the simulations run.
 pub(super) fn passes_over(
     problem: &Problem<'_>,
     path: &PathParams,
-    range: Range<usize>,
-    floor: Real,
-) -> (bool, usize) {
-    let samples = held(problem, range);
-    let n = samples.len();
-    let allowed = ((1.0 - floor.clamp(0.0, 1.0)) * n as Real + 1e-9).floor() as usize;
-    let (mut failed, mut simulated) = (0, 0);
+    samples: &[ErrorSample],
+    allowed: usize,
+) -> (Option<RobustReport>, usize) {
+    let mut outcomes: Vec<SampleOutcome> = Vec::with_capacity(samples.len());
+    let mut failed = 0;
     for chunk in samples.chunks(BATCH) {
-        failed += chunk
+        let batch: Vec<SampleOutcome> = chunk
             .par_iter()
-            .filter(|sample| !replay(problem, path, sample).success)
-            .count();
-        simulated += chunk.len();
+            .map(|sample| replay(problem, path, sample))
+            .collect();
+        failed += batch.iter().filter(|o| !o.success).count();
+        outcomes.extend(batch);
         if failed > allowed {
-            return (false, simulated);
+            return (None, outcomes.len());
         }
     }
-    (true, simulated)
+    let n = outcomes.len();
+    (Some(robust_report(outcomes)), n)
 }
 
-/// The plan re-simulated under the model-error samples in `range`.
+/// The plan re-simulated under the model-error draws `samples`.
 pub(super) fn robustness_over(
     problem: &Problem<'_>,
     path: &PathParams,
-    range: Range<usize>,
+    samples: &[ErrorSample],
 ) -> RobustReport {
     // Samples are independent; rayon keeps their order, so the figures are deterministic.
-    let outcomes: Vec<SampleOutcome> = held(problem, range)
+    let outcomes: Vec<SampleOutcome> = samples
         .par_iter()
         .map(|sample| replay(problem, path, sample))
         .collect();
     robust_report(outcomes)
 }
 
-/// The plan under one model-error sample.
+/// The plan under one model-error sample, every check judged on the draw's own run.
 fn replay(problem: &Problem<'_>, path: &PathParams, sample: &ErrorSample) -> SampleOutcome {
     let d = sample.dynamics(&problem.options().dynamics);
     let run = problem.simulate(
@@ -77,24 +79,55 @@ fn replay(problem: &Problem<'_>, path: &PathParams, sample: &ErrorSample) -> Sam
         sample.law,
         Stage::Robustness,
     );
-    sample_outcome(sample, run.ok().as_ref())
+    let clearance = problem.options().action.hand_clearance;
+    sample_outcome(sample, run.ok().as_ref(), clearance, |r| {
+        problem.rotation_clear(r)
+    })
+}
+
+/// The first check a draw's run fails: jam, grip, the hand's clearance, the rotation
+/// (`rotation_clear`), then the landing.
+pub(super) fn first_failure(
+    run: &ActionRun,
+    clearance: Real,
+    rotation_clear: impl Fn(&ActionRun) -> bool,
+) -> Option<DrawCheck> {
+    if run.jammed {
+        Some(DrawCheck::Jam)
+    } else if !run.grip_holds {
+        Some(DrawCheck::Grip)
+    } else if run.hand_min_height < clearance - 1e-9 {
+        Some(DrawCheck::Clearance)
+    } else if !rotation_clear(run) {
+        Some(DrawCheck::Rotation)
+    } else if !run.outcome.success {
+        Some(DrawCheck::Landing)
+    } else {
+        None
+    }
 }
 
 /// What one model-error sample did (`None`: it could not be simulated).
-fn sample_outcome(sample: &ErrorSample, run: Option<&ActionRun>) -> SampleOutcome {
-    let (success, facet, angle_margin) = match run {
+fn sample_outcome(
+    sample: &ErrorSample,
+    run: Option<&ActionRun>,
+    clearance: Real,
+    rotation_clear: impl Fn(&ActionRun) -> bool,
+) -> SampleOutcome {
+    let (failed, facet, angle_margin) = match run {
         Some(r) => (
-            r.outcome.success && !r.jammed,
+            first_failure(r, clearance, rotation_clear),
             Some(r.outcome.facet),
             r.outcome.angle_margin,
         ),
-        None => (false, None, -std::f64::consts::PI),
+        None => (Some(DrawCheck::Simulated), None, -std::f64::consts::PI),
     };
     SampleOutcome {
         sample: sample.clone(),
-        success,
+        success: failed.is_none(),
         facet,
         angle_margin,
+        failed,
     }
 }
 
@@ -113,6 +146,7 @@ fn robust_report(outcomes: Vec<SampleOutcome>) -> RobustReport {
             0.0
         },
         outcomes,
+        held_out: None,
     }
 }
 
@@ -139,7 +173,8 @@ pub fn evaluate_path(
                 ..*context
             };
             let r = action::simulate(&c, &fixed, &sample.perturbation);
-            sample_outcome(sample, r.ok().as_ref())
+            // A program read back has no grasp report: its rotation is the nominal's.
+            sample_outcome(sample, r.ok().as_ref(), context.options.hand_clearance, |_| true)
         })
         .collect();
     Ok((run, robust_report(outcomes)))

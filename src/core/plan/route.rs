@@ -52,8 +52,8 @@ impl Planner<'_> {
             }
             Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
             Ok(p) if usable(p) => format!(
-                "the direct plan lands on the goal, but only {:.0}% of its model-error samples do",
-                100.0 * p.robust.success_fraction
+                "the direct plan lands on the goal, but {}",
+                p.robust.summary()
             ),
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
             Err(e) => e.to_string(),

@@ -316,4 +316,52 @@ impl<S: Scalar> Executed<S> {
             zones: used,
         })
     }
+
+    /// The same motion with the controller waiting `dwell` seconds at every interior `fine`
+    /// stop (a move that ends at rest followed by another move), as an IRC5 settles at a
+    /// `fine` point before the next move starts: every later piece starts that much later.
+    /// The end stays where it is in space and comes `dwell` later per interior stop.
+    pub fn settled(mut self, dwell: Real) -> Executed<S> {
+        if dwell <= 0.0 || self.pieces.len() < 2 {
+            return self;
+        }
+        let zero = S::cst(0.0);
+        let out = std::mem::take(&mut self.pieces);
+        // A move is followed by a move (not a corner) exactly where it ends at rest.
+        let mut settled = Vec::with_capacity(out.len() + 4);
+        let mut added = zero;
+        for (i, piece) in out.iter().enumerate() {
+            let mut piece = piece.clone();
+            match &mut piece {
+                Piece::Move(m) => m.t0 = m.t0 + added,
+                Piece::Corner(c) => c.t0 = c.t0 + added,
+            }
+            let rest_after = matches!(
+                (&piece, out.get(i + 1)),
+                (Piece::Move(_), Some(Piece::Move(_)))
+            );
+            if let (true, Piece::Move(m)) = (rest_after, &piece) {
+                let end = m.t0 + m.duration();
+                let p = [m.p0[0] + m.dir[0] * m.length, m.p0[1] + m.dir[1] * m.length];
+                let wait = Segment {
+                    t0: end,
+                    p0: p,
+                    dir: m.dir,
+                    length: zero,
+                    v: zero,
+                    ramp_up: zero,
+                    ramp_down: zero,
+                    cruise: S::cst(dwell),
+                };
+                settled.push(piece);
+                settled.push(Piece::Move(wait));
+                added = added + S::cst(dwell);
+            } else {
+                settled.push(piece);
+            }
+        }
+        self.pieces = settled;
+        self.t_end = self.t_end + added;
+        self
+    }
 }

@@ -85,6 +85,7 @@ impl PlanFile {
             imported: None,
             action: plan.options.action.clone(),
             error_model: plan.options.errors.clone(),
+            sensitivity: plan.sensitivity.clone(),
             landing_facet: None,
             landing_pose: None,
             verdict: Some(Verdict {

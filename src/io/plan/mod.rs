@@ -17,7 +17,9 @@ use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::ids::FacetId;
-use crate::core::plan::{CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport};
+use crate::core::plan::{
+    CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport, Sensitivity,
+};
 use crate::core::replay::playback::{HeldSample, Playback};
 use crate::core::trajectory::TimeLaw;
 
@@ -236,6 +238,10 @@ pub struct PlanFile {
     /// tips' Coulomb dead band, and whether the plan is usable and robust. Old files: absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verdict: Option<Verdict>,
+    /// The sensitivity table: each error dimension alone (the others nominal), the range over
+    /// which the plan lands. Files from before it: absent.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensitivity: Vec<Sensitivity>,
     /// The 3D verification (`pivot verify --record`): settings and results. Old files and
     /// unverified plans: absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]

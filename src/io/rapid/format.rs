@@ -149,6 +149,18 @@ pub fn write_module(m: &Module) -> String {
                 Step::SetDo { signal, value } => format!("SetDO {signal}, {value};"),
                 Step::Wait(t) => format!("WaitTime {};", num(*t, 3)),
                 Step::AccSet(a, r) => format!("AccSet {}, {};", num(*a, 3), num(*r, 3)),
+                Step::PathAccLim { acc, decel } => {
+                    let half = |cap: &Option<Real>, name: &str| {
+                        cap.map_or("FALSE".to_string(), |a| {
+                            format!("TRUE \\{name}:={}", num(a, 3))
+                        })
+                    };
+                    format!(
+                        "PathAccLim {}, {};",
+                        half(acc, "AccMax"),
+                        half(decel, "DecelMax")
+                    )
+                }
                 Step::Conf { linear, on } => format!(
                     "{} \\{};",
                     if *linear { "ConfL" } else { "ConfJ" },

@@ -62,11 +62,7 @@ pub(super) fn plan_header(
             f.release_at,
             f.total_time
         ),
-        format!(
-            "Robust: {:.0}% of {} model-error draws land.",
-            100.0 * f.robust.success_fraction,
-            f.robust.samples
-        ),
+        format!("Robust: {}.", f.robust.summary()),
         match &f.verification {
             Some(v) => format!(
                 "3D verified: {:.0}% of {} replayed draws land ({}).",
@@ -77,11 +73,14 @@ pub(super) fn plan_header(
             None => "3D verified: not run.".into(),
         },
         format!(
-            "Model: damping {:.3e} N m s, Coulomb {:.3e} N m, grip force {:.0} N, restitution {}, acceleration {:.2} m/s^2.",
+            "Model: damping {:.3e} N m s, Coulomb {:.3e} N m, grip force {:.0} N, restitution {}.",
             f.model.damping,
             f.model.coulomb,
             f.action.grip_force,
             f.model.restitution,
+        ),
+        format!(
+            "The plan assumes a TCP acceleration of {:.2} m/s^2, commanded with PathAccLim (AccSet 100 lets the controller reach it).",
             f.acceleration
         ),
         format!("Approval: {}.", status.describe()),

@@ -84,6 +84,14 @@ pub enum Step {
     Wait(Real),
     /// `AccSet acc, ramp;` (percent)
     AccSet(Real, Real),
+    /// `PathAccLim TRUE \AccMax:=a, TRUE \DecelMax:=d;` (m/s^2), or with `None` that limit
+    /// `FALSE` (lifted).
+    PathAccLim {
+        /// The acceleration cap.
+        acc: Option<Real>,
+        /// The deceleration cap.
+        decel: Option<Real>,
+    },
     /// `ConfL \On;` / `ConfJ \Off;` ...
     Conf {
         /// `ConfL` when true.

@@ -55,6 +55,7 @@ const RESERVED: &[&str] = &[
     "SetDO",
     "WaitTime",
     "AccSet",
+    "PathAccLim",
     "ConfL",
     "ConfJ",
     "main",

@@ -8,6 +8,9 @@ use super::{ExportError, ExportOptions, ExportPlan};
 use crate::core::hardware::kinematics::Confdata;
 use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 
+/// The smallest cap `PathAccLim` takes (m/s^2).
+pub(super) const PATH_ACC_MIN: Real = 0.1;
+
 /// The tool frame for a TCP on the grasp axis `n` (world), pointing down: y along `n`, z down,
 /// x = y x z.
 pub fn tool_rotation(n: &Vector3) -> UnitQuaternion {
@@ -40,10 +43,10 @@ pub(super) fn check_numbers(e: &ExportPlan) -> Result<(), ExportError> {
             f.acceleration, robot.max_tcp_accel
         )));
     }
-    if fraction < 0.2 - 1e-9 {
+    if f.acceleration < PATH_ACC_MIN - 1e-9 {
         return Err(bad(format!(
-            "the plan's acceleration is {:.1}% of the arm's maximum, below AccSet's minimum of 20%: re-plan it with an accel_fraction of at least 0.2",
-            100.0 * fraction
+            "the plan's acceleration is {:.2} m/s^2, below PathAccLim's minimum of {PATH_ACC_MIN} m/s^2",
+            f.acceleration
         )));
     }
     for (i, &v) in f.segment_speeds.iter().enumerate() {
@@ -183,7 +186,7 @@ fn named_points(e: &ExportPlan, hop: &Isometry3, tag: &str) -> Vec<(String, Poin
 fn legs(e: &ExportPlan, points: &[(String, Point3)]) -> Vec<reach::Leg> {
     let f = &e.file;
     let m = points.len();
-    let accel = f.acceleration * (1.0 + f.error_model.accel_scale.abs());
+    let accel = f.acceleration * f.error_model.accel_factor[1].max(1.0);
     let zone = |k: usize| {
         k.checked_sub(1)
             .and_then(|w| f.zone_radii.get(w))
@@ -287,7 +290,6 @@ fn statements(
         signal: signal.to_string(),
         value,
     };
-    let acc = 100.0 * f.acceleration / f.robot.max_tcp_accel;
     let mut body = vec![
         Step::Conf {
             linear: false,
@@ -302,7 +304,13 @@ fn statements(
         set(&options.do_open, 1),
         Step::Wait(ceil_ms(f.gripper.travel_time(f.gripper.stroke))),
         mv(false, &targets[0].name, &v_approach, "fine"),
-        Step::AccSet(acc, 100.0),
+        // The controller may use all it has (AccSet 100) up to the acceleration the plan
+        // assumed, capped as a physical figure (PathAccLim), not a pose-dependent percentage.
+        Step::AccSet(100.0, 100.0),
+        Step::PathAccLim {
+            acc: Some(f.acceleration),
+            decel: Some(f.acceleration),
+        },
         mv(true, &targets[1].name, &v_approach, "fine"),
         Step::Comment(format!(
             "Close: {:.3} s for {:.0} mm of travel at the gripper's speed.",
@@ -338,7 +346,10 @@ fn statements(
     body.push(set(&options.do_open, 1));
     body.push(Step::Wait(ceil_ms(open_time)));
     body.push(mv(true, &targets[n + 1].name, &v_approach, "fine"));
-    body.push(Step::AccSet(100.0, 100.0));
+    body.push(Step::PathAccLim {
+        acc: None,
+        decel: None,
+    });
     (body, speeds, zones)
 }
 

@@ -35,7 +35,7 @@ fn end_swing(run: &ActionRun) -> Option<(Real, Real)> {
 impl Compressor<'_, '_> {
     /// Anti-sway moves appended to each of `bases`, each with the set-down down the ladder,
     /// fastest first: kept when it releases sooner than `best`, or when it makes a plan robust
-    /// (at least [`ROBUST_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
+    /// (a selection lower bound of at least [`ROBUST_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
     /// `release_before` (the optimised plan's). Returns the best and, when a move was kept,
     /// why its next faster set-down was refused.
     pub fn anti_sway(
@@ -60,7 +60,7 @@ impl Compressor<'_, '_> {
             };
             // A plan that is not robust may take the time back that the compression gained,
             // when the move makes it robust.
-            let limit = if best.robust.success_fraction < ROBUST_TARGET {
+            let limit = if best.robust.lower_bound() < ROBUST_TARGET {
                 release_before.max(best.run.release_at) + SAFER_ALLOWANCE
             } else {
                 best.run.release_at
@@ -73,8 +73,9 @@ impl Compressor<'_, '_> {
                 let refusal = match self.judge(&fast, limit) {
                     Ok(swayed) => {
                         let sooner = swayed.run.release_at < best.run.release_at;
-                        let safer = swayed.robust.success_fraction >= ROBUST_TARGET
-                            && best.robust.success_fraction < ROBUST_TARGET;
+                        // Read on the selection draws, as every choice here is.
+                        let safer = swayed.robust.lower_bound() >= ROBUST_TARGET
+                            && best.robust.lower_bound() < ROBUST_TARGET;
                         if sooner || safer {
                             best = swayed;
                             self.record.kept += 1;

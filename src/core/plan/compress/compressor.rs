@@ -1,14 +1,12 @@
 //! The compressor: the floors a faster candidate must keep, fixed from the optimised plan, and
 //! the one acceptance rule ([`Compressor::judge`]) every stage's candidates pass.
 
-use std::ops::Range;
-
 use super::refusal::Refusal;
 use crate::core::action::{ActionRun, PathParams};
 use crate::core::hooks::Stage;
-use crate::core::plan::problem::{Problem, COMPRESS_SAMPLES};
+use crate::core::plan::problem::{Problem, SELECTION_SAMPLES};
 use crate::core::plan::report::{Compression, RobustReport, ROBUST_TARGET};
-use crate::core::plan::robustness::{passes_over, robustness, robustness_over};
+use crate::core::plan::robustness::{failures_allowed, passes_over};
 use crate::core::Real;
 
 /// The fastest TCP speed the time compression commands (m/s). The arm's 2.5 m/s is its top
@@ -21,14 +19,14 @@ pub(super) const COMPRESS_SPEED_CAP: Real = 1.0;
 /// The set-down speeds tried below the cap (m/s), fastest first.
 const SET_DOWN_SPEEDS: [Real; 3] = [0.5, 0.25, 0.15];
 
-/// A candidate kept: its path, its nominal run and its robustness report.
+/// A candidate kept: its path, its nominal run and its report over the selection draws.
 #[derive(Debug, Clone)]
 pub(super) struct Kept {
     /// The path, its commanded set-down fixed by its nominal run.
     pub path: PathParams,
     /// Its nominal run.
     pub run: ActionRun,
-    /// Its report over the report's draws.
+    /// Its report over the selection draws (never the held-out ones).
     pub robust: RobustReport,
 }
 
@@ -39,12 +37,11 @@ pub(super) struct Compressor<'p, 'a> {
     pub problem: &'p Problem<'a>,
     /// The fastest speed the compression commands (m/s).
     pub vmax: Real,
-    /// The compression's own draws (not the report's).
-    own: Range<usize>,
-    /// The fraction of its own draws a candidate must land in.
-    fraction_floor: Real,
-    /// The fraction of the report's draws a candidate must land in.
-    report_floor: Real,
+    /// The selection draws' lower bound a candidate must keep: the smaller of the optimised
+    /// plan's and [`ROBUST_TARGET`].
+    bound_floor: Real,
+    /// How many of the selection draws a candidate may fail and keep that bound.
+    allowed: usize,
     /// The capture margin a candidate must keep (rad).
     margin_floor: Real,
     /// What each tip may be asked to carry (N).
@@ -54,25 +51,22 @@ pub(super) struct Compressor<'p, 'a> {
 }
 
 impl<'p, 'a> Compressor<'p, 'a> {
-    /// The compressor of the optimised plan `kept`: candidates are judged on draws of their
-    /// own, not on the report's (choosing among candidates by the draws that are then reported
-    /// would report the survivors' luck).
+    /// The compressor of the optimised plan `kept` (its report over the selection draws):
+    /// candidates are judged on the selection draws, never on the held-out ones (choosing
+    /// among candidates by the draws that are then reported would report the survivors'
+    /// luck).
     pub fn new(problem: &'p Problem<'a>, kept: &Kept) -> Compressor<'p, 'a> {
         let o = problem.options();
         let vmax = problem.ctx.robot.max_tcp_speed.min(COMPRESS_SPEED_CAP);
-        let first = o.robust_report_samples + o.robust_samples;
-        let own = first..first + COMPRESS_SAMPLES;
-        let fraction_floor = robustness_over(problem, &kept.path, own.clone())
-            .success_fraction
-            .min(ROBUST_TARGET)
-            - 1e-9;
+        let bound_floor = kept.robust.lower_bound().min(ROBUST_TARGET);
+        let n = problem.selection.len();
+        let allowed = failures_allowed(n, bound_floor).unwrap_or(0);
         let capacity = problem.ctx.gripper.tip_friction * o.action.grip_force;
         Compressor {
             problem,
             vmax,
-            own,
-            fraction_floor,
-            report_floor: kept.robust.success_fraction.min(ROBUST_TARGET) - 1e-9,
+            bound_floor,
+            allowed,
             margin_floor: kept.run.outcome.angle_margin.min(o.required_margin),
             demand_cap: kept.run.grip_demand.max(capacity / o.grip_safety),
             record: Compression {
@@ -98,10 +92,9 @@ impl<'p, 'a> Compressor<'p, 'a> {
     /// nominal run land on the goal unjammed with its capture margin at least the smaller of
     /// the slower plan's and `required_margin`, the fingers keep their clearance, the tips
     /// carry no more than the grip holds with `grip_safety` (or than the slower plan asked),
-    /// and its robust fraction over [`COMPRESS_SAMPLES`] draws of its own be at least the
-    /// smaller of the slower plan's over them and [`ROBUST_TARGET`], and so its report's
-    /// against the slower plan's report. The plan releasing while the block still swings is
-    /// fine: the landing is what is judged.
+    /// and the lower bound of its successes over the [`SELECTION_SAMPLES`] selection draws be
+    /// at least the smaller of the slower plan's and [`ROBUST_TARGET`]. The plan releasing
+    /// while the block still swings is fine: the landing is what is judged.
     pub fn judge(&mut self, cand: &PathParams, release: Real) -> Result<Kept, Refusal> {
         if self.cancelled() {
             return Err(Refusal::Cancelled);
@@ -142,25 +135,14 @@ impl<'p, 'a> Compressor<'p, 'a> {
             return Err(Refusal::NoSooner);
         }
         p.set_down = Some(r.set_down_height);
-        let (passes, simulated) = passes_over(problem, &p, self.own.clone(), self.fraction_floor);
+        let (report, simulated) = passes_over(problem, &p, &problem.selection, self.allowed);
         self.record.simulations += simulated;
-        if !passes {
+        let Some(rb) = report else {
             return Err(Refusal::Draws {
-                floor: self.fraction_floor,
-                draws: COMPRESS_SAMPLES,
+                floor: self.bound_floor,
+                draws: SELECTION_SAMPLES,
             });
-        }
-        // And the plan's own report may not fall below the slower plan's (or the target):
-        // what the plan promises is what it reports.
-        let rb = robustness(problem, &p, o.robust_report_samples);
-        self.record.simulations += rb.samples;
-        if rb.success_fraction < self.report_floor {
-            return Err(Refusal::Report {
-                got: rb.success_fraction,
-                draws: rb.samples,
-                need: self.report_floor,
-            });
-        }
+        };
         Ok(Kept {
             path: p,
             run: r,

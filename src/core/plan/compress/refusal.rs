@@ -45,21 +45,12 @@ pub(super) enum Refusal {
     },
     /// It releases no sooner than the plan it would replace.
     NoSooner,
-    /// It lands in too few of the compression's own draws.
+    /// It lands in too few of the selection draws.
     Draws {
-        /// The fraction it needs.
+        /// The lower bound it needs (95% confidence).
         floor: Real,
         /// The draws judged on.
         draws: usize,
-    },
-    /// It lands in too few of the report's draws.
-    Report {
-        /// The fraction it lands in.
-        got: Real,
-        /// The report's draws.
-        draws: usize,
-        /// The fraction it needs.
-        need: Real,
     },
 }
 
@@ -88,14 +79,8 @@ impl std::fmt::Display for Refusal {
             Refusal::NoSooner => write!(f, "releases no sooner"),
             Refusal::Draws { floor, draws } => write!(
                 f,
-                "lands in fewer than {:.0}% of {draws} model-error draws",
-                100.0 * floor
-            ),
-            Refusal::Report { got, draws, need } => write!(
-                f,
-                "lands in {:.0}% of the report's {draws} draws (needs {:.0}%)",
-                100.0 * got,
-                100.0 * need
+                "lands in too few of {draws} selection draws for at least {:.0}%",
+                (100.0 * floor).floor()
             ),
         }
     }

@@ -85,6 +85,12 @@ pub fn import(
             message: format!("the routine's path cannot be simulated: {e}"),
         }
     })?;
+    // The draws are the plan's own held-out ones: their statistics hold for the program too.
+    let mut report = report;
+    if original.robust.held_out.is_some() {
+        let successes = report.outcomes.iter().filter(|o| o.success).count();
+        report.held_out = Some(crate::core::plan::HeldOut::new(successes, report.samples));
+    }
     let mut file = original.clone();
     file.apply_run(block, &setup, &path, &run, &action, robot);
     // Waits longer than the gripper needs hold the arm still: the pivot starts later after the
@@ -173,12 +179,16 @@ fn planar_path(
     Ok((setup, path))
 }
 
-/// The original plan's action options with the module's acceleration, set-down and approach
+/// The original plan's action options with the module's acceleration (`AccSet`'s share of the
+/// arm's maximum, capped by `PathAccLim`), set-down and approach
 /// speeds, and its approach height where the move before the grasp is straight above it.
 fn action_options(original: &PlanFile, prog: &Program<'_>, placement: &Isometry3) -> ActionOptions {
     let (c, g) = (prog.close, Point3::from(original.waypoints[0]));
     let mut action = original.action.clone();
-    action.accel_fraction = prog.accel_percent / 100.0;
+    // The controller reaches its AccSet share of the arm's maximum, capped by PathAccLim.
+    let max = original.robot.max_tcp_accel;
+    let reached = (prog.accel_percent / 100.0 * max).min(prog.accel_cap.unwrap_or(Real::INFINITY));
+    action.accel_fraction = reached / max;
     action.set_down_speed = prog.set_down().speed;
     action.approach_speed = prog.grasp().speed;
     if c >= 2 {
@@ -214,7 +224,10 @@ fn verdict(
         ),
         dead_band: original.verdict.as_ref().map_or(0.0, |v| v.dead_band),
         usable,
-        robust: usable && report.samples > 0 && report.success_fraction >= target,
+        robust: usable
+            && report
+                .held_out
+                .is_some_and(|h| h.samples > 0 && h.lower_bound >= target),
         robust_target: target,
     }
 }

@@ -60,7 +60,7 @@ pub(super) fn pick_routine<'a>(
 }
 
 /// A pivot's routine: its moves, the gripper closing before move `close` and opening before
-/// move `open`, the waits after each, and the `AccSet` percentage.
+/// move `open`, the waits after each, the `AccSet` percentage and the `PathAccLim` cap.
 pub(super) struct Program<'a> {
     /// The moves with their data.
     pub moves: Vec<Move<'a>>,
@@ -74,6 +74,8 @@ pub(super) struct Program<'a> {
     pub open_wait: Real,
     /// The acceleration, in percent of the arm's.
     pub accel_percent: Real,
+    /// The `PathAccLim` cap on the TCP's acceleration and deceleration (m/s^2), if any.
+    pub accel_cap: Option<Real>,
 }
 
 impl Program<'_> {
@@ -142,6 +144,7 @@ struct Scan<'a> {
     close_wait: Real,
     open_wait: Real,
     accel_percent: Real,
+    accel_cap: Option<Real>,
 }
 
 /// The routine's moves and the gripper's switches.
@@ -157,6 +160,7 @@ fn scan<'a>(
     let mut close_wait = 0.0;
     let mut open_wait = 0.0;
     let mut accel_percent = 100.0;
+    let mut accel_cap = None;
     for l in &routine.body {
         match &l.step {
             Step::Move {
@@ -207,6 +211,21 @@ fn scan<'a>(
                 }
                 accel_percent = *a;
             }
+            Step::PathAccLim { acc, decel } if close_at.is_none() || open_at.is_none() => {
+                if close_at.is_some_and(|(c, _)| moves.len() > c) {
+                    return Err(bad(
+                        l.line,
+                        "PathAccLim inside the pivot path: the plan's model has one acceleration for the whole pivot".into(),
+                    ));
+                }
+                if acc != decel {
+                    return Err(bad(
+                        l.line,
+                        "PathAccLim with AccMax and DecelMax apart: the plan's model speeds up and slows down at one acceleration".into(),
+                    ));
+                }
+                accel_cap = *acc;
+            }
             _ => {}
         }
     }
@@ -217,6 +236,7 @@ fn scan<'a>(
         close_wait,
         open_wait,
         accel_percent,
+        accel_cap,
     })
 }
 
@@ -234,6 +254,7 @@ pub(super) fn read_program<'a>(
         close_wait,
         open_wait,
         accel_percent,
+        accel_cap,
     } = scan(m, routine, original, options)?;
     let (c, close_line) = close_at.ok_or_else(|| {
         bad(
@@ -318,5 +339,6 @@ pub(super) fn read_program<'a>(
         close_wait,
         open_wait,
         accel_percent,
+        accel_cap,
     })
 }

@@ -1,9 +1,11 @@
 //! A routine's statements: `MoveL` / `MoveJ` with their arguments, `SetDO`, `WaitTime`,
-//! `AccSet`, `ConfL` / `ConfJ`, and calls of other routines without arguments.
+//! `AccSet`, `PathAccLim`, `ConfL` / `ConfJ`, and calls of other routines without arguments.
 
 use super::lexer::{err, ReadError};
 use super::module::Line;
 use super::parser::Parser;
+use crate::core::Real;
+use crate::io::rapid::routine::PATH_ACC_MIN;
 use crate::io::rapid::Step;
 
 /// The statements of a routine up to its `ENDPROC`.
@@ -23,6 +25,7 @@ pub(super) fn read_body(p: &mut Parser) -> Result<Vec<Line>, ReadError> {
                 continue;
             }
             "setdo" | "waittime" | "accset" | "confl" | "confj" => read_setting(p, &word, line)?,
+            "pathacclim" => read_path_acc_lim(p, line)?,
             _ => {
                 if p.is_sym(";") {
                     p.pos += 1;
@@ -30,7 +33,7 @@ pub(super) fn read_body(p: &mut Parser) -> Result<Vec<Line>, ReadError> {
                 } else {
                     return Err(err(
                         line,
-                        format!("`{word}` is not accepted: the reader takes MoveL, MoveJ, SetDO, WaitTime, AccSet, ConfL, ConfJ and calls of routines without arguments"),
+                        format!("`{word}` is not accepted: the reader takes MoveL, MoveJ, SetDO, WaitTime, AccSet, PathAccLim, ConfL, ConfJ and calls of routines without arguments"),
                     ));
                 }
             }
@@ -80,6 +83,59 @@ fn read_move(p: &mut Parser, line: usize, linear: bool) -> Result<Line, ReadErro
         },
         tool: Some((tool, wobj)),
     })
+}
+
+/// `PathAccLim AccLim [\AccMax:=a], DecelLim [\DecelMax:=d];` on `line`: each limit `TRUE`
+/// with its cap (m/s^2, at least 0.1) or `FALSE` without one.
+fn read_path_acc_lim(p: &mut Parser, line: usize) -> Result<Step, ReadError> {
+    let half = |p: &mut Parser, name: &str| -> Result<Option<Real>, ReadError> {
+        let flag = p.ident("TRUE or FALSE")?;
+        let on = if flag.eq_ignore_ascii_case("TRUE") {
+            true
+        } else if flag.eq_ignore_ascii_case("FALSE") {
+            false
+        } else {
+            return Err(err(
+                line,
+                format!("PathAccLim takes TRUE or FALSE, not `{flag}`"),
+            ));
+        };
+        let cap = if p.is_sym("\\") {
+            p.pos += 1;
+            let opt = p.ident("an optional argument")?;
+            if !opt.eq_ignore_ascii_case(name) {
+                return Err(err(
+                    line,
+                    format!("PathAccLim: the optional argument \\{opt} is not accepted here (\\{name} is)"),
+                ));
+            }
+            p.sym(":=")?;
+            Some(p.number(name)?)
+        } else {
+            None
+        };
+        match (on, cap) {
+            (true, Some(a)) if a.is_finite() && a >= PATH_ACC_MIN => Ok(Some(a)),
+            (true, Some(a)) => Err(err(
+                line,
+                format!("PathAccLim \\{name}:={a}: the cap is a number of at least {PATH_ACC_MIN} m/s^2"),
+            )),
+            (true, None) => Err(err(
+                line,
+                format!("PathAccLim TRUE without \\{name}: the reader needs the cap stated"),
+            )),
+            (false, None) => Ok(None),
+            (false, Some(_)) => Err(err(
+                line,
+                format!("PathAccLim FALSE with \\{name}: a lifted limit has no cap"),
+            )),
+        }
+    };
+    let acc = half(p, "AccMax")?;
+    p.sym(",")?;
+    let decel = half(p, "DecelMax")?;
+    p.sym(";")?;
+    Ok(Step::PathAccLim { acc, decel })
 }
 
 /// A `SetDO`, `WaitTime`, `AccSet`, `ConfL` or `ConfJ` statement named `word` on `line`.
