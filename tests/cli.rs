@@ -257,10 +257,10 @@ fn plans_are_verified_in_3d_from_the_cli() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
     assert_eq!(v["verification"]["nominal_success"], true);
-    assert_eq!(v["verification"]["samples"], 32);
+    assert_eq!(v["verification"]["samples"], 256);
     let (code, out, _) = run(&["verify", p, "--samples", "4"]);
     assert_eq!(code, 0);
-    assert!(out.contains("all 36 draws"), "{out}");
+    assert!(out.contains("all 260 draws"), "{out}");
     let (code, out, _) = run(&["verify", "--report", p, p]);
     assert_eq!(code, 0);
     assert!(out.contains("2 plans; per-sample agreement"), "{out}");

@@ -10,17 +10,23 @@ use pivot::core::analysis::stable::Stability;
 use pivot::core::block::{Block, Mesh};
 use pivot::core::grasp::{Check, GraspOptions, GraspPlanner, GraspReport, PivotAnalysis, Strategy};
 use pivot::core::hardware::gripper::Gripper;
-use pivot::core::hardware::material::Material;
 use pivot::core::Vector3;
 
 fn pivot(mesh: &Mesh, gripper: &Gripper, from: Vector3, to: Vector3) -> (Block, PivotAnalysis) {
-    pivot_of(block(mesh), gripper, from, to)
+    pivot_with(mesh, gripper, &GraspOptions::default(), from, to)
 }
 
-/// The pivot analysis of a built block.
-fn pivot_of(b: Block, gripper: &Gripper, from: Vector3, to: Vector3) -> (Block, PivotAnalysis) {
+/// The pivot analysis with grasp options `options`.
+fn pivot_with(
+    mesh: &Mesh,
+    gripper: &Gripper,
+    options: &GraspOptions,
+    from: Vector3,
+    to: Vector3,
+) -> (Block, PivotAnalysis) {
+    let b = block(mesh);
     let s = Stability::new(&b);
-    let planner = GraspPlanner::new(&b, &s, gripper, GraspOptions::default());
+    let planner = GraspPlanner::new(&b, &s, gripper, options.clone());
     let (f, g) = (b.facet_nearest_normal(&from), b.facet_nearest_normal(&to));
     let a = planner.analyze(f, g);
     (b, a)
@@ -352,44 +358,27 @@ fn contacts_lie_on_the_real_surface_of_a_non_convex_part() {
     assert!(planner.contacts_at(&Vector3::y(), &notch).is_err());
 }
 
-/// A part that never yields under the tips (hardness 1e12 Pa) and a gripper with the old 12 GPa
-/// contact modulus: the elastic Hertz torque of the files before materials.
-fn elastic(mesh: &Mesh) -> (Block, Gripper) {
-    let hard = Material {
-        hardness: 1e12,
-        ..Material::wood()
-    };
-    let g = Gripper {
-        contact_modulus: Some(12e9),
-        ..Gripper::default()
-    };
-    (block(mesh).with_material(hard), g)
-}
-
 /// The capture check holds the tips' Coulomb dead band against the margin: the block may hang
 /// anywhere within `asin(tau_c / (m g l))` of plumb, so the hanging direction must lie that far
 /// inside the target region. The triangle's leg-to-leg grasp (45 degrees of margin) passes with
-/// the elastic tips (dead band from the Hertz torque at 20 N) and fails with tips on wood
-/// across the grain (E* 1.4 GPa: twice the torque), and with the default steel tips on wood,
-/// which indent it plastically (2.5 times the torque).
+/// the default tips (dead band from the nominal Hertz torque at 20 N) and fails with tips on
+/// wood across the grain (E* 1.4 GPa: twice the torque).
 #[test]
 fn the_capture_check_keeps_the_coulomb_dead_band_inside_the_margin() {
     let mesh = tri_mesh();
-    let (part, g) = elastic(&mesh);
-    let (b, a) = pivot_of(part.clone(), &g, -Vector3::z(), -Vector3::x());
-    let best = a.best_option().expect("feasible with the elastic tips");
+    let g = Gripper::default();
+    let (b, a) = pivot(&mesh, &g, -Vector3::z(), -Vector3::x());
+    let best = a.best_option().expect("feasible with the default tips");
     let cap = check(best, Check::Capture);
     let l = best.grasp.as_ref().unwrap().moment_arm;
     let dead = (g.spin_torque(g.grip_force_min, &b.material) / (b.mass.mass * 9.81 * l)).asin();
     assert_relative_eq!(cap.limit, dead, epsilon = 1e-12);
     assert!(cap.value > cap.limit && cap.passed, "{cap:?}");
-    let (_, plastic) = pivot(&mesh, &Gripper::default(), -Vector3::z(), -Vector3::x());
-    assert!(plastic.best_option().is_none(), "steel tips indenting wood");
     let soft = Gripper {
         contact_modulus: Some(1.4e9),
         ..g
     };
-    let (_, a) = pivot_of(part, &soft, -Vector3::z(), -Vector3::x());
+    let (_, a) = pivot(&mesh, &soft, -Vector3::z(), -Vector3::x());
     assert!(a.best_option().is_none());
     assert!(
         a.options
@@ -402,17 +391,24 @@ fn the_capture_check_keeps_the_coulomb_dead_band_inside_the_margin() {
 }
 
 /// A grasp below the COM must start to fall over against the tips' Coulomb torque with the COM
-/// the placement tolerance nearer plumb: the rect's 180s below the COM sit far enough beside the
-/// COM, `offset - 4.5 mm > tau_c / (m g)` (2.7 mm for the rect at 20 N, elastic tips). With tips
+/// the placement tolerance nearer plumb and the torque at the top of its range: with the earlier
+/// error model (3.5 mm, 1.5 times the nominal) the rect's 180s below the COM sit far enough
+/// beside the COM, `offset - 3.5 mm > 1.5 tau_c / (m g)` (tau_c / (m g) is 2.6 mm for the rect
+/// at 20 N); with the cell's (4.5 mm, 3 times) none is left. With tips
 /// on wood across the grain (twice the torque) no grasp below the COM is left: placed far enough
 /// out to start the fall, its hang leaves the goal's region or lies within the wider dead band.
 #[test]
 fn a_grasp_below_the_com_leaves_gravity_the_torque_to_start_the_fall() {
     let mesh = box_mesh(0.07, 0.045, 0.03);
-    let (part, g) = elastic(&mesh);
-    let (b, a) = pivot_of(part.clone(), &g, -Vector3::z(), Vector3::z());
+    let g = Gripper::default();
+    let earlier = GraspOptions {
+        placement_tolerance: 0.0035,
+        coulomb_top: 1.5,
+        ..GraspOptions::default()
+    };
+    let (b, a) = pivot_with(&mesh, &g, &earlier, -Vector3::z(), Vector3::z());
     let hold = g.spin_torque(g.grip_force_min, &b.material) / (b.mass.mass * 9.81);
-    assert!((hold - 0.0027).abs() < 1e-4, "{hold}");
+    assert!((hold - 0.0026).abs() < 1e-4, "{hold}");
     let below = |a: &PivotAnalysis| -> Vec<GraspReport> {
         a.options
             .iter()
@@ -427,13 +423,15 @@ fn a_grasp_below_the_com_leaves_gravity_the_torque_to_start_the_fall() {
         let gr = o.grasp.as_ref().unwrap();
         let side = gr.axis.cross(&ns).normalize();
         let offset = (b.com() - gr.line_point).dot(&side).abs();
-        assert!(offset - 0.0045 > hold, "offset {offset} hold {hold}");
+        assert!(offset - 0.0035 > 1.5 * hold, "offset {offset} hold {hold}");
     }
+    let (_, cell) = pivot(&mesh, &g, -Vector3::z(), Vector3::z());
+    assert!(below(&cell).iter().all(|o| !o.feasible));
     let soft = Gripper {
         contact_modulus: Some(1.4e9),
         ..g
     };
-    let (_, a) = pivot_of(part, &soft, -Vector3::z(), Vector3::z());
+    let (_, a) = pivot_with(&mesh, &soft, &earlier, -Vector3::z(), Vector3::z());
     for o in below(&a) {
         assert!(!o.feasible);
         let d = &check(&o, Check::Capture).detail;

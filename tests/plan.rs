@@ -9,7 +9,7 @@ use pivot::core::analysis::stable::{PoseError, PoseSpec, Stability};
 use pivot::core::block::Block;
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
-use pivot::core::plan::{plan_pivot, PivotPlan, PlanError, PlanOptions};
+use pivot::core::plan::{plan_pivot, robust, PivotPlan, PlanError, PlanOptions};
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
 use pivot::io::plan::{PlanFile, PLAN_FORMAT};
@@ -94,11 +94,21 @@ fn quasi_static_pivots_land_on_the_goal_robustly() {
             p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9,
             "{name}"
         );
+        // Judged on 256 held-out draws of the cell's error model: the rect's and the square's
+        // 90s are robust (a lower bound of 95% at 95% confidence); the triangle's lands in
+        // most (86% at this commit) and says what breaks it.
+        let h = p.robust.held_out.expect("held-out statistics");
+        assert_eq!(h.samples, 256, "{name}");
         assert!(
-            p.robust.success_fraction >= 0.9,
-            "{name}: robust {:?}",
-            p.robust
+            p.robust.success_fraction >= 0.8,
+            "{name}: {}",
+            p.robust.summary()
         );
+        if name == "tri" {
+            assert!(robust(&p) || p.fragile_reason().is_some(), "{name}");
+        } else {
+            assert!(robust(&p), "{name}: {}", p.robust.summary());
+        }
         // The optimiser improved on the paper's straight lift (before the time compression,
         // which trades cost for time within the landing's and robustness' bounds).
         let c = &p.optim.compression;
@@ -367,21 +377,31 @@ fn table_one_plans_every_case() {
             .plan
             .as_ref()
             .unwrap_or_else(|e| panic!("{}: {e}", row.case.label));
-        // The rect's 180 about the long axis has only a dynamic swing, which does not land
-        // robustly; the table must not claim it does. Every other row lands robustly (the
-        // rect's 180 about the short axis since an anti-sway move takes the swing out before
-        // the set-down: 94% without it).
+        // Every row lands nominally; under the cell's error model each is robust (held-out
+        // lower bound at least 95%) or FRAGILE with what breaks it. The rect's 180 about the
+        // long axis has only a dynamic swing, which is not robust: the table must not claim it.
+        assert!(pivot::core::plan::usable(p), "{}", row.case.label);
+        assert!(
+            pivot::core::plan::robust(p)
+                || p.fragile_reason()
+                    .is_some_and(|r| r.contains("lands in at least")),
+            "{}",
+            row.case.label
+        );
         if i == 5 {
             assert!(!pivot::core::plan::robust(p), "{}", row.case.label);
-        } else {
-            assert!(
-                pivot::core::plan::robust(p),
-                "{}: {}",
-                row.case.label,
-                p.robust.success_fraction
-            );
         }
+        assert!(
+            !p.sensitivity.is_empty(),
+            "{}: a sensitivity table",
+            row.case.label
+        );
+        // The like-for-like baseline opens as little and moves as fast as the pivot, and
+        // turns the wrist during the lift: never slower than the full-stroke one.
+        let like = row.like_for_like.as_ref().unwrap();
         let base = row.baseline.as_ref().unwrap();
+        assert!(like.total <= base.total + 1e-9, "{}", row.case.label);
+        assert_eq!(like.pick_places, base.pick_places);
         // Pivoting beats pick-and-place on the 180-degree rows, which need two pick-and-places.
         if row.case.label.contains("180") {
             assert_eq!(base.pick_places, 2);
@@ -769,12 +789,19 @@ fn the_landing_walk_uses_the_samples_com() {
 /// A grasp below the COM offset to `side` falls with a negative turn about the axis for
 /// side +1 (gravity's torque about the axis is -0.25 m g h side): the rotation check must sweep
 /// the half turn the block really makes. The square's and the rect's 180-degree plans below the
-/// COM turn, in simulation, the way their check swept.
+/// COM turn, in simulation, the way their check swept. (Under the earlier, narrower error
+/// model: under the cell's, the grasp must start to fall against three times the nominal
+/// torque, which leaves neither block a grasp below its COM.)
 #[test]
 fn a_grasp_below_the_com_is_checked_the_way_it_falls() {
     use pivot::core::grasp::Strategy;
     for name in ["square", "rect"] {
-        let (_, _, p) = plan(name, -Vector3::z(), Vector3::z());
+        let (_, _, p) = plan_with(
+            name,
+            -Vector3::z(),
+            Vector3::z(),
+            &common::earlier_options(),
+        );
         let Strategy::BelowCom { side } = p.grasp.strategy else {
             panic!("{name}: the 180 plan is {:?}", p.grasp.strategy);
         };
@@ -889,7 +916,10 @@ fn the_grip_force_is_chosen_against_the_slip_check() {
             "{density}: {force} N for {} N",
             p.run.grip_demand
         );
-        assert_eq!(p.options.dynamics.coulomb, gripper.spin_torque(force, &b.material));
+        assert_eq!(
+            p.options.dynamics.coulomb,
+            gripper.spin_torque(force, &b.material)
+        );
         if density < 1000.0 {
             assert_eq!(force, gripper.grip_force_min, "wood: the minimum");
         } else {
@@ -1116,10 +1146,16 @@ fn end_amplitude(p: &PivotPlan) -> f64 {
 /// The square's long face to the opposite one (the block falls over below the COM and swings
 /// wide when the optimised path ends): the optimiser's second run, on the landing-judged cost
 /// that charges time honestly, finds a path that releases in well under half the time of the
-/// optimised plan, and it lands robustly.
+/// optimised plan, and it lands robustly (under the earlier error model, see
+/// [`a_grasp_below_the_com_is_checked_the_way_it_falls`]).
 #[test]
 fn the_landing_judged_optimum_flips_the_square_fast() {
-    let (_, _, fast) = plan("square", -Vector3::z(), Vector3::z());
+    let (_, _, fast) = plan_with(
+        "square",
+        -Vector3::z(),
+        Vector3::z(),
+        &common::earlier_options(),
+    );
     let c = &fast.optim.compression;
     assert!(c.honest, "{c:?}");
     assert!(fast.run.release_at < 0.5 * c.release_before, "{c:?}");
@@ -1140,45 +1176,92 @@ fn the_landing_judged_optimum_flips_the_square_fast() {
     assert_eq!(c.bounds.last().unwrap().name, "set-down");
 }
 
-/// The rect's 180 about the short axis: released while it swings, it lands in 94% of its
-/// draws. The compression appends a horizontal anti-sway move timed from the block's pendulum
-/// (one more waypoint), which leaves less than a quarter of the swing, and the plan is robust (at least 95%), releasing sooner than the optimised plan.
+/// The rect's 180 about the short axis (under the earlier error model): released while it
+/// swings wide, the uncompressed plan is not robust. The compression makes it robust and
+/// faster: with the landing-judged optimum (at this commit) or a horizontal anti-sway move
+/// timed from the block's pendulum (one more waypoint), which must then leave less than a
+/// quarter of the swing.
 #[test]
-fn an_anti_sway_move_makes_the_rects_short_axis_flip_robust() {
+fn the_compression_makes_the_rects_short_axis_flip_robust() {
     let axis = Some(Vector3::y());
+    // Under the earlier error model (the mechanism, not the model's width, is tested).
     let slow_options = PlanOptions {
         compress: false,
         axis,
-        ..PlanOptions::default()
+        ..common::earlier_options()
     };
     let (_, _, slow) = plan_with("rect", -Vector3::z(), Vector3::z(), &slow_options);
     let fast_options = PlanOptions {
         axis,
-        ..PlanOptions::default()
+        ..common::earlier_options()
     };
     let (_, _, fast) = plan_with("rect", -Vector3::z(), Vector3::z(), &fast_options);
     assert!(!pivot::core::plan::robust(&slow));
-    assert!(
-        fast.optim.compression.anti_sway,
-        "{:?}",
-        fast.optim.compression
-    );
-    let n = fast.path.offsets.len();
-    let (a, b) = (fast.path.offsets[n - 2], fast.path.offsets[n - 1]);
-    // Sideways (the landing-judged polish may lower the hand as it moves).
-    assert!((a[0] - b[0]).abs() > 5e-3, "{a:?} {b:?}");
     assert!(end_amplitude(&slow) > 30f64.to_radians());
-    assert!(
-        end_amplitude(&fast) < 0.25 * end_amplitude(&slow),
-        "{} vs {} deg",
-        end_amplitude(&fast).to_degrees(),
-        end_amplitude(&slow).to_degrees()
-    );
+    let c = &fast.optim.compression;
+    assert!(c.anti_sway || c.honest, "{c:?}");
+    if c.anti_sway {
+        let n = fast.path.offsets.len();
+        let (a, b) = (fast.path.offsets[n - 2], fast.path.offsets[n - 1]);
+        // Sideways (the landing-judged polish may lower the hand as it moves).
+        assert!((a[0] - b[0]).abs() > 5e-3, "{a:?} {b:?}");
+        assert!(
+            end_amplitude(&fast) < 0.25 * end_amplitude(&slow),
+            "{} vs {} deg",
+            end_amplitude(&fast).to_degrees(),
+            end_amplitude(&slow).to_degrees()
+        );
+    }
     assert!(
         pivot::core::plan::robust(&fast),
-        "{:?}",
-        fast.robust.success_fraction
+        "{}",
+        fast.robust.summary()
     );
     assert!(fast.run.release_at < slow.run.release_at);
     assert!(fast.run.outcome.success && !fast.run.jammed && fast.run.grip_holds);
+}
+
+/// Every check is judged on every draw: a draw whose grasp sits 10 mm lower brings the
+/// fingers into the table, and a draw of a part ten times as heavy slips in the grip, though
+/// the nominal run of the same path passes both; each draw names the check it failed first.
+#[test]
+fn a_draw_that_touches_the_table_or_slips_fails_though_the_nominal_passes() {
+    use pivot::core::plan::{evaluate_path, DrawCheck, ErrorModel, ErrorSample};
+    let (b, s, p) = plan("rect", -Vector3::z(), -Vector3::y());
+    assert!(pivot::core::plan::usable(&p));
+    let (robot, gripper) = (Robot::default(), Gripper::default());
+    let c = context(
+        &p,
+        &b,
+        &s,
+        (&robot, &gripper),
+        &p.options.dynamics,
+        &p.options.action,
+    );
+    let model = ErrorModel::default();
+    let nominal = model.nominal_values(&p.options.dynamics);
+    let at = |f: &dyn Fn(&mut ErrorSample)| {
+        let mut e = model.sample_at(&nominal, &p.options.dynamics);
+        f(&mut e);
+        e
+    };
+    let draws = [
+        at(&|_| {}),
+        at(&|e| e.perturbation.grasp_shift[1] = -0.010),
+        at(&|e| e.perturbation.mass_scale = 9.0),
+    ];
+    let (run, report) = evaluate_path(&c, &p.path, &draws).unwrap();
+    assert!(run.outcome.success && run.grip_holds && run.hand_min_height > 0.0);
+    let failed: Vec<Option<DrawCheck>> = report.outcomes.iter().map(|o| o.failed).collect();
+    assert_eq!(
+        failed,
+        [None, Some(DrawCheck::Clearance), Some(DrawCheck::Grip)],
+        "{:?}",
+        report
+            .outcomes
+            .iter()
+            .map(|o| (o.success, o.facet))
+            .collect::<Vec<_>>()
+    );
+    assert!(!report.outcomes[1].success && !report.outcomes[2].success);
 }

@@ -322,6 +322,42 @@ fn an_edited_program_is_judged_as_edited() {
     assert_ne!(back.segment_speeds, f.segment_speeds);
     assert!((back.segment_speeds[1] - 0.1).abs() < 1e-12);
     assert!(back.zone_radii[2] > 0.0);
+    // The acceleration the module commands with PathAccLim is the one its program is judged
+    // at: the exported module's equals the plan's, and an edited cap is read back.
+    assert!(files[0].text.contains(&format!(
+        "PathAccLim TRUE \\AccMax:={0}, TRUE \\DecelMax:={0};",
+        f.acceleration
+    )));
+    assert!((read(&files[0].text).acceleration - f.acceleration).abs() < 1e-9);
+    let capped = files[0].text.replace(
+        "PathAccLim TRUE \\AccMax:=20, TRUE \\DecelMax:=20;",
+        "PathAccLim TRUE \\AccMax:=8, TRUE \\DecelMax:=8;",
+    );
+    assert_ne!(capped, files[0].text);
+    let back = read(&capped);
+    assert!(
+        (back.acceleration - 8.0).abs() < 1e-9,
+        "{}",
+        back.acceleration
+    );
+    assert!(
+        back.release_at > f.release_at,
+        "a gentler arm releases later"
+    );
+    // One acceleration for both ways, as the model has.
+    let apart = files[0]
+        .text
+        .replace("TRUE \\DecelMax:=20", "TRUE \\DecelMax:=10");
+    let e = import(
+        &apart,
+        "edited",
+        f,
+        &block,
+        &stability,
+        &ImportOptions::default(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("AccMax and DecelMax apart"), "{e}");
 }
 
 #[test]
@@ -367,10 +403,10 @@ fn every_refusal_names_its_reason() {
     o.wobj = [0.0, 0.0, -0.9, 0.0];
     let e = export_modules(std::slice::from_ref(&base), &o).unwrap_err();
     assert!(matches!(e, ExportError::Unreachable { .. }), "{e}");
-    // AccSet below 20%.
+    // An acceleration below PathAccLim's 0.1 m/s^2.
     let mut p = base.clone();
-    p.file.acceleration = 0.1 * p.file.robot.max_tcp_accel;
-    refuse(&p, &forced(), "below AccSet's minimum of 20%");
+    p.file.acceleration = 0.05;
+    refuse(&p, &forced(), "below PathAccLim's minimum of 0.1 m/s^2");
     // A speed beyond the arm's.
     let mut p = base.clone();
     p.file.segment_speeds[1] = 3.0;
@@ -514,6 +550,21 @@ fn the_reader_rejects_what_it_does_not_accept_with_the_line() {
         assert!(e.message.contains(want), "wanted `{want}` in: {e}");
         assert_eq!(e.line, line, "{e}");
     };
+    let a = line_of(&text, "PathAccLim TRUE");
+    let lim = "PathAccLim TRUE \\AccMax:=20, TRUE \\DecelMax:=20;";
+    bad(
+        text.replace(
+            lim,
+            "PathAccLim TRUE \\AccMax:=0.05, TRUE \\DecelMax:=0.05;",
+        ),
+        "at least 0.1 m/s^2",
+        a,
+    );
+    bad(
+        text.replace(lim, "PathAccLim TRUE, TRUE \\DecelMax:=20;"),
+        "PathAccLim TRUE without \\AccMax",
+        a,
+    );
     let l = line_of(&text, "MoveL pW1,");
     bad(
         text.replace("MoveL pW1, vW1", "MoveL Offs(pW1,0,0,10), vW1"),

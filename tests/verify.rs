@@ -228,7 +228,7 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
 }
 
 /// The settings are converged: halving the physics step changes no outcome of the rect's
-/// quasi-static 90 (its nominal replay and all 32 recorded draws: the same facet, the same
+/// quasi-static 90 (its nominal replay and all 256 recorded draws: the same facet, the same
 /// verdict).
 #[test]
 fn halving_the_step_changes_no_outcome() {

@@ -114,7 +114,10 @@ pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
         BlockSource::Mesh(path) => {
             let mesh = load_mesh(path, request.unit)?;
             let material = request.material.clone().unwrap_or_default();
-            let density = request.material.as_ref().map_or(DEFAULT_DENSITY, |m| m.density);
+            let density = request
+                .material
+                .as_ref()
+                .map_or(DEFAULT_DENSITY, |m| m.density);
             let options = BlockOptions {
                 mass: request.mass.unwrap_or(MassSpec::Density(density)),
                 com,

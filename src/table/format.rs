@@ -14,7 +14,14 @@ pub fn format_table(rows: &[TableRow]) -> String {
     let _ = writeln!(
         o,
         "  {:<11} {:>8} {:>9} {:>9} {:>9} {:>9} {:>12} {:>11}  case",
-        "rotation", "release", "pivot", "action", "baseline", "like4like", "paper p&p", "paper pivot"
+        "rotation",
+        "release",
+        "pivot",
+        "action",
+        "baseline",
+        "like4like",
+        "paper p&p",
+        "paper pivot"
     );
     for row in rows {
         let c = &row.case;

@@ -185,7 +185,12 @@ pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, Bloc
             let motion = PivotMotion {
                 opening: (2.0 * a.approach_margin).min((gripper.max_opening() - width).max(0.0)),
                 approach_speed: a.approach_speed,
-                lift_speed: p.path.speeds.iter().copied().fold(a.approach_speed, Real::max),
+                lift_speed: p
+                    .path
+                    .speeds
+                    .iter()
+                    .copied()
+                    .fold(a.approach_speed, Real::max),
                 accel: robot.max_tcp_accel * a.accel_fraction,
             };
             let like = like_for_like(angle, gripper, robot, &motion, &BaselineOptions::default());

@@ -102,3 +102,33 @@ pub fn scratch_dir(tag: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).expect("scratch folder");
     d
 }
+
+/// The error model before the cell's (Physical truth III): damping and Coulomb x0.5-1.5, COM
+/// +-2 mm, release +-50 ms, acceleration +-30%, no placement, yaw, latency or settling errors,
+/// the Coulomb range as given. Tests of the planner's mechanics that were written against it
+/// keep it, so that what they test is the mechanism, not the width of the model.
+#[allow(dead_code)]
+pub fn earlier_errors() -> pivot::core::plan::ErrorModel {
+    pivot::core::plan::ErrorModel {
+        coulomb_scale: [0.5, 1.5],
+        com_shift: 0.002,
+        placement_shift: 0.0,
+        placement_yaw: 0.0,
+        grasp_yaw: 0.0,
+        release_latency: [0.0, 0.0],
+        release_shift: 0.05,
+        settle: [0.0, 0.0],
+        accel_factor: [0.7, 1.3],
+        cover_yield: false,
+        ..Default::default()
+    }
+}
+
+/// Plan options with [`earlier_errors`].
+#[allow(dead_code)]
+pub fn earlier_options() -> pivot::core::plan::PlanOptions {
+    pivot::core::plan::PlanOptions {
+        errors: earlier_errors(),
+        ..Default::default()
+    }
+}

@@ -61,18 +61,12 @@ impl App {
                                 Ok(f) if c.robust => (
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_ROBUST),
-                                    format!(
-                                        "facet {s} -> {g}: robust, {}",
-                                        f.robust.summary()
-                                    ),
+                                    format!("facet {s} -> {g}: robust, {}", f.robust.summary()),
                                 ),
                                 Ok(f) if c.usable => (
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_FRAGILE),
-                                    format!(
-                                        "facet {s} -> {g}: FRAGILE, {}",
-                                        f.robust.summary()
-                                    ),
+                                    format!("facet {s} -> {g}: FRAGILE, {}", f.robust.summary()),
                                 ),
                                 Ok(f) => (
                                     "x".to_string(),

@@ -367,6 +367,7 @@ impl App {
                 f.robust.summary(),
                 if robust { "" } else { " (FRAGILE)" }
             ));
+            sensitivity_table(ui, f, i, robust);
             ui.label(format!(
                 "pivot {:.2} s, action {:.2} s; pick-and-place {:.2} s",
                 f.pivot_time,
@@ -415,6 +416,54 @@ impl App {
         );
     }
 }
+/// The plan's sensitivity table, open when it is not robust: each error alone, where it still
+/// lands; a row whose landing range falls inside the model's is marked.
+fn sensitivity_table(ui: &mut egui::Ui, f: &crate::io::plan::PlanFile, hop: usize, robust: bool) {
+    if f.sensitivity.is_empty() {
+        return;
+    }
+    let breaks: Vec<String> = f
+        .sensitivity
+        .iter()
+        .filter_map(crate::core::plan::Sensitivity::breaks)
+        .collect();
+    if !breaks.is_empty() {
+        ui.label(RichText::new(breaks.join("; ")).color(colour(palette::WARNING_TEXT)));
+    }
+    egui::CollapsingHeader::new("sensitivity (each error alone)")
+        .id_salt(("sensitivity", hop))
+        .default_open(!robust)
+        .show(ui, |ui| {
+            egui::Grid::new(("sensitivity grid", hop))
+                .striped(true)
+                .show(ui, |ui| {
+                    ui.label(RichText::new("error").strong());
+                    ui.label(RichText::new("model").strong());
+                    ui.label(RichText::new("lands").strong());
+                    ui.end_row();
+                    for r in &f.sensitivity {
+                        let d = r.dim;
+                        ui.label(d.name());
+                        ui.label(format!(
+                            "{} .. {}",
+                            d.format(r.range[0]),
+                            d.format(r.range[1])
+                        ));
+                        let text = match r.lands {
+                            Some([a, b]) => format!("{} .. {}", d.format(a), d.format(b)),
+                            None => "not at nominal".into(),
+                        };
+                        if r.covers_model() {
+                            ui.label(text);
+                        } else {
+                            ui.label(RichText::new(text).color(colour(palette::WARNING_TEXT)));
+                        }
+                        ui.end_row();
+                    }
+                });
+        });
+}
+
 /// The modelled pick-and-place baseline's time for the pivot of `f` (s).
 fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
     let b = &state.doc.block;

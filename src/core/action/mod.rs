@@ -73,6 +73,7 @@ pub struct ActionOptions {
     /// The most the tips' Coulomb torque may be, as a factor of the nominal: the set-down keeps
     /// the block's lowest point clear over the dead band at this torque (the error model's top,
     /// 3 by default).
+    #[serde(skip_serializing_if = "is_default_coulomb_top")]
     pub coulomb_top: Real,
     /// Sample interval of the recorded trajectory (s). Default 5 ms.
     pub sample_dt: Real,
@@ -97,7 +98,7 @@ impl Default for ActionOptions {
             law: TimeLaw::Trapezoid,
             grip_force: 60.0,
             hand_clearance: 0.002,
-            coulomb_top: 3.0,
+            coulomb_top: DEFAULT_COULOMB_TOP,
             sample_dt: 0.005,
             zone: 0.0,
             approach_margin: 0.010,
@@ -240,14 +241,28 @@ pub struct Perturbation {
     pub accel_scale: Real,
     /// The settling dwell at each fine stop (s): the controller waits this long at a `fine`
     /// point before the next move starts (and before the open command).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub settle: Real,
     /// The grasp axis's yaw about the vertical against the block (rad): the hand's motion
     /// seen in the block's rotation plane shrinks by its cosine, and a COM error along the
     /// axis moves into the plane by its sine.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub yaw: Real,
 }
+
+/// Whether a field is zero (left out of files, so files from before it keep their hash).
+fn is_zero(v: &Real) -> bool {
+    *v == 0.0
+}
+
+/// Whether `coulomb_top` is its default (left out of files, so files from before it keep their
+/// hash).
+fn is_default_coulomb_top(v: &Real) -> bool {
+    *v == DEFAULT_COULOMB_TOP
+}
+
+/// The default of [`ActionOptions::coulomb_top`]: the error model's default top.
+pub const DEFAULT_COULOMB_TOP: Real = 3.0;
 
 /// The trajectory decision variables: waypoint offsets from the start grasp point (m) and one
 /// commanded speed per segment (m/s). The first waypoint is the start itself.

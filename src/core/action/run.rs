@@ -142,7 +142,11 @@ pub fn swing_amplitude(body: &PlanarBody, phi: Real, omega: Real) -> Real {
 /// The planar body under the model error `error` (a COM or grasp shift moves the axis relative
 /// to the body; a yawed grasp turns the COM's offset `along` the axis from the grasp midpoint
 /// into the plane), its start angle and the grasp point's start.
-fn perturbed(setup: &PivotSetup, error: &Perturbation, along: Real) -> (PlanarBody, Real, [Real; 2]) {
+fn perturbed(
+    setup: &PivotSetup,
+    error: &Perturbation,
+    along: Real,
+) -> (PlanarBody, Real, [Real; 2]) {
     let mut body = setup.body.clone();
     body.mass *= 1.0 + error.mass_scale;
     body.inertia *= 1.0 + error.mass_scale;

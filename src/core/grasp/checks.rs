@@ -306,11 +306,12 @@ impl GraspPlanner<'_> {
         // a block grasped below its COM must also start to fall over against it.
         let dead = self.dead_band(l);
         // Below the COM: gravity's torque at the start, with the COM the placement tolerance
-        // nearer plumb over the axis, against the tips' Coulomb torque.
+        // nearer plumb over the axis, against the top of the tips' Coulomb torque's range.
         let offset = (l * d.dot(&fr.e2)).abs();
-        let hold = self
-            .gripper
-            .spin_torque(self.gripper.grip_force_min, &self.block.material)
+        let hold = self.options.coulomb_top
+            * self
+                .gripper
+                .spin_torque(self.gripper.grip_force_min, &self.block.material)
             / (self.block.mass.mass * crate::core::dynamics::G);
         let starts = !fr.falls_over || offset - self.options.placement_tolerance > hold;
         let target_facet = self.stability.poses[target].facet;

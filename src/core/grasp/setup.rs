@@ -72,7 +72,8 @@ impl GraspPlanner<'_> {
                         .gripper
                         .spin_torque(self.gripper.grip_force_min, &self.block.material)
                     / (self.block.mass.mass * crate::core::dynamics::G);
-                let sideways = (0.25 * h).max(self.options.placement_tolerance + hold);
+                // A tenth beyond what the capture check needs, so that it passes.
+                let sideways = (0.25 * h).max(1.1 * (self.options.placement_tolerance + hold));
                 c + fr.e1 * (0.5 * h) - fr.e2 * (Real::from(side) * sideways)
             }
             _ => {

@@ -49,7 +49,9 @@ pub struct Gripper {
     pub tip_friction: Real,
     /// The tips' material: a built-in name (`"steel"`, the acorn nuts) or its properties
     /// (modulus, Poisson's ratio, hardness, density). With the part's material it gives the
-    /// contact law behind the fingertip Coulomb torque ([`Gripper::spin_torque`]).
+    /// contact law behind the fingertip Coulomb torque ([`Gripper::spin_torque`]). Left out
+    /// of files when it is the default steel (files from before materials keep their hash).
+    #[serde(skip_serializing_if = "Material::is_default_tip")]
     pub tip_material: Material,
     /// An effective contact modulus `E*` (Pa) that replaces the one the two materials give
     /// (files from before materials carry 12 GPa here: steel on hardwood along the grain).
@@ -203,13 +205,22 @@ impl Gripper {
         TipContact::new(self.tip_radius, force, modulus, hardness, self.tip_friction)
     }
 
-    /// Fingertip Coulomb torque about the grasp axis at grip force `force` on a part of
-    /// material `part` (N m, both tips together). The block turns about the tips' common
-    /// normal, so each contact spins on its own axis at full slip ([`TipContact`]). Steel tips
-    /// on wood yield: 4.3 mN m at the Robotiq's 20 N minimum (the elastic Hertz contact alone
-    /// would give 1.6).
+    /// The nominal fingertip Coulomb torque about the grasp axis at grip force `force` on a
+    /// part of material `part` (N m, both tips together): the block turns about the tips'
+    /// common normal, so each contact spins on its own axis at full slip over the Hertz
+    /// pressure ([`TipContact`]). It grows as `F^(4/3)`: 1.65 mN m for the steel tips on wood
+    /// at the Robotiq's 20 N minimum. Where the contact yields the torque may reach
+    /// [`Gripper::yield_ratio`] times this (4.26 mN m there); see
+    /// [`crate::core::hardware::material`] for why the nominal is the elastic figure.
     pub fn spin_torque(&self, force: Real, part: &Material) -> Real {
-        2.0 * self.tip_contact(force, part).torque
+        2.0 * self.tip_contact(force, part).elastic_torque
+    }
+
+    /// How many times [`Gripper::spin_torque`] the torque of the fully yielded contact is at
+    /// grip force `force` on `part` (1 where the contact stays elastic): the least top the
+    /// error model's Coulomb range must have.
+    pub fn yield_ratio(&self, force: Real, part: &Material) -> Real {
+        self.tip_contact(force, part).yield_ratio()
     }
 
     /// Largest part width the fingertips can close on (m).
@@ -329,7 +340,7 @@ mod tests {
     /// The spin torque against the integral it stands for, friction `mu p(r)` at radius r
     /// summed over the contact disc by the midpoint rule (1e-6 relative), for both tips: over
     /// the Hertz pressure `p0 sqrt(1 - r^2 / a^2)` (`F = 2/3 pi a^2 p0`) where the contact
-    /// stays elastic (steel tips on aluminium), over the uniform pressure `H` where it yields
+    /// stays elastic (steel tips on a steel part), over the uniform pressure `H` where it yields
     /// (steel tips on wood); the Hertz radius grows as `F^(1/3)`.
     #[test]
     fn the_spin_torque_is_the_integral_of_the_contact_pressure_friction() {
@@ -344,35 +355,46 @@ mod tests {
                 })
                 .sum()
         };
-        let (al, wood) = (Material::aluminium(), Material::wood());
+        let (al, wood) = (Material::steel(), Material::wood());
         for force in [20.0, 60.0] {
             let c = g.tip_contact(force, &al);
-            assert!(!c.plastic, "steel on aluminium stays elastic at {force} N");
+            assert!(!c.plastic, "steel on steel stays elastic at {force} N");
             let a = c.elastic_radius;
             let p0 = 3.0 * force / (2.0 * std::f64::consts::PI * a * a);
             let one_tip = integral(a, &|r| p0 * (1.0 - r * r / (a * a)).sqrt());
             let torque = g.spin_torque(force, &al);
-            assert!((torque - 2.0 * one_tip).abs() < 1e-6 * torque, "{torque} vs {one_tip}");
+            assert!(
+                (torque - 2.0 * one_tip).abs() < 1e-6 * torque,
+                "{torque} vs {one_tip}"
+            );
         }
         for force in [20.0, 235.0] {
             let c = g.tip_contact(force, &wood);
             assert!(c.plastic, "steel on wood yields at {force} N");
             let a = c.plastic_radius;
             let one_tip = integral(a, &|_| wood.hardness);
-            let torque = g.spin_torque(force, &wood);
-            assert!((torque - 2.0 * one_tip).abs() < 1e-6 * torque, "{torque} vs {one_tip}");
+            let torque = g.yield_ratio(force, &wood) * g.spin_torque(force, &wood);
+            assert!(
+                (torque - 2.0 * one_tip).abs() < 1e-6 * torque,
+                "{torque} vs {one_tip}"
+            );
         }
         let ratio =
             g.tip_contact(160.0, &al).elastic_radius / g.tip_contact(20.0, &al).elastic_radius;
         assert!((ratio - 2.0).abs() < 1e-12);
-        // The stated default: 4.3 mN m on wood at the Robotiq's 20 N minimum (1.7 elastic).
+        // The stated defaults: 1.65 mN m on wood at the Robotiq's 20 N minimum, 4.26 mN m
+        // yielded.
         let t = g.spin_torque(20.0, &wood);
-        assert!((t - 4.26e-3).abs() < 0.01e-3, "{t}");
+        assert!((t - 1.65e-3).abs() < 0.01e-3, "{t}");
+        let y = t * g.yield_ratio(20.0, &wood);
+        assert!((y - 4.26e-3).abs() < 0.01e-3, "{y}");
         // A file's contact modulus replaces the materials' (files from before materials).
         let old = Gripper {
             contact_modulus: Some(12e9),
             ..Gripper::default()
         };
-        assert!(old.tip_contact(20.0, &wood).elastic_radius > g.tip_contact(20.0, &wood).elastic_radius);
+        assert!(
+            old.tip_contact(20.0, &wood).elastic_radius > g.tip_contact(20.0, &wood).elastic_radius
+        );
     }
 }

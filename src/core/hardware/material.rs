@@ -7,10 +7,16 @@
 //! indentation hardness `H`; beyond it the contact yields until the mean pressure is `H`
 //! (Tabor, The Hardness of Metals, 1951: a fully plastic indentation carries the hardness), a
 //! radius `a_p = sqrt(F / (pi H))`. The torque of a contact spinning at full slip is `3 pi mu F
-//! a / 16` over the Hertz pressure (Johnson sec. 7.2) and `2 mu F a / 3` over a uniform one; the
-//! law takes the larger of the two. 5 mm steel tips on wood at 20 N: the Hertz peak pressure is
-//! near 280 MPa, far above wood's 40 MPa; the plastic radius is 0.40 mm against the elastic
-//! 0.18 mm and the torque 2.5 times the elastic one.
+//! a / 16` over the Hertz pressure (Johnson sec. 7.2) and `2 mu F a / 3` over a uniform one.
+//! 5 mm steel tips on wood at 20 N: the Hertz peak pressure is near 300 MPa, far above wood's
+//! 40 MPa; the plastic radius is 0.40 mm against the elastic 0.18 mm and the torque 2.6 times
+//! the elastic one.
+//!
+//! Which one a cell sees is not settled by the formula: the paper's 25 of 25 triangle pivots
+//! bound the torque of its cell below about twice the elastic figure (at 2x the tips' dead band
+//! swallows the leg-to-leg grasp's 45-degree margin), below the fully plastic one. So the
+//! planner's nominal is the elastic torque, and the error model's Coulomb range reaches at
+//! least the fully plastic one ([`TipContact::yield_ratio`]) until a cell is calibrated.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -148,6 +154,11 @@ impl Material {
         }
     }
 
+    /// Whether this is the default tips' material (steel).
+    pub fn is_default_tip(&self) -> bool {
+        *self == Material::steel()
+    }
+
     /// The built-in materials.
     pub fn catalogue() -> [Material; 4] {
         [
@@ -221,8 +232,11 @@ pub struct TipContact {
     pub plastic_radius: Real,
     /// Whether the contact yields (the plastic torque is the larger).
     pub plastic: bool,
-    /// The spin torque at full slip (N m).
-    pub torque: Real,
+    /// The spin torque at full slip over the Hertz pressure (N m).
+    pub elastic_torque: Real,
+    /// The spin torque at full slip of the yielded contact (N m; the elastic one where it does
+    /// not yield).
+    pub plastic_torque: Real,
 }
 
 impl TipContact {
@@ -238,7 +252,17 @@ impl TipContact {
             elastic_radius,
             plastic_radius,
             plastic: plastic > elastic,
-            torque: elastic.max(plastic),
+            elastic_torque: elastic,
+            plastic_torque: elastic.max(plastic),
+        }
+    }
+
+    /// How many times the elastic torque the yielded contact's is (1 where it stays elastic).
+    pub fn yield_ratio(&self) -> Real {
+        if self.elastic_torque > 0.0 {
+            self.plastic_torque / self.elastic_torque
+        } else {
+            1.0
         }
     }
 }
@@ -254,19 +278,27 @@ mod tests {
     fn the_contact_law_yields_on_wood_and_not_on_steel() {
         let (steel, wood) = (Material::steel(), Material::wood());
         let e = steel.contact_modulus(&wood);
-        // 1 / ((1 - 0.09) / 200e9 + (1 - 0.16) / 12.6e9) = 13.9 GPa.
-        assert!((e - 13.9e9).abs() < 0.1e9, "{e}");
+        // 1 / ((1 - 0.09) / 200e9 + (1 - 0.16) / 12.6e9) = 14.04 GPa.
+        assert!((e - 14.04e9).abs() < 0.01e9, "{e}");
         let c = TipContact::new(0.005, 20.0, e, wood.hardness, 0.4);
         let a_e = (3.0 * 20.0 * 0.005 / (4.0 * e)).cbrt();
         assert!((c.elastic_radius - a_e).abs() < 1e-15);
         assert!((c.plastic_radius - (20.0 / (std::f64::consts::PI * 40e6)).sqrt()).abs() < 1e-15);
         assert!(c.plastic);
         let elastic = 3.0 * std::f64::consts::PI / 16.0 * 0.4 * 20.0 * a_e;
-        let ratio = c.torque / elastic;
+        assert!((c.elastic_torque - elastic).abs() < 1e-15);
+        let ratio = c.yield_ratio();
         assert!((2.0..3.0).contains(&ratio), "plastic/elastic {ratio}");
         // Steel on steel at 20 N: the Hertz mean pressure stays below 2 GPa.
-        let hard = TipContact::new(0.005, 20.0, steel.contact_modulus(&steel), steel.hardness, 0.4);
+        let hard = TipContact::new(
+            0.005,
+            20.0,
+            steel.contact_modulus(&steel),
+            steel.hardness,
+            0.4,
+        );
         assert!(!hard.plastic);
+        assert_eq!(hard.yield_ratio(), 1.0);
     }
 
     /// A file names a material or gives its properties; a bad one is refused with its reason.

@@ -192,7 +192,10 @@ mod tests {
         let old = pick_and_place(half, 0.03, &g, &r, &o);
         assert!(l.total < old.total, "{} vs {}", l.total, old.total);
         assert!((l.gripper - 2.0 * g.travel_time(0.02)).abs() < 1e-12);
-        assert!(l.total < l.gripper + l.moves + l.wrist, "the wrist overlaps the lift");
+        assert!(
+            l.total < l.gripper + l.moves + l.wrist,
+            "the wrist overlaps the lift"
+        );
         let two = like_for_like(std::f64::consts::PI, &g, &r, &motion, &o);
         assert_eq!(two.pick_places, 2);
         assert!((two.total - 2.0 * l.total).abs() < 1e-9);

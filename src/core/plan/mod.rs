@@ -60,5 +60,5 @@ pub use report::{
 };
 pub use robustness::evaluate_path;
 pub use route::{plan_pivot, Route};
-pub use sensitivity::Sensitivity;
 pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};
+pub use sensitivity::Sensitivity;

@@ -35,9 +35,14 @@ impl Planner<'_> {
             if options.coulomb_from_grip {
                 o.dynamics.coulomb = gripper.spin_torque(force, &self.block.material);
             }
-            // The grasp and the set-down allow for the error model's ranges: the COM and grasp
-            // errors, the top of the Coulomb torque's.
-            let e = &options.errors;
+            // The Coulomb range reaches at least the fully yielded contact's torque; the grasp
+            // and the set-down allow for the error model's ranges: the COM and grasp errors,
+            // the top of the Coulomb torque's.
+            if o.errors.cover_yield {
+                let yielded = gripper.yield_ratio(force, &self.block.material);
+                o.errors.coulomb_scale[1] = o.errors.coulomb_scale[1].max(yielded);
+            }
+            let e = &o.errors;
             o.grasp.placement_tolerance = e.com_shift + e.grasp_shift;
             o.grasp.coulomb_top = e.coulomb_scale[1];
             o.action.coulomb_top = e.coulomb_scale[1];

@@ -55,8 +55,7 @@ impl PivotPlan {
 /// older version) is not robust.
 pub fn robust(p: &PivotPlan) -> bool {
     usable(p)
-        && p
-            .robust
+        && p.robust
             .held_out
             .is_some_and(|h| h.samples > 0 && h.lower_bound >= ROBUST_TARGET)
 }
@@ -79,7 +78,11 @@ impl PivotPlan {
             return None;
         }
         let bound = self.robust.summary();
-        let breaks: Vec<String> = self.sensitivity.iter().filter_map(Sensitivity::breaks).collect();
+        let breaks: Vec<String> = self
+            .sensitivity
+            .iter()
+            .filter_map(Sensitivity::breaks)
+            .collect();
         Some(if breaks.is_empty() {
             format!("{bound}; no single error breaks it: the errors together do")
         } else {

@@ -5,9 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::samples::ErrorSample;
-use crate::core::numeric::stats::clopper_pearson_lower;
 use crate::core::ids::FacetId;
 use crate::core::numeric::optimize::StopReason;
+use crate::core::numeric::stats::clopper_pearson_lower;
 use crate::core::Real;
 
 /// The terms of the cost at the plan's solution.
@@ -147,12 +147,12 @@ pub struct SampleOutcome {
 pub enum DrawCheck {
     /// The action could not be simulated.
     Simulated,
+    /// The fingers touched the table.
+    Clearance,
     /// The block jammed against the table while held.
     Jam,
     /// The tips were asked more friction than the grip gives: the block slips in the grip.
     Grip,
-    /// The fingers came nearer the table than the hand clearance.
-    Clearance,
     /// The block turned into the palm or the fingers while held.
     Rotation,
     /// It landed on another facet, or stood short of the goal's capture margin.
@@ -166,7 +166,7 @@ impl DrawCheck {
             DrawCheck::Simulated => "could not be simulated",
             DrawCheck::Jam => "jams",
             DrawCheck::Grip => "slips in the grip",
-            DrawCheck::Clearance => "fingers below their clearance",
+            DrawCheck::Clearance => "fingers touch the table",
             DrawCheck::Rotation => "turns into the hand",
             DrawCheck::Landing => "lands off the goal",
         }
@@ -255,6 +255,18 @@ impl Compression {
 }
 
 /// The lower bound on its success probability (95% confidence, over held-out draws) a plan
-/// must reach for it to be reported robust; selection decisions read the same bound over the
-/// selection draws.
+/// must reach for it to be reported robust.
 pub const ROBUST_TARGET: Real = 0.95;
+
+/// The share of the selection draws a candidate must land in for a decision to count it as
+/// robust: a plan that lands in 98% of all draws lands in about 251 of 256 held-out ones,
+/// whose lower bound is 95.5%; at 95% it would land in 243, a bound of 92%.
+pub const SELECTION_TARGET: Real = 0.98;
+
+impl RobustReport {
+    /// Whether the selection draws (this report's) count the plan as robust: at least
+    /// [`SELECTION_TARGET`] of them land.
+    pub fn selection_robust(&self) -> bool {
+        self.samples > 0 && self.success_fraction >= SELECTION_TARGET - 1e-12
+    }
+}

@@ -9,11 +9,15 @@ use super::report::{DrawCheck, HeldOut, RobustReport, SampleOutcome};
 use super::samples::ErrorSample;
 use crate::core::action::{self, ActionRun, PathParams, Perturbation};
 use crate::core::hooks::Stage;
-use crate::core::numeric::stats::clopper_pearson_lower;
 use crate::core::Real;
 
 /// Draws a batch of [`passes_over`] replays before it counts the failures.
 const BATCH: usize = 8;
+
+/// How near the table the fingers may come in a model-error draw (m): touching it fails. The
+/// nominal plan keeps `hand_clearance` (2 mm) so that the draws' grasp and placement errors
+/// have room; judging each draw against that margin again would count it twice.
+pub(super) const DRAW_CLEARANCE: Real = 0.0;
 
 /// The plan's report: the plan re-simulated under the held-out draws, which no decision read,
 /// with their statistics ([`HeldOut`]).
@@ -22,12 +26,6 @@ pub(super) fn held_out_report(problem: &Problem<'_>, path: &PathParams) -> Robus
     let successes = report.outcomes.iter().filter(|o| o.success).count();
     report.held_out = Some(HeldOut::new(successes, report.samples));
     report
-}
-
-/// The most failures of `n` draws that keep the Clopper-Pearson lower bound at or above
-/// `floor` (none when even all successes fall short).
-pub(super) fn failures_allowed(n: usize, floor: Real) -> Option<usize> {
-    (0..=n).take_while(|&f| clopper_pearson_lower(n - f, n, HeldOut::CONFIDENCE) >= floor - 1e-12).last()
 }
 
 /// The plan's report over the draws `samples` when it fails at most `allowed` of them, judged
@@ -79,25 +77,24 @@ fn replay(problem: &Problem<'_>, path: &PathParams, sample: &ErrorSample) -> Sam
         sample.law,
         Stage::Robustness,
     );
-    let clearance = problem.options().action.hand_clearance;
-    sample_outcome(sample, run.ok().as_ref(), clearance, |r| {
+    sample_outcome(sample, run.ok().as_ref(), DRAW_CLEARANCE, |r| {
         problem.rotation_clear(r)
     })
 }
 
-/// The first check a draw's run fails: jam, grip, the hand's clearance, the rotation
-/// (`rotation_clear`), then the landing.
+/// The first check a draw's run fails: the fingers in the table (below `clearance`), a jam,
+/// the grip, the rotation (`rotation_clear`), then the landing.
 pub(super) fn first_failure(
     run: &ActionRun,
     clearance: Real,
     rotation_clear: impl Fn(&ActionRun) -> bool,
 ) -> Option<DrawCheck> {
-    if run.jammed {
+    if run.hand_min_height < clearance - 1e-9 {
+        Some(DrawCheck::Clearance)
+    } else if run.jammed {
         Some(DrawCheck::Jam)
     } else if !run.grip_holds {
         Some(DrawCheck::Grip)
-    } else if run.hand_min_height < clearance - 1e-9 {
-        Some(DrawCheck::Clearance)
     } else if !rotation_clear(run) {
         Some(DrawCheck::Rotation)
     } else if !run.outcome.success {
@@ -174,7 +171,7 @@ pub fn evaluate_path(
             };
             let r = action::simulate(&c, &fixed, &sample.perturbation);
             // A program read back has no grasp report: its rotation is the nominal's.
-            sample_outcome(sample, r.ok().as_ref(), context.options.hand_clearance, |_| true)
+            sample_outcome(sample, r.ok().as_ref(), DRAW_CLEARANCE, |_| true)
         })
         .collect();
     Ok((run, robust_report(outcomes)))

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::problem::Problem;
-use super::robustness::first_failure;
+use super::robustness::{first_failure, DRAW_CLEARANCE};
 use super::samples::{ErrorDim, ErrorModel};
 use crate::core::action::PathParams;
 use crate::core::hooks::Stage;
@@ -130,9 +130,15 @@ fn lands_at(
     let sample = model.sample_at(values, &o.dynamics);
     let d = sample.dynamics(&o.dynamics);
     problem
-        .simulate(path, &sample.perturbation, &d, sample.law, Stage::Robustness)
+        .simulate(
+            path,
+            &sample.perturbation,
+            &d,
+            sample.law,
+            Stage::Robustness,
+        )
         .is_ok_and(|run| {
-            first_failure(&run, o.action.hand_clearance, |r| problem.rotation_clear(r)).is_none()
+            first_failure(&run, DRAW_CLEARANCE, |r| problem.rotation_clear(r)).is_none()
         })
 }
 
@@ -206,7 +212,11 @@ mod tests {
         assert_eq!(a, 0.0, "searched down to no torque at all");
         assert!(b < 2.4 && b > 2.4 - 0.02 * 2.5, "{b}");
         assert!(!r.covers_model());
-        assert!(r.breaks().unwrap().contains("from x2.3"), "{:?}", r.breaks());
+        assert!(
+            r.breaks().unwrap().contains("from x2.3"),
+            "{:?}",
+            r.breaks()
+        );
         // Lands everywhere: the searched range, twice the model's.
         let all = row(ErrorDim::ReleaseLatency, &model, 0.0, |_| true);
         assert_eq!(all.lands, Some([0.0, 0.09]));

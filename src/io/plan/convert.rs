@@ -40,6 +40,7 @@ impl PlanFile {
                 }),
                 facet_tolerance: block.relative_facet_tolerance,
                 unit: block.unit,
+                material: Some(block.material.clone()),
             },
             start_pose: PoseSection {
                 position: [t.x, t.y, t.z],

@@ -17,9 +17,7 @@ use crate::core::dynamics::{DynamicsParams, Mode};
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::ids::FacetId;
-use crate::core::plan::{
-    CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport, Sensitivity,
-};
+use crate::core::plan::{CostTerms, ErrorModel, OptimReport, PivotPlan, RobustReport, Sensitivity};
 use crate::core::replay::playback::{HeldSample, Playback};
 use crate::core::trajectory::TimeLaw;
 
@@ -83,6 +81,9 @@ pub struct ObjectSection {
     /// The part's triangles when it is not convex.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mesh: Option<MeshSection>,
+    /// What the part is made of. Files from before materials: absent (wood).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<crate::core::hardware::material::Material>,
     /// Facet merge tolerance the block was built with, relative to its bounding-box diagonal
     /// (facet ids depend on it). Old files: the default.
     #[serde(default = "default_facet_tolerance")]
@@ -347,7 +348,7 @@ fn p3(p: &nalgebra::Point3<f64>) -> [f64; 3] {
 
 impl PlanFile {
     /// Rebuilds the part from the file (its mesh when recorded, else the hull vertices), with
-    /// the recorded mass and centre of mass.
+    /// the recorded mass, centre of mass and material (wood for files from before materials).
     pub fn block(&self, name: &str, path: &str) -> Result<Block, PlanFileError> {
         let pt = |v: &[f64; 3]| nalgebra::Point3::new(v[0], v[1], v[2]);
         let options = BlockOptions {
@@ -371,10 +372,12 @@ impl PlanFile {
                 &options,
             ),
         };
-        built.map_err(|e| PlanFileError::Invalid {
-            path: path.to_string(),
-            message: format!("the recorded part is unusable: {e}"),
-        })
+        built
+            .map(|b| b.with_material(self.object.material.clone().unwrap_or_default()))
+            .map_err(|e| PlanFileError::Invalid {
+                path: path.to_string(),
+                message: format!("the recorded part is unusable: {e}"),
+            })
     }
 
     /// The start pose as an isometry.

@@ -10,10 +10,12 @@ MODULE PP_rect_0to3
   ! Block: rect, 0.066 kg, 8 hull vertices. Pivot: facet 0 -> facet 3 (direct).
   ! Predicted: lands on facet 3 (the goal), capture margin 23.2 deg, release at
   ! 0.778 s, action 2.11 s.
-  ! Robust: 100% of 32 model-error draws land.
+  ! Robust: statistics from an older version (100% of 32 draws).
   ! 3D verified: 100% of 32 replayed draws land (verified).
   ! Model: damping 2.000e-4 N m s, Coulomb 1.736e-3 N m, grip force 20 N,
-  ! restitution 0.1, acceleration 20.00 m/s^2.
+  ! restitution 0.1.
+  ! The plan assumes a TCP acceleration of 20.00 m/s^2, commanded with PathAccLim
+  ! (AccSet 100 lets the controller reach it).
   ! Approval: approved by Test Engineer at 2026-11-30T00:53:20Z.
   ! Approval note: golden fixture
   ! Operator: set the block on the table with facet 0 down, its frame's origin at
@@ -50,6 +52,7 @@ MODULE PP_rect_0to3
     WaitTime 2.42;
     MoveJ pApproach, vApproach, fine, tPivotGripper \WObj:=wPivotTable;
     AccSet 100, 100;
+    PathAccLim TRUE \AccMax:=20, TRUE \DecelMax:=20;
     MoveL pGrasp, vApproach, fine, tPivotGripper \WObj:=wPivotTable;
     ! Close: 0.569 s for 20 mm of travel at the gripper's speed.
     SetDO doGripOpen, 0;
@@ -66,6 +69,6 @@ MODULE PP_rect_0to3
     SetDO doGripOpen, 1;
     WaitTime 0.57;
     MoveL pRetreat, vApproach, fine, tPivotGripper \WObj:=wPivotTable;
-    AccSet 100, 100;
+    PathAccLim FALSE, FALSE;
   ENDPROC
 ENDMODULE

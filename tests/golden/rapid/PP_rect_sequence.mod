@@ -12,10 +12,12 @@ MODULE PP_rect
   ! Block: rect, 0.066 kg, 8 hull vertices. Pivot: facet 2 -> facet 0 (direct).
   ! Predicted: lands on facet 0 (the goal), capture margin 56.3 deg, release at
   ! 0.319 s, action 1.65 s.
-  ! Robust: 100% of 32 model-error draws land.
+  ! Robust: statistics from an older version (100% of 32 draws).
   ! 3D verified: 100% of 32 replayed draws land (verified).
   ! Model: damping 2.000e-4 N m s, Coulomb 1.736e-3 N m, grip force 20 N,
-  ! restitution 0.1, acceleration 20.00 m/s^2.
+  ! restitution 0.1.
+  ! The plan assumes a TCP acceleration of 20.00 m/s^2, commanded with PathAccLim
+  ! (AccSet 100 lets the controller reach it).
   ! Approval: approved by Test Engineer at 2026-11-30T00:53:20Z.
   ! Approval note: golden fixture
   ! Operator: set the block on the table with facet 2 down, its frame's origin at
@@ -30,10 +32,12 @@ MODULE PP_rect
   ! Block: rect, 0.066 kg, 8 hull vertices. Pivot: facet 0 -> facet 3 (direct).
   ! Predicted: lands on facet 3 (the goal), capture margin 23.2 deg, release at
   ! 0.778 s, action 2.11 s.
-  ! Robust: 100% of 32 model-error draws land.
+  ! Robust: statistics from an older version (100% of 32 draws).
   ! 3D verified: 100% of 32 replayed draws land (verified).
   ! Model: damping 2.000e-4 N m s, Coulomb 1.736e-3 N m, grip force 20 N,
-  ! restitution 0.1, acceleration 20.00 m/s^2.
+  ! restitution 0.1.
+  ! The plan assumes a TCP acceleration of 20.00 m/s^2, commanded with PathAccLim
+  ! (AccSet 100 lets the controller reach it).
   ! Approval: approved by Test Engineer at 2026-11-30T00:53:20Z.
   ! Approval note: golden fixture
   ! Operator: the hop before leaves the block on the table with facet 0 down, its
@@ -84,6 +88,7 @@ MODULE PP_rect
     WaitTime 2.42;
     MoveJ p1Approach, v1Approach, fine, tPivotGripper \WObj:=wPivotTable;
     AccSet 100, 100;
+    PathAccLim TRUE \AccMax:=20, TRUE \DecelMax:=20;
     MoveL p1Grasp, v1Approach, fine, tPivotGripper \WObj:=wPivotTable;
     ! Close: 0.569 s for 20 mm of travel at the gripper's speed.
     SetDO doGripOpen, 0;
@@ -100,7 +105,7 @@ MODULE PP_rect
     SetDO doGripOpen, 1;
     WaitTime 0.57;
     MoveL p1Retreat, v1Approach, fine, tPivotGripper \WObj:=wPivotTable;
-    AccSet 100, 100;
+    PathAccLim FALSE, FALSE;
   ENDPROC
 
   ! rect_0to3: facet 0 -> facet 3 (direct), from fixtures/seq.2.json
@@ -114,6 +119,7 @@ MODULE PP_rect
     WaitTime 2.42;
     MoveJ p2Approach, v2Approach, fine, tPivotGripper \WObj:=wPivotTable;
     AccSet 100, 100;
+    PathAccLim TRUE \AccMax:=20, TRUE \DecelMax:=20;
     MoveL p2Grasp, v2Approach, fine, tPivotGripper \WObj:=wPivotTable;
     ! Close: 0.569 s for 20 mm of travel at the gripper's speed.
     SetDO doGripOpen, 0;
@@ -130,7 +136,7 @@ MODULE PP_rect
     SetDO doGripOpen, 1;
     WaitTime 0.57;
     MoveL p2Retreat, v2Approach, fine, tPivotGripper \WObj:=wPivotTable;
-    AccSet 100, 100;
+    PathAccLim FALSE, FALSE;
   ENDPROC
 
   ! Runs the exported plans in order.

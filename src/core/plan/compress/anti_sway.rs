@@ -9,7 +9,6 @@ use crate::core::dynamics::Mode;
 use crate::core::hooks::Stage;
 use crate::core::numeric::optimize::{compass, Minimum, StopReason};
 use crate::core::plan::problem::{UNSIMULATABLE_COST, WORKSPACE_SIDEWAYS};
-use crate::core::plan::report::ROBUST_TARGET;
 use crate::core::Real;
 
 /// How much later than the optimised plan an anti-sway move that makes a fragile plan robust
@@ -35,7 +34,7 @@ fn end_swing(run: &ActionRun) -> Option<(Real, Real)> {
 impl Compressor<'_, '_> {
     /// Anti-sway moves appended to each of `bases`, each with the set-down down the ladder,
     /// fastest first: kept when it releases sooner than `best`, or when it makes a plan robust
-    /// (a selection lower bound of at least [`ROBUST_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
+    /// (on the selection draws, [`crate::core::plan::report::SELECTION_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
     /// `release_before` (the optimised plan's). Returns the best and, when a move was kept,
     /// why its next faster set-down was refused.
     pub fn anti_sway(
@@ -60,7 +59,7 @@ impl Compressor<'_, '_> {
             };
             // A plan that is not robust may take the time back that the compression gained,
             // when the move makes it robust.
-            let limit = if best.robust.lower_bound() < ROBUST_TARGET {
+            let limit = if !best.robust.selection_robust() {
                 release_before.max(best.run.release_at) + SAFER_ALLOWANCE
             } else {
                 best.run.release_at
@@ -74,8 +73,8 @@ impl Compressor<'_, '_> {
                     Ok(swayed) => {
                         let sooner = swayed.run.release_at < best.run.release_at;
                         // Read on the selection draws, as every choice here is.
-                        let safer = swayed.robust.lower_bound() >= ROBUST_TARGET
-                            && best.robust.lower_bound() < ROBUST_TARGET;
+                        let safer =
+                            swayed.robust.selection_robust() && !best.robust.selection_robust();
                         if sooner || safer {
                             best = swayed;
                             self.record.kept += 1;

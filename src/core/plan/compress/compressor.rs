@@ -5,8 +5,8 @@ use super::refusal::Refusal;
 use crate::core::action::{ActionRun, PathParams};
 use crate::core::hooks::Stage;
 use crate::core::plan::problem::{Problem, SELECTION_SAMPLES};
-use crate::core::plan::report::{Compression, RobustReport, ROBUST_TARGET};
-use crate::core::plan::robustness::{failures_allowed, passes_over};
+use crate::core::plan::report::{Compression, RobustReport, SELECTION_TARGET};
+use crate::core::plan::robustness::passes_over;
 use crate::core::Real;
 
 /// The fastest TCP speed the time compression commands (m/s). The arm's 2.5 m/s is its top
@@ -37,10 +37,10 @@ pub(super) struct Compressor<'p, 'a> {
     pub problem: &'p Problem<'a>,
     /// The fastest speed the compression commands (m/s).
     pub vmax: Real,
-    /// The selection draws' lower bound a candidate must keep: the smaller of the optimised
-    /// plan's and [`ROBUST_TARGET`].
-    bound_floor: Real,
-    /// How many of the selection draws a candidate may fail and keep that bound.
+    /// The share of the selection draws a candidate must land in: the smaller of the
+    /// optimised plan's and [`SELECTION_TARGET`].
+    floor: Real,
+    /// How many of the selection draws a candidate may fail and keep that share.
     allowed: usize,
     /// The capture margin a candidate must keep (rad).
     margin_floor: Real,
@@ -58,14 +58,14 @@ impl<'p, 'a> Compressor<'p, 'a> {
     pub fn new(problem: &'p Problem<'a>, kept: &Kept) -> Compressor<'p, 'a> {
         let o = problem.options();
         let vmax = problem.ctx.robot.max_tcp_speed.min(COMPRESS_SPEED_CAP);
-        let bound_floor = kept.robust.lower_bound().min(ROBUST_TARGET);
+        let floor = kept.robust.success_fraction.min(SELECTION_TARGET);
         let n = problem.selection.len();
-        let allowed = failures_allowed(n, bound_floor).unwrap_or(0);
+        let allowed = ((1.0 - floor) * n as Real + 1e-9).floor() as usize;
         let capacity = problem.ctx.gripper.tip_friction * o.action.grip_force;
         Compressor {
             problem,
             vmax,
-            bound_floor,
+            floor,
             allowed,
             margin_floor: kept.run.outcome.angle_margin.min(o.required_margin),
             demand_cap: kept.run.grip_demand.max(capacity / o.grip_safety),
@@ -90,10 +90,11 @@ impl<'p, 'a> Compressor<'p, 'a> {
 
     /// The candidate `cand` kept, or why not: it must release sooner than `release`, its
     /// nominal run land on the goal unjammed with its capture margin at least the smaller of
-    /// the slower plan's and `required_margin`, the fingers keep their clearance, the tips
+    /// the slower plan's and `required_margin`, the fingers keep their clearance, the block's
+    /// turn keep it clear of the hand, the tips
     /// carry no more than the grip holds with `grip_safety` (or than the slower plan asked),
-    /// and the lower bound of its successes over the [`SELECTION_SAMPLES`] selection draws be
-    /// at least the smaller of the slower plan's and [`ROBUST_TARGET`]. The plan releasing
+    /// and it land in at least the smaller of the slower plan's share of the
+    /// [`SELECTION_SAMPLES`] selection draws and [`SELECTION_TARGET`]. The plan releasing
     /// while the block still swings is fine: the landing is what is judged.
     pub fn judge(&mut self, cand: &PathParams, release: Real) -> Result<Kept, Refusal> {
         if self.cancelled() {
@@ -125,6 +126,9 @@ impl<'p, 'a> Compressor<'p, 'a> {
                 need: o.action.hand_clearance,
             });
         }
+        if !problem.rotation_clear(&r) {
+            return Err(Refusal::Rotation);
+        }
         if r.grip_demand > self.demand_cap {
             return Err(Refusal::TipDemand {
                 got: r.grip_demand,
@@ -139,7 +143,7 @@ impl<'p, 'a> Compressor<'p, 'a> {
         self.record.simulations += simulated;
         let Some(rb) = report else {
             return Err(Refusal::Draws {
-                floor: self.bound_floor,
+                floor: self.floor,
                 draws: SELECTION_SAMPLES,
             });
         };

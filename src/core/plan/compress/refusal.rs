@@ -45,9 +45,11 @@ pub(super) enum Refusal {
     },
     /// It releases no sooner than the plan it would replace.
     NoSooner,
+    /// Its turn while held brings the block into the palm or the fingers.
+    Rotation,
     /// It lands in too few of the selection draws.
     Draws {
-        /// The lower bound it needs (95% confidence).
+        /// The share it needs.
         floor: Real,
         /// The draws judged on.
         draws: usize,
@@ -77,10 +79,11 @@ impl std::fmt::Display for Refusal {
                 write!(f, "asks {got:.2} N of each tip (at most {cap:.2})")
             }
             Refusal::NoSooner => write!(f, "releases no sooner"),
+            Refusal::Rotation => write!(f, "turns the block into the hand"),
             Refusal::Draws { floor, draws } => write!(
                 f,
-                "lands in too few of {draws} selection draws for at least {:.0}%",
-                (100.0 * floor).floor()
+                "lands in fewer than {:.0}% of {draws} selection draws",
+                100.0 * floor
             ),
         }
     }
@@ -143,7 +146,7 @@ mod tests {
         };
         assert_eq!(
             d.to_string(),
-            "without it the plan lands in fewer than 95% of 64 model-error draws"
+            "without it the plan lands in fewer than 95% of 64 selection draws"
         );
     }
 }

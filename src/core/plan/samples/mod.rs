@@ -5,154 +5,16 @@
 
 use serde::{Deserialize, Serialize};
 
+mod dims;
+mod file;
+
+pub use dims::{ErrorDim, ErrorValues, ERROR_DIMS};
+use file::ErrorModelRepr;
+
 use crate::core::action::Perturbation;
 use crate::core::dynamics::DynamicsParams;
 use crate::core::trajectory::TimeLaw;
 use crate::core::Real;
-
-/// One dimension of the error model: a quantity a real cell gets wrong, drawn uniformly over
-/// its range ([`ErrorModel::range`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ErrorDim {
-    /// Fingertip viscous damping, a factor of the nominal.
-    Damping,
-    /// Fingertip Coulomb torque, a factor of the contact law's.
-    Coulomb,
-    /// Table friction coefficient.
-    TableFriction,
-    /// COM error along the rotation plane's horizontal (m).
-    ComX,
-    /// COM error up (m).
-    ComUp,
-    /// COM error along the grasp axis (m).
-    ComAlong,
-    /// Mass error, a fraction (the inertia scales with it).
-    Mass,
-    /// Coefficient of restitution on the table.
-    Restitution,
-    /// Where the gripper grasps, horizontally in the rotation plane (m).
-    GraspX,
-    /// Where the gripper grasps, up (m).
-    GraspUp,
-    /// Where the block stands on the table, horizontally in the rotation plane (m).
-    PlacementX,
-    /// How the block stands turned on the table about the vertical (rad).
-    PlacementYaw,
-    /// The grasp axis's yaw about the vertical against the plan's (rad).
-    GraspYaw,
-    /// The systematic release latency after the open command's modelled instant (s).
-    ReleaseLatency,
-    /// Release jitter on top of the latency (s).
-    ReleaseJitter,
-    /// The settling dwell at each fine stop (s).
-    Settle,
-    /// The TCP acceleration the controller reaches, a factor of the plan's.
-    Accel,
-    /// The controller's time law (below 0.5 the trapezoid, else jerk-limited).
-    TimeLaw,
-}
-
-/// How many error dimensions there are.
-pub const ERROR_DIMS: usize = 18;
-
-impl ErrorDim {
-    /// Every dimension, in the order of a draw's coordinates.
-    pub const ALL: [ErrorDim; ERROR_DIMS] = [
-        ErrorDim::Damping,
-        ErrorDim::Coulomb,
-        ErrorDim::TableFriction,
-        ErrorDim::ComX,
-        ErrorDim::ComUp,
-        ErrorDim::ComAlong,
-        ErrorDim::Mass,
-        ErrorDim::Restitution,
-        ErrorDim::GraspX,
-        ErrorDim::GraspUp,
-        ErrorDim::PlacementX,
-        ErrorDim::PlacementYaw,
-        ErrorDim::GraspYaw,
-        ErrorDim::ReleaseLatency,
-        ErrorDim::ReleaseJitter,
-        ErrorDim::Settle,
-        ErrorDim::Accel,
-        ErrorDim::TimeLaw,
-    ];
-
-    /// Its coordinate in a draw.
-    pub fn index(self) -> usize {
-        ErrorDim::ALL
-            .iter()
-            .position(|d| *d == self)
-            .expect("every dimension is in ALL")
-    }
-
-    /// Its name in tables and files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ErrorDim::Damping => "damping",
-            ErrorDim::Coulomb => "Coulomb torque",
-            ErrorDim::TableFriction => "table friction",
-            ErrorDim::ComX => "COM sideways",
-            ErrorDim::ComUp => "COM up",
-            ErrorDim::ComAlong => "COM along axis",
-            ErrorDim::Mass => "mass",
-            ErrorDim::Restitution => "restitution",
-            ErrorDim::GraspX => "grasp sideways",
-            ErrorDim::GraspUp => "grasp up",
-            ErrorDim::PlacementX => "placement",
-            ErrorDim::PlacementYaw => "placement yaw",
-            ErrorDim::GraspYaw => "grasp-axis yaw",
-            ErrorDim::ReleaseLatency => "release latency",
-            ErrorDim::ReleaseJitter => "release jitter",
-            ErrorDim::Settle => "fine-stop settling",
-            ErrorDim::Accel => "acceleration",
-            ErrorDim::TimeLaw => "time law",
-        }
-    }
-
-    /// How a value of it reads: a factor (`x1.50`), a length in mm, an angle in degrees, a
-    /// time in ms, a fraction in %, or a plain number.
-    pub fn format(self, v: Real) -> String {
-        match self {
-            ErrorDim::Damping | ErrorDim::Coulomb | ErrorDim::Accel => format!("x{v:.2}"),
-            ErrorDim::ComX
-            | ErrorDim::ComUp
-            | ErrorDim::ComAlong
-            | ErrorDim::GraspX
-            | ErrorDim::GraspUp
-            | ErrorDim::PlacementX => format!("{:+.1} mm", v * 1e3),
-            ErrorDim::PlacementYaw | ErrorDim::GraspYaw => format!("{:+.1} deg", v.to_degrees()),
-            ErrorDim::ReleaseLatency | ErrorDim::ReleaseJitter | ErrorDim::Settle => {
-                format!("{:+.0} ms", v * 1e3)
-            }
-            ErrorDim::Mass => format!("{:+.0}%", v * 100.0),
-            ErrorDim::TableFriction | ErrorDim::Restitution | ErrorDim::TimeLaw => {
-                format!("{v:.2}")
-            }
-        }
-    }
-
-    /// The lowest value that means anything physically (a factor, a friction, a latency or a
-    /// dwell is not negative), for the sensitivity search.
-    pub fn physical_min(self) -> Real {
-        match self {
-            ErrorDim::Damping
-            | ErrorDim::Coulomb
-            | ErrorDim::Accel
-            | ErrorDim::TableFriction
-            | ErrorDim::Restitution
-            | ErrorDim::ReleaseLatency
-            | ErrorDim::Settle
-            | ErrorDim::TimeLaw => 0.0,
-            ErrorDim::Mass => -0.9,
-            _ => Real::NEG_INFINITY,
-        }
-    }
-}
-
-/// A point of the error model: one value per [`ErrorDim`], in its own units.
-pub type ErrorValues = [Real; ERROR_DIMS];
 
 /// Which use a set of draws serves. Each has its own Owen scramble of the Sobol sequence, so
 /// the sets are independent and each is balanced over its first 2^k points.
@@ -184,10 +46,12 @@ impl DrawSet {
 /// The error model of a real cell behind every robust figure: the robust objective, the
 /// selection draws, the held-out report and `pivot verify`'s 3D draws all draw from it. Each
 /// dimension is uniform over its range; the reasons and sources of the default ranges are in
-/// `docs/model.md` ("The error model"). Files written before a field existed read its
-/// default.
+/// `docs/model.md` ("The error model"). A plan file written before this model (with the old
+/// model's `accel_scale` and `first_sample`) reads as that old model (no placement, yaw,
+/// latency or settling errors, the acceleration +- its `accel_scale`) and is written back as
+/// it was read, so its content hash, and so its approval, holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(from = "ErrorModelRepr", into = "ErrorModelRepr")]
 pub struct ErrorModel {
     /// Fingertip damping as a factor of the nominal, [lo, hi].
     pub damping_scale: [Real; 2],
@@ -222,8 +86,14 @@ pub struct ErrorModel {
     pub accel_factor: [Real; 2],
     /// Half the draws run on the jerk-limited time law instead of the trapezoid.
     pub alternate_time_law: bool,
+    /// Whether the Coulomb range's top reaches at least the fully yielded contact's torque
+    /// (the contact law's yield ratio for the tips and the part at the plan's grip force).
+    pub cover_yield: bool,
     /// The seed of the draws' scrambles.
     pub seed: u32,
+    /// The old model's fields as a file gave them (files from before this model), written
+    /// back verbatim.
+    pub legacy: Option<serde_json::Map<String, serde_json::Value>>,
 }
 
 impl Default for ErrorModel {
@@ -244,7 +114,9 @@ impl Default for ErrorModel {
             settle: [0.0, 0.04],
             accel_factor: [0.4, 1.1],
             alternate_time_law: true,
+            cover_yield: true,
             seed: 0,
+            legacy: None,
         }
     }
 }
@@ -418,7 +290,10 @@ mod tests {
                 .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
                     (a.min(x), b.max(x))
                 });
-            assert!(a >= lo - 1e-12 && b <= hi + 1e-12, "{a} {b} outside [{lo}, {hi}]");
+            assert!(
+                a >= lo - 1e-12 && b <= hi + 1e-12,
+                "{a} {b} outside [{lo}, {hi}]"
+            );
             assert!(
                 b - a > 0.8 * (hi - lo),
                 "{a} {b} cover too little of [{lo}, {hi}]"
@@ -433,11 +308,35 @@ mod tests {
         span(&|s| s.damping / nominal.damping, 0.5, 1.5);
         span(&|s| s.perturbation.settle, 0.0, 0.04);
         span(&|s| s.perturbation.accel_scale, -0.6, 0.1);
-        // Latency 0-60 ms plus jitter +-10 ms.
-        span(&|s| s.perturbation.release_shift, -0.01, 0.07);
+        // Latency 0-60 ms plus jitter +-10 ms: each over its range (the sum's tails are thin).
+        let v: Vec<ErrorValues> = model
+            .units(DrawSet::HeldOut, 64)
+            .iter()
+            .map(|u| model.values_at(u))
+            .collect();
+        for (d, lo, hi) in [
+            (ErrorDim::ReleaseLatency, 0.0, 0.06),
+            (ErrorDim::ReleaseJitter, -0.01, 0.01),
+        ] {
+            let x: Vec<Real> = v.iter().map(|p| p[d.index()]).collect();
+            let (a, b) = x
+                .iter()
+                .fold((1.0, -1.0), |(a, b): (Real, Real), &x| (a.min(x), b.max(x)));
+            assert!(
+                a >= lo && b <= hi && b - a > 0.8 * (hi - lo),
+                "{d:?}: {a} {b}"
+            );
+        }
+        for (s, p) in draws.iter().zip(&v) {
+            let sum = p[ErrorDim::ReleaseLatency.index()] + p[ErrorDim::ReleaseJitter.index()];
+            assert!((s.perturbation.release_shift - sum).abs() < 1e-15);
+        }
         // Yaw: grasp +-3 deg less placement +-3 deg.
         span(&|s| s.perturbation.yaw, -0.105, 0.105);
-        let jerk = draws.iter().filter(|s| s.law == TimeLaw::JerkLimited).count();
+        let jerk = draws
+            .iter()
+            .filter(|s| s.law == TimeLaw::JerkLimited)
+            .count();
         assert_eq!(jerk, 32, "half the draws on each time law");
         // The model parameters a draw simulates carry its restitution and Coulomb torque.
         let d = draws[5].dynamics(&nominal);
@@ -459,13 +358,19 @@ mod tests {
         sab / (saa * sbb).sqrt()
     }
 
-    /// Over the reported set (256 held-out draws) no two error dimensions correlate above 0.2,
-    /// nor over the selection set's 64; the unscrambled Halton draws this replaced correlated
-    /// mass and COM at r = 0.69 over 32.
+    /// Over the reported set (256 held-out draws) no two error dimensions correlate above 0.2
+    /// (the unscrambled Halton draws this replaced correlated mass and COM at r = 0.69 over 32).
+    /// Only the reported set is held to it: over 64 independent uniform draws the largest of
+    /// the 153 pairs' |r| is itself near 0.37 (3 standard errors of 1/8).
     #[test]
     fn no_two_error_dimensions_correlate_over_the_reported_draws() {
         let model = ErrorModel::default();
-        for (set, n) in [(DrawSet::HeldOut, 256), (DrawSet::Selection, 64)] {
+        for seed in [0, 1, 7] {
+            let model = ErrorModel {
+                seed,
+                ..model.clone()
+            };
+            let (set, n) = (DrawSet::HeldOut, 256);
             let u = model.units(set, n);
             let mut worst = (0.0, 0, 0);
             for i in 0..ERROR_DIMS {
@@ -480,7 +385,7 @@ mod tests {
             }
             assert!(
                 worst.0 < 0.2,
-                "{set:?}: {} and {} correlate at r = {:.3}",
+                "seed {seed}: {} and {} correlate at r = {:.3}",
                 ErrorDim::ALL[worst.1].name(),
                 ErrorDim::ALL[worst.2].name(),
                 worst.0
