@@ -29,6 +29,7 @@ fn held(block: &Block, l: Real, tilt: Real) -> (HeldBlock<'_>, Point3) {
             anchor,
             com: block.com(),
             mass_scale: 1.0,
+            hand: Vec::new(),
         },
         pivot_world,
     )
@@ -166,6 +167,7 @@ fn a_hand_that_rams_the_block_into_the_table_is_flagged() {
         anchor,
         com: block.com(),
         mass_scale: 1.0,
+        hand: Vec::new(),
     };
     let at = start * anchor;
     let down = move |t: Real| at + Vector3::new(0.0, 0.0, -0.005 * (t / 0.2).min(1.0));
@@ -228,8 +230,8 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
 }
 
 /// The settings are converged: halving the physics step changes no outcome of the rect's
-/// quasi-static 90 (its nominal replay and all 256 recorded draws: the same facet, the same
-/// verdict).
+/// quasi-static 90 (its nominal replay and all 256 recorded draws, those near a capture
+/// boundary among them: the same facet, the same verdict).
 #[test]
 fn halving_the_step_changes_no_outcome() {
     let (b, file, _) = rect_90_file();
@@ -238,6 +240,15 @@ fn halving_the_step_changes_no_outcome() {
         dt: 0.5 * coarse.dt,
         ..coarse.clone()
     };
+    // The draws reach near a boundary: some land within 3 degrees of the capture region's edge
+    // or fail (the planar model's margin), where a coarse step would flip the outcome first.
+    let near = file
+        .robust
+        .outcomes
+        .iter()
+        .filter(|o| o.angle_margin < 3f64.to_radians())
+        .count();
+    assert!(near > 0, "no recorded draw near a boundary");
     let a = pivot::io::verify::verify_file(&file, &b, &coarse, 0).unwrap();
     let c = pivot::io::verify::verify_file(&file, &b, &fine, 0).unwrap();
     let outcome = |v: &pivot::io::verify::Verification| {
@@ -282,4 +293,77 @@ fn a_plan_without_its_path_is_refused() {
     file.waypoints.truncate(1);
     let e = pivot::io::verify::verify_file(&file, &b, &ReplaySettings::default(), 0).unwrap_err();
     assert!(e.to_string().contains("1 waypoints"), "{e}");
+}
+
+/// The tips' Coulomb dead band in 3D against its closed form: held still `l` above its COM and
+/// tilted by `delta`, the block stays where it is when `m g l sin(delta)` is below the tips'
+/// torque `tau_c` (tilted to 0.8 of the 20-degree dead band `asin(tau_c / (m g l))`) and swings
+/// back when it is above: tilted to 1.2 of it (24 degrees) it stops where gravity's work equals
+/// the friction's, `m g l (cos phi1 - cos phi0) = tau_c (phi0 - phi1)`, at 16.0 degrees, within
+/// 2 degrees. rapier's motor does not stick exactly: inside the band the block creeps at a
+/// steady 0.56 deg/s (whatever the motor's damping), and it stops 1.5 degrees short of the
+/// closed form; the test holds the creep below 1 degree in the second.
+#[test]
+fn the_dead_band_holds_a_block_inside_it_and_not_outside() {
+    let block = box_block();
+    let l = 0.015;
+    let m = block.mass.mass;
+    let band: Real = 20f64.to_radians();
+    let coulomb = m * G * l * band.sin();
+    let dynamics = DynamicsParams {
+        coulomb,
+        ..params(2e-4)
+    };
+    let turns = |tilt: Real| {
+        let (h, p) = held(&block, l, tilt);
+        let hand = move |_t: Real| p;
+        replay(&h, &hand, 1.0, &dynamics, &ReplaySettings::default()).turn
+    };
+    let inside = turns(0.8 * band).last().unwrap().1;
+    assert!(
+        inside.abs() < 1f64.to_radians(),
+        "inside the band it turned {inside} rad"
+    );
+    let phi0 = 1.2 * band;
+    // Where it stops: the root of the energy balance below the band's edge.
+    let balance = |p1: Real| p1.cos() - phi0.cos() - band.sin() * (phi0 - p1);
+    let (mut lo, mut hi) = (0.0, band);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if balance(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let expected = 0.5 * (lo + hi) - phi0;
+    let swung = turns(phi0).iter().map(|s| s.1).fold(0.0, Real::min);
+    assert!(
+        (swung - expected).abs() < 2f64.to_radians(),
+        "outside the band it turned {:.2} deg, the closed form {:.2}",
+        swung.to_degrees(),
+        expected.to_degrees()
+    );
+}
+
+/// The hand's solids: a block held at 60 degrees off plumb swings down through a box 40-50 mm
+/// beside the anchor and 15-25 mm below it (clear of the block at the start and at plumb, inside
+/// the 46 mm circle its corners sweep), and the replay says so; without the box it swings free.
+#[test]
+fn a_block_that_swings_into_the_hand_is_flagged() {
+    use pivot::core::replay::verify::HandBox;
+    let block = box_block();
+    let l = 0.02;
+    let (mut h, p) = held(&block, l, 60f64.to_radians());
+    let hand = move |_t: Real| p;
+    let free = replay(&h, &hand, 0.6, &params(2e-4), &ReplaySettings::default());
+    assert!(!free.hand_contact && free.hand_depth == 0.0);
+    // Its corner (-30, -35) mm from the anchor at plumb is at (-41, -21) mm 23 degrees before.
+    h.hand = vec![HandBox {
+        centre: Vector3::new(-0.045, 0.0, -l),
+        rotation: nalgebra::UnitQuaternion::identity(),
+        half: Vector3::new(0.005, 0.05, 0.005),
+    }];
+    let hit = replay(&h, &hand, 0.6, &params(2e-4), &ReplaySettings::default());
+    assert!(hit.hand_contact, "depth {}", hit.hand_depth);
 }

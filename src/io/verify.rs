@@ -17,7 +17,7 @@ use crate::core::action::Perturbation;
 use crate::core::block::Block;
 use crate::core::ids::FacetId;
 use crate::core::plan::{DrawSet, ErrorSample};
-use crate::core::replay::verify::{replay, HeldBlock, Replay, ReplaySettings};
+use crate::core::replay::verify::{replay, HandBox, HeldBlock, Replay, ReplaySettings};
 use crate::core::trajectory::{Executed, TimeLaw, TrajectoryError};
 use crate::core::{Point3, Real, Vector3};
 
@@ -185,6 +185,11 @@ fn replay_draw(
     };
     let first = plane.to_world(&a.pivot.at(0.0).p);
     let shift = plane.e_x * e.com_shift[0] + Vector3::z() * e.com_shift[1] + plane.w * e.com_along;
+    // The fingers and the palm, closed on the planned contacts about the hand's anchor.
+    let width = {
+        let n = file.start_isometry().rotation.inverse() * plane.w;
+        (Vector3::from(file.grasp.p2) - Vector3::from(file.grasp.p1)).dot(&n)
+    };
     let held = HeldBlock {
         block,
         start,
@@ -192,6 +197,7 @@ fn replay_draw(
         anchor: start.inverse() * first,
         com: block.com() + start.rotation.inverse() * shift,
         mass_scale: 1.0 + e.mass_scale,
+        hand: HandBox::from_gripper(&file.gripper, -0.5 * width, 0.5 * width, &plane.w),
     };
     let pivot_end = a.pivot.end_time();
     let hand = |t: Real| {
@@ -209,7 +215,7 @@ fn replay_draw(
         sample: draw.cloned(),
         predicted_success: None,
         predicted_facet: None,
-        success: r.facet == file.goal_facet && !r.driven,
+        success: r.facet == file.goal_facet && !r.driven && !r.hand_contact,
         grip_holds: holds,
         replay: r,
     })

@@ -21,8 +21,8 @@ fn upper_tail(k: usize, n: usize, p: Real, lf: &[Real]) -> Real {
 }
 
 /// The one-sided Clopper-Pearson lower bound on a success probability at `confidence` (0.95:
-/// 95%) from `successes` of `n` independent draws: the smallest `p` with `P(X >= successes)
-/// >= 1 - confidence`, found by bisection to 1e-12 on the exact binomial tail (no normal
+/// 95%) from `successes` of `n` independent draws: the smallest `p` with
+/// `P(X >= successes) >= 1 - confidence`, found by bisection to 1e-12 on the exact binomial tail (no normal
 /// approximation). 0 for no successes or no draws; `(1 - confidence)^(1/n)` for all of them
 /// (32 of 32 at 95%: 0.911).
 pub fn clopper_pearson_lower(successes: usize, n: usize, confidence: Real) -> Real {

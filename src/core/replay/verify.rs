@@ -9,8 +9,12 @@
 //!   decomposition of the mesh for a part that is not convex) with no density of its own; its
 //!   mass, COM and inertia set explicitly from the part (a model-error sample's shifted COM and
 //!   scaled mass included).
-//! - The hand: a kinematic, position-based body (no collider) moved along the arm's executed
-//!   path, interpolated at every physics step; it only translates.
+//! - The hand: a kinematic, position-based body moved along the arm's executed path,
+//!   interpolated at every physics step; it only translates. Its colliders are the gripper's
+//!   fingers and palm ([`HandBox`], from the gripper model), which collide with the block only
+//!   (not the table); the tip spheres stay out, the joint stands for them. A block that swings
+//!   into the hand touches them, and the replay says so ([`Replay::hand_contact`]). They go
+//!   at the release (the fingers open, the arm retreats).
 //! - The grasp: an *impulse* revolute joint between the hand and the block along the grasp axis
 //!   at the grasp point. An impulse joint, not a multibody one: the hand is kinematic, so the
 //!   joint's only job is to hold one point and one axis of the block to it, which the impulse
@@ -55,6 +59,9 @@ pub struct ReplaySettings {
     /// Penetration of the table while held above which the hand is judged to drive the block
     /// into the table (m). Default 1 mm.
     pub driven_depth: Real,
+    /// Penetration of the fingers or the palm above which the block is judged to have hit the
+    /// hand (m). Default 0.1 mm (ten times rapier's allowed penetration here).
+    pub hand_touch_depth: Real,
 }
 
 impl Default for ReplaySettings {
@@ -65,6 +72,7 @@ impl Default for ReplaySettings {
             length_unit: 0.01,
             settle_limit: 3.0,
             driven_depth: 1e-3,
+            hand_touch_depth: 1e-4,
         }
     }
 }
@@ -84,6 +92,46 @@ pub struct HeldBlock<'a> {
     pub com: Point3,
     /// Mass factor (1 = nominal); the inertia scales with it.
     pub mass_scale: Real,
+    /// The hand's solids (fingers and palm), relative to the hand's anchor; none: no hand.
+    pub hand: Vec<HandBox>,
+}
+
+/// One solid of the hand: a box at `centre` (world axes, m from the point the hand holds)
+/// turned by `rotation` (box frame to world), with half extents `half` (box frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HandBox {
+    /// Centre, from the hand's anchor (world axes).
+    pub centre: Vector3,
+    /// Box frame to world.
+    pub rotation: crate::core::UnitQuaternion,
+    /// Half extents (box frame).
+    pub half: Vector3,
+}
+
+impl HandBox {
+    /// The fingers and the palm of `gripper` closed on contacts at `c1 < c2` along the world
+    /// axis `n` (m from the hand's anchor, the grasp midpoint), the approach axis world up: the
+    /// gripper frame is (n, z x n, z).
+    pub fn from_gripper(
+        gripper: &crate::core::hardware::gripper::Gripper,
+        c1: Real,
+        c2: Real,
+        n: &Vector3,
+    ) -> Vec<HandBox> {
+        let a = Vector3::z();
+        let s = a.cross(n).normalize();
+        let frame = nalgebra::Rotation3::from_basis_unchecked(&[*n, s, a]);
+        let rotation = crate::core::UnitQuaternion::from_rotation_matrix(&frame);
+        let shape = gripper.shape(c1, c2);
+        [shape.palm, shape.fingers[0], shape.fingers[1]]
+            .into_iter()
+            .map(|b| HandBox {
+                centre: frame * b.centre,
+                rotation,
+                half: b.half,
+            })
+            .collect()
+    }
 }
 
 /// What the replay found.
@@ -103,10 +151,34 @@ pub struct Replay {
     pub driven: bool,
     /// Peak force the grasp joint carried (N): what the fingers' friction must hold.
     pub peak_joint_force: Real,
+    /// Deepest the block pressed into the fingers or the palm while held (m).
+    #[serde(default)]
+    pub hand_depth: Real,
+    /// Whether the block hit the hand while held (deeper than the settings' touch depth).
+    #[serde(default)]
+    pub hand_contact: bool,
     /// The block's turn about the grasp axis while held, from the start (rad), every step:
     /// `(t, angle)` (not written to files).
     #[serde(skip)]
     pub turn: Vec<(Real, Real)>,
+}
+
+impl Replay {
+    /// What a replay holds before its first step.
+    fn before(settings: &ReplaySettings) -> Replay {
+        Replay {
+            facet: FacetId(0),
+            settle_time: settings.settle_limit,
+            settled: false,
+            max_penetration: 0.0,
+            held_penetration: 0.0,
+            driven: false,
+            peak_joint_force: 0.0,
+            hand_depth: 0.0,
+            hand_contact: false,
+            turn: Vec::new(),
+        }
+    }
 }
 
 /// The hand's path: the world position of the grasp anchor at time t (the action clock).
@@ -164,7 +236,19 @@ struct Scene {
     block_collider: ColliderHandle,
     body: RigidBodyHandle,
     hand_body: RigidBodyHandle,
+    solids_body: RigidBodyHandle,
+    hand: Vec<ColliderHandle>,
     joint: Option<ImpulseJointHandle>,
+}
+
+/// The block's collision group; the table's; the hand's. The hand and the table meet only the
+/// block.
+const BLOCK: Group = Group::GROUP_1;
+const TABLE: Group = Group::GROUP_2;
+const HAND: Group = Group::GROUP_3;
+
+fn groups(member: Group, filter: Group) -> InteractionGroups {
+    InteractionGroups::new(member, filter, InteractionTestMode::And)
 }
 
 /// The scene of `held` at the start, the hand at `hand_start`: the table and the block with
@@ -181,6 +265,7 @@ fn scene(held: &HeldBlock<'_>, dynamics: &DynamicsParams, hand_start: Isometry3)
     // effective friction is mu and the restitution e.
     let table = colliders.insert(
         ColliderBuilder::halfspace(Vector::z_axis())
+            .collision_groups(groups(TABLE, BLOCK))
             .friction(mu)
             .friction_combine_rule(CoefficientCombineRule::Min)
             .restitution(dynamics.restitution)
@@ -202,9 +287,29 @@ fn scene(held: &HeldBlock<'_>, dynamics: &DynamicsParams, hand_start: Isometry3)
     collider.set_friction_combine_rule(CoefficientCombineRule::Min);
     collider.set_restitution(dynamics.restitution);
     collider.set_restitution_combine_rule(CoefficientCombineRule::Max);
+    collider.set_collision_groups(groups(BLOCK, TABLE | HAND));
     let block_collider = colliders.insert_with_parent(collider, body, &mut bodies);
     let rot = held.start.rotation;
     let hand_body = bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_start));
+    // The hand's solids ride a body of their own that moves as the hand does: the joint's
+    // bodies do not collide with each other. Its frame turns as the block's start
+    // orientation (see `replay`).
+    let solids_body = bodies.insert(RigidBodyBuilder::kinematic_position_based().pose(hand_start));
+    let hand = held
+        .hand
+        .iter()
+        .map(|b| {
+            let local = Isometry3::from_parts(
+                (rot.inverse() * b.centre).into(),
+                rot.inverse() * b.rotation,
+            );
+            let c = ColliderBuilder::cuboid(b.half.x, b.half.y, b.half.z)
+                .position(local)
+                .collision_groups(groups(HAND, BLOCK))
+                .friction(0.0);
+            colliders.insert_with_parent(c, solids_body, &mut bodies)
+        })
+        .collect();
     let axis_object = rot.inverse() * held.axis;
     // The tips' Coulomb torque as the joint's velocity motor: target rate 0, force-based with
     // a damping far above the block's (rigid), its torque capped at tau_c: it holds the block
@@ -226,6 +331,8 @@ fn scene(held: &HeldBlock<'_>, dynamics: &DynamicsParams, hand_start: Isometry3)
         block_collider,
         body,
         hand_body,
+        solids_body,
+        hand,
         joint,
     }
 }
@@ -253,6 +360,8 @@ pub fn replay(
         block_collider,
         body,
         hand_body,
+        solids_body,
+        hand,
         joint: mut joint_handle,
     } = scene(held, dynamics, hand_pose(0.0));
     let params = IntegrationParameters {
@@ -269,16 +378,7 @@ pub fn replay(
     let mut narrow = NarrowPhase::new();
     let mut ccd = CCDSolver::new();
 
-    let mut out = Replay {
-        facet: FacetId(0),
-        settle_time: settings.settle_limit,
-        settled: false,
-        max_penetration: 0.0,
-        held_penetration: 0.0,
-        driven: false,
-        peak_joint_force: 0.0,
-        turn: Vec::new(),
-    };
+    let mut out = Replay::before(settings);
     let steps_held = (release_at / settings.dt).round().max(0.0) as usize;
     let steps_settle = (settings.settle_limit / settings.dt).ceil() as usize;
     let mut still_for = 0.0;
@@ -288,11 +388,14 @@ pub fn replay(
         if !held_now {
             if let Some(h) = joint_handle.take() {
                 joints.remove(h, true);
+                // The fingers open and the arm retreats: the hand's solids go with the grip.
+                for &c in &hand {
+                    colliders.remove(c, &mut islands, &mut bodies, true);
+                }
             }
         }
-        {
-            let hb = &mut bodies[hand_body];
-            hb.set_next_kinematic_position(hand_pose(t + settings.dt));
+        for h in [hand_body, solids_body] {
+            bodies[h].set_next_kinematic_position(hand_pose(t + settings.dt));
         }
         {
             let b = &mut bodies[body];
@@ -321,6 +424,9 @@ pub fn replay(
         let b = &bodies[body];
         if held_now {
             out.held_penetration = out.held_penetration.max(depth);
+            for &c in &hand {
+                out.hand_depth = out.hand_depth.max(penetration(&narrow, c, block_collider));
+            }
             if let Some(j) = joint_handle.and_then(|h| joints.get(h)) {
                 // rapier's solver iterations are substeps; the joint keeps the last substep's
                 // impulse, over dt / iterations.
@@ -341,11 +447,13 @@ pub fn replay(
         }
     }
     out.driven = out.held_penetration > settings.driven_depth;
+    out.hand_contact = out.hand_depth > settings.hand_touch_depth;
     out.facet = facet_down(block, bodies[body].rotation());
     out
 }
 
-/// How deep the block presses into the table now (m, 0 without contact).
+/// How deep the block presses into another collider now, the table or a part of the hand (m, 0
+/// without contact).
 fn penetration(narrow: &NarrowPhase, table: ColliderHandle, block: ColliderHandle) -> Real {
     narrow
         .contact_pair(table, block)

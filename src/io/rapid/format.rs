@@ -134,45 +134,10 @@ pub fn write_module(m: &Module) -> String {
         }
         out.push(format!("  PROC {}()", r.name));
         for step in &r.body {
-            let line = match step {
-                Step::Move {
-                    linear,
-                    target,
-                    speed,
-                    zone,
-                } => format!(
-                    "{} {target}, {speed}, {zone}, {} \\WObj:={};",
-                    if *linear { "MoveL" } else { "MoveJ" },
-                    m.tool.as_ref().map_or("tool0", |t| t.name.as_str()),
-                    m.wobj.as_ref().map_or("wobj0", |w| w.name.as_str()),
-                ),
-                Step::SetDo { signal, value } => format!("SetDO {signal}, {value};"),
-                Step::Wait(t) => format!("WaitTime {};", num(*t, 3)),
-                Step::AccSet(a, r) => format!("AccSet {}, {};", num(*a, 3), num(*r, 3)),
-                Step::PathAccLim { acc, decel } => {
-                    let half = |cap: &Option<Real>, name: &str| {
-                        cap.map_or("FALSE".to_string(), |a| {
-                            format!("TRUE \\{name}:={}", num(a, 3))
-                        })
-                    };
-                    format!(
-                        "PathAccLim {}, {};",
-                        half(acc, "AccMax"),
-                        half(decel, "DecelMax")
-                    )
-                }
-                Step::Conf { linear, on } => format!(
-                    "{} \\{};",
-                    if *linear { "ConfL" } else { "ConfJ" },
-                    if *on { "On" } else { "Off" }
-                ),
-                Step::Call(name) => format!("{name};"),
-                Step::Comment(text) => {
-                    out.extend(comment_lines(text, "    "));
-                    continue;
-                }
-            };
-            out.push(format!("    {line}"));
+            match step {
+                Step::Comment(text) => out.extend(comment_lines(text, "    ")),
+                _ => out.push(format!("    {}", statement(m, step))),
+            }
         }
         out.push("  ENDPROC".into());
     }
@@ -180,6 +145,45 @@ pub fn write_module(m: &Module) -> String {
     let mut text = out.join("\n");
     text.push('\n');
     text
+}
+
+/// One statement of a routine's body, without its indent (a comment is written apart).
+fn statement(m: &Module, step: &Step) -> String {
+    match step {
+        Step::Move {
+            linear,
+            target,
+            speed,
+            zone,
+        } => format!(
+            "{} {target}, {speed}, {zone}, {} \\WObj:={};",
+            if *linear { "MoveL" } else { "MoveJ" },
+            m.tool.as_ref().map_or("tool0", |t| t.name.as_str()),
+            m.wobj.as_ref().map_or("wobj0", |w| w.name.as_str()),
+        ),
+        Step::SetDo { signal, value } => format!("SetDO {signal}, {value};"),
+        Step::Wait(t) => format!("WaitTime {};", num(*t, 3)),
+        Step::AccSet(a, r) => format!("AccSet {}, {};", num(*a, 3), num(*r, 3)),
+        Step::PathAccLim { acc, decel } => {
+            let half = |cap: &Option<Real>, name: &str| {
+                cap.map_or("FALSE".to_string(), |a| {
+                    format!("TRUE \\{name}:={}", num(a, 3))
+                })
+            };
+            format!(
+                "PathAccLim {}, {};",
+                half(acc, "AccMax"),
+                half(decel, "DecelMax")
+            )
+        }
+        Step::Conf { linear, on } => format!(
+            "{} \\{};",
+            if *linear { "ConfL" } else { "ConfJ" },
+            if *on { "On" } else { "Off" }
+        ),
+        Step::Call(name) => format!("{name};"),
+        Step::Comment(text) => format!("! {text}"),
+    }
 }
 
 #[cfg(test)]
