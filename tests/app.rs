@@ -711,9 +711,11 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
     h.run_steps(2);
     assert!((h.state().state.doc.block.mass.mass - 0.5).abs() < 1e-12);
     assert!(h.state().state.planning.job.is_some(), "a re-plan started");
+    // A 500 g part asks for more grip force: planned again at each (a behaviour test, so a
+    // long wait; the debug build on 2 cores takes tens of seconds).
     assert!(h
         .state_mut()
-        .wait_for_plan(std::time::Duration::from_secs(60)));
+        .wait_for_plan(std::time::Duration::from_secs(300)));
     h.run_steps(2);
     let s = &h.state().state;
     let shown = s.playback.plan.as_ref().expect("re-planned");
@@ -765,4 +767,28 @@ fn options_out_of_range_are_not_applied() {
     assert_eq!(s.planning.options, good);
     assert!(s.planning.params_changed.is_some());
     assert!(s.notices.model_error.is_none());
+}
+
+/// The part's material: choosing POM makes the part POM at its density (the mass follows, the
+/// stable poses are found again) and the panel says so; an unknown name is refused with the
+/// known ones. (No window: the action layer alone.)
+#[test]
+fn choosing_a_material_sets_the_part_and_its_density() {
+    use pivot::app::actions::Action;
+    use pivot::app::effects::dispatch;
+    let mut s = state("rect");
+    let mut jobs = pivot::app::jobs::Jobs::new();
+    assert_eq!(s.doc.block.material.name, "wood");
+    let wood_mass = s.doc.block.mass.mass;
+    dispatch(&mut s, &mut jobs, Action::SetMaterial("pom".into()));
+    assert_eq!(s.doc.block.material.name, "pom");
+    assert!((s.doc.block.mass.density - 1410.0).abs() < 1e-9);
+    assert!((s.doc.block.mass.mass / wood_mass - 1410.0 / 700.0).abs() < 1e-9);
+    assert!((s.forms.mass_edit.0 - s.doc.block.mass.mass).abs() < 1e-12);
+    let note = s.notices.message.clone().unwrap_or_default();
+    assert!(note.starts_with("pom, mass"), "{note}");
+    dispatch(&mut s, &mut jobs, Action::SetMaterial("cheese".into()));
+    assert_eq!(s.doc.block.material.name, "pom");
+    let e = s.notices.error.clone().unwrap_or_default();
+    assert!(e.contains("wood, pom, aluminium and steel"), "{e}");
 }

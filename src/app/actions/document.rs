@@ -19,6 +19,7 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         }
         Action::Open(path) => open(state, jobs, &path),
         Action::SetMass(mass, com) => set_mass(state, jobs, mass, com),
+        Action::SetMaterial(name) => set_material(state, jobs, &name),
         Action::SetGripper(g) => {
             state.forms.gripper_edit = (*g).clone();
             match g.validate() {
@@ -110,6 +111,35 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
             return;
         }
     };
+    apply_part(state, jobs, block);
+}
+
+/// Makes the part of the built-in material `name`: its density (the COM as given stays) and
+/// the contact law follow.
+fn set_material(state: &mut AppState, jobs: &mut Jobs, name: &str) {
+    let material = match crate::core::hardware::material::Material::named(name) {
+        Ok(m) => m,
+        Err(e) => {
+            state.notices.error = Some(e.to_string());
+            return;
+        }
+    };
+    let b = &state.doc.block;
+    let com = b.mass.user_com.then_some(b.mass.com);
+    let block = match b.with_mass(crate::core::block::MassSpec::Density(material.density), com) {
+        Ok(b) => b.with_material(material),
+        Err(e) => {
+            state.notices.error = Some(format!("material not applied: {e}"));
+            return;
+        }
+    };
+    state.forms.mass_edit = (block.mass.mass, com);
+    apply_part(state, jobs, block);
+}
+
+/// The part replaced by `block` (other mass properties or material): the stable poses found
+/// again, the start and goal kept where they stay stable, a shown plan re-planned.
+fn apply_part(state: &mut AppState, jobs: &mut Jobs, block: crate::core::block::Block) {
     let (start, goal, camera) = (state.start(), state.selection.goal, state.view.camera);
     let had_plan = state.playback.plan.is_some() || state.planning.job.is_some();
     let planned_with = state.planning.planned_with.take();
@@ -144,7 +174,8 @@ fn set_mass(state: &mut AppState, jobs: &mut Jobs, mass: Real, com: Option<crate
     notes.insert(
         0,
         format!(
-            "mass {:.1} g, COM ({:.1}, {:.1}, {:.1}) mm{}: {} stable poses",
+            "{}, mass {:.1} g, COM ({:.1}, {:.1}, {:.1}) mm{}: {} stable poses",
+            state.doc.block.material.name,
             m.mass * 1e3,
             m.com.x * 1e3,
             m.com.y * 1e3,

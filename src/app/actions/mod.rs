@@ -104,6 +104,9 @@ pub enum Action {
     /// solid's own): its stable poses are found again, the start and goal kept where they stay
     /// stable, and a shown plan re-planned.
     SetMass(Real, Option<crate::core::Point3>),
+    /// Make the part of this material (a built-in name): its density and the fingertips'
+    /// contact law follow, the stable poses are found again and a shown plan re-planned.
+    SetMaterial(String),
     /// Use this gripper (applied when it validates; the candidates and a shown plan follow).
     SetGripper(Box<crate::core::hardware::gripper::Gripper>),
     /// Use these arm limits (applied when they validate).
@@ -161,8 +164,8 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effec
         | SaveAll | ExportApproved | OpenFolder | SetFolder(_) | SetApprover(_) | CancelApprove => {
             return session::apply(state, jobs, action)
         }
-        LoadBuiltin(_) | Open(_) | SetMass(..) | SetGripper(_) | SetRobot(_) | EditMass(..)
-        | SetOpenPath(_) | SetOpenUnit(_) | SetOpenDensity(_) | SetOpenMass(_) => {
+        LoadBuiltin(_) | Open(_) | SetMass(..) | SetMaterial(_) | SetGripper(_) | SetRobot(_)
+        | EditMass(..) | SetOpenPath(_) | SetOpenUnit(_) | SetOpenDensity(_) | SetOpenMass(_) => {
             document::apply(state, jobs, action)
         }
         Click(_) | Replan | Cancel | SetStart(_) | ComputeMatrix | MatrixCell(..)

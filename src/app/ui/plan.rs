@@ -186,6 +186,23 @@ impl App {
                 *mass = g * 1e-3;
             }
             ui.end_row();
+            let l = ui.label("material");
+            let current = self.state.doc.block.material.name.clone();
+            let mut picked = current.clone();
+            egui::ComboBox::from_id_salt("material")
+                .selected_text(&picked)
+                .show_ui(ui, |ui| {
+                    for m in crate::core::hardware::material::Material::catalogue() {
+                        ui.selectable_value(&mut picked, m.name.clone(), &m.name);
+                    }
+                })
+                .response
+                .labelled_by(l.id)
+                .on_hover_text("the part's density and the fingertips' contact law");
+            if picked != current {
+                self.act(Action::SetMaterial(picked));
+            }
+            ui.end_row();
             let l = ui.label("COM override");
             let mut on = com.is_some();
             if ui.checkbox(&mut on, "").labelled_by(l.id).changed() {
