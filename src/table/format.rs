@@ -29,7 +29,7 @@ pub fn format_table(rows: &[TableRow]) -> String {
             Ok(p) => {
                 let _ = writeln!(
                     o,
-                    "  {:<11} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {}; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N)",
+                    "  {:<11} {:>8.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>12.2} {:>11.2}  {} ({}, {}, robust {}; capture margin {:.1} deg, Coulomb dead band {:.1} deg at {:.0} N){}",
                     c.label,
                     p.run.release_at,
                     p.run.timeline.pivot_time(),
@@ -50,7 +50,13 @@ pub fn format_table(rows: &[TableRow]) -> String {
                     p.robust.short(),
                     p.run.outcome.angle_margin.to_degrees(),
                     p.dead_band().to_degrees(),
-                    p.options.action.grip_force
+                    p.options.action.grip_force,
+                    match &row.like_for_like {
+                        Some(b) if p.run.timeline.total() > b.total => {
+                            "; SLOWER than the like-for-like baseline"
+                        }
+                        _ => "",
+                    }
                 );
             }
             Err(e) => {

@@ -220,8 +220,13 @@ Why the figures differ:
 - Our baseline is a model, not the paper's hand-coded programs: each pick-and-place opens to
   the full stroke, moves at 0.5 m/s and turns the wrist at its rated 360 deg/s. The paper's
   arm ran slower and needed care (and, for the triangle's 315 row, a fixture) to keep the wrist
-  off the table, which our model does not charge for.
-- 180-degree rows: the paper swung the block over dynamically; our planner prefers a
-  quasi-static grasp below the COM where one is feasible (the block falls over by gravity), and
-  the baseline needs two pick-and-places, as the paper's did.
+  off the table, which our model does not charge for. The like-for-like column moves the same
+  baseline as the pivot does: the gripper opening by the pivot's rule, the pivot's approach
+  speed, fastest segment speed and acceleration, and the wrist turning during the lift; a pivot
+  slower than it says so.
+- 180-degree rows: the paper swung the block over dynamically, as our planner does here: under
+  the cell's error model no grasp below the COM starts to fall against three times the nominal
+  Coulomb torque; the baseline needs two pick-and-places, as the paper's did.
+- Robust: the held-out lower bound (95% confidence, 256 draws of the cell's error model);
+  FRAGILE rows say what breaks them in `pivot plan`'s sensitivity table.
 ";

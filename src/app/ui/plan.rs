@@ -378,11 +378,13 @@ impl App {
                 "capture margin {:.1} deg",
                 o.angle_margin.to_degrees()
             ));
-            let robust = f.verdict.as_ref().is_some_and(|v| v.robust);
+            let robust = f.is_robust();
+            // A file from before held-out draws says so in its summary.
+            let fragile = !robust && f.robust.held_out.is_some();
             ui.label(format!(
                 "robust: {}{}",
                 f.robust.summary(),
-                if robust { "" } else { " (FRAGILE)" }
+                if fragile { " (FRAGILE)" } else { "" }
             ));
             sensitivity_table(ui, f, i, robust);
             ui.label(format!(

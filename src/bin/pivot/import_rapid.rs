@@ -84,7 +84,8 @@ fn describe_import(original: &PlanFile, file: &PlanFile) -> String {
         deviation * 1e3,
         file.robust.summary(),
         match verdict {
-            Some(v) if v.robust => String::new(),
+            Some(_) if file.is_robust() => String::new(),
+            Some(_) if file.robust.held_out.is_none() => String::new(),
             Some(v) if v.usable => " (FRAGILE)".into(),
             _ => " (NOT USABLE)".into(),
         }

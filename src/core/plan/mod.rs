@@ -52,7 +52,7 @@ pub mod baseline;
 pub use error::PlanError;
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};
-pub use pivot_plan::{robust, usable, PivotPlan};
+pub use pivot_plan::{robust, selection_robust, usable, PivotPlan};
 pub use planner::Planner;
 pub use report::{
     Compression, CostTerms, DrawCheck, HeldOut, OptimReport, RobustReport, SampleOutcome,

@@ -92,13 +92,13 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
     };
     // The plan commands the set-down its nominal run found; the samples replay that command.
     path.set_down = Some(run.set_down_height);
-    let (path, run, compression) = if options.compresses() {
-        // Every choice the compression makes reads the selection draws only.
-        let selected = robustness_over(&problem, &path, &problem.selection);
+    // Every choice the compression makes, and the route's, reads the selection draws only.
+    let selected = robustness_over(&problem, &path, &problem.selection);
+    let (path, run, selection, compression) = if options.compresses() {
         let simulated = selected.samples;
-        let (path, run, _, mut c) = compress(&problem, &starts, path, run, selected);
+        let (path, run, selection, mut c) = compress(&problem, &starts, path, run, selected);
         c.simulations += simulated;
-        (path, run, c)
+        (path, run, selection, c)
     } else {
         let c = Compression {
             release_before: run.release_at,
@@ -106,7 +106,7 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
             cost_before: problem.terms(&run).total,
             ..Default::default()
         };
-        (path, run, c)
+        (path, run, selected, c)
     };
     // The report: held-out draws no decision read, and each error alone.
     let robust = held_out_report(&problem, &path);
@@ -141,6 +141,7 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
             compression,
         },
         robust,
+        selection,
         sensitivity,
         rotation,
         options: plan_options,

@@ -28,8 +28,10 @@ pub struct PivotPlan {
     pub cost: CostTerms,
     /// Optimiser report.
     pub optim: OptimReport,
-    /// Robustness over the held-out draws.
+    /// Robustness over the held-out draws (what the plan reports).
     pub robust: RobustReport,
+    /// Its report over the selection draws (what choices among plans read: the route's).
+    pub selection: RobustReport,
     /// The sensitivity table: each error dimension alone, the range over which it lands.
     pub sensitivity: Vec<Sensitivity>,
     /// The rotation check over every angle the nominal simulation turns the block through while
@@ -68,6 +70,13 @@ pub fn usable(p: &PivotPlan) -> bool {
         && p.run.grip_holds
         && !p.run.jammed
         && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9
+}
+
+/// Whether a choice among plans may count this one robust: usable, and its selection draws'
+/// share reaches [`super::report::ROBUST_TARGET`] (a choice never reads the held-out draws
+/// the plan reports).
+pub fn selection_robust(p: &PivotPlan) -> bool {
+    usable(p) && p.selection.selection_robust()
 }
 
 impl PivotPlan {

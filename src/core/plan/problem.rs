@@ -3,6 +3,8 @@
 //! costs the stages minimise: the nominal objective, the robust objective and the time
 //! compression's landing-judged one.
 
+use rayon::prelude::*;
+
 use super::options::PlanOptions;
 use super::planner::Planner;
 use super::report::CostTerms;
@@ -278,8 +280,9 @@ impl<'a> Problem<'a> {
             return nominal;
         }
         let need = o.required_margin;
-        let shortfall: Real = samples
-            .iter()
+        // The draws are independent: simulated in parallel, summed in order (deterministic).
+        let shortfalls: Vec<Real> = samples
+            .par_iter()
             .map(|e| {
                 let d = e.dynamics(&o.dynamics);
                 self.simulate(&path, &e.perturbation, &d, e.law, Stage::Optimising)
@@ -292,8 +295,8 @@ impl<'a> Problem<'a> {
                         (need - m).max(0.0)
                     })
             })
-            .sum::<Real>()
-            / samples.len() as Real;
+            .collect();
+        let shortfall = shortfalls.iter().sum::<Real>() / samples.len() as Real;
         nominal + o.robust_weight * shortfall
     }
 }

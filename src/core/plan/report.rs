@@ -258,15 +258,16 @@ impl Compression {
 /// must reach for it to be reported robust.
 pub const ROBUST_TARGET: Real = 0.95;
 
-/// The share of the selection draws a candidate must land in for a decision to count it as
-/// robust: a plan that lands in 98% of all draws lands in about 251 of 256 held-out ones,
-/// whose lower bound is 95.5%; at 95% it would land in 243, a bound of 92%.
+/// The share of the selection draws a faster candidate must keep when the plan it would
+/// replace lands in more (the time compression's floor): a plan that lands in 98% of all draws
+/// lands in about 251 of 256 held-out ones, whose lower bound is 95.5%; at 95% it would land in
+/// 243, a bound of 92%.
 pub const SELECTION_TARGET: Real = 0.98;
 
 impl RobustReport {
-    /// Whether the selection draws (this report's) count the plan as robust: at least
-    /// [`SELECTION_TARGET`] of them land.
+    /// Whether a choice among plans counts this one robust on its selection draws (this
+    /// report's): their estimate reaches [`ROBUST_TARGET`].
     pub fn selection_robust(&self) -> bool {
-        self.samples > 0 && self.success_fraction >= SELECTION_TARGET - 1e-12
+        self.samples > 0 && self.success_fraction >= ROBUST_TARGET - 1e-12
     }
 }

@@ -5,7 +5,7 @@
 use super::error::PlanError;
 use super::matrix::plan_sequence;
 use super::options::{PlanOptions, RobustMode};
-use super::pivot_plan::{robust, usable, PivotPlan};
+use super::pivot_plan::{selection_robust, usable, PivotPlan};
 use super::planner::Planner;
 use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
@@ -37,13 +37,15 @@ impl Planner<'_> {
     /// pivots through intermediate poses (marginal poses only as the start or the goal, unless
     /// the analysis includes them), found on nominal plans (fast) and then re-planned hop by hop
     /// with the options asked for, keeping a nominal hop where its re-plan is not usable. A
-    /// usable but fragile direct plan (below [`super::report::ROBUST_TARGET`]) gives way only to a
-    /// sequence whose every hop is robust. With no sequence either, the direct plan is returned
-    /// (or its error).
+    /// usable but fragile direct plan gives way only to a sequence whose every hop is robust.
+    /// "Robust" here is read on each plan's selection draws ([`selection_robust`]), never on the
+    /// held-out draws it reports. With no sequence either, the direct plan is returned (or its
+    /// error).
     pub fn route(&self, start: FacetId, goal: FacetId) -> Result<Route, PlanError> {
         let direct = self.pivot(start, goal);
+        // The choice reads the selection draws; the plans report their held-out bounds.
         let why = match &direct {
-            Ok(p) if robust(p) => {
+            Ok(p) if selection_robust(p) => {
                 return Ok(Route {
                     facets: vec![start, goal],
                     plans: vec![direct?],
@@ -52,7 +54,7 @@ impl Planner<'_> {
             }
             Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
             Ok(p) if usable(p) => format!(
-                "the direct plan lands on the goal, but {}",
+                "the direct plan lands on the goal but is FRAGILE: it {}",
                 p.robust.summary()
             ),
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
@@ -77,7 +79,7 @@ impl Planner<'_> {
                         _ => hop,
                     });
                 }
-                if fragile && !plans.iter().all(robust) {
+                if fragile && !plans.iter().all(selection_robust) {
                     return Ok(Route {
                         facets: vec![start, goal],
                         plans: vec![direct?],

@@ -380,6 +380,12 @@ impl PlanFile {
             })
     }
 
+    /// Whether the plan is robust by this version's statistics: its verdict says so and its
+    /// report holds held-out draws (a file from before them is not, whatever it recorded).
+    pub fn is_robust(&self) -> bool {
+        self.verdict.as_ref().is_some_and(|v| v.robust) && self.robust.held_out.is_some()
+    }
+
     /// The start pose as an isometry.
     pub fn start_isometry(&self) -> nalgebra::Isometry3<f64> {
         isometry(&self.start_pose)

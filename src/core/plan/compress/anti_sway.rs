@@ -34,7 +34,7 @@ fn end_swing(run: &ActionRun) -> Option<(Real, Real)> {
 impl Compressor<'_, '_> {
     /// Anti-sway moves appended to each of `bases`, each with the set-down down the ladder,
     /// fastest first: kept when it releases sooner than `best`, or when it makes a plan robust
-    /// (on the selection draws, [`crate::core::plan::report::SELECTION_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
+    /// (on the selection draws, [`crate::core::plan::report::ROBUST_TARGET`]) that is not, releasing at most [`SAFER_ALLOWANCE`] after
     /// `release_before` (the optimised plan's). Returns the best and, when a move was kept,
     /// why its next faster set-down was refused.
     pub fn anti_sway(
