@@ -1266,3 +1266,41 @@ fn a_draw_that_touches_the_table_or_slips_fails_though_the_nominal_passes() {
     );
     assert!(!report.outcomes[1].success && !report.outcomes[2].success);
 }
+
+/// The part's material is an input: a block file that names POM and no density takes POM's
+/// 1410 kg/m^3, the contact law follows the pair of materials (POM stays elastic under the
+/// steel tips at 20 N and turns harder than wood, which yields), and a material given on the
+/// command line replaces the file's, density included.
+#[test]
+fn a_block_files_material_sets_its_density_and_contact_law() {
+    use pivot::core::hardware::material::Material;
+    let text = "name = \"pomblock\"\nmaterial = \"pom\"\n[box]\nsize = [0.07, 0.045, 0.03]\n";
+    let b = BlockFile::parse(text, "pomblock.toml")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    assert_eq!(b.material, Material::pom());
+    assert!((b.mass.density - 1410.0).abs() < 1e-9);
+    let g = Gripper::default();
+    let (pom, wood) = (
+        g.spin_torque(20.0, &b.material),
+        g.spin_torque(20.0, &Material::wood()),
+    );
+    assert!(pom > wood, "{pom} vs {wood}");
+    assert_eq!(g.yield_ratio(20.0, &b.material), 1.0);
+    assert!(g.yield_ratio(20.0, &Material::wood()) > 2.0);
+    let steel = BlockFile::parse(text, "pomblock.toml")
+        .unwrap()
+        .build(&pivot::io::blocks::Overrides {
+            material: Some(Material::steel()),
+            ..Default::default()
+        })
+        .unwrap();
+    assert_eq!(steel.material.name, "steel");
+    assert!((steel.mass.density - 7850.0).abs() < 1e-9);
+    let bad = BlockFile::parse(
+        "name = \"x\"\nmaterial = \"cheese\"\n[box]\nsize = [0.05, 0.05, 0.05]\n",
+        "x.toml",
+    );
+    assert!(bad.unwrap_err().to_string().contains("unknown material"));
+}

@@ -66,33 +66,8 @@ pub fn pick_and_place(
     robot: &Robot,
     o: &BaselineOptions,
 ) -> BaselineTime {
-    let angle = angle.abs();
-    let n = if (angle - std::f64::consts::PI).abs() < 1e-6 {
-        2
-    } else {
-        1
-    };
-    let each = angle / n as Real;
-    let lin = |d: Real| {
-        Executed::new(
-            &[[0.0, 0.0], [0.0, d]],
-            &[o.speed],
-            robot.max_tcp_speed,
-            robot.max_tcp_accel,
-            TimeLaw::Trapezoid,
-            0.0,
-        )
-        .map(|e| e.end_time())
-        .unwrap_or(0.0)
-    };
-    // Trapezoidal wrist move.
-    let w = robot.wrist_speed;
-    let a = o.wrist_accel;
-    let wrist = if each * a >= w * w {
-        each / w + w / a
-    } else {
-        2.0 * (each / a).sqrt()
-    };
+    let (n, wrist) = pick_places(angle, robot, o);
+    let lin = |d: Real| vertical_move(d, o.speed, robot.max_tcp_accel, robot);
     let grip = 2.0 * gripper.travel_time((gripper.stroke - width).max(0.0));
     let moves = 2.0 * lin(o.approach_height) + 2.0 * lin(o.lift_height);
     let per = grip + moves + wrist;
@@ -103,6 +78,39 @@ pub fn pick_and_place(
         wrist: wrist * n as Real,
         total: per * n as Real,
     }
+}
+
+/// The pick-and-places a re-orientation by `angle` (rad) takes (two for a half turn, of 90
+/// degrees each) and the wrist's trapezoidal turn of each (s).
+fn pick_places(angle: Real, robot: &Robot, o: &BaselineOptions) -> (usize, Real) {
+    let angle = angle.abs();
+    let n = if (angle - std::f64::consts::PI).abs() < 1e-6 {
+        2
+    } else {
+        1
+    };
+    let each = angle / n as Real;
+    let (w, a) = (robot.wrist_speed, o.wrist_accel);
+    let wrist = if each * a >= w * w {
+        each / w + w / a
+    } else {
+        2.0 * (each / a).sqrt()
+    };
+    (n, wrist)
+}
+
+/// A vertical move of `d` (m) at `speed` and `accel` on the trapezoid, stop to stop (s).
+fn vertical_move(d: Real, speed: Real, accel: Real, robot: &Robot) -> Real {
+    Executed::new(
+        &[[0.0, 0.0], [0.0, d]],
+        &[speed],
+        robot.max_tcp_speed,
+        accel,
+        TimeLaw::Trapezoid,
+        0.0,
+    )
+    .map(|e| e.end_time())
+    .unwrap_or(0.0)
 }
 
 /// How the pivot moves, for a baseline that moves the same way.
@@ -130,32 +138,8 @@ pub fn like_for_like(
     motion: &PivotMotion,
     o: &BaselineOptions,
 ) -> BaselineTime {
-    let angle = angle.abs();
-    let n = if (angle - std::f64::consts::PI).abs() < 1e-6 {
-        2
-    } else {
-        1
-    };
-    let each = angle / n as Real;
-    let lin = |d: Real, v: Real| {
-        Executed::new(
-            &[[0.0, 0.0], [0.0, d]],
-            &[v],
-            robot.max_tcp_speed,
-            motion.accel,
-            TimeLaw::Trapezoid,
-            0.0,
-        )
-        .map(|e| e.end_time())
-        .unwrap_or(0.0)
-    };
-    let w = robot.wrist_speed;
-    let a = o.wrist_accel;
-    let wrist = if each * a >= w * w {
-        each / w + w / a
-    } else {
-        2.0 * (each / a).sqrt()
-    };
+    let (n, wrist) = pick_places(angle, robot, o);
+    let lin = |d: Real, v: Real| vertical_move(d, v, motion.accel, robot);
     let grip = 2.0 * gripper.travel_time(motion.opening.max(0.0));
     let lift = lin(o.lift_height, motion.lift_speed);
     let approach = 2.0 * lin(o.approach_height, motion.approach_speed);
