@@ -17,14 +17,13 @@ const BATCH: usize = 8;
 /// How near the table the fingers may come in a model-error draw (m): touching it fails. The
 /// nominal plan keeps `hand_clearance` (2 mm) so that the draws' grasp and placement errors
 /// have room; judging each draw against that margin again would count it twice.
-pub(super) const DRAW_CLEARANCE: Real = 0.0;
+const DRAW_CLEARANCE: Real = 0.0;
 
 /// The plan's report: the plan re-simulated under the held-out draws, which no decision read,
 /// with their statistics ([`HeldOut`]).
 pub(super) fn held_out_report(problem: &Problem<'_>, path: &PathParams) -> RobustReport {
     let mut report = robustness_over(problem, path, &problem.held_out);
-    let successes = report.outcomes.iter().filter(|o| o.success).count();
-    report.held_out = Some(HeldOut::new(successes, report.samples));
+    report.held_out = Some(HeldOut::new(report.successes(), report.samples));
     report
 }
 
@@ -77,19 +76,16 @@ fn replay(problem: &Problem<'_>, path: &PathParams, sample: &ErrorSample) -> Sam
         sample.law,
         Stage::Robustness,
     );
-    sample_outcome(sample, run.ok().as_ref(), DRAW_CLEARANCE, |r| {
-        problem.rotation_clear(r)
-    })
+    sample_outcome(sample, run.ok().as_ref(), |r| problem.rotation_clear(r))
 }
 
-/// The first check a draw's run fails: the fingers in the table (below `clearance`), a jam,
-/// the grip, the rotation (`rotation_clear`), then the landing.
+/// The first check a draw's run fails: the fingers in the table (below [`DRAW_CLEARANCE`]), a
+/// jam, the grip, the rotation (`rotation_clear`), then the landing.
 pub(super) fn first_failure(
     run: &ActionRun,
-    clearance: Real,
     rotation_clear: impl Fn(&ActionRun) -> bool,
 ) -> Option<DrawCheck> {
-    if run.hand_min_height < clearance - 1e-9 {
+    if run.hand_min_height < DRAW_CLEARANCE - 1e-9 {
         Some(DrawCheck::Clearance)
     } else if run.jammed {
         Some(DrawCheck::Jam)
@@ -108,12 +104,11 @@ pub(super) fn first_failure(
 fn sample_outcome(
     sample: &ErrorSample,
     run: Option<&ActionRun>,
-    clearance: Real,
     rotation_clear: impl Fn(&ActionRun) -> bool,
 ) -> SampleOutcome {
     let (failed, facet, angle_margin) = match run {
         Some(r) => (
-            first_failure(r, clearance, rotation_clear),
+            first_failure(r, rotation_clear),
             Some(r.outcome.facet),
             r.outcome.angle_margin,
         ),
@@ -171,7 +166,7 @@ pub fn evaluate_path(
             };
             let r = action::simulate(&c, &fixed, &sample.perturbation);
             // A program read back has no grasp report: its rotation is the nominal's.
-            sample_outcome(sample, r.ok().as_ref(), DRAW_CLEARANCE, |_| true)
+            sample_outcome(sample, r.ok().as_ref(), |_| true)
         })
         .collect();
     Ok((run, robust_report(outcomes)))

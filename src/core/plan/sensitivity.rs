@@ -6,7 +6,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::problem::Problem;
-use super::robustness::{first_failure, DRAW_CLEARANCE};
+use super::robustness::first_failure;
 use super::samples::{ErrorDim, ErrorModel};
 use crate::core::action::PathParams;
 use crate::core::hooks::Stage;
@@ -137,9 +137,7 @@ fn lands_at(
             sample.law,
             Stage::Robustness,
         )
-        .is_ok_and(|run| {
-            first_failure(&run, DRAW_CLEARANCE, |r| problem.rotation_clear(r)).is_none()
-        })
+        .is_ok_and(|run| first_failure(&run, |r| problem.rotation_clear(r)).is_none())
 }
 
 /// One dimension's row: the walk and the bisection on `lands`.
