@@ -20,6 +20,7 @@
 pub mod action;
 pub mod analysis;
 pub mod block;
+pub mod calibrate;
 pub mod dynamics;
 pub mod grasp;
 pub mod hardware;

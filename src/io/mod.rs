@@ -4,6 +4,7 @@
 
 pub mod approval;
 pub mod blocks;
+pub mod calibrate;
 pub mod document;
 pub mod folders;
 pub mod mesh;

@@ -137,7 +137,8 @@ fn arm(file: &PlanFile, plane: &Plane, e: &Perturbation, law: TimeLaw) -> Result
         law,
         0.0,
     )?
-    .settled(e.settle);
+    .settled(e.settle)
+    .dwelled(file.dwells.get(..n - 1).unwrap_or(&[]));
     // Fine stops at the pivot path's end and the set-down's settle as the planner's do.
     let set_down = Executed::new(
         &pts[n - 2..],

@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod analyze;
 mod approve;
 mod args;
+mod calibrate;
 mod export;
 mod import_rapid;
 mod plan;
@@ -51,6 +52,9 @@ enum Command {
     Approve(approve::ApproveArgs),
     /// Write approved plans as ABB RAPID modules for the IRB 140 on an IRC5 controller.
     Export(export::ExportArgs),
+    /// Calibrate a cell: plan a swing or a release test, fit the recorded traces into a cell
+    /// profile (`cell.toml`) that `--cell` gives to plan, verify, table and export.
+    Calibrate(calibrate::CalibrateArgs),
     /// Rebuild a plan from a RAPID module it was exported as (or an edited copy), with the
     /// original plan's grasp, part and models: the planner's prediction of the program.
     ImportRapid(import_rapid::ImportArgs),
@@ -91,6 +95,7 @@ fn main() -> ExitCode {
         Some(Command::Verify(a)) => verify::verify(&a),
         Some(Command::Approve(a)) => approve::approve(&a).and_then(|t| emit(&t)),
         Some(Command::Export(a)) => export::export(&a).and_then(|t| emit(&t)),
+        Some(Command::Calibrate(a)) => calibrate::calibrate(&a).and_then(|t| emit(&t)),
         Some(Command::ImportRapid(a)) => import_rapid::import_rapid(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(&a),

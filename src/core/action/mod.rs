@@ -287,6 +287,11 @@ pub struct PathParams {
     /// The planner's time compression chooses it (see `PlanOptions::compress`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub set_down_speed: Option<Real>,
+    /// How long the arm holds still at each waypoint (s, one per point of
+    /// [`PathParams::points`], the start's unused; empty: none): a `WaitTime` after a `fine`
+    /// move. The calibration tests hold the block still to record it; pivots do not wait.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dwells: Vec<Real>,
 }
 
 impl PathParams {
@@ -302,6 +307,7 @@ impl PathParams {
             set_down: None,
             zones: None,
             set_down_speed: None,
+            dwells: Vec::new(),
         }
     }
 

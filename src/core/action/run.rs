@@ -47,7 +47,8 @@ pub fn simulate(
         options.law,
         0.0,
     )?
-    .settled(error.settle);
+    .settled(error.settle)
+    .dwelled(&path.dwells);
     let sim = Simulator::new(&body, dynamics);
     let start = State {
         t: 0.0,

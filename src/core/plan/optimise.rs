@@ -76,6 +76,7 @@ pub(super) fn initial_paths(problem: &Problem<'_>, report: &GraspReport) -> Vec<
                 set_down: None,
                 zones: None,
                 set_down_speed: None,
+                dwells: Vec::new(),
             });
         }
     }

@@ -97,6 +97,12 @@ pub struct PlanOptions {
     /// Take the nominal fingertip Coulomb torque from the grip force and the tips' Hertz
     /// contact (`Gripper::spin_torque`); false keeps `dynamics.coulomb` as given.
     pub coulomb_from_grip: bool,
+    /// A cell profile's measured Coulomb law and its `k_sigma` (`--cell`): the nominal torque
+    /// at the chosen grip force is the law's, the error model's Coulomb range +- k relative
+    /// deviations there, and the range no longer widens to the yielded contact (the
+    /// measurement includes it). `None`: the contact law and the error model's default range.
+    #[serde(skip)]
+    pub coulomb_law: Option<(crate::core::calibrate::cell::CoulombLaw, Real)>,
     /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
     /// long or the short axis of a 180-degree pivot.
     #[serde(skip)]
@@ -136,6 +142,7 @@ impl Default for PlanOptions {
             grip_force: None,
             grip_safety: 2.0,
             coulomb_from_grip: true,
+            coulomb_law: None,
             axis: None,
             line_point: None,
             compress: true,

@@ -38,6 +38,12 @@ impl Planner<'_> {
             // The Coulomb range reaches at least the fully yielded contact's torque; the grasp
             // and the set-down allow for the error model's ranges: the COM and grasp errors,
             // the top of the Coulomb torque's.
+            if let Some((law, k)) = &options.coulomb_law {
+                o.dynamics.coulomb = law.at(force);
+                let r = k * law.relative_sigma(force);
+                o.errors.coulomb_scale = [(1.0 - r).max(0.05), 1.0 + r];
+                o.errors.cover_yield = false;
+            }
             if o.errors.cover_yield {
                 let yielded = gripper.yield_ratio(force, &self.block.material);
                 o.errors.coulomb_scale[1] = o.errors.coulomb_scale[1].max(yielded);

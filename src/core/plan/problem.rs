@@ -125,6 +125,7 @@ impl<'a> Problem<'a> {
             set_down: None,
             zones: None,
             set_down_speed: None,
+            dwells: Vec::new(),
         }
     }
 

@@ -465,4 +465,32 @@ mod tests {
         .unwrap();
         assert_eq!(fast.zones(), &[0.0; 3]);
     }
+
+    /// A dwell holds the arm still at its waypoint for exactly its time and delays the rest;
+    /// settling waits are not counted as waypoints.
+    #[test]
+    fn a_dwell_holds_the_waypoint_and_delays_the_rest() {
+        let pts = [[0.0, 0.0], [0.0, 0.05], [0.08, 0.05]];
+        let plain = Executed::new(&pts, &[0.3, 1.0], 2.5, 10.0, TimeLaw::Trapezoid, 0.0).unwrap();
+        let held = plain.clone().settled(0.02).dwelled(&[0.0, 0.5, 1.5]);
+        assert_relative_eq!(
+            held.end_time(),
+            plain.end_time() + 0.02 + 0.5 + 1.5,
+            epsilon = 1e-12
+        );
+        // The lift ends at t1; the arm then stays at waypoint 1 for the settle and the dwell.
+        let t1 = plain.breakpoints()[3];
+        for t in [t1 + 0.01, t1 + 0.3, t1 + 0.519] {
+            let k = held.at(t);
+            assert_relative_eq!(k.p[1], 0.05, epsilon = 1e-12);
+            assert_eq!(k.v, [0.0, 0.0]);
+        }
+        // The second move is the plain one shifted by 0.52 s; the end holds for 1.5 s.
+        let t = plain.breakpoints()[4] + 0.05;
+        assert_relative_eq!(held.at(t + 0.52).p[0], plain.at(t).p[0], epsilon = 1e-12);
+        let end = held.at(held.end_time() - 1.0);
+        assert_relative_eq!(end.p[0], 0.08, epsilon = 1e-12);
+        // No dwell: the same motion.
+        assert_eq!(plain.clone().dwelled(&[0.0, 0.0]), plain);
+    }
 }

@@ -317,6 +317,62 @@ impl<S: Scalar> Executed<S> {
         })
     }
 
+    /// The same motion with the controller holding still `dwells[i]` seconds at waypoint `i`
+    /// (the start first; a `WaitTime` after a `fine` move in RAPID): every later piece starts
+    /// that much later, and a dwell at the last waypoint ends the motion that much later. A
+    /// dwell is only kept where the move ends at rest (a `fine` point, not a fly-by corner);
+    /// the start's is ignored (the motion has not begun). Apply it after
+    /// [`Executed::settled`] (whose waits it skips when counting waypoints).
+    pub fn dwelled(mut self, dwells: &[Real]) -> Executed<S> {
+        if dwells.iter().skip(1).all(|d| *d <= 0.0) {
+            return self;
+        }
+        let zero = S::cst(0.0);
+        let out = std::mem::take(&mut self.pieces);
+        let mut kept = Vec::with_capacity(out.len() + dwells.len());
+        let mut added = zero;
+        // Each segment is one move: the k-th move (from 1) ends at waypoint k.
+        let mut k = 0;
+        for (i, piece) in out.iter().enumerate() {
+            let mut piece = piece.clone();
+            match &mut piece {
+                Piece::Move(m) => m.t0 = m.t0 + added,
+                Piece::Corner(c) => c.t0 = c.t0 + added,
+            }
+            let wait = match &piece {
+                // A wait another pass inserted (a settling dwell) reaches no waypoint.
+                Piece::Move(m) if m.length.re() == 0.0 && m.ramp_up.re() == 0.0 => None,
+                Piece::Move(m) if !matches!(out.get(i + 1), Some(Piece::Corner(_))) => {
+                    k += 1;
+                    let d = dwells.get(k).copied().unwrap_or(0.0);
+                    (d > 0.0).then(|| Segment {
+                        t0: m.t0 + m.duration(),
+                        p0: [m.p0[0] + m.dir[0] * m.length, m.p0[1] + m.dir[1] * m.length],
+                        dir: m.dir,
+                        length: zero,
+                        v: zero,
+                        ramp_up: zero,
+                        ramp_down: zero,
+                        cruise: S::cst(d),
+                    })
+                }
+                Piece::Move(_) => {
+                    k += 1;
+                    None
+                }
+                Piece::Corner(_) => None,
+            };
+            kept.push(piece);
+            if let Some(w) = wait {
+                added = added + w.cruise;
+                kept.push(Piece::Move(w));
+            }
+        }
+        self.pieces = kept;
+        self.t_end = self.t_end + added;
+        self
+    }
+
     /// The same motion with the controller waiting `dwell` seconds at every interior `fine`
     /// stop (a move that ends at rest followed by another move), as an IRC5 settles at a
     /// `fine` point before the next move starts: every later piece starts that much later.

@@ -61,6 +61,7 @@ impl PlanFile {
             waypoints: Vec::new(),
             segment_speeds: Vec::new(),
             zone_radii: Vec::new(),
+            dwells: Vec::new(),
             acceleration: 0.0,
             time_law: plan.options.action.law,
             predicted: Prediction {
@@ -98,6 +99,11 @@ impl PlanFile {
                 robust_target: crate::core::plan::ROBUST_TARGET,
             }),
             verification: None,
+            kind: None,
+            record: None,
+            sync_at: None,
+            open_command_at: None,
+            cell: None,
         };
         file.apply_run(
             block,
@@ -148,6 +154,13 @@ impl PlanFile {
         // set-down's end, a stop.
         self.zone_radii = run.pivot.zones().to_vec();
         self.zone_radii.push(0.0);
+        self.dwells = if path.dwells.iter().any(|d| *d > 0.0) {
+            let mut d = path.dwells.clone();
+            d.resize(self.waypoints.len(), 0.0);
+            d
+        } else {
+            Vec::new()
+        };
         self.release_at = run.release_at;
         self.acceleration = robot.max_tcp_accel * action.accel_fraction;
         self.time_law = action.law;

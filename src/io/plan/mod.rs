@@ -179,6 +179,11 @@ pub struct PlanFile {
     pub segment_speeds: Vec<f64>,
     /// Zone radius at each waypoint (m) as modelled; 0 is a `fine` stop point.
     pub zone_radii: Vec<f64>,
+    /// How long the arm holds still at each waypoint (s, one per waypoint, a `WaitTime` after
+    /// its `fine` move; the start's and the set-down's are 0). Absent: no waits (every pivot;
+    /// the calibration tests hold the block still while it is recorded).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub dwells: Vec<f64>,
     /// Commanded TCP acceleration (m/s^2).
     pub acceleration: f64,
     /// Time law assumed for the controller.
@@ -243,10 +248,37 @@ pub struct PlanFile {
     /// which the plan lands. Files from before it: absent.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensitivity: Vec<Sensitivity>,
+    /// A calibration test's file (`pivot calibrate swing-test` / `release-test`): which test.
+    /// Absent: a pivot plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<crate::core::calibrate::TestKind>,
+    /// A test's recording window (s, action clock): the swing test's hold, the release test's
+    /// motion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub record: Option<RecordWindow>,
+    /// A test's sync motion's start (s): the swing test's sharp move, the release test's lift.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sync_at: Option<f64>,
+    /// A release test's open command (s, action clock).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub open_command_at: Option<f64>,
+    /// The cell profile the plan was made under (`--cell`): its name, hash and the values it
+    /// gave. Absent: uncalibrated (the error model's defaults).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<crate::core::calibrate::cell::CellRecord>,
     /// The 3D verification (`pivot verify --record`): settings and results. Old files and
     /// unverified plans: absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verification: Option<VerificationRecord>,
+}
+
+/// A calibration test's recording window (s, action clock).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RecordWindow {
+    /// Start (s).
+    pub from: f64,
+    /// End (s).
+    pub to: f64,
 }
 
 /// What `pivot verify --record` writes into a plan file.

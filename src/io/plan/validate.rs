@@ -55,12 +55,45 @@ impl PlanFile {
                 self.zone_radii.len()
             ));
         }
+        self.check_dwells()?;
         let n = self.trajectory.len();
         if self.predicted.phi.len() != n
             || self.predicted.omega.len() != n
             || self.predicted.mode.len() != n
         {
             return Err("predicted phi/omega/mode do not match the trajectory samples".into());
+        }
+        Ok(())
+    }
+
+    /// Dwells: none, or one per waypoint, each a time of at least 0 s at a `fine` point of the
+    /// pivot path (not the start, not the set-down).
+    fn check_dwells(&self) -> Result<(), String> {
+        let d = &self.dwells;
+        if d.is_empty() {
+            return Ok(());
+        }
+        let n = self.waypoints.len();
+        if d.len() != n {
+            return Err(format!("{n} waypoints need {n} dwells, got {}", d.len()));
+        }
+        for (i, &t) in d.iter().enumerate() {
+            if !(t.is_finite() && (0.0..=600.0).contains(&t)) {
+                return Err(format!(
+                    "dwells[{i}] = {t} s must be a time from 0 to 600 s"
+                ));
+            }
+            if t > 0.0 && (i == 0 || i == n - 1) {
+                return Err(format!(
+                    "dwells[{i}] = {t} s: the arm may only wait inside the pivot path, not at the grasp or after the set-down"
+                ));
+            }
+            if t > 0.0 && self.zone_radii[i] > 0.0 {
+                return Err(format!(
+                    "dwells[{i}] = {t} s at a fly-by point (zone {:.1} mm): the arm waits only at fine points",
+                    self.zone_radii[i] * 1e3
+                ));
+            }
         }
         Ok(())
     }

@@ -336,6 +336,13 @@ fn statements(
             "fine".to_string()
         };
         body.push(mv(true, &targets[i + 1].name, &speed, &zone));
+        // A calibration test holds the block still here while it is recorded.
+        if let Some(&d) = f.dwells.get(i).filter(|d| **d > 0.0) {
+            body.push(Step::Comment(format!(
+                "Hold still {d:.3} s (the recording window)."
+            )));
+            body.push(Step::Wait(d));
+        }
     }
     let v_sd = speed_of(f.segment_speeds[n - 2], "SetDown");
     body.push(Step::Comment(

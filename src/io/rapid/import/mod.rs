@@ -175,6 +175,7 @@ fn planar_path(
         set_down: Some(sd[1] - u0[1]),
         zones: Some(pivot[..pivot.len() - 1].iter().map(|m| m.zone).collect()),
         set_down_speed: Some(set_down.speed),
+        dwells: prog.dwells.clone(),
     };
     Ok((setup, path))
 }

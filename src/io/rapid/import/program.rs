@@ -76,6 +76,9 @@ pub(super) struct Program<'a> {
     pub accel_percent: Real,
     /// The `PathAccLim` cap on the TCP's acceleration and deceleration (m/s^2), if any.
     pub accel_cap: Option<Real>,
+    /// The arm's dwell at each waypoint of the pivot path (s, the grasp first, `WaitTime`s
+    /// after its `fine` moves; empty: none).
+    pub dwells: Vec<Real>,
 }
 
 impl Program<'_> {
@@ -145,6 +148,8 @@ struct Scan<'a> {
     open_wait: Real,
     accel_percent: Real,
     accel_cap: Option<Real>,
+    /// Waits inside the pivot path: the moves before each, its time and its line.
+    pivot_waits: Vec<(usize, Real, usize)>,
 }
 
 /// The routine's moves and the gripper's switches.
@@ -161,6 +166,7 @@ fn scan<'a>(
     let mut open_wait = 0.0;
     let mut accel_percent = 100.0;
     let mut accel_cap = None;
+    let mut pivot_waits = Vec::new();
     for l in &routine.body {
         match &l.step {
             Step::Move {
@@ -194,6 +200,8 @@ fn scan<'a>(
                 if let Some((c, _)) = close_at {
                     if open_at.is_none() && moves.len() == c {
                         close_wait += t;
+                    } else if open_at.is_none() {
+                        pivot_waits.push((moves.len(), *t, l.line));
                     }
                 }
                 if let Some((o, _)) = open_at {
@@ -237,7 +245,40 @@ fn scan<'a>(
         open_wait,
         accel_percent,
         accel_cap,
+        pivot_waits,
     })
+}
+
+/// The dwell at each waypoint of the pivot path (the grasp first) from the waits after its
+/// moves; a wait after a fly-by point or after the set-down is refused.
+fn dwells(
+    pivot_waits: &[(usize, Real, usize)],
+    pivot: &[Move<'_>],
+    c: usize,
+) -> Result<Vec<Real>, ExportError> {
+    if pivot_waits.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut out = vec![0.0; pivot.len() + 1];
+    for &(count, t, line) in pivot_waits {
+        let k = count - c;
+        match pivot.get(k - 1) {
+            None => {
+                return Err(bad(
+                    line,
+                    "WaitTime between the set-down and the open command: the plan's model opens the gripper as the set-down stops".into(),
+                ))
+            }
+            Some(mv) if mv.zone > 0.0 => {
+                return Err(bad(
+                    line,
+                    "WaitTime after a fly-by point: the arm does not stop there, so it cannot hold still (use fine)".into(),
+                ))
+            }
+            Some(_) => out[k] += t,
+        }
+    }
+    Ok(out)
 }
 
 /// The routine's moves and the gripper's switches, checked as a pivot.
@@ -255,6 +296,7 @@ pub(super) fn read_program<'a>(
         open_wait,
         accel_percent,
         accel_cap,
+        pivot_waits,
     } = scan(m, routine, original, options)?;
     let (c, close_line) = close_at.ok_or_else(|| {
         bad(
@@ -332,7 +374,9 @@ pub(super) fn read_program<'a>(
             "the pivot path's last move must end in a fine point before the set-down".into(),
         ));
     }
+    let dwells = dwells(&pivot_waits, pivot, c)?;
     Ok(Program {
+        dwells,
         moves,
         close: c,
         open: o,
