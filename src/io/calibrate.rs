@@ -155,7 +155,7 @@ pub fn test_file(
 }
 
 /// The planar model of a test file's grasp.
-fn setup_of(file: &PlanFile, block: &Block) -> PivotSetup {
+pub(crate) fn setup_of(file: &PlanFile, block: &Block) -> PivotSetup {
     let rest = file.start_isometry();
     let w = Vector3::from(file.grasp_axis_world).normalize();
     let contacts = [Point3::from(file.grasp.p1), Point3::from(file.grasp.p2)];
@@ -526,4 +526,61 @@ pub fn format_release_fit(name: &str, f: &ReleaseFit) -> String {
         s.push_str("  WARNING: the residual is far above the trace's noise: the model does not fit (did the part catch on a finger?)\n");
     }
     s
+}
+
+/// A synthetic trace of a test made by the 3D replay (rapier3d) with known parameters: the
+/// fingertips' damping and Coulomb torque, the COM `arm_offset` farther below the axis than the
+/// part's model, the release `latency` after the model's opening; sampled at the truth's rate
+/// with its clock offset and noise. A swing test's trace is the replay's turn about the grasp
+/// axis, a release test's its COM height.
+pub fn replay_trace(
+    file: &PlanFile,
+    block: &Block,
+    truth: &crate::core::calibrate::fit::SyntheticTruth,
+    arm_offset: Real,
+) -> Result<crate::core::calibrate::trace::Trace> {
+    use crate::core::action::Perturbation;
+    use crate::core::calibrate::fit::sample_trace;
+    let kind = file.kind.context("not a calibration test")?;
+    let draw = crate::core::plan::ErrorSample {
+        perturbation: Perturbation {
+            com_shift: [0.0, -arm_offset],
+            release_shift: truth.latency,
+            ..Perturbation::default()
+        },
+        damping: truth.damping,
+        coulomb: truth.coulomb,
+        table_friction: file.model.table_friction.unwrap_or(0.5),
+        restitution: file.model.restitution,
+        law: file.time_law,
+    };
+    let settings = crate::core::replay::verify::ReplaySettings::default();
+    let r = crate::io::verify::replay_one(file, block, Some(&draw), &settings)?;
+    let series = match kind {
+        TestKind::Swing => r.turn.clone(),
+        TestKind::Release => {
+            let z0 = r.height.first().map_or(0.0, |p| p.1);
+            r.height.iter().map(|(t, z)| (*t, z - z0)).collect()
+        }
+    };
+    if series.len() < 2 {
+        bail!("the replay recorded nothing");
+    }
+    let end = series.last().expect("two or more").0;
+    let curve = |tau: Real| {
+        let i = series.partition_point(|p| p.0 <= tau);
+        if i == 0 {
+            return series[0].1;
+        }
+        if i >= series.len() {
+            return series[series.len() - 1].1;
+        }
+        let (a, b) = (series[i - 1], series[i]);
+        a.1 + (b.1 - a.1) * (tau - a.0) / (b.0 - a.0)
+    };
+    let to = match kind {
+        TestKind::Swing => file.record.map_or(end, |w| w.to),
+        TestKind::Release => end,
+    };
+    Ok(sample_trace(kind, &curve, -1.0, to, truth))
 }

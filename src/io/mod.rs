@@ -11,5 +11,7 @@ pub mod mesh;
 pub mod plan;
 pub mod rapid;
 pub mod report;
+pub mod revalidate;
 pub mod text;
+pub mod trials;
 pub mod verify;

@@ -158,6 +158,17 @@ fn arm(file: &PlanFile, plane: &Plane, e: &Perturbation, law: TimeLaw) -> Result
     })
 }
 
+/// Replays one draw of a plan file in 3D (`None`: nominal): the whole replay, its turn while
+/// held and its COM height included.
+pub fn replay_one(
+    file: &PlanFile,
+    block: &Block,
+    draw: Option<&ErrorSample>,
+    settings: &ReplaySettings,
+) -> Result<Replay, VerifyError> {
+    Ok(replay_draw(file, block, &Plane::new(file), draw, settings)?.replay)
+}
+
 /// Replays one draw (`None`: nominal).
 fn replay_draw(
     file: &PlanFile,

@@ -164,13 +164,22 @@ pub fn cases() -> Vec<TableCase> {
 
 /// Plans every case.
 pub fn table_one(gripper: &Gripper, robot: &Robot) -> Result<Vec<TableRow>, BlockFileError> {
+    table_one_with(gripper, robot, &PlanOptions::default())
+}
+
+/// Plans every case from `base` options (a cell profile applied, `pivot table --cell`).
+pub fn table_one_with(
+    gripper: &Gripper,
+    robot: &Robot,
+    base: &PlanOptions,
+) -> Result<Vec<TableRow>, BlockFileError> {
     let mut rows = Vec::new();
     for case in cases() {
         let block = BlockFile::builtin(case.block)?.build(&Overrides::default())?;
         let stability = Stability::new(&block);
         let options = PlanOptions {
             axis: case.axis,
-            ..PlanOptions::default()
+            ..base.clone()
         };
         let resolve = |d| stability.resolve(&block, &PoseSpec::Direction(d));
         let plan = match (resolve(case.from), resolve(case.to)) {

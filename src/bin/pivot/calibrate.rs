@@ -102,6 +102,9 @@ struct SynthArgs {
     /// The noise's seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Made by the 3D replay (rapier3d) instead of the planar model.
+    #[arg(long)]
+    replay: bool,
     /// Write the trace (CSV).
     #[arg(long)]
     out: PathBuf,
@@ -282,34 +285,51 @@ fn synth(a: &SynthArgs) -> Result<String> {
         bail!("--rate {} Hz must be from 1 to 10000", a.rate);
     }
     let kind = file.kind.expect("a test");
-    let trace = match kind {
-        TestKind::Swing => {
-            let m = io_cal::swing_model(&file, &block, &name)?;
-            let truth = SyntheticTruth {
-                damping: a.damping.unwrap_or(m.dynamics.damping),
-                coulomb: m.dynamics.coulomb * a.coulomb_factor,
-                arm: m.body.arm + a.com_offset * 1e-3,
-                latency: 0.0,
-                clock_offset: a.clock_offset,
-                noise: a.noise.unwrap_or(0.5).to_radians(),
-                rate: a.rate,
-                seed: a.seed,
-            };
-            fit::synthetic_swing(&m, &truth)
-        }
-        TestKind::Release => {
-            let m = io_cal::release_model(&file, &block, &name)?;
-            let truth = SyntheticTruth {
-                damping: 0.0,
-                coulomb: 0.0,
-                arm: 0.0,
-                latency: a.latency * 1e-3,
-                clock_offset: a.clock_offset,
-                noise: a.noise.unwrap_or(0.3) * 1e-3,
-                rate: a.rate,
-                seed: a.seed,
-            };
-            fit::synthetic_release(&m, &truth).context("the test's motion")?
+    let trace = if a.replay {
+        let truth = SyntheticTruth {
+            damping: a.damping.unwrap_or(file.model.damping),
+            coulomb: file.model.coulomb * a.coulomb_factor,
+            arm: 0.0,
+            latency: a.latency * 1e-3,
+            clock_offset: a.clock_offset,
+            noise: match kind {
+                TestKind::Swing => a.noise.unwrap_or(0.5).to_radians(),
+                TestKind::Release => a.noise.unwrap_or(0.3) * 1e-3,
+            },
+            rate: a.rate,
+            seed: a.seed,
+        };
+        io_cal::replay_trace(&file, &block, &truth, a.com_offset * 1e-3)?
+    } else {
+        match kind {
+            TestKind::Swing => {
+                let m = io_cal::swing_model(&file, &block, &name)?;
+                let truth = SyntheticTruth {
+                    damping: a.damping.unwrap_or(m.dynamics.damping),
+                    coulomb: m.dynamics.coulomb * a.coulomb_factor,
+                    arm: m.body.arm + a.com_offset * 1e-3,
+                    latency: 0.0,
+                    clock_offset: a.clock_offset,
+                    noise: a.noise.unwrap_or(0.5).to_radians(),
+                    rate: a.rate,
+                    seed: a.seed,
+                };
+                fit::synthetic_swing(&m, &truth)
+            }
+            TestKind::Release => {
+                let m = io_cal::release_model(&file, &block, &name)?;
+                let truth = SyntheticTruth {
+                    damping: 0.0,
+                    coulomb: 0.0,
+                    arm: 0.0,
+                    latency: a.latency * 1e-3,
+                    clock_offset: a.clock_offset,
+                    noise: a.noise.unwrap_or(0.3) * 1e-3,
+                    rate: a.rate,
+                    seed: a.seed,
+                };
+                fit::synthetic_release(&m, &truth).context("the test's motion")?
+            }
         }
     };
     let tmp = a.out.with_extension("csv.tmp");

@@ -28,15 +28,21 @@ pub struct ExportArgs {
     #[arg(long)]
     sequence: bool,
     /// The table frame in the robot's base frame: X,Y,Z in mm and an optional turn RZ about z
-    /// in degrees.
-    #[arg(long, default_value = "500,0,0,0", allow_hyphen_values = true)]
-    wobj: String,
-    /// The digital output that closes the gripper.
-    #[arg(long, default_value = "doGripClose")]
-    do_close: String,
-    /// The digital output that opens it.
-    #[arg(long, default_value = "doGripOpen")]
-    do_open: String,
+    /// in degrees. Default: the cell profile's, else 500,0,0,0.
+    #[arg(long, allow_hyphen_values = true)]
+    wobj: Option<String>,
+    /// The digital output that closes the gripper. Default: the cell profile's, else
+    /// doGripClose.
+    #[arg(long)]
+    do_close: Option<String>,
+    /// The digital output that opens it. Default: the cell profile's, else doGripOpen.
+    #[arg(long)]
+    do_open: Option<String>,
+    /// The cell profile: its work object and I/O (the flags above override them); a plan
+    /// made under another profile (or none) is stale and refused: `pivot revalidate` it and
+    /// approve it again.
+    #[arg(long)]
+    cell: Option<PathBuf>,
     /// Export plans that are not approved or whose approval is void (the module says so).
     #[arg(long)]
     force: bool,
@@ -78,9 +84,46 @@ pub fn export(args: &ExportArgs) -> Result<String> {
         date: approval::now(),
         user,
     });
-    options.wobj = parse_wobj(&args.wobj)?;
-    options.do_close = args.do_close.clone();
-    options.do_open = args.do_open.clone();
+    let profile = args
+        .cell
+        .as_deref()
+        .map(pivot::io::calibrate::load_profile)
+        .transpose()?;
+    if let Some(p) = &profile {
+        for plan in &plans {
+            if !pivot::io::revalidate::is_current(&plan.file, Some(p)) {
+                bail!(
+                    "{} is stale: it was made under {}, not the cell's profile `{}` ({}): run `pivot revalidate` on its folder with --cell and approve it again",
+                    plan.path,
+                    plan.file
+                        .cell
+                        .as_ref()
+                        .map_or_else(|| "no profile (uncalibrated)".to_string(), |c| format!("profile `{}` ({})", c.name, c.hash)),
+                    p.name,
+                    p.hash()
+                );
+            }
+        }
+    }
+    let rapid_cell = profile
+        .as_ref()
+        .and_then(|p| p.rapid.clone())
+        .unwrap_or_default();
+    options.wobj = match (&args.wobj, rapid_cell.wobj_mm_deg) {
+        (Some(w), _) => parse_wobj(w)?,
+        (None, Some(w)) => [w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()],
+        (None, None) => parse_wobj("500,0,0,0")?,
+    };
+    options.do_close = args
+        .do_close
+        .clone()
+        .or(rapid_cell.do_close)
+        .unwrap_or_else(|| "doGripClose".into());
+    options.do_open = args
+        .do_open
+        .clone()
+        .or(rapid_cell.do_open)
+        .unwrap_or_else(|| "doGripOpen".into());
     options.single = args.single;
     options.main = args.main.clone();
     options.force = args.force;

@@ -10,6 +10,7 @@ mod analyze;
 mod approve;
 mod args;
 mod calibrate;
+mod cell;
 mod export;
 mod import_rapid;
 mod plan;
@@ -55,6 +56,14 @@ enum Command {
     /// Calibrate a cell: plan a swing or a release test, fit the recorded traces into a cell
     /// profile (`cell.toml`) that `--cell` gives to plan, verify, table and export.
     Calibrate(calibrate::CalibrateArgs),
+    /// Re-judge every plan in a folder under the cell's current profile and list what changed
+    /// (robust -> fragile, release time); a re-judged plan's approval is void.
+    Revalidate(cell::RevalidateArgs),
+    /// Record a run of a plan on the cell (landed yes or no) in the log beside it.
+    Trial(cell::TrialArgs),
+    /// Per plan in a folder, the runs that landed against the promised bound, flagged when
+    /// below it at 5% significance.
+    Trials(cell::TrialsArgs),
     /// Rebuild a plan from a RAPID module it was exported as (or an edited copy), with the
     /// original plan's grasp, part and models: the planner's prediction of the program.
     ImportRapid(import_rapid::ImportArgs),
@@ -96,6 +105,9 @@ fn main() -> ExitCode {
         Some(Command::Approve(a)) => approve::approve(&a).and_then(|t| emit(&t)),
         Some(Command::Export(a)) => export::export(&a).and_then(|t| emit(&t)),
         Some(Command::Calibrate(a)) => calibrate::calibrate(&a).and_then(|t| emit(&t)),
+        Some(Command::Revalidate(a)) => cell::revalidate(&a).and_then(|t| emit(&t)),
+        Some(Command::Trial(a)) => cell::trial(&a).and_then(|t| emit(&t)),
+        Some(Command::Trials(a)) => cell::trials_report(&a).and_then(|t| emit(&t)),
         Some(Command::ImportRapid(a)) => import_rapid::import_rapid(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(&a),

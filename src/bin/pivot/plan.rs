@@ -50,6 +50,10 @@ pub(crate) struct PlanArgs {
     /// in the written file.
     #[arg(long, conflicts_with = "all")]
     verify: bool,
+    /// Plan for this cell profile (`pivot calibrate fit --out`): its fingertip model, and the
+    /// error model's ranges as its values +- k sigma. Without it plans are uncalibrated.
+    #[arg(long)]
+    cell: Option<PathBuf>,
 }
 
 /// Verifies a plan file in 3D, appends the report to `out` and records it in the file.
@@ -81,6 +85,15 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         options.robust = RobustMode::Never;
     }
     options.validate()?;
+    let profile = args
+        .cell
+        .as_deref()
+        .map(pivot::io::calibrate::load_profile)
+        .transpose()?;
+    if let Some(p) = &profile {
+        pivot::io::calibrate::check_gripper(p, &gripper)?;
+        p.apply(&mut options);
+    }
     if args.all {
         let matrix = Planner::new(&block, &stability, &gripper, &robot, &options).matrix()?;
         let mut text = text::format_matrix(&block, &matrix);
@@ -112,7 +125,10 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
     }
     let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
     let route = planner.route(from, to)?;
-    let mut out = String::new();
+    let mut out = match &profile {
+        Some(p) => format!("Cell `{}` ({}).\n", p.name, p.hash()),
+        None => "Uncalibrated (the error model's default ranges; --cell for a profile).\n".into(),
+    };
     if let Some(why) = &route.why_not_direct {
         out.push_str(&format!(
             "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
@@ -137,6 +153,7 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
                 base.clone()
             };
             let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
+            file.cell = profile.as_ref().map(|c| c.record());
             if args.verify {
                 verify_into(&mut file, &block, &mut out)?;
             }

@@ -9,7 +9,8 @@ use pivot::core::hardware::robot::Robot;
 use pivot::core::plan::PlanOptions;
 use pivot::io::text::format_verification_report;
 use pivot::table::{
-    builtin_matrices, format_matrix_times, format_table, replay_matrices, replay_rows, table_one,
+    builtin_matrices, format_matrix_times, format_table, replay_matrices, replay_rows,
+    table_one_with,
 };
 
 use crate::emit;
@@ -24,13 +25,31 @@ pub(crate) struct TableArgs {
     /// release, action time and robust fraction, with the medians.
     #[arg(long)]
     pub(crate) matrices: bool,
+    /// Plan for this cell profile (`pivot calibrate fit --out`): its fingertip model and
+    /// error ranges.
+    #[arg(long)]
+    pub(crate) cell: Option<std::path::PathBuf>,
 }
 
 /// Prints Table I, then what the flags ask for.
 pub(crate) fn table(args: &TableArgs) -> Result<()> {
     let (gripper, robot) = (Gripper::default(), Robot::default());
-    let rows = table_one(&gripper, &robot)?;
-    let mut out = format_table(&rows);
+    let mut base = PlanOptions::default();
+    let mut out = String::new();
+    if let Some(path) = &args.cell {
+        let p = pivot::io::calibrate::load_profile(path)?;
+        pivot::io::calibrate::check_gripper(&p, &gripper)?;
+        p.apply(&mut base);
+        out.push_str(&format!(
+            "Planned for cell `{}` ({}).\n\n",
+            p.name,
+            p.hash()
+        ));
+    } else {
+        out.push_str("Uncalibrated (the error model's default ranges; --cell for a profile).\n\n");
+    }
+    let rows = table_one_with(&gripper, &robot, &base)?;
+    out.push_str(&format_table(&rows));
     if let Some(extra) = args.verify {
         out.push_str("\n3D replay of every row (pivot verify):\n");
         out.push_str(&format_verification_report(&replay_rows(
@@ -38,7 +57,7 @@ pub(crate) fn table(args: &TableArgs) -> Result<()> {
         )?));
     }
     if args.matrices {
-        let matrices = builtin_matrices(&gripper, &robot, &PlanOptions::default())?;
+        let matrices = builtin_matrices(&gripper, &robot, &base)?;
         out.push_str(&format_matrix_times(&matrices));
         if let Some(extra) = args.verify {
             out.push_str("\n3D replay of every matrix plan that lands (pivot verify):\n");

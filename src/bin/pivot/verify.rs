@@ -28,25 +28,69 @@ pub(crate) struct VerifyArgs {
     /// Write the verification into the plan file (atomically).
     #[arg(long)]
     pub(crate) record: bool,
+    /// Replay under this cell profile: its nominal model, and fresh draws of its error model
+    /// (the plan's recorded draws too when it was made under this profile; else 256 fresh
+    /// draws unless --samples says).
+    #[arg(long, conflicts_with = "record")]
+    pub(crate) cell: Option<PathBuf>,
+}
+
+/// The plan under the profile `--cell` gives, and the fresh draws to replay.
+fn with_cell(
+    args: &VerifyArgs,
+    doc: &mut document::PlanDocument,
+    name: &str,
+) -> Result<(usize, String)> {
+    let Some(path) = &args.cell else {
+        return Ok((args.samples, String::new()));
+    };
+    let profile = pivot::io::calibrate::load_profile(path)?;
+    pivot::io::calibrate::check_gripper(&profile, &doc.file.gripper)?;
+    let (file, same) = pivot::io::revalidate::under_cell(&doc.file, &doc.block, &profile);
+    doc.file = file;
+    let samples = if same || args.samples > 0 {
+        args.samples
+    } else {
+        256
+    };
+    let note = if same {
+        format!(
+            "{name}: under cell `{}` (the plan's own profile)\n",
+            profile.name
+        )
+    } else {
+        format!(
+            "{name}: under cell `{}`, which the plan was NOT made under: {samples} fresh draws of the cell's error model (the plan's recorded draws are another model's)\n",
+            profile.name
+        )
+    };
+    Ok((samples, note))
 }
 
 pub(crate) fn verify(args: &VerifyArgs) -> Result<()> {
     let settings = pivot::core::replay::verify::ReplaySettings::default();
     if args.report {
         let mut rows = Vec::new();
+        let mut notes = String::new();
         for path in &args.plans {
-            let doc = document::load_plan(path, Default::default())?;
-            let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, args.samples)?;
+            let mut doc = document::load_plan(path, Default::default())?;
+            let (samples, note) = with_cell(args, &mut doc, &path.display().to_string())?;
+            notes.push_str(&note);
+            let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, samples)?;
             rows.push((path.display().to_string(), v));
         }
-        return emit(&text::format_verification_report(&rows));
+        return emit(&(notes + &text::format_verification_report(&rows)));
     }
     if args.plans.len() != 1 {
         bail!("give one plan file (or --report for several)");
     }
     let path = &args.plans[0];
     let mut doc = document::load_plan(path, Default::default())?;
-    let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, args.samples)?;
+    let (samples, note) = with_cell(args, &mut doc, &path.display().to_string())?;
+    let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, samples)?;
+    if !note.is_empty() && !args.json {
+        emit(&note)?;
+    }
     if args.json {
         let mut out = serde_json::to_string_pretty(&v)?;
         out.push('\n');

@@ -51,9 +51,33 @@ pub fn clopper_pearson_lower(successes: usize, n: usize, confidence: Real) -> Re
     0.5 * (lo + hi)
 }
 
+/// `P(X <= k)` for `X ~ Binomial(n, p)`, exact: the p-value of `k` successes of `n` against a
+/// promised success probability `p` (one-sided, fewer successes than promised).
+pub fn binomial_lower_tail(k: usize, n: usize, p: Real) -> Real {
+    if k >= n {
+        return 1.0;
+    }
+    let mut lf = vec![0.0; n + 1];
+    for i in 1..=n {
+        lf[i] = lf[i - 1] + (i as Real).ln();
+    }
+    (1.0 - upper_tail(k + 1, n, p, &lf)).clamp(0.0, 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Closed forms: all failures `(1 - p)^n`; the whole distribution sums to 1.
+    #[test]
+    fn the_lower_tail_matches_closed_forms() {
+        assert!((binomial_lower_tail(0, 10, 0.9) - 0.1f64.powi(10)).abs() < 1e-15);
+        // P(X <= 8) of Binomial(10, 0.95) = 1 - P(9) - P(10).
+        let p10 = 0.95f64.powi(10);
+        let p9 = 10.0 * 0.95f64.powi(9) * 0.05;
+        assert!((binomial_lower_tail(8, 10, 0.95) - (1.0 - p9 - p10)).abs() < 1e-12);
+        assert_eq!(binomial_lower_tail(10, 10, 0.5), 1.0);
+    }
 
     /// Against closed forms: all successes give `alpha^(1/n)`; one of one at 95% is 0.05; one
     /// of ten solves `P(X >= 1) = 1 - (1 - p)^10 = 0.05`, so `p = 1 - 0.95^(1/10)`; at the

@@ -52,6 +52,7 @@ pub mod baseline;
 pub use error::PlanError;
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};
+pub use pivot::options_at_grip;
 pub use pivot_plan::{robust, selection_robust, usable, PivotPlan};
 pub use planner::Planner;
 pub use report::{

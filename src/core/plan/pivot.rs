@@ -29,31 +29,7 @@ impl Planner<'_> {
     /// maximum), for at most three rounds.
     pub fn pivot(&self, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
         let (options, gripper) = (self.options, self.gripper);
-        let at = |force: Real| {
-            let mut o = options.clone();
-            o.action.grip_force = force;
-            if options.coulomb_from_grip {
-                o.dynamics.coulomb = gripper.spin_torque(force, &self.block.material);
-            }
-            // The Coulomb range reaches at least the fully yielded contact's torque; the grasp
-            // and the set-down allow for the error model's ranges: the COM and grasp errors,
-            // the top of the Coulomb torque's.
-            if let Some((law, k)) = &options.coulomb_law {
-                o.dynamics.coulomb = law.at(force);
-                let r = k * law.relative_sigma(force);
-                o.errors.coulomb_scale = [(1.0 - r).max(0.05), 1.0 + r];
-                o.errors.cover_yield = false;
-            }
-            if o.errors.cover_yield {
-                let yielded = gripper.yield_ratio(force, &self.block.material);
-                o.errors.coulomb_scale[1] = o.errors.coulomb_scale[1].max(yielded);
-            }
-            let e = &o.errors;
-            o.grasp.placement_tolerance = e.com_shift + e.grasp_shift;
-            o.grasp.coulomb_top = e.coulomb_scale[1];
-            o.action.coulomb_top = e.coulomb_scale[1];
-            o
-        };
+        let at = |force: Real| options_at_grip(options, gripper, &self.block.material, force);
         let mut force = options.grip_force.unwrap_or(gripper.grip_force_min);
         let run = |force: Real| plan_at_grip(&self.with_options(&at(force)), start, goal);
         let mut plan = run(force)?;
@@ -71,6 +47,42 @@ impl Planner<'_> {
         }
         Ok(plan)
     }
+}
+
+/// The options a plan at grip force `force` runs with: the nominal Coulomb torque at that force
+/// (a cell profile's measured law, else the tips' contact law when `coulomb_from_grip`), the
+/// Coulomb range (the profile's +- k deviations there, else widened to the fully yielded
+/// contact when `cover_yield`), and the grasp and set-down allowances that follow from the
+/// error model's ranges.
+pub fn options_at_grip(
+    options: &PlanOptions,
+    gripper: &crate::core::hardware::gripper::Gripper,
+    material: &crate::core::hardware::material::Material,
+    force: Real,
+) -> PlanOptions {
+    let mut o = options.clone();
+    o.action.grip_force = force;
+    if options.coulomb_from_grip {
+        o.dynamics.coulomb = gripper.spin_torque(force, material);
+    }
+    if let Some((law, k)) = &options.coulomb_law {
+        o.dynamics.coulomb = law.at(force);
+        let r = k * law.relative_sigma(force);
+        o.errors.coulomb_scale = [(1.0 - r).max(0.05), 1.0 + r];
+        o.errors.cover_yield = false;
+    }
+    // The Coulomb range reaches at least the fully yielded contact's torque; the grasp and the
+    // set-down allow for the error model's ranges: the COM and grasp errors, the top of the
+    // Coulomb torque's.
+    if o.errors.cover_yield {
+        let yielded = gripper.yield_ratio(force, material);
+        o.errors.coulomb_scale[1] = o.errors.coulomb_scale[1].max(yielded);
+    }
+    let e = &o.errors;
+    o.grasp.placement_tolerance = e.com_shift + e.grasp_shift;
+    o.grasp.coulomb_top = e.coulomb_scale[1];
+    o.action.coulomb_top = e.coulomb_scale[1];
+    o
 }
 
 /// Plans the pivot at the grip force and Coulomb torque `ctx.options` hold.

@@ -161,6 +161,10 @@ pub struct Replay {
     /// `(t, angle)` (not written to files).
     #[serde(skip)]
     pub turn: Vec<(Real, Real)>,
+    /// The block's COM height over the table (m), every step, held and falling: `(t, z)` (not
+    /// written to files; a release test's synthetic trace).
+    #[serde(skip)]
+    pub height: Vec<(Real, Real)>,
 }
 
 impl Replay {
@@ -177,6 +181,7 @@ impl Replay {
             hand_depth: 0.0,
             hand_contact: false,
             turn: Vec::new(),
+            height: Vec::new(),
         }
     }
 }
@@ -422,6 +427,7 @@ pub fn replay(
         let depth = penetration(&narrow, table, block_collider);
         out.max_penetration = out.max_penetration.max(depth);
         let b = &bodies[body];
+        out.height.push((t + settings.dt, b.center_of_mass().z));
         if held_now {
             out.held_penetration = out.held_penetration.max(depth);
             for &c in &hand {

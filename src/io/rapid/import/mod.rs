@@ -204,7 +204,7 @@ fn action_options(original: &PlanFile, prog: &Program<'_>, placement: &Isometry3
 
 /// The verdicts of the imported program: the original's rotation check, usable and robust on
 /// its own run and report.
-fn verdict(
+pub(crate) fn verdict(
     original: &PlanFile,
     run: &ActionRun,
     action: &ActionOptions,
