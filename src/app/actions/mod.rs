@@ -7,6 +7,7 @@
 //! changes the state and returns the [`Effect`]s the job layer runs (`super::effects`).
 
 mod camera;
+mod cell;
 mod document;
 mod planning;
 mod playback;
@@ -132,6 +133,18 @@ pub enum Action {
     CancelApprove,
     /// Tell the user something (a dismissable message).
     Notify(String),
+    /// A Cell panel field as edited.
+    SetCellField(crate::app::state::cell::CellField, String),
+    /// Load a cell profile: plans are made for it from now on (a shown plan re-plans).
+    LoadCell(std::path::PathBuf),
+    /// Save the cell profile.
+    SaveCell(std::path::PathBuf),
+    /// Plan uncalibrated again (the error model's defaults).
+    UncalibratedCell,
+    /// Fit the Cell panel's trace to its test; the result merges into the profile, applied.
+    FitCell,
+    /// Record a run of a saved session plan on the cell: landed or not.
+    Trial(usize, bool),
 }
 
 /// What an action asks of the outside world, run by the job layer after the state changed.
@@ -170,6 +183,9 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effec
         }
         Click(_) | Replan | Cancel | SetStart(_) | ComputeMatrix | MatrixCell(..)
         | SetOptions(_) => planning::apply(state, jobs, action),
+        SetCellField(..) | LoadCell(_) | SaveCell(_) | UncalibratedCell | FitCell | Trial(..) => {
+            cell::apply(state, action)
+        }
     }
     Vec::new()
 }

@@ -258,7 +258,12 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
         let picked = state.planning.job.take().is_some_and(|p| p.picked);
         match f.result {
             Ok(route) => {
-                let plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                // The plans carry the cell profile they were made for.
+                let record = state.cell.profile.as_ref().map(|p| p.record());
+                for h in &mut plan.hops {
+                    h.file.cell.clone_from(&record);
+                }
                 for h in &plan.hops {
                     state.add_to_session(h.file.clone());
                 }

@@ -8,6 +8,7 @@
 //! planning job, the matrix), `session` (the session's plans and their badges), `settings`
 //! (what is remembered between runs); this file holds the state and its groups.
 
+pub mod cell;
 mod document;
 mod plan;
 mod session;
@@ -57,6 +58,8 @@ pub struct AppState {
     pub forms: Forms,
     /// What the user is told.
     pub notices: Notices,
+    /// The cell plans are made for, and the Cell panel's fields and fit.
+    pub cell: cell::CellState,
 }
 
 /// What is chosen and pointed at: the start pose, the goal, the hovered item, the candidate grasps.
@@ -225,6 +228,7 @@ impl AppState {
                     .to_string(),
                 approver: crate::io::approval::approver(None).unwrap_or_default(),
             },
+            cell: cell::CellState::default(),
             forms: Forms {
                 open_path: String::new(),
                 open_unit: crate::io::mesh::Unit::M,

@@ -15,6 +15,7 @@ use super::jobs::Jobs;
 use super::state::{AppState, Hovered, QUICK_PLAN_SECONDS, REPLAN_PAUSE};
 use super::view::SceneTexture;
 
+mod cell;
 mod part;
 mod plan;
 mod session;
@@ -155,7 +156,17 @@ impl App {
                 .collect()
         });
         for p in dropped {
-            self.act(Action::Open(p));
+            // A trace goes to the Cell panel, a profile is loaded, anything else opened.
+            let ext = p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+            let a = match ext.as_deref() {
+                Some("csv") => Action::SetCellField(
+                    crate::app::state::cell::CellField::Trace,
+                    p.display().to_string(),
+                ),
+                Some("toml") => Action::LoadCell(p),
+                _ => Action::Open(p),
+            };
+            self.act(a);
         }
         self.panel_rects.clear();
         self.top_panel(ui);

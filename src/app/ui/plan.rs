@@ -61,6 +61,7 @@ impl App {
                     .show(ui, |ui| {
                         self.summary(ui);
                         self.parameters(ui);
+                        self.cell_section(ui);
                         self.session_section(ui);
                     });
             });

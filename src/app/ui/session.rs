@@ -23,7 +23,16 @@ impl App {
             .show(ui, |ui| {
                 for (i, p) in self.state.session.plans.iter().enumerate() {
                     let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
-                    let text = format!("{}. {}  {badge} {ver}", i + 1, p.name);
+                    // A plan made for another cell profile (or none) than the current one.
+                    let stale = if crate::io::revalidate::is_current(
+                        &p.file,
+                        self.state.cell.profile.as_ref(),
+                    ) {
+                        ""
+                    } else {
+                        "  STALE"
+                    };
+                    let text = format!("{}. {}  {badge} {ver}{stale}", i + 1, p.name);
                     if ui
                         .selectable_label(self.state.session.selected == Some(i), text)
                         .clicked()
