@@ -28,7 +28,7 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
         Action::LoadCell(path) => load(state, &path),
         Action::SaveCell(path) => save(state, &path),
         Action::UncalibratedCell => {
-            use_profile(state, None);
+            state.use_cell(None);
             Ok(())
         }
         Action::FitCell => run_fit(state),
@@ -40,37 +40,12 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
     }
 }
 
-/// Plans from now on use `profile` (`None`: uncalibrated): applied to the options before any
-/// profile, a shown plan re-planned after the usual pause.
-fn use_profile(state: &mut AppState, profile: Option<CellProfile>) {
-    let base = state
-        .cell
-        .base
-        .get_or_insert_with(|| state.planning.options.clone())
-        .clone();
-    let mut o = base;
-    if let Some(p) = &profile {
-        p.apply(&mut o);
-    }
-    state.cell.changed = state.playback.plan.as_ref().map(|p| {
-        let f = &p.hops[0].file;
-        format!(
-            "before: {}, release {:.2} s",
-            f.robust.summary(),
-            f.release_at
-        )
-    });
-    state.cell.profile = profile;
-    state.planning.options = o;
-    state.planning.params_changed = Some(std::time::Instant::now());
-}
-
 fn load(state: &mut AppState, path: &Path) -> Result<(), String> {
     let p = io_cal::load_profile(path).map_err(|e| format!("{e:#}"))?;
     io_cal::check_gripper(&p, &state.doc.gripper).map_err(|e| e.to_string())?;
     state.cell.profile_path = path.display().to_string();
     state.notices.message = Some(format!("cell `{}` loaded: plans are made for it", p.name));
-    use_profile(state, Some(p));
+    state.use_cell(Some(p));
     Ok(())
 }
 
@@ -99,7 +74,8 @@ fn run_fit(state: &mut AppState) -> Result<(), String> {
         .ok_or_else(|| format!("`{name}` is a pivot plan, not a calibration test"))?;
     let text = std::fs::read_to_string(&trace_path)
         .map_err(|e| format!("trace `{}`: {e}", trace_path.display()))?;
-    let trace = Trace::parse(&text, kind).map_err(|e| format!("trace `{}`: {e}", trace_path.display()))?;
+    let trace =
+        Trace::parse(&text, kind).map_err(|e| format!("trace `{}`: {e}", trace_path.display()))?;
     let stem = test
         .file_name()
         .map_or(name.clone(), |s| s.to_string_lossy().into_owned());
@@ -154,7 +130,7 @@ fn run_fit(state: &mut AppState) -> Result<(), String> {
     io_cal::check_gripper(&profile, &state.doc.gripper).map_err(|e| e.to_string())?;
     state.cell.fit = Some(fit_view);
     state.notices.message = Some("fitted: the profile below is applied (Save to keep it)".into());
-    use_profile(state, Some(profile));
+    state.use_cell(Some(profile));
     Ok(())
 }
 

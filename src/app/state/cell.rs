@@ -46,3 +46,31 @@ pub enum CellField {
     /// The trace's path.
     Trace,
 }
+
+impl super::AppState {
+    /// Plans from now on use `profile` (`None`: uncalibrated): applied to the options before
+    /// any profile, a shown plan re-planned after the usual pause, and what it was before kept
+    /// to compare.
+    pub fn use_cell(&mut self, profile: Option<CellProfile>) {
+        let base = self
+            .cell
+            .base
+            .get_or_insert_with(|| self.planning.options.clone())
+            .clone();
+        let mut o = base;
+        if let Some(p) = &profile {
+            p.apply(&mut o);
+        }
+        self.cell.changed = self.playback.plan.as_ref().map(|p| {
+            let f = &p.hops[0].file;
+            format!(
+                "before this profile: {}, release {:.2} s",
+                f.robust.summary(),
+                f.release_at
+            )
+        });
+        self.cell.profile = profile;
+        self.planning.options = o;
+        self.planning.params_changed = Some(std::time::Instant::now());
+    }
+}

@@ -33,7 +33,7 @@ impl App {
             Some(p) => {
                 ui.label(format!("cell `{}` ({})", p.name, &p.hash()[..15]));
                 for line in p.describe() {
-                    ui.label(RichText::new(line).monospace().size(11.0));
+                    ui.label(RichText::new(line).size(12.0));
                 }
             }
             None => {
@@ -62,7 +62,10 @@ impl App {
                 act = Some(Action::SaveCell(p));
             }
             if ui
-                .add_enabled(self.state.cell.profile.is_some(), egui::Button::new("Uncalibrated"))
+                .add_enabled(
+                    self.state.cell.profile.is_some(),
+                    egui::Button::new("Uncalibrated"),
+                )
                 .clicked()
             {
                 act = Some(Action::UncalibratedCell);
@@ -92,7 +95,9 @@ impl App {
         let ready = !test.trim().is_empty() && !trace.trim().is_empty();
         if ui
             .add_enabled(ready, egui::Button::new("Fit"))
-            .on_disabled_hover_text("give a test file and its trace (CSV; or drop the trace on the window)")
+            .on_disabled_hover_text(
+                "give a test file and its trace (CSV; or drop the trace on the window)",
+            )
             .clicked()
         {
             act = Some(Action::FitCell);
@@ -113,11 +118,13 @@ impl App {
     }
 
     fn cell_trial_row(&mut self, ui: &mut egui::Ui) -> Option<Action> {
-        let sel = self
-            .state
-            .session
-            .selected
-            .filter(|&i| self.state.session.plans.get(i).is_some_and(|p| p.saved_to.is_some()))?;
+        let sel = self.state.session.selected.filter(|&i| {
+            self.state
+                .session
+                .plans
+                .get(i)
+                .is_some_and(|p| p.saved_to.is_some())
+        })?;
         let mut act = None;
         ui.horizontal(|ui| {
             ui.label("trial of the selected plan:");

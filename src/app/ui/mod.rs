@@ -157,7 +157,9 @@ impl App {
         });
         for p in dropped {
             // A trace goes to the Cell panel, a profile is loaded, anything else opened.
-            let ext = p.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+            let ext = p
+                .extension()
+                .map(|e| e.to_string_lossy().to_ascii_lowercase());
             let a = match ext.as_deref() {
                 Some("csv") => Action::SetCellField(
                     crate::app::state::cell::CellField::Trace,

@@ -47,6 +47,9 @@ pub(crate) struct ViewArgs {
     /// screenshot (--exit-after-frames) remembers nothing unless this is given.
     #[arg(long, value_name = "FILE")]
     pub(crate) settings: Option<PathBuf>,
+    /// Plan for this cell profile (the Cell panel shows it).
+    #[arg(long)]
+    pub(crate) cell: Option<PathBuf>,
 }
 
 /// What `render` and `view` show: the part (from the plan when given), its poses, the start
@@ -136,6 +139,12 @@ pub(crate) fn app(args: &ViewArgs) -> Result<()> {
             state.forms.open_density = d;
         }
         state.forms.open_mass = args.block.mass;
+    }
+    if let Some(path) = &args.cell {
+        let p = pivot::io::calibrate::load_profile(path)?;
+        pivot::io::calibrate::check_gripper(&p, &state.doc.gripper)?;
+        state.cell.profile_path = path.display().to_string();
+        state.use_cell(Some(p));
     }
     match (&args.plan, input.plan_file) {
         (Some(_), Some(file)) => state.show_file(file),

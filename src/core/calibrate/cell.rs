@@ -337,55 +337,65 @@ impl CellProfile {
     /// One line per value: name, value +- deviation, source.
     pub fn describe(&self) -> Vec<String> {
         let mut out = Vec::new();
+        let source = |s: Source| match s {
+            Source::Measured => "measured",
+            Source::Entered => "entered",
+            Source::Default => "default",
+        };
         let line = |out: &mut Vec<String>,
                     name: &str,
                     q: &Option<Quantity>,
                     unit: &str,
-                    f: Real| {
+                    f: Real,
+                    digits: usize| {
             match q {
                 Some(q) => out.push(format!(
-                    "{name:<18} {:.4} +- {:.4} {unit} ({:?})",
+                    "{name}: {:.digits$} +- {:.digits$} {unit} ({})",
                     q.value * f,
                     q.sigma * f,
-                    q.source
+                    source(q.source)
                 )),
-                None => out.push(format!("{name:<18} the default")),
+                None => out.push(format!("{name}: default")),
             }
         };
-        line(&mut out, "damping", &self.damping, "mN m s/rad", 1e3);
+        line(&mut out, "damping", &self.damping, "mN m s/rad", 1e3, 3);
         match &self.coulomb {
             Some(c) => out.push(format!(
-                "{:<18} {:.3} +- {:.3} mN m at {:.0} N, exponent {:.2} +- {:.2} ({:?})",
-                "coulomb torque",
+                "Coulomb: {:.2} +- {:.2} mN m at {:.0} N, F^{:.2} ({})",
                 c.torque * 1e3,
                 c.sigma * 1e3,
                 c.force,
                 c.exponent,
-                c.exponent_sigma,
-                c.source
+                source(c.source)
             )),
-            None => out.push(format!(
-                "{:<18} the contact law (default)",
-                "coulomb torque"
-            )),
+            None => out.push("Coulomb: the contact law (default)".into()),
         }
-        line(&mut out, "com offset", &self.com_offset, "mm", 1e3);
+        line(&mut out, "COM offset", &self.com_offset, "mm", 1e3, 2);
         line(
             &mut out,
             "release latency",
             &self.release_latency,
             "ms",
             1e3,
+            1,
         );
-        line(&mut out, "release jitter", &self.release_jitter, "ms", 1e3);
-        line(&mut out, "accel factor", &self.accel_factor, "", 1.0);
-        line(&mut out, "settle", &self.settle, "ms", 1e3);
+        line(
+            &mut out,
+            "release jitter",
+            &self.release_jitter,
+            "ms",
+            1e3,
+            1,
+        );
+        line(&mut out, "acceleration", &self.accel_factor, "x", 1.0, 2);
+        line(&mut out, "settle", &self.settle, "ms", 1e3, 1);
         line(
             &mut out,
             "table friction",
             &self.table.as_ref().and_then(|t| t.friction.clone()),
             "",
             1.0,
+            3,
         );
         out
     }
