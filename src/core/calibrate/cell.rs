@@ -460,4 +460,16 @@ mod tests {
         let e = CellProfile::parse("format = \"pivot-cell/1\"\nbogus = 1\n", "c").unwrap_err();
         assert!(e.to_string().contains("bogus"), "{e}");
     }
+
+    /// The profile documented in `docs/calibration.md` reads as written.
+    #[test]
+    fn the_documented_profile_reads() {
+        let doc = include_str!("../../../docs/calibration.md");
+        let start = doc.find("```toml\n").expect("a toml block") + 8;
+        let end = start + doc[start..].find("```").expect("its end");
+        let p = CellProfile::parse(&doc[start..end], "docs/calibration.md").unwrap();
+        assert_eq!(p.name, "cell A");
+        assert!(p.table.unwrap().friction.is_some());
+        assert_eq!(p.rapid.unwrap().do_open.as_deref(), Some("doGripOpen"));
+    }
 }
