@@ -26,14 +26,11 @@ fn ok(dir: &Path, args: &[&str]) -> String {
     out
 }
 
-/// The whole loop: tests planned, traces fitted into a profile (the release test's update keeps
-/// what the swing test measured), a plan for the cell records it, and a swing test's RAPID
-/// module reads back with its dwell.
-#[test]
-fn tests_fit_into_a_profile_that_plans_carry() {
-    let d = common::scratch_dir("calibrate-flow");
+/// A fitted profile in `d/cell.toml`: a swing test (its RAPID module in `d/rapid`) and a
+/// release test, synthetic traces of both, fitted into one profile.
+fn fitted_profile(d: &Path) {
     let out = ok(
-        &d,
+        d,
         &[
             "calibrate",
             "swing-test",
@@ -49,7 +46,7 @@ fn tests_fit_into_a_profile_that_plans_carry() {
     );
     assert!(out.contains("record (hold still)"), "{out}");
     ok(
-        &d,
+        d,
         &[
             "calibrate",
             "synth",
@@ -61,7 +58,7 @@ fn tests_fit_into_a_profile_that_plans_carry() {
         ],
     );
     let out = ok(
-        &d,
+        d,
         &[
             "calibrate",
             "fit",
@@ -78,7 +75,7 @@ fn tests_fit_into_a_profile_that_plans_carry() {
         "{out}"
     );
     ok(
-        &d,
+        d,
         &[
             "calibrate",
             "release-test",
@@ -91,7 +88,7 @@ fn tests_fit_into_a_profile_that_plans_carry() {
         ],
     );
     ok(
-        &d,
+        d,
         &[
             "calibrate",
             "synth",
@@ -103,7 +100,7 @@ fn tests_fit_into_a_profile_that_plans_carry() {
         ],
     );
     let out = ok(
-        &d,
+        d,
         &[
             "calibrate",
             "fit",
@@ -114,12 +111,20 @@ fn tests_fit_into_a_profile_that_plans_carry() {
         ],
     );
     assert!(out.contains("release latency"), "{out}");
+}
+
+/// Tests' traces fit into one profile: the release test's update keeps what the swing test
+/// measured; a swing test's RAPID module holds still with a WaitTime and reads back with its
+/// dwell.
+#[test]
+fn tests_fit_into_a_profile_and_their_modules_read_back() {
+    let d = common::scratch_dir("calibrate-flow");
+    fitted_profile(&d);
     let cell = std::fs::read_to_string(d.join("cell.toml")).unwrap();
     assert!(
         cell.contains("[damping]") && cell.contains("[release_latency]"),
         "{cell}"
     );
-    // The swing test's module holds still with a WaitTime and reads back with its dwell.
     let module = std::fs::read_dir(d.join("rapid"))
         .unwrap()
         .next()
@@ -142,66 +147,33 @@ fn tests_fit_into_a_profile_that_plans_carry() {
     let back: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("back.json")).unwrap()).unwrap();
     assert_eq!(back["dwells"][2].as_f64(), Some(4.0));
-    // A plan for the cell records the profile; an uncalibrated one says so.
-    let out = ok(
-        &d,
-        &[
-            "plan",
-            "--block",
-            "rect",
-            "--from",
-            "-z",
-            "--to",
-            "+x",
-            "--cell",
-            "cell.toml",
-            "--out",
-            "p.json",
-        ],
-    );
-    assert!(out.contains("Cell `test cell`"), "{out}");
-    let p: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("p.json")).unwrap()).unwrap();
-    assert_eq!(p["cell"]["name"], "test cell");
-    let out = ok(
-        &d,
-        &[
-            "plan",
-            "--block",
-            "rect",
-            "--from",
-            "-z",
-            "--to",
-            "+x",
-            "--nominal",
-        ],
-    );
-    assert!(out.starts_with("Uncalibrated"), "{out}");
-    // Another gripper than the profile's is refused.
-    std::fs::write(d.join("g.toml"), "grip_force_min = 25.0\n").unwrap();
-    let (code, _, err) = run(
-        &d,
-        &[
-            "plan",
-            "--block",
-            "rect",
-            "--from",
-            "-z",
-            "--to",
-            "+x",
-            "--cell",
-            "cell.toml",
-            "--gripper",
-            "g.toml",
-        ],
-    );
-    assert_eq!(code, 2);
-    assert!(err.contains("not the one the cell profile"), "{err}");
     // A bad trace names its problem.
     std::fs::write(d.join("bad.csv"), "t,phi_deg\n0,1\n1,NaN\n").unwrap();
     let (code, _, err) = run(&d, &["calibrate", "fit", "swing.json", "bad.csv"]);
     assert_eq!(code, 2);
     assert!(err.contains("NaN"), "{err}");
+}
+
+/// A plan for the cell records the profile; an uncalibrated one says so; another gripper than
+/// the profile's is refused.
+#[test]
+fn plans_carry_the_profile_they_were_made_for() {
+    let d = common::scratch_dir("calibrate-plans");
+    fitted_profile(&d);
+    let plan = ["plan", "--block", "rect", "--from", "-z", "--to", "+x"];
+    let with =
+        |extra: &[&'static str]| -> Vec<&str> { plan.iter().chain(extra).copied().collect() };
+    let out = ok(&d, &with(&["--cell", "cell.toml", "--out", "p.json"]));
+    assert!(out.contains("Cell `test cell`"), "{out}");
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("p.json")).unwrap()).unwrap();
+    assert_eq!(p["cell"]["name"], "test cell");
+    let out = ok(&d, &with(&["--nominal"]));
+    assert!(out.starts_with("Uncalibrated"), "{out}");
+    std::fs::write(d.join("g.toml"), "grip_force_min = 25.0\n").unwrap();
+    let (code, _, err) = run(&d, &with(&["--cell", "cell.toml", "--gripper", "g.toml"]));
+    assert_eq!(code, 2);
+    assert!(err.contains("not the one the cell profile"), "{err}");
 }
 
 /// A plan made before the cell's profile is stale: export for the cell refuses it, revalidate

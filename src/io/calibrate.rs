@@ -42,26 +42,12 @@ pub fn test_file(
     dynamics: &DynamicsParams,
 ) -> PlanFile {
     let setup = &test.setup;
-    let m = &block.mass;
     let q = setup.rest.rotation;
     let t = setup.rest.translation.vector;
     let p3 = |p: &Point3| [p.x, p.y, p.z];
     let mut file = PlanFile {
         format: crate::io::plan::PLAN_FORMAT.into(),
-        object: crate::io::plan::ObjectSection {
-            name: block.name.clone(),
-            vertices: block.hull.vertices.iter().map(p3).collect(),
-            mass: m.mass,
-            com: p3(&m.com),
-            inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
-            mesh: Some(crate::io::plan::MeshSection {
-                vertices: block.mesh.vertices.iter().map(p3).collect(),
-                triangles: block.mesh.triangles.clone(),
-            }),
-            facet_tolerance: block.relative_facet_tolerance,
-            unit: block.unit,
-            material: Some(block.material.clone()),
-        },
+        object: object_section(block),
         start_pose: crate::io::plan::PoseSection {
             position: [t.x, t.y, t.z],
             quaternion: [q.w, q.i, q.j, q.k],
@@ -93,35 +79,9 @@ pub fn test_file(
             mode: Vec::new(),
             outcome: test.run.outcome.clone(),
         },
-        cost: CostTerms {
-            angle_error: 0.0,
-            final_rate: 0.0,
-            path_length: test.run.path_length,
-            duration: test.run.release_at,
-            penalty: 0.0,
-            impact_energy: test.run.impact_energy,
-            robust_mean: None,
-            total: 0.0,
-        },
-        optimizer: OptimReport {
-            starts: 0,
-            best_start: 0,
-            iterations: 0,
-            evaluations: 0,
-            simulations: 1,
-            robust_stage: false,
-            stop: StopReason::MaxIterations,
-            initial_cost: 0.0,
-            compression: Default::default(),
-        },
-        robust: RobustReport {
-            samples: 0,
-            success_fraction: 0.0,
-            worst_angle_margin: 0.0,
-            mean_angle_margin: 0.0,
-            outcomes: Vec::new(),
-            held_out: None,
-        },
+        cost: no_cost(test),
+        optimizer: no_optimizer(),
+        robust: no_report(),
         model: dynamics.clone(),
         gripper: gripper.clone(),
         robot: robot.clone(),
@@ -152,6 +112,67 @@ pub fn test_file(
     };
     file.apply_run(block, setup, &test.path, &test.run, &test.action, robot);
     file
+}
+
+/// The part as a plan file records it (with its mesh: the test's replay needs the real surface).
+fn object_section(block: &Block) -> crate::io::plan::ObjectSection {
+    let m = &block.mass;
+    let p3 = |p: &Point3| [p.x, p.y, p.z];
+    crate::io::plan::ObjectSection {
+        name: block.name.clone(),
+        vertices: block.hull.vertices.iter().map(p3).collect(),
+        mass: m.mass,
+        com: p3(&m.com),
+        inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
+        mesh: Some(crate::io::plan::MeshSection {
+            vertices: block.mesh.vertices.iter().map(p3).collect(),
+            triangles: block.mesh.triangles.clone(),
+        }),
+        facet_tolerance: block.relative_facet_tolerance,
+        unit: block.unit,
+        material: Some(block.material.clone()),
+    }
+}
+
+/// A test's cost terms: none were optimised; its path length, duration and impacts.
+fn no_cost(test: &CalibrationTest) -> CostTerms {
+    CostTerms {
+        angle_error: 0.0,
+        final_rate: 0.0,
+        path_length: test.run.path_length,
+        duration: test.run.release_at,
+        penalty: 0.0,
+        impact_energy: test.run.impact_energy,
+        robust_mean: None,
+        total: 0.0,
+    }
+}
+
+/// A test's optimiser report: one simulation, nothing optimised.
+fn no_optimizer() -> OptimReport {
+    OptimReport {
+        starts: 0,
+        best_start: 0,
+        iterations: 0,
+        evaluations: 0,
+        simulations: 1,
+        robust_stage: false,
+        stop: StopReason::MaxIterations,
+        initial_cost: 0.0,
+        compression: Default::default(),
+    }
+}
+
+/// A test's robustness report: no draws (a test is not a promise to land).
+fn no_report() -> RobustReport {
+    RobustReport {
+        samples: 0,
+        success_fraction: 0.0,
+        worst_angle_margin: 0.0,
+        mean_angle_margin: 0.0,
+        outcomes: Vec::new(),
+        held_out: None,
+    }
 }
 
 /// The planar model of a test file's grasp.

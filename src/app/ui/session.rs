@@ -13,34 +13,10 @@ impl App {
         ui.separator();
         ui.heading("Plans in this session");
         let verifying = self.jobs.verifying();
-        let mut act = None;
         if self.state.session.plans.is_empty() {
             ui.label(RichText::new("none yet: plan a pivot").weak());
         }
-        egui::ScrollArea::vertical()
-            .id_salt("session")
-            .max_height(150.0)
-            .show(ui, |ui| {
-                for (i, p) in self.state.session.plans.iter().enumerate() {
-                    let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
-                    // A plan made for another cell profile (or none) than the current one.
-                    let stale = if crate::io::revalidate::is_current(
-                        &p.file,
-                        self.state.cell.profile.as_ref(),
-                    ) {
-                        ""
-                    } else {
-                        "  STALE"
-                    };
-                    let text = format!("{}. {}  {badge} {ver}{stale}", i + 1, p.name);
-                    if ui
-                        .selectable_label(self.state.session.selected == Some(i), text)
-                        .clicked()
-                    {
-                        act = Some(Action::SelectPlan(i));
-                    }
-                }
-            });
+        let mut act = self.session_list(ui);
         let sel = self
             .state
             .session
@@ -146,6 +122,36 @@ impl App {
     }
 
     /// Asks before approving a plan whose 3D verification did not pass.
+    /// The session's plans, each with its badges (STALE when made for another cell profile
+    /// than the current one, or none); a click selects one.
+    fn session_list(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let mut act = None;
+        egui::ScrollArea::vertical()
+            .id_salt("session")
+            .max_height(150.0)
+            .show(ui, |ui| {
+                for (i, p) in self.state.session.plans.iter().enumerate() {
+                    let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
+                    let stale = if crate::io::revalidate::is_current(
+                        &p.file,
+                        self.state.cell.profile.as_ref(),
+                    ) {
+                        ""
+                    } else {
+                        "  STALE"
+                    };
+                    let text = format!("{}. {}  {badge} {ver}{stale}", i + 1, p.name);
+                    if ui
+                        .selectable_label(self.state.session.selected == Some(i), text)
+                        .clicked()
+                    {
+                        act = Some(Action::SelectPlan(i));
+                    }
+                }
+            });
+        act
+    }
+
     pub(super) fn confirm(&mut self, ctx: &egui::Context) {
         let Some(i) = self.state.session.confirm_approve else {
             return;

@@ -345,7 +345,7 @@ fn synth(a: &SynthArgs) -> Result<String> {
 }
 
 fn fit_traces(a: &FitArgs) -> Result<String> {
-    if a.files.len() % 2 != 0 {
+    if !a.files.len().is_multiple_of(2) {
         bail!("give pairs of a test file and its trace: TEST.json TRACE.csv [...]");
     }
     let mut swings = Vec::new();

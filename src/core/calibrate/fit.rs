@@ -431,18 +431,31 @@ pub fn fit_swing(model: &SwingModel, trace: &Trace) -> Result<SwingFit, Calibrat
         best = Some(fit);
     }
     let fit = best.expect("two rounds");
+    finish_swing(model, trace, offset, noise, &fit)
+}
+
+/// The swing fit's report: the fitted values, the viscous-only and dry-only fits beside it, and
+/// the three curves on the trace's clock.
+fn finish_swing(
+    model: &SwingModel,
+    trace: &Trace,
+    offset: Estimate,
+    noise: Real,
+    fit: &super::lm::Solution,
+) -> Result<SwingFit, CalibrateError> {
+    let p = &fit.p;
     let viscous = fit_decay(
         model,
         trace,
         offset.value,
-        &with(&p, 1, 0.0),
+        &with(p, 1, 0.0),
         [true, false, true, true, true, true],
     )?;
     let dry = fit_decay(
         model,
         trace,
         offset.value,
-        &with(&p, 0, 0.0),
+        &with(p, 0, 0.0),
         [false, true, true, true, true, true],
     )?;
     let curve_of = |q: &[Real]| -> Curve {
@@ -654,12 +667,14 @@ fn release_height(arm: &Executed, tau: Real, t_r: Real) -> Real {
     }
 }
 
-/// Fits a release test's trace.
-pub fn fit_release(model: &ReleaseModel, trace: &Trace) -> Result<ReleaseFit, CalibrateError> {
+/// The checks a release test's trace must pass before a fit: a lift in millimetres, and the
+/// span of the test.
+fn check_release_trace(
+    model: &ReleaseModel,
+    trace: &Trace,
+    nominal: &Executed,
+) -> Result<(), CalibrateError> {
     use crate::core::calibrate::trace::TraceError;
-    let noise = trace.noise();
-    let nominal =
-        (model.arm)(1.0).ok_or_else(|| CalibrateError::Fit("the test's motion".into()))?;
     let top = (0..=100)
         .map(|i| nominal.at(nominal.end_time() * Real::from(i) / 100.0).p[1] - nominal.at(0.0).p[1])
         .fold(0.0, Real::max);
@@ -702,8 +717,20 @@ pub fn fit_release(model: &ReleaseModel, trace: &Trace) -> Result<ReleaseFit, Ca
         ))
         .into());
     }
+    Ok(())
+}
+
+/// The release test's clock offset, the trace's zero and the controller's acceleration factor
+/// from the lift (onset 2 mm or five times the noise): `[offset, z0, accel]`.
+fn release_sync(
+    model: &ReleaseModel,
+    trace: &Trace,
+    nominal: &Executed,
+    threshold: Real,
+) -> Result<super::lm::Solution, CalibrateError> {
+    use crate::core::calibrate::trace::TraceError;
+    let base = trace.value[0];
     // 1. The clock and the acceleration from the lift (onset 2 mm or five times the noise).
-    let threshold = (5.0 * noise).max(2e-3);
     let t_trace = onset(&trace.t, &trace.value, threshold)
         .ok_or_else(|| TraceError::NoLift("z never leaves its start".into()))?;
     let t_model = (0..10_000)
@@ -743,6 +770,19 @@ pub fn fit_release(model: &ReleaseModel, trace: &Trace) -> Result<ReleaseFit, Ca
         &[offset0, base, 1.0],
     )
     .ok_or_else(|| CalibrateError::Fit("the lift fit did not converge".into()))?;
+    Ok(sync)
+}
+
+/// Fits a release test's trace.
+pub fn fit_release(model: &ReleaseModel, trace: &Trace) -> Result<ReleaseFit, CalibrateError> {
+    use crate::core::calibrate::trace::TraceError;
+    let noise = trace.noise();
+    let nominal =
+        (model.arm)(1.0).ok_or_else(|| CalibrateError::Fit("the test's motion".into()))?;
+    check_release_trace(model, trace, &nominal)?;
+    let threshold = (5.0 * noise).max(2e-3);
+    let held_to = model.open_command_at;
+    let sync = release_sync(model, trace, &nominal, threshold)?;
     let (offset, z0, accel) = (sync.p[0], sync.p[1], sync.p[2]);
     let arm = (model.arm)(accel).ok_or_else(|| CalibrateError::Fit("the test's motion".into()))?;
     // 2. The fall: from the open command until 5 mm above where it lands.

@@ -3,6 +3,18 @@
 
 use super::*;
 
+/// The verdicts behind a plan's figures.
+fn verdict_of(plan: &PivotPlan) -> Verdict {
+    Verdict {
+        rotation_passed: plan.rotation.passed,
+        rotation_detail: plan.rotation.detail.clone(),
+        dead_band: plan.dead_band(),
+        usable: crate::core::plan::usable(plan),
+        robust: crate::core::plan::robust(plan),
+        robust_target: crate::core::plan::ROBUST_TARGET,
+    }
+}
+
 impl PlanFile {
     /// Converts a plan.
     pub fn from_plan(
@@ -90,14 +102,7 @@ impl PlanFile {
             sensitivity: plan.sensitivity.clone(),
             landing_facet: None,
             landing_pose: None,
-            verdict: Some(Verdict {
-                rotation_passed: plan.rotation.passed,
-                rotation_detail: plan.rotation.detail.clone(),
-                dead_band: plan.dead_band(),
-                usable: crate::core::plan::usable(plan),
-                robust: crate::core::plan::robust(plan),
-                robust_target: crate::core::plan::ROBUST_TARGET,
-            }),
+            verdict: Some(verdict_of(plan)),
             verification: None,
             kind: None,
             record: None,
