@@ -17,7 +17,8 @@ use crate::core::Real;
 
 pub mod cell;
 pub mod fit;
-mod lm;
+pub mod law;
+pub(crate) mod lm;
 pub mod procedure;
 pub mod trace;
 

@@ -102,7 +102,7 @@ pub struct PlanOptions {
     /// deviations there, and the range no longer widens to the yielded contact (the
     /// measurement includes it). `None`: the contact law and the error model's default range.
     #[serde(skip)]
-    pub coulomb_law: Option<(crate::core::calibrate::cell::CoulombLaw, Real)>,
+    pub coulomb_law: Option<(crate::core::calibrate::law::CoulombLaw, Real)>,
     /// Restrict the grasp axis to this object-frame direction (either sign), e.g. to choose the
     /// long or the short axis of a 180-degree pivot.
     #[serde(skip)]
