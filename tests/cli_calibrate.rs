@@ -108,9 +108,14 @@ fn fitted_profile(d: &Path) {
             "release.csv",
             "--out",
             "cell.toml",
+            "--plot",
+            "fit.png",
         ],
     );
-    assert!(out.contains("release latency"), "{out}");
+    assert!(
+        out.contains("release latency") && out.contains("wrote fit.png"),
+        "{out}"
+    );
 }
 
 /// Tests' traces fit into one profile: the release test's update keeps what the swing test
@@ -125,6 +130,11 @@ fn tests_fit_into_a_profile_and_their_modules_read_back() {
         cell.contains("[damping]") && cell.contains("[release_latency]"),
         "{cell}"
     );
+    // The plot: a PNG, 1000 pixels wide, one 380-pixel panel per test.
+    let png = std::fs::read(d.join("fit.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let be = |i: usize| u32::from_be_bytes([png[i], png[i + 1], png[i + 2], png[i + 3]]);
+    assert_eq!((be(16), be(20)), (1000, 380));
     let module = std::fs::read_dir(d.join("rapid"))
         .unwrap()
         .next()

@@ -122,6 +122,10 @@ struct FitArgs {
     /// The profile's name when it is created.
     #[arg(long)]
     name: Option<String>,
+    /// Plot each trace with its fitted model (and, for a swing test, the viscous-only and
+    /// dry-only fits) into this PNG, one panel per test.
+    #[arg(long)]
+    plot: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -375,14 +379,14 @@ fn fit_traces(a: &FitArgs) -> Result<String> {
                 let f = fit::fit_swing(&m, &trace)
                     .with_context(|| format!("fitting `{}` to `{}`", pair[1].display(), name))?;
                 out.push_str(&io_cal::format_swing_fit(&stem, &f));
-                swings.push((f, stem));
+                swings.push((f, stem, trace));
             }
             TestKind::Release => {
                 let m = io_cal::release_model(&file, &block, &name)?;
                 let f = fit::fit_release(&m, &trace)
                     .with_context(|| format!("fitting `{}` to `{}`", pair[1].display(), name))?;
                 out.push_str(&io_cal::format_release_fit(&stem, &f));
-                releases.push((f, stem));
+                releases.push((f, stem, trace));
             }
         }
     }
@@ -395,8 +399,8 @@ fn fit_traces(a: &FitArgs) -> Result<String> {
         },
     };
     let fits = io_cal::Fits {
-        swings: swings.iter().map(|(f, n)| (f, n.clone())).collect(),
-        releases: releases.iter().map(|(f, n)| (f, n.clone())).collect(),
+        swings: swings.iter().map(|(f, n, _)| (f, n.clone())).collect(),
+        releases: releases.iter().map(|(f, n, _)| (f, n.clone())).collect(),
         gripper: &gripper,
     };
     for note in io_cal::merge(&mut profile, &fits) {
@@ -405,6 +409,16 @@ fn fit_traces(a: &FitArgs) -> Result<String> {
     out.push_str("profile:\n");
     for l in profile.describe() {
         out.push_str(&format!("  {l}\n"));
+    }
+    if let Some(path) = &a.plot {
+        use io_cal::plot::Panel;
+        let panels: Vec<Panel<'_>> = swings
+            .iter()
+            .map(|(f, n, t)| Panel::Swing(n, f, t))
+            .chain(releases.iter().map(|(f, n, t)| Panel::Release(n, f, t)))
+            .collect();
+        io_cal::plot::plot_fits(path, &panels)?;
+        out.push_str(&format!("wrote {}\n", path.display()));
     }
     if let Some(p) = &a.out {
         io_cal::save_profile(&profile, p)?;

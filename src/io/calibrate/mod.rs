@@ -18,6 +18,7 @@ use crate::core::trajectory::Executed;
 use crate::core::{Point3, Real, Vector3};
 use crate::io::plan::{PlanFile, RecordWindow};
 
+pub mod plot;
 mod profile;
 mod report;
 
