@@ -78,6 +78,25 @@ fn save(state: &mut AppState, i: usize) -> bool {
 /// `pivot export`).
 fn export(state: &mut AppState) {
     use crate::io::rapid;
+    // With a cell profile loaded, an approval made for another profile (or none) is stale: it
+    // must be planned for the cell and approved again.
+    let profile = state.cell.profile.as_ref();
+    let stale: Vec<&str> = state
+        .session
+        .plans
+        .iter()
+        .filter(|p| crate::io::approval::status(&p.file).holds())
+        .filter(|p| profile.is_some() && !crate::io::revalidate::is_current(&p.file, profile))
+        .map(|p| p.name.as_str())
+        .collect();
+    if !stale.is_empty() {
+        state.notices.error = Some(format!(
+            "not exported: {} STALE for the cell `{}` (approved under another profile or none): plan it again for the cell and approve it",
+            stale.join(", "),
+            profile.map_or("", |p| p.name.as_str())
+        ));
+        return;
+    }
     let plans: Vec<rapid::ExportPlan> = state
         .session
         .plans
@@ -95,11 +114,23 @@ fn export(state: &mut AppState) {
         state.notices.error = Some("no approved plan to export: approve one first".into());
         return;
     }
-    let options = rapid::ExportOptions::new(rapid::Stamp {
+    let mut options = rapid::ExportOptions::new(rapid::Stamp {
         version: env!("CARGO_PKG_VERSION").into(),
         date: crate::io::approval::now(),
         user: state.session.approver.clone(),
     });
+    // The cell's work object and I/O.
+    if let Some(r) = profile.and_then(|p| p.rapid.as_ref()) {
+        if let Some(w) = r.wobj_mm_deg {
+            options.wobj = [w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()];
+        }
+        if let Some(d) = &r.do_close {
+            options.do_close.clone_from(d);
+        }
+        if let Some(d) = &r.do_open {
+            options.do_open.clone_from(d);
+        }
+    }
     let dir = std::path::PathBuf::from(&state.session.folder);
     match rapid::export_modules(&plans, &options).and_then(|m| rapid::write_modules(&m, &dir, true))
     {

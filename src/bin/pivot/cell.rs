@@ -82,7 +82,7 @@ pub(crate) fn revalidate(args: &RevalidateArgs) -> Result<String> {
         changed += 1;
         let verdict = |robust: bool, bound: Option<f64>| match bound {
             Some(b) => format!(
-                "{} >={:.0}%",
+                "{} >={:.1}%",
                 if robust { "robust" } else { "FRAGILE" },
                 100.0 * b
             ),

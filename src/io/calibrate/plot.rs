@@ -62,14 +62,17 @@ pub fn plot_fits(path: &Path, panels: &[Panel<'_>]) -> Result<()> {
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
-fn draw(area: &Area<'_>, panel: &Panel<'_>) -> Result<(), Box<dyn std::error::Error>> {
-    let (title, unit, scale, trace, curves): (
-        String,
-        &str,
-        f64,
-        &Trace,
-        Vec<(&str, &Curve, RGBColor)>,
-    ) = match panel {
+/// What a panel draws: its title, the value's axis label and scale, the trace and the curves.
+struct Shown<'a> {
+    title: String,
+    unit: &'static str,
+    scale: f64,
+    trace: &'a Trace,
+    curves: Vec<(&'static str, &'a Curve, RGBColor)>,
+}
+
+fn shown<'a>(panel: &'a Panel<'a>) -> Shown<'a> {
+    let (title, unit, scale, trace, curves) = match panel {
         Panel::Swing(name, f, t) => (
             format!(
                 "{name}: b {:.3} mN m s/rad, tau_c {:.2} mN m, l {:.1} mm",
@@ -98,6 +101,23 @@ fn draw(area: &Area<'_>, panel: &Panel<'_>) -> Result<(), Box<dyn std::error::Er
             vec![("model", &f.curve, RGBColor(31, 90, 200))],
         ),
     };
+    Shown {
+        title,
+        unit,
+        scale,
+        trace,
+        curves,
+    }
+}
+
+fn draw(area: &Area<'_>, panel: &Panel<'_>) -> Result<(), Box<dyn std::error::Error>> {
+    let Shown {
+        title,
+        unit,
+        scale,
+        trace,
+        curves,
+    } = shown(panel);
     let pts: Vec<(f64, f64)> = trace
         .t
         .iter()
