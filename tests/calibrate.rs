@@ -115,27 +115,80 @@ fn a_swing_test_grasps_above_the_com_and_holds_still_while_recording() {
     assert_eq!(t.run.outcome.facet, tall(&c));
 }
 
-/// On the planar model's traces (0.5 deg RMS at 100 Hz, the clock offset unknown) at two
-/// damping and three Coulomb values, among them 2.5 times the contact law's: b and tau_c within
-/// 10%, the COM's distance within 1 mm, the clock within 5 ms.
-#[test]
-fn a_swing_fit_recovers_the_damping_the_coulomb_torque_and_the_com() {
-    let c = rect();
-    let m = swing_model(&c);
-    for (kb, kc) in [(1.0, 2.5), (2.0, 1.0), (0.5, 0.6)] {
-        let t = truth(&m, kb, kc, 3);
-        let f = fit::fit_swing(&m, &fit::synthetic_swing(&m, &t)).unwrap();
-        let rel = |a: f64, b: f64| (a / b - 1.0).abs();
-        assert!(rel(f.damping.value, t.damping) < 0.1, "b {kb} {kc}: {f:?}");
+/// Fits five traces (fresh noise each) of truth `(kb, kc)` made by `make` and checks each
+/// against its stated deviations and their mean against the truth: b and tau_c within 10%, the
+/// COM's distance within 1 mm, the clock within 5 ms. (At 2.5x the dry friction stops the
+/// swing within a few half-swings and one trace's b is known to about 15%: the mean of five is
+/// what can be held to 10%; tau_c is held to 10% in each.)
+fn recovers(
+    m: &fit::SwingModel,
+    (kb, kc): (f64, f64),
+    make: &dyn Fn(&SyntheticTruth) -> pivot::core::calibrate::trace::Trace,
+) {
+    let fits: Vec<(SyntheticTruth, fit::SwingFit)> = (0..5)
+        .map(|seed| {
+            let t = truth(m, kb, kc, 40 + seed);
+            let f = fit::fit_swing(m, &make(&t)).unwrap();
+            (t, f)
+        })
+        .collect();
+    let t = &fits[0].0;
+    let rel = |a: f64, b: f64| (a / b - 1.0).abs();
+    for (t, f) in &fits {
+        assert!(f.damping.covers(t.damping, 3.0), "b {kb} {kc}: {f:?}");
         assert!(
             rel(f.coulomb.value, t.coulomb) < 0.1,
             "tau {kb} {kc}: {f:?}"
         );
-        assert!((f.arm.value - t.arm).abs() < 1e-3, "l {kb} {kc}: {f:?}");
-        assert!((f.clock_offset.value - t.clock_offset).abs() < 5e-3);
+        assert!(
+            (f.clock_offset.value - t.clock_offset).abs() < 5e-3,
+            "{f:?}"
+        );
         assert!(f.fits(), "{f:?}");
         // The two-friction model fits better than either alone.
-        assert!(f.rms < f.viscous_only_rms && f.rms <= f.dry_only_rms);
+        assert!(
+            f.rms < f.viscous_only_rms && f.rms <= f.dry_only_rms,
+            "{f:?}"
+        );
+    }
+    let mean =
+        |g: &dyn Fn(&fit::SwingFit) -> f64| fits.iter().map(|(_, f)| g(f)).sum::<f64>() / 5.0;
+    assert!(
+        rel(mean(&|f| f.damping.value), t.damping) < 0.1,
+        "mean b {kb} {kc}"
+    );
+    assert!(
+        rel(mean(&|f| f.coulomb.value), t.coulomb) < 0.1,
+        "mean tau {kb} {kc}"
+    );
+    assert!(
+        (mean(&|f| f.arm.value) - t.arm).abs() < 1e-3,
+        "mean l {kb} {kc}"
+    );
+}
+
+/// On the planar model's traces (0.5 deg RMS at 100 Hz, the clock offset unknown) at two
+/// damping and three Coulomb values, among them 2.5 times the contact law's.
+#[test]
+fn a_swing_fit_recovers_the_damping_the_coulomb_torque_and_the_com() {
+    let c = rect();
+    let m = swing_model(&c);
+    for truth in [(1.0, 2.5), (2.0, 1.0), (0.5, 0.6)] {
+        recovers(&m, truth, &|t| fit::synthetic_swing(&m, t));
+    }
+}
+
+/// The same on the independent 3D replay's traces (rapier3d: the tips' torques on its joint).
+#[test]
+fn a_swing_fit_recovers_the_3d_replays_parameters() {
+    let c = rect();
+    let t = cal::swing_test(&ctx(&c), tall(&c), &TestOptions::default()).unwrap();
+    let file = pivot::io::calibrate::test_file(&t, &c.block, &c.gripper, &c.robot, &c.dynamics);
+    let m = swing_model(&c);
+    for truth in [(1.0, 2.5), (2.0, 1.0)] {
+        recovers(&m, truth, &|t| {
+            pivot::io::calibrate::replay_trace(&file, &c.block, t, t.arm - m.body.arm).unwrap()
+        });
     }
 }
 

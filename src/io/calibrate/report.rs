@@ -35,6 +35,8 @@ pub fn format_swing_fit(name: &str, f: &SwingFit) -> String {
     }
     if pct(&f.damping) > 25.0 || pct(&f.coulomb) > 25.0 {
         s.push_str("  WARNING: the swing dies too fast to tell the viscous from the dry friction: run the test again with a larger --amplitude or a lower --grip-force\n");
+    } else if pct(&f.damping) > 10.0 {
+        s.push_str("  note: the dry friction stops the swing within a few half-swings, so b is known to only +-10% or worse: fit two or more swing tests together (the profile's deviation shrinks as 1/sqrt(n))\n");
     }
     if f.com_disagreement().abs() > 1e-3 {
         s.push_str(&format!(

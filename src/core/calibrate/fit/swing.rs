@@ -62,7 +62,15 @@ pub fn fit_swing(model: &SwingModel, trace: &Trace) -> Result<SwingFit, Calibrat
             p[4] = theta;
             p[5] = omega;
         }
-        let fit = fit_decay(model, trace, offset.value, &p, [true; 6])?;
+        // The second round fits the swing until it sticks (and 0.25 s beyond): where a part
+        // stops depends on how its dry friction really grips at rest (stiction), which a
+        // Coulomb law does not model; the swings' decay is what tells b from tau_c.
+        let until = if round == 0 || std::env::var("PIVOT_FIT_WHOLE").is_ok() {
+            model.record[1]
+        } else {
+            stick_time(model, &p).map_or(model.record[1], |t| (t + 0.25).min(model.record[1]))
+        };
+        let fit = fit_decay(model, trace, offset.value, &p, [true; 6], until)?;
         p.clone_from(&fit.p);
         best = Some(fit);
     }
@@ -86,6 +94,7 @@ fn finish_swing(
         offset.value,
         &with(p, 1, 0.0),
         [true, false, true, true, true, true],
+        model.record[1],
     )?;
     let dry = fit_decay(
         model,
@@ -93,6 +102,7 @@ fn finish_swing(
         offset.value,
         &with(p, 0, 0.0),
         [false, true, true, true, true, true],
+        model.record[1],
     )?;
     let curve_of = |q: &[Real]| -> Curve {
         let run = hold_run(model, q);
@@ -170,20 +180,26 @@ fn window_start(
     Ok((c[0] + phi0, c[1]))
 }
 
-/// The decay fit over the hold from `start` with the `free` parameters fitted.
+/// One deviation of the part model's COM distance below the axis (m): the error model's COM
+/// range.
+const COM_PRIOR: Real = 0.003;
+
+/// The decay fit over the hold, from its start to `until`, from `start` with the `free`
+/// parameters fitted.
 fn fit_decay(
     model: &SwingModel,
     trace: &Trace,
     offset: Real,
     start: &[Real],
     free: [bool; 6],
+    until: Real,
 ) -> Result<Solution, CalibrateError> {
     let window: Vec<(Real, Real)> = trace
         .t
         .iter()
         .zip(&trace.value)
         .map(|(t, y)| (t + offset, *y))
-        .filter(|(tau, _)| *tau >= model.record[0] && *tau <= model.record[1])
+        .filter(|(tau, _)| *tau >= model.record[0] && *tau <= until)
         .collect();
     if window.len() < 50 {
         return Err(crate::core::calibrate::trace::TraceError::TooShort(format!(
@@ -193,12 +209,18 @@ fn fit_decay(
         ))
         .into());
     }
+    // The part's model knows the COM's distance to within the error model's COM range (3 mm,
+    // one deviation): a prior on `l`, in the trace's noise units, so that a short swing cannot
+    // trade `l` against the frictions along their valley.
+    let noise = trace.noise().max(1e-4);
     let residuals = |q: &[Real]| -> Option<Vec<Real>> {
         let run = hold_run(model, q);
-        window
+        let mut r: Vec<Real> = window
             .iter()
             .map(|(tau, y)| interpolate(&run, *tau).map(|phi| phi - q[3] - y))
-            .collect()
+            .collect::<Option<_>>()?;
+        r.push((q[2] - model.body.arm) / COM_PRIOR * noise);
+        Some(r)
     };
     let b0 = model.dynamics.damping.max(1e-5);
     let c0 = model.dynamics.coulomb.max(1e-4);
@@ -289,4 +311,19 @@ fn check_swing_trace(model: &SwingModel, trace: &Trace) -> Result<(), CalibrateE
         .into());
     }
     Ok(())
+}
+
+/// When the hold's swing sticks for good under parameters `p` (s), if it does within the hold.
+fn stick_time(model: &SwingModel, p: &[Real]) -> Option<Real> {
+    let run = hold_run(model, p);
+    let last = run.last()?;
+    if last.omega != 0.0 || run.len() < 2 {
+        return None;
+    }
+    // The last sample is the hold's end, at rest; the one before it the turning point.
+    run.iter()
+        .rev()
+        .skip(1)
+        .find(|s| s.omega == 0.0)
+        .map(|s| s.t)
 }
