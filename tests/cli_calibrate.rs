@@ -178,6 +178,23 @@ fn plans_carry_the_profile_they_were_made_for() {
     let p: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("p.json")).unwrap()).unwrap();
     assert_eq!(p["cell"]["name"], "test cell");
+    // A release test planned for the cell expects its latency, and replays.
+    ok(
+        &d,
+        &[
+            "calibrate",
+            "release-test",
+            "--block",
+            "rect",
+            "--from",
+            "+x",
+            "--cell",
+            "cell.toml",
+            "--out",
+            "rc.json",
+        ],
+    );
+    ok(&d, &["verify", "rc.json"]);
     let out = ok(&d, &with(&["--nominal"]));
     assert!(out.starts_with("Uncalibrated"), "{out}");
     std::fs::write(d.join("g.toml"), "grip_force_min = 25.0\n").unwrap();

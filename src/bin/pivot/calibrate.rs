@@ -162,7 +162,7 @@ fn plan_test(a: &TestArgs, kind: TestKind) -> Result<String> {
     let facet = stability
         .resolve_name(&block, &a.from)
         .with_context(|| format!("--from {}", a.from))?;
-    let options = TestOptions {
+    let mut options = TestOptions {
         grip_force: a.grip_force,
         amplitude: a.amplitude.to_radians(),
         hold: a.hold,
@@ -183,6 +183,10 @@ fn plan_test(a: &TestArgs, kind: TestKind) -> Result<String> {
         if let Some(c) = &p.coulomb {
             dynamics.coulomb = c.at(force);
         }
+        // The release test's `release_at`: the current estimate, the profile's latency in it.
+        if let Some(l) = &p.release_latency {
+            options.release_latency = l.value.clamp(0.0, 0.5);
+        }
     }
     let ctx = TestContext {
         block: &block,
@@ -196,12 +200,6 @@ fn plan_test(a: &TestArgs, kind: TestKind) -> Result<String> {
         TestKind::Release => cal::release_test(&ctx, facet, &options)?,
     };
     let mut file = io_cal::test_file(&test, &block, &gripper, &robot, &dynamics);
-    if let (TestKind::Release, Some(l)) = (
-        kind,
-        profile.as_ref().and_then(|p| p.release_latency.as_ref()),
-    ) {
-        file.release_at += l.value;
-    }
     file.cell = profile.as_ref().map(CellProfile::record);
     let mut out = describe_test(&file, &test);
     if let Some(dir) = &a.rapid {

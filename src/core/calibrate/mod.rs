@@ -69,6 +69,9 @@ pub struct TestOptions {
     /// The release test's drop: the part's lowest point this far above the table when the
     /// gripper opens (m). Default 40 mm.
     pub drop_height: Real,
+    /// The release latency the model expects after its opening (s; a cell profile's), so that
+    /// a release test's `release_at` is the current estimate. Default 0.
+    pub release_latency: Real,
 }
 
 impl Default for TestOptions {
@@ -81,6 +84,7 @@ impl Default for TestOptions {
             lift_speed: 0.1,
             lift_clearance: 0.02,
             drop_height: 0.04,
+            release_latency: 0.0,
         }
     }
 }
@@ -111,6 +115,13 @@ impl TestOptions {
         }
         if !(self.lift_clearance >= 0.005 && self.lift_clearance <= 0.2) {
             return bad("clearance (m)", self.lift_clearance, "from 0.005 to 0.2 m");
+        }
+        if !(self.release_latency.is_finite() && (0.0..=0.5).contains(&self.release_latency)) {
+            return bad(
+                "release latency (s)",
+                self.release_latency,
+                "from 0 to 0.5 s",
+            );
         }
         if !(self.max_move > 0.0 && self.max_move <= 0.5) {
             return bad("longest move (m)", self.max_move, "in (0, 0.5] m");

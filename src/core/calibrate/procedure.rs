@@ -106,12 +106,13 @@ pub fn test_grasp(ctx: &TestContext<'_>, facet: FacetId) -> Result<GraspLine, Ca
     best.map(|(_, l)| l).ok_or(CalibrateError::NoGrasp(why))
 }
 
-/// Simulates a test's motion.
+/// Simulates a test's motion, the part free `latency` after the model's opening.
 fn run(
     ctx: &TestContext<'_>,
     setup: &PivotSetup,
     action: &ActionOptions,
     path: &PathParams,
+    latency: Real,
 ) -> Result<ActionRun, CalibrateError> {
     let context = ActionContext {
         setup,
@@ -122,11 +123,11 @@ fn run(
         dynamics: ctx.dynamics,
         options: action,
     };
-    Ok(simulate(
-        &context,
-        path,
-        &crate::core::action::Perturbation::default(),
-    )?)
+    let late = crate::core::action::Perturbation {
+        release_shift: latency,
+        ..Default::default()
+    };
+    Ok(simulate(&context, path, &late)?)
 }
 
 /// The action options of a test: 1 ms samples (a trace's model is interpolated from them),
@@ -181,7 +182,7 @@ pub fn swing_test(
         dwells: vec![0.0, 0.0, options.hold],
     };
     let amplitude_of = |d: Real| -> Result<(Real, ActionRun), CalibrateError> {
-        let r = run(ctx, &setup, &action, &path_for(d))?;
+        let r = run(ctx, &setup, &action, &path_for(d), 0.0)?;
         let hold_from = r.pivot.end_time() - options.hold;
         Ok((hold_amplitude(&r, hold_from), r))
     };
@@ -267,7 +268,7 @@ pub fn release_test(
         set_down_speed: Some(options.lift_speed),
         dwells: Vec::new(),
     };
-    let r = run(ctx, &setup, &action, &path)?;
+    let r = run(ctx, &setup, &action, &path, options.release_latency)?;
     let open = r.timeline.open_start;
     Ok(CalibrationTest {
         kind: TestKind::Release,
