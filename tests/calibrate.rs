@@ -120,11 +120,7 @@ fn a_swing_test_grasps_above_the_com_and_holds_still_while_recording() {
 /// COM's distance within 1 mm, the clock within 5 ms. (At 2.5x the dry friction stops the
 /// swing within a few half-swings and one trace's b is known to about 15%: the mean of five is
 /// what can be held to 10%; tau_c is held to 10% in each.)
-fn recovers(
-    m: &fit::SwingModel,
-    (kb, kc): (f64, f64),
-    make: &dyn Fn(&SyntheticTruth) -> pivot::core::calibrate::trace::Trace,
-) {
+fn recovers(m: &fit::SwingModel, (kb, kc): (f64, f64), make: &dyn Fn(&SyntheticTruth) -> Trace) {
     let fits: Vec<(SyntheticTruth, fit::SwingFit)> = (0..5)
         .map(|seed| {
             let t = truth(m, kb, kc, 40 + seed);
