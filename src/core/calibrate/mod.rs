@@ -53,9 +53,10 @@ pub struct TestOptions {
     /// the force pivots use most).
     pub grip_force: Option<Real>,
     /// The swing the sharp move aims for, from plumb (rad). Default 60 degrees: with the tips'
-    /// dry friction at 2.5 times the contact law's, a 40-degree swing of the rect block stops in
+    /// dry friction at 2.5 times the contact law's, a 40-degree swing of the rect stops in
     /// about two half-swings, too few to tell the viscous from the dry friction (the fit's
-    /// deviation of `b` is then larger than `b`); at 60 degrees both are recovered within 10%.
+    /// deviation of `b` 40-80% of `b`); at 60 degrees `tau_c` comes out within 10% and `b` to
+    /// about 15% (docs/calibration.md).
     pub amplitude: Real,
     /// The hold, the recording window (s). Default 4 s.
     pub hold: Real,

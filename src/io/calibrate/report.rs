@@ -4,8 +4,10 @@
 use crate::core::calibrate::fit::{ReleaseFit, SwingFit};
 use crate::core::Real;
 
+/// The deviation as a percentage of the value (capped at 1000: a value at 0 with a deviation
+/// is undetermined, not infinitely uncertain in a readable way).
 fn pct(e: &crate::core::calibrate::fit::Estimate) -> Real {
-    100.0 * e.sigma / e.value.abs().max(1e-300)
+    (100.0 * e.sigma / e.value.abs().max(1e-300)).min(1000.0)
 }
 
 /// A swing fit in words.
