@@ -272,7 +272,11 @@ impl CellProfile {
             options.errors.release_shift = j.value + k * j.sigma;
         }
         if let Some(a) = &self.accel_factor {
-            options.errors.accel_factor = band(a, 0.05);
+            // The controller never runs faster than the PathAccLim the plan commands (beyond
+            // the default range's top): a measurement narrows the range, it cannot raise it.
+            let top = options.errors.accel_factor[1];
+            let [lo, hi] = band(a, 0.05);
+            options.errors.accel_factor = [lo.min(top), hi.min(top)];
         }
         if let Some(s) = &self.settle {
             options.errors.settle = band(s, 0.0);
@@ -402,6 +406,16 @@ mod tests {
         assert!((law.at(40.0) - 4e-3 * 2f64.powf(4.0 / 3.0)).abs() < 1e-15);
         assert!((law.relative_sigma(20.0) - 0.05).abs() < 1e-12);
         assert!(law.relative_sigma(40.0) > 0.12);
+        // A loosely measured acceleration narrows the range but never raises its top (the
+        // controller's PathAccLim).
+        let loose = CellProfile {
+            accel_factor: Some(measured(1.2, 0.3)),
+            ..CellProfile::default()
+        };
+        let mut o = PlanOptions::default();
+        loose.apply(&mut o);
+        assert!((o.errors.accel_factor[0] - 0.6).abs() < 1e-12);
+        assert_eq!(o.errors.accel_factor[1], 1.1);
         // Bad values are refused with their name.
         let bad = text.replace("k_sigma = 2.0", "k_sigma = -1.0");
         let e = CellProfile::parse(&bad, "cell.toml").unwrap_err();

@@ -31,6 +31,9 @@ pub struct Fits<'a> {
     pub gripper: &'a Gripper,
 }
 
+/// The largest deviation of a measured acceleration factor the profile keeps.
+const ACCEL_SIGMA_KEPT: Real = 0.1;
+
 /// Merges fits into a profile: damping (weighted mean), the Coulomb law (the exponent fitted
 /// from two or more grip forces, else 4/3 +- 1/6), the COM offset, the release latency (and
 /// jitter from two or more release tests), the acceleration factor.
@@ -121,12 +124,20 @@ pub fn merge(profile: &mut CellProfile, fits: &Fits<'_>) -> Vec<String> {
             .map(|(f, _)| (f.accel_factor.value, f.accel_factor.sigma))
             .collect();
         let (av, as_) = mean(&a);
-        profile.accel_factor = Some(Quantity {
-            value: av,
-            sigma: as_,
-            source: Source::Measured,
-            tests,
-        });
+        // The lift is slow: its ramps say little of the acceleration. A figure known to worse
+        // than +-0.1 would only widen the default range; it is reported, not kept.
+        if as_ <= ACCEL_SIGMA_KEPT {
+            profile.accel_factor = Some(Quantity {
+                value: av,
+                sigma: as_,
+                source: Source::Measured,
+                tests,
+            });
+        } else {
+            notes.push(format!(
+                "the lift gives the controller's acceleration as {av:.2} +- {as_:.2} of the plan's, too loosely to narrow the default range: the profile keeps the default"
+            ));
+        }
     }
     notes
 }
