@@ -7,6 +7,8 @@
 //! - [`trace`]: a recorded trace (CSV), checked.
 //! - [`fit`]: the planar model fitted to a trace, with uncertainties.
 //! - [`cell`]: the cell profile (`cell.toml`) and what it changes in a plan's model.
+//! - [`law`]: the measured Coulomb law a plan's options take from a profile.
+//! - `lm`: the Levenberg-Marquardt least squares behind the fits.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
