@@ -121,10 +121,6 @@ fn the_cell_panel_loads_a_profile_and_fits_a_trace() {
     h.get_by_role_and_label(Role::Button, "Fit").click();
     h.run_steps(3);
     h.get_by_label_contains("damping b");
-    if let Ok(path) = std::env::var("PIVOT_CELL_SHOT") {
-        // A look at the panel after the fit (not a snapshot test).
-        h.render().unwrap().save(path).unwrap();
-    }
     h.get_by_label_contains("mN m at 20 N, F^1.33");
     let p = h.state().state.cell.profile.clone().unwrap();
     let c = p.coulomb.unwrap();

@@ -86,7 +86,10 @@ fn export(state: &mut AppState) {
         .plans
         .iter()
         .filter(|p| crate::io::approval::status(&p.file).holds())
-        .filter(|p| profile.is_some() && !crate::io::revalidate::is_current(&p.file, profile))
+        .filter(|p| {
+            let hash = state.cell.hash.as_deref();
+            hash.is_some() && !crate::io::revalidate::is_current_with(&p.file, hash)
+        })
         .map(|p| p.name.as_str())
         .collect();
     if !stale.is_empty() {

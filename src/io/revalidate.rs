@@ -14,9 +14,14 @@ use crate::io::plan::PlanFile;
 /// Whether `file` was made under `profile` (`None`: uncalibrated plans are current only
 /// without a profile).
 pub fn is_current(file: &PlanFile, profile: Option<&CellProfile>) -> bool {
-    match (profile, &file.cell) {
+    is_current_with(file, profile.map(CellProfile::hash).as_deref())
+}
+
+/// [`is_current`] for a profile's hash already computed (`None`: uncalibrated).
+pub fn is_current_with(file: &PlanFile, profile_hash: Option<&str>) -> bool {
+    match (profile_hash, &file.cell) {
         (None, None) => true,
-        (Some(p), Some(c)) => c.hash == p.hash(),
+        (Some(h), Some(c)) => c.hash == h,
         _ => false,
     }
 }
@@ -57,7 +62,7 @@ pub fn under_cell(file: &PlanFile, block: &Block, profile: &CellProfile) -> (Pla
 
 /// The planar model of a plan file's grasp and its commanded path.
 pub fn path_of(file: &PlanFile, block: &Block) -> Option<(PivotSetup, PathParams)> {
-    let setup = crate::io::calibrate::setup_of(file, block);
+    let setup = file.pivot_setup(block);
     let n = file.waypoints.len();
     if n < 3 || file.segment_speeds.len() != n - 1 {
         return None;

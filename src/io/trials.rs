@@ -131,16 +131,6 @@ pub fn record_of(plan: &PlanFile, trials: &[Trial]) -> Record {
 mod tests {
     use super::*;
 
-    fn trial(landed: bool, hash: &str) -> Trial {
-        Trial {
-            at: "2026-12-21T00:00:00Z".into(),
-            landed,
-            plan_hash: hash.into(),
-            cell_hash: None,
-            note: None,
-        }
-    }
-
     /// 14 of 20 against a 95% promise is far below it (p = 0.0003); 19 of 20 is not.
     #[test]
     fn a_record_below_its_bound_is_flagged() {
@@ -155,7 +145,12 @@ mod tests {
             p_value: Some(p),
         };
         assert!(r.disagrees());
-        let t = [trial(true, "a"), trial(false, "b")];
-        assert_eq!(t.iter().filter(|x| x.plan_hash == "a").count(), 1);
+        // No bound stated: nothing to disagree with.
+        let unbound = Record {
+            bound: None,
+            p_value: None,
+            ..r
+        };
+        assert!(!unbound.disagrees());
     }
 }

@@ -41,8 +41,7 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
 }
 
 fn load(state: &mut AppState, path: &Path) -> Result<(), String> {
-    let p = io_cal::load_profile(path).map_err(|e| format!("{e:#}"))?;
-    io_cal::check_gripper(&p, &state.doc.gripper).map_err(|e| e.to_string())?;
+    let p = io_cal::load_profile_for(path, &state.doc.gripper).map_err(|e| format!("{e:#}"))?;
     state.cell.profile_path = path.display().to_string();
     state.notices.message = Some(format!("cell `{}` loaded: plans are made for it", p.name));
     state.use_cell(Some(p));

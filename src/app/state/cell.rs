@@ -22,6 +22,8 @@ pub struct CellFit {
 pub struct CellState {
     /// The profile plans are made for (`None`: uncalibrated).
     pub profile: Option<CellProfile>,
+    /// Its hash (kept with it: the panels ask for it every frame).
+    pub hash: Option<String>,
     /// The options before any profile was applied (a new profile applies to these).
     pub base: Option<PlanOptions>,
     /// The profile file's path field.
@@ -69,6 +71,7 @@ impl super::AppState {
                 f.release_at
             )
         });
+        self.cell.hash = profile.as_ref().map(CellProfile::hash);
         self.cell.profile = profile;
         self.planning.options = o;
         self.planning.params_changed = Some(std::time::Instant::now());

@@ -31,7 +31,12 @@ impl App {
         let c = &self.state.cell;
         match &c.profile {
             Some(p) => {
-                ui.label(format!("cell `{}` ({})", p.name, &p.hash()[..15]));
+                let hash = c.hash.as_deref().unwrap_or_default();
+                ui.label(format!(
+                    "cell `{}` ({})",
+                    p.name,
+                    &hash[..hash.len().min(15)]
+                ));
                 for line in p.describe() {
                     ui.label(RichText::new(line).size(12.0));
                 }

@@ -132,9 +132,9 @@ impl App {
             .show(ui, |ui| {
                 for (i, p) in self.state.session.plans.iter().enumerate() {
                     let (badge, ver) = (p.badges.approval.label(), p.badges.verification.label());
-                    let stale = if crate::io::revalidate::is_current(
+                    let stale = if crate::io::revalidate::is_current_with(
                         &p.file,
-                        self.state.cell.profile.as_ref(),
+                        self.state.cell.hash.as_deref(),
                     ) {
                         ""
                     } else {

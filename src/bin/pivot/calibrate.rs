@@ -174,9 +174,12 @@ fn plan_test(a: &TestArgs, kind: TestKind) -> Result<String> {
         coulomb: gripper.spin_torque(force, &block.material),
         ..DynamicsParams::default()
     };
-    let profile = a.cell.as_deref().map(io_cal::load_profile).transpose()?;
+    let profile = a
+        .cell
+        .as_deref()
+        .map(|p| io_cal::load_profile_for(p, &gripper))
+        .transpose()?;
     if let Some(p) = &profile {
-        io_cal::check_gripper(p, &gripper)?;
         if let Some(b) = &p.damping {
             dynamics.damping = b.value;
         }

@@ -88,10 +88,9 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
     let profile = args
         .cell
         .as_deref()
-        .map(pivot::io::calibrate::load_profile)
+        .map(|p| pivot::io::calibrate::load_profile_for(p, &gripper))
         .transpose()?;
     if let Some(p) = &profile {
-        pivot::io::calibrate::check_gripper(p, &gripper)?;
         p.apply(&mut options);
     }
     if args.all {

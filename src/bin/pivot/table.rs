@@ -37,8 +37,7 @@ pub(crate) fn table(args: &TableArgs) -> Result<()> {
     let mut base = PlanOptions::default();
     let mut out = String::new();
     if let Some(path) = &args.cell {
-        let p = pivot::io::calibrate::load_profile(path)?;
-        pivot::io::calibrate::check_gripper(&p, &gripper)?;
+        let p = pivot::io::calibrate::load_profile_for(path, &gripper)?;
         p.apply(&mut base);
         out.push_str(&format!(
             "Planned for cell `{}` ({}).\n\n",

@@ -44,8 +44,7 @@ fn with_cell(
     let Some(path) = &args.cell else {
         return Ok((args.samples, String::new()));
     };
-    let profile = pivot::io::calibrate::load_profile(path)?;
-    pivot::io::calibrate::check_gripper(&profile, &doc.file.gripper)?;
+    let profile = pivot::io::calibrate::load_profile_for(path, &doc.file.gripper)?;
     let (file, same) = pivot::io::revalidate::under_cell(&doc.file, &doc.block, &profile);
     doc.file = file;
     let samples = if same || args.samples > 0 {

@@ -141,8 +141,7 @@ pub(crate) fn app(args: &ViewArgs) -> Result<()> {
         state.forms.open_mass = args.block.mass;
     }
     if let Some(path) = &args.cell {
-        let p = pivot::io::calibrate::load_profile(path)?;
-        pivot::io::calibrate::check_gripper(&p, &state.doc.gripper)?;
+        let p = pivot::io::calibrate::load_profile_for(path, &state.doc.gripper)?;
         state.cell.profile_path = path.display().to_string();
         state.use_cell(Some(p));
     }

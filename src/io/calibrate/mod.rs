@@ -4,7 +4,7 @@
 
 use anyhow::{bail, Context, Result};
 
-use crate::core::action::{GraspLine, PivotSetup};
+use crate::core::action::PivotSetup;
 use crate::core::block::Block;
 use crate::core::calibrate::fit::{ReleaseModel, SwingModel};
 use crate::core::calibrate::{CalibrationTest, TestKind};
@@ -22,7 +22,9 @@ pub mod plot;
 mod profile;
 mod report;
 
-pub use profile::{check_gripper, gripper_hash, load_profile, merge, save_profile, Fits};
+pub use profile::{
+    check_gripper, gripper_hash, load_profile, load_profile_for, merge, save_profile, Fits,
+};
 pub use report::{format_release_fit, format_swing_fit};
 
 /// A planned test as a plan file: every field a replay reads, the trajectory every
@@ -40,7 +42,7 @@ pub fn test_file(
     let p3 = |p: &Point3| [p.x, p.y, p.z];
     let mut file = PlanFile {
         format: crate::io::plan::PLAN_FORMAT.into(),
-        object: object_section(block),
+        object: crate::io::plan::ObjectSection::of(block),
         start_pose: crate::io::plan::PoseSection {
             position: [t.x, t.y, t.z],
             quaternion: [q.w, q.i, q.j, q.k],
@@ -107,26 +109,6 @@ pub fn test_file(
     file
 }
 
-/// The part as a plan file records it (with its mesh: the test's replay needs the real surface).
-fn object_section(block: &Block) -> crate::io::plan::ObjectSection {
-    let m = &block.mass;
-    let p3 = |p: &Point3| [p.x, p.y, p.z];
-    crate::io::plan::ObjectSection {
-        name: block.name.clone(),
-        vertices: block.hull.vertices.iter().map(p3).collect(),
-        mass: m.mass,
-        com: p3(&m.com),
-        inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
-        mesh: Some(crate::io::plan::MeshSection {
-            vertices: block.mesh.vertices.iter().map(p3).collect(),
-            triangles: block.mesh.triangles.clone(),
-        }),
-        facet_tolerance: block.relative_facet_tolerance,
-        unit: block.unit,
-        material: Some(block.material.clone()),
-    }
-}
-
 /// A test's cost terms: none were optimised; its path length, duration and impacts.
 fn no_cost(test: &CalibrationTest) -> CostTerms {
     CostTerms {
@@ -166,27 +148,6 @@ fn no_report() -> RobustReport {
         outcomes: Vec::new(),
         held_out: None,
     }
-}
-
-/// The planar model of a test file's grasp.
-pub(crate) fn setup_of(file: &PlanFile, block: &Block) -> PivotSetup {
-    let rest = file.start_isometry();
-    let w = Vector3::from(file.grasp_axis_world).normalize();
-    let contacts = [Point3::from(file.grasp.p1), Point3::from(file.grasp.p2)];
-    PivotSetup::from_contacts(
-        block,
-        &GraspLine {
-            rest,
-            start: file.start_facet,
-            goal: file.goal_facet,
-            strategy: file.strategy,
-            line_point: nalgebra::center(&contacts[0], &contacts[1]),
-            contacts,
-            axis: rest.rotation.inverse() * w,
-            target_down: block.facets[file.goal_facet].normal,
-        },
-        &file.gripper,
-    )
 }
 
 /// The arm's whole motion of a test file (the pivot path with its dwells, then the set-down),
@@ -235,7 +196,7 @@ fn test_kind(file: &PlanFile, path: &str, want: TestKind) -> Result<()> {
 /// The swing fit's model of a swing-test file.
 pub fn swing_model(file: &PlanFile, block: &Block, path: &str) -> Result<SwingModel> {
     test_kind(file, path, TestKind::Swing)?;
-    let setup = setup_of(file, block);
+    let setup = file.pivot_setup(block);
     let record = file.record.context("a swing test records a window")?;
     let arm = motion(file, &setup, 1.0, false).context("the test's motion is unusable")?;
     Ok(SwingModel {
@@ -252,7 +213,7 @@ pub fn swing_model(file: &PlanFile, block: &Block, path: &str) -> Result<SwingMo
 /// The release fit's model of a release-test file.
 pub fn release_model(file: &PlanFile, block: &Block, path: &str) -> Result<ReleaseModel> {
     test_kind(file, path, TestKind::Release)?;
-    let setup = setup_of(file, block);
+    let setup = file.pivot_setup(block);
     let open = file
         .open_command_at
         .context("a release test records its open command")?;

@@ -214,6 +214,14 @@ pub fn load_profile(path: &Path) -> Result<CellProfile> {
     Ok(CellProfile::parse(&text, &path.display().to_string())?)
 }
 
+/// Reads a profile (checked) for a cell with `gripper`: another gripper than the one it was
+/// measured with is an error that says so.
+pub fn load_profile_for(path: &Path, gripper: &Gripper) -> Result<CellProfile> {
+    let p = load_profile(path)?;
+    check_gripper(&p, gripper)?;
+    Ok(p)
+}
+
 /// Writes a profile atomically (temporary file, then rename).
 pub fn save_profile(profile: &CellProfile, path: &Path) -> Result<()> {
     let tmp = path.with_extension("toml.tmp");

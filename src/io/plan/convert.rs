@@ -15,15 +15,10 @@ fn verdict_of(plan: &PivotPlan) -> Verdict {
     }
 }
 
-impl PlanFile {
-    /// Converts a plan.
-    pub fn from_plan(
-        plan: &PivotPlan,
-        block: &Block,
-        gripper: &Gripper,
-        robot: &Robot,
-    ) -> PlanFile {
-        let setup = &plan.setup;
+impl ObjectSection {
+    /// The part as a plan file records it: the hull's vertices and the mass properties, and its
+    /// triangles when it is not convex.
+    pub fn of(block: &Block) -> ObjectSection {
         let m = &block.mass;
         let convex = m.source == crate::core::block::MassSource::Hull
             || (block.mass.volume
@@ -35,25 +30,38 @@ impl PlanFile {
                 .mass())
             .abs()
                 <= 1e-9 * block.mass.volume;
+        ObjectSection {
+            name: block.name.clone(),
+            vertices: block.hull.vertices.iter().map(p3).collect(),
+            mass: m.mass,
+            com: p3(&m.com),
+            inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
+            mesh: (!convex).then(|| MeshSection {
+                vertices: block.mesh.vertices.iter().map(p3).collect(),
+                triangles: block.mesh.triangles.clone(),
+            }),
+            facet_tolerance: block.relative_facet_tolerance,
+            unit: block.unit,
+            material: Some(block.material.clone()),
+        }
+    }
+}
+
+impl PlanFile {
+    /// Converts a plan.
+    pub fn from_plan(
+        plan: &PivotPlan,
+        block: &Block,
+        gripper: &Gripper,
+        robot: &Robot,
+    ) -> PlanFile {
+        let setup = &plan.setup;
         let g = plan.grasp.grasp.as_ref().expect("a plan has a grasp");
         let q = setup.rest.rotation;
         let t = setup.rest.translation.vector;
         let mut file = PlanFile {
             format: PLAN_FORMAT.into(),
-            object: ObjectSection {
-                name: block.name.clone(),
-                vertices: block.hull.vertices.iter().map(p3).collect(),
-                mass: m.mass,
-                com: p3(&m.com),
-                inertia: [0, 1, 2].map(|r| [0, 1, 2].map(|c| m.inertia[(r, c)])),
-                mesh: (!convex).then(|| MeshSection {
-                    vertices: block.mesh.vertices.iter().map(p3).collect(),
-                    triangles: block.mesh.triangles.clone(),
-                }),
-                facet_tolerance: block.relative_facet_tolerance,
-                unit: block.unit,
-                material: Some(block.material.clone()),
-            },
+            object: ObjectSection::of(block),
             start_pose: PoseSection {
                 position: [t.x, t.y, t.z],
                 quaternion: [q.w, q.i, q.j, q.k],

@@ -412,6 +412,31 @@ impl PlanFile {
             })
     }
 
+    /// The planar model of the recorded grasp on `block` (from [`PlanFile::block`]): the
+    /// contacts, the axis in the world, the start pose, aimed at the goal facet.
+    pub fn pivot_setup(&self, block: &Block) -> PivotSetup {
+        let rest = self.start_isometry();
+        let w = nalgebra::Vector3::from(self.grasp_axis_world).normalize();
+        let contacts = [
+            nalgebra::Point3::from(self.grasp.p1),
+            nalgebra::Point3::from(self.grasp.p2),
+        ];
+        PivotSetup::from_contacts(
+            block,
+            &crate::core::action::GraspLine {
+                rest,
+                start: self.start_facet,
+                goal: self.goal_facet,
+                strategy: self.strategy,
+                line_point: nalgebra::center(&contacts[0], &contacts[1]),
+                contacts,
+                axis: rest.rotation.inverse() * w,
+                target_down: block.facets[self.goal_facet].normal,
+            },
+            &self.gripper,
+        )
+    }
+
     /// Whether the plan is robust by this version's statistics: its verdict says so and its
     /// report holds held-out draws (a file from before them is not, whatever it recorded).
     pub fn is_robust(&self) -> bool {

@@ -10,17 +10,18 @@ use crate::core::Real;
 
 /// Fits a swing test's trace.
 pub fn fit_swing(model: &SwingModel, trace: &Trace) -> Result<SwingFit, CalibrateError> {
-    check_swing_trace(model, trace)?;
-    let noise = trace.noise();
     let p_model = [
         model.dynamics.damping,
         model.dynamics.coulomb,
         model.body.arm,
         model.phi0,
     ];
+    // The test as planned: what the trace is checked against, and the clock's first guess.
+    let whole = whole_run(model, &p_model);
+    check_swing_trace(model, trace, &whole)?;
+    let noise = trace.noise();
     // The onsets' difference: where the trace and the model first leave their start.
     let threshold = (5.0 * noise).max(1f64.to_radians());
-    let whole = whole_run(model, &p_model);
     let mt: Vec<Real> = whole.iter().map(|s| s.t).collect();
     let mv: Vec<Real> = whole.iter().map(|s| s.phi - model.phi0).collect();
     let (Some(t_trace), Some(t_model)) = (
@@ -65,7 +66,7 @@ pub fn fit_swing(model: &SwingModel, trace: &Trace) -> Result<SwingFit, Calibrat
         // The second round fits the swing until it sticks (and 0.25 s beyond): where a part
         // stops depends on how its dry friction really grips at rest (stiction), which a
         // Coulomb law does not model; the swings' decay is what tells b from tau_c.
-        let until = if round == 0 || std::env::var("PIVOT_FIT_WHOLE").is_ok() {
+        let until = if round == 0 {
             model.record[1]
         } else {
             stick_time(model, &p).map_or(model.record[1], |t| (t + 0.25).min(model.record[1]))
@@ -259,7 +260,11 @@ fn fit_decay(
 
 /// The checks a swing test's trace must pass before a fit: it covers the test, swings, and in
 /// degrees.
-fn check_swing_trace(model: &SwingModel, trace: &Trace) -> Result<(), CalibrateError> {
+fn check_swing_trace(
+    model: &SwingModel,
+    trace: &Trace,
+    planned: &[crate::core::dynamics::Sample],
+) -> Result<(), CalibrateError> {
     use crate::core::calibrate::trace::TraceError;
     let need = model.record[1] - model.sync_at + 0.3;
     if trace.span() < need {
@@ -275,18 +280,10 @@ fn check_swing_trace(model: &SwingModel, trace: &Trace) -> Result<(), CalibrateE
         .iter()
         .map(|v| (v - trace.value[0]).abs())
         .fold(0.0, Real::max);
-    let planned = whole_run(
-        model,
-        &[
-            model.dynamics.damping,
-            model.dynamics.coulomb,
-            model.body.arm,
-            model.phi0,
-        ],
-    )
-    .iter()
-    .map(|s| (s.phi - model.phi0).abs())
-    .fold(0.0, Real::max);
+    let planned = planned
+        .iter()
+        .map(|s| (s.phi - model.phi0).abs())
+        .fold(0.0, Real::max);
     let deg = peak.to_degrees();
     if deg > 400.0 {
         return Err(TraceError::Units(format!(

@@ -14,13 +14,11 @@ mod program;
 use placement::{place, world};
 use program::{bad, pick_routine, read_program, Program, PLANE_TOL};
 
-use crate::core::action::{
-    ActionContext, ActionOptions, ActionRun, GraspLine, PathParams, PivotSetup,
-};
+use crate::core::action::{ActionContext, ActionOptions, ActionRun, PathParams, PivotSetup};
 use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::plan::RobustReport;
-use crate::core::{Isometry3, Point3, Real, Vector3};
+use crate::core::{Isometry3, Point3, Real};
 use crate::io::approval;
 use crate::io::plan::{ImportRecord, PlanFile, Verdict};
 use crate::io::rapid::read::read_module;
@@ -125,27 +123,7 @@ fn planar_path(
     placement: &Isometry3,
 ) -> Result<(PivotSetup, PathParams), ExportError> {
     let (grasp, pivot, set_down) = (prog.grasp(), prog.pivot(), prog.set_down());
-    let rest = original.start_isometry();
-    let w = Vector3::from(original.grasp_axis_world).normalize();
-    let contacts = [
-        Point3::from(original.grasp.p1),
-        Point3::from(original.grasp.p2),
-    ];
-    let axis = rest.rotation.inverse() * w;
-    let setup = PivotSetup::from_contacts(
-        block,
-        &GraspLine {
-            rest,
-            start: original.start_facet,
-            goal: original.goal_facet,
-            strategy: original.strategy,
-            line_point: nalgebra::center(&contacts[0], &contacts[1]),
-            contacts,
-            axis,
-            target_down: block.facets[original.goal_facet].normal,
-        },
-        &original.gripper,
-    );
+    let setup = original.pivot_setup(block);
     let plane = |p: Point3| [p.coords.dot(&setup.e_x), p.z];
     let u0 = setup.u0;
     let u_grasp = plane(world(placement, &grasp.target.1));
