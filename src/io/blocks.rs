@@ -126,7 +126,11 @@ impl BlockFile {
             .find(|(n, _)| n.eq_ignore_ascii_case(name))
             .ok_or_else(|| BlockFileError::Unknown {
                 name: name.to_string(),
-                known: builtin_names().join(", "),
+                known: format!(
+                    "{}; the test parts: {}",
+                    builtin_names().join(", "),
+                    crate::core::block::parts::TEST_PART_NAMES.join(", ")
+                ),
             })?;
         Self::parse(text, name)
     }

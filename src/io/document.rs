@@ -142,9 +142,39 @@ pub fn load_block(request: &BlockRequest) -> Result<Block, DocumentError> {
                 facet_tolerance: Some(request.facet_tolerance),
                 material: request.material.clone(),
             };
+            if let Some(part) = crate::core::block::parts::test_part(name) {
+                return test_part_block(&part, &overrides);
+            }
             Ok(BlockFile::builtin(name)?.build(&overrides)?)
         }
     }
+}
+
+/// A generated test part ([`crate::core::block::parts`]) built as a built-in block is, with the
+/// overrides asked for.
+fn test_part_block(
+    part: &crate::core::block::parts::TestPart,
+    overrides: &Overrides,
+) -> Result<Block, DocumentError> {
+    let material = overrides.material.clone().unwrap_or_default();
+    let options = BlockOptions {
+        mass: match (overrides.mass, &overrides.material) {
+            (Some(m), _) => m,
+            (None, Some(m)) => MassSpec::Density(m.density),
+            (None, None) => MassSpec::Density(part.density),
+        },
+        com: overrides.com,
+        facet_tolerance: overrides.facet_tolerance.unwrap_or(DEFAULT_FACET_TOLERANCE),
+        ..BlockOptions::default()
+    };
+    Block::from_mesh(part.name, &part.mesh, &options)
+        .map(|b| b.with_material(material))
+        .map_err(|error| {
+            DocumentError::Builtin(BlockFileError::Block {
+                source_name: part.name.to_string(),
+                error,
+            })
+        })
 }
 
 /// Loads a gripper file (TOML, any fields of [`Gripper`]; the rest keep the Robotiq defaults),

@@ -33,7 +33,9 @@ impl From<UnitArg> for Unit {
 /// Which block to load (shared by every command that takes a block).
 #[derive(Args, Debug)]
 pub(crate) struct BlockArgs {
-    /// A built-in block: tri, square or rect (default rect).
+    /// A built-in block: tri, square or rect (default rect), or a generated test part: wedge,
+    /// prism-acute, prism-obtuse, l-bracket, hex-prism, tall-block, flat-plate, cylinder,
+    /// random-10.
     #[arg(long, conflicts_with = "mesh")]
     pub(crate) block: Option<String>,
     /// An STL (binary or ASCII) or OBJ mesh file.

@@ -37,6 +37,7 @@ mod facets;
 mod hull;
 mod mass;
 mod mesh_repair;
+pub mod parts;
 mod patches;
 mod queries;
 pub mod shapes;

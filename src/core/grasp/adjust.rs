@@ -228,7 +228,7 @@ impl GraspPlanner<'_> {
 
     /// Every check's figures at the final line `q`, and the grasp when it has usable contacts;
     /// without them the table, rotation and slip checks are not evaluated.
-    fn final_checks(&self, fr: &Frame, q: &Point3) -> (Vec<CheckResult>, Option<Grasp>) {
+    pub(super) fn final_checks(&self, fr: &Frame, q: &Point3) -> (Vec<CheckResult>, Option<Grasp>) {
         let c = self.block.com();
         let contacts = self.contacts(fr, q);
         let dims = self.dimensions(fr, &contacts);

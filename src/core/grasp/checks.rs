@@ -258,12 +258,19 @@ impl GraspPlanner<'_> {
         )
     }
 
-    /// The quasi-static Coulomb dead band with moment arm `l` (rad): the tips' torque at the
-    /// gripper's minimum force against gravity's `m g l` ([`Gripper::spin_torque`]).
+    /// The tips' nominal Coulomb torque (N m): the options' (the plan's at its grip force),
+    /// else the contact law's at the gripper's minimum force.
+    pub(super) fn coulomb_torque(&self) -> Real {
+        self.options.coulomb_torque.unwrap_or_else(|| {
+            self.gripper
+                .spin_torque(self.gripper.grip_force_min, &self.block.material)
+        })
+    }
+
+    /// The quasi-static Coulomb dead band with moment arm `l` (rad): the tips' nominal torque
+    /// ([`Self::coulomb_torque`]) against gravity's `m g l`.
     pub(super) fn dead_band(&self, l: Real) -> Real {
-        let tau = self
-            .gripper
-            .spin_torque(self.gripper.grip_force_min, &self.block.material);
+        let tau = self.coulomb_torque();
         let ratio = tau / (self.block.mass.mass * crate::core::dynamics::G * l);
         if ratio.is_finite() && ratio < 1.0 {
             ratio.asin()
@@ -308,10 +315,7 @@ impl GraspPlanner<'_> {
         // Below the COM: gravity's torque at the start, with the COM the placement tolerance
         // nearer plumb over the axis, against the top of the tips' Coulomb torque's range.
         let offset = (l * d.dot(&fr.e2)).abs();
-        let hold = self.options.coulomb_top
-            * self
-                .gripper
-                .spin_torque(self.gripper.grip_force_min, &self.block.material)
+        let hold = self.options.coulomb_top * self.coulomb_torque()
             / (self.block.mass.mass * crate::core::dynamics::G);
         let starts = !fr.falls_over || offset - self.options.placement_tolerance > hold;
         let target_facet = self.stability.poses[target].facet;

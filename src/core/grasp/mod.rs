@@ -54,9 +54,11 @@ mod adjust;
 mod candidates;
 mod checks;
 mod overlay;
+mod search;
 mod setup;
 
 pub use overlay::GraspOverlay;
+pub use search::{GraspSearch, SEARCH_KEEP};
 
 use setup::Frame;
 
@@ -102,6 +104,10 @@ pub struct GraspOptions {
     /// model's top, 3 by default; the planner sets it from its error model): a grasp below the
     /// COM must start to fall over against it.
     pub coulomb_top: Real,
+    /// The tips' nominal Coulomb torque (N m) the dead band is judged with: the plan's at its
+    /// grip force (the planner sets it); `None` takes the contact law's at the gripper's
+    /// minimum force.
+    pub coulomb_torque: Option<Real>,
 }
 
 impl Default for GraspOptions {
@@ -117,6 +123,7 @@ impl Default for GraspOptions {
             candidate_grid: 11,
             placement_tolerance: 0.0045,
             coulomb_top: 3.0,
+            coulomb_torque: None,
         }
     }
 }

@@ -67,10 +67,7 @@ impl GraspPlanner<'_> {
                     .find(|f| self.block.facets[f.facet].normal.dot(&fr.e1) > 1.0 - 1e-9)
                     .map(|f| f.com_height)
                     .unwrap_or_else(|| self.block.exit_triangle(&c, &fr.e1).1);
-                let hold = self.options.coulomb_top
-                    * self
-                        .gripper
-                        .spin_torque(self.gripper.grip_force_min, &self.block.material)
+                let hold = self.options.coulomb_top * self.coulomb_torque()
                     / (self.block.mass.mass * crate::core::dynamics::G);
                 // A tenth beyond what the capture check needs, so that it passes.
                 let sideways = (0.25 * h).max(1.1 * (self.options.placement_tolerance + hold));

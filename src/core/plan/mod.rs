@@ -49,7 +49,7 @@ mod sensitivity;
 
 pub mod baseline;
 
-pub use error::PlanError;
+pub use error::{PlanError, Refusal};
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};
 pub use pivot::options_at_grip;
@@ -60,6 +60,6 @@ pub use report::{
     SpeedBound, ROBUST_TARGET,
 };
 pub use robustness::evaluate_path;
-pub use route::{plan_pivot, Route};
+pub use route::{plan_pivot, Offer, Route};
 pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};
 pub use sensitivity::Sensitivity;

@@ -13,10 +13,22 @@ use super::report::{Compression, OptimReport};
 use super::robustness::{held_out_report, robustness_over};
 use super::sensitivity::sensitivity;
 use crate::core::action::{ActionRun, PivotSetup};
+use rayon::prelude::*;
+
+use super::error::Refusal;
+use super::pivot_plan::{selection_robust, usable};
 use crate::core::grasp::{best_option_index, Check, CheckResult, GraspPlanner, GraspReport};
 use crate::core::hooks::Stage;
 use crate::core::ids::FacetId;
 use crate::core::Real;
+
+/// How many grasps after the first a nominal planner (the route search's) tries.
+const NOMINAL_TRIES: usize = 2;
+
+/// The optimiser's iterations and compass polish budget in a screen (a tenth of a full plan's
+/// polish: a screen ranks grasps and hops, the full plan then optimises the one chosen).
+const SCREEN_ITERATIONS: usize = 10;
+const SCREEN_POLISH: usize = 40;
 
 /// Rounds of planning again at a higher grip force.
 const GRIP_ROUNDS: usize = 3;
@@ -28,10 +40,27 @@ impl Planner<'_> {
     /// with `grip_safety`, it is planned again at 5% above the force that does (capped at the
     /// maximum), for at most three rounds.
     pub fn pivot(&self, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
+        self.pivot_to(start, goal, Depth::Full)
+    }
+
+    /// A quick nominal plan of the pivot for a route search: the nominal optimum of the grasp
+    /// set's ranked grasps in order until one lands, with its selection draws but without the
+    /// robust stage, the time compression or the held-out report (its `robust` is the
+    /// selection report). Planned again in full when a route uses it.
+    pub fn screen(&self, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
+        self.pivot_to(start, goal, Depth::Screen)
+    }
+
+    fn pivot_to(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        depth: Depth,
+    ) -> Result<PivotPlan, PlanError> {
         let (options, gripper) = (self.options, self.gripper);
         let at = |force: Real| options_at_grip(options, gripper, &self.block.material, force);
         let mut force = options.grip_force.unwrap_or(gripper.grip_force_min);
-        let run = |force: Real| plan_at_grip(&self.with_options(&at(force)), start, goal);
+        let run = |force: Real| plan_at_grip(&self.with_options(&at(force)), start, goal, depth);
         let mut plan = run(force)?;
         if options.grip_force.is_some() {
             return Ok(plan);
@@ -82,16 +111,127 @@ pub fn options_at_grip(
     o.grasp.placement_tolerance = e.com_shift + e.grasp_shift;
     o.grasp.coulomb_top = e.coulomb_scale[1];
     o.action.coulomb_top = e.coulomb_scale[1];
+    o.grasp.coulomb_torque = Some(o.dynamics.coulomb);
     o
 }
 
-/// Plans the pivot at the grip force and Coulomb torque `ctx.options` hold.
-fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
+/// Plans the pivot at the grip force and Coulomb torque `ctx.options` hold, over the grasp
+/// set's ranked grasps ([`GraspPlanner::search_from`]): the best is planned in full; when its
+/// plan is not robust on the selection draws (or fails), the others are screened (the nominal
+/// optimum and its selection draws) and the best screened one is planned in full too. The
+/// more likely to land wins, then the faster.
+fn plan_at_grip(
+    ctx: &Planner<'_>,
+    start: FacetId,
+    goal: FacetId,
+    depth: Depth,
+) -> Result<PivotPlan, PlanError> {
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
+    let ranked = choose_grasps(ctx, start, goal)?;
+    let first = plan_grasp(ctx, (start, goal), &ranked[0], depth);
+    // A nominal planner (a screen, `--nominal`) asks only for a plan that lands.
+    let nominal = depth == Depth::Screen || ctx.options.robust == super::options::RobustMode::Never;
+    let good = |p: &PivotPlan| {
+        if nominal {
+            usable(p)
+        } else {
+            selection_robust(p)
+        }
+    };
+    if matches!(&first, Ok(p) if good(p)) || ranked.len() == 1 {
+        return first;
+    }
+    if matches!(first, Err(PlanError::Cancelled)) || ctx.hooks.cancelled() {
+        return Err(PlanError::Cancelled);
+    }
+    if nominal {
+        // The next grasps in rank order until one lands.
+        for r in ranked.iter().skip(1).take(NOMINAL_TRIES) {
+            match plan_grasp(ctx, (start, goal), r, depth) {
+                Ok(p) if usable(&p) => return Ok(p),
+                Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
+                _ => {}
+            }
+        }
+        return first;
+    }
+    // Screen the rest in parallel, then plan the most promising in full.
+    let screened: Vec<(usize, PivotPlan)> = ranked[1..]
+        .par_iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            plan_grasp(ctx, (start, goal), r, Depth::Screen)
+                .ok()
+                .map(|p| (i + 1, p))
+        })
+        .collect();
+    let Some((i, best)) = screened
+        .iter()
+        .filter(|(_, p)| usable(p))
+        .max_by(|(_, a), (_, b)| better(a, b))
+    else {
+        return first;
+    };
+    // Planned in full only when its screen is already more likely to land than the first
+    // plan (or the first failed).
+    if let Ok(a) = &first {
+        if usable(a) && best.selection.success_fraction <= a.selection.success_fraction {
+            return first;
+        }
+    }
+    let second = plan_grasp(ctx, (start, goal), &ranked[*i], Depth::Full);
+    match (first, second) {
+        (Ok(a), Ok(b)) => Ok(if better(&b, &a).is_gt() { b } else { a }),
+        (Ok(a), Err(_)) => Ok(a),
+        (Err(_), b) => b,
+    }
+}
+
+/// How a plan ranks against another: usable first, then the larger selection share, then
+/// the shorter action.
+fn better(a: &PivotPlan, b: &PivotPlan) -> std::cmp::Ordering {
+    let key = |p: &PivotPlan| (usable(p), p.selection.success_fraction);
+    key(a)
+        .partial_cmp(&key(b))
+        .unwrap_or(std::cmp::Ordering::Equal)
+        .then_with(|| b.run.timeline.total().total_cmp(&a.run.timeline.total()))
+}
+
+/// How far [`plan_grasp`] goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Depth {
+    /// The nominal optimum and its selection draws only (no robust stage, compression or
+    /// held-out report): for ranking grasps.
+    Screen,
+    /// The whole plan.
+    Full,
+}
+
+/// Plans the pivot with the grasp `report`.
+fn plan_grasp(
+    ctx: &Planner<'_>,
+    (start, goal): (FacetId, FacetId),
+    report: &GraspReport,
+    depth: Depth,
+) -> Result<PivotPlan, PlanError> {
+    let screen_options;
+    let ctx = if depth == Depth::Screen {
+        let mut o = PlanOptions {
+            robust: super::options::RobustMode::Never,
+            ..ctx.options.clone()
+        };
+        // A screen ranks: a shorter optimisation is enough for that.
+        o.optim.max_iterations = o.optim.max_iterations.min(SCREEN_ITERATIONS);
+        o.optim.polish_budget = o.optim.polish_budget.min(SCREEN_POLISH);
+        screen_options = o;
+        &ctx.with_options(&screen_options)
+    } else {
+        ctx
+    };
     let options = ctx.options;
-    let report = choose_grasp(ctx, start, goal)?;
+    let report = report.clone();
     let setup = PivotSetup::new(ctx.block, ctx.stability, &report, start, goal, ctx.gripper)?;
     let problem = Problem::new(*ctx, setup, report.clone());
     let starts = initial_paths(&problem, &report);
@@ -126,9 +266,14 @@ fn plan_at_grip(ctx: &Planner<'_>, start: FacetId, goal: FacetId) -> Result<Pivo
         };
         (path, run, selected, c)
     };
-    // The report: held-out draws no decision read, and each error alone.
-    let robust = held_out_report(&problem, &path);
-    let sensitivity = sensitivity(&problem, &path);
+    // The report: held-out draws no decision read, and each error alone (not for a screen).
+    let (robust, sensitivity) = match depth {
+        Depth::Full => (
+            held_out_report(&problem, &path),
+            sensitivity(&problem, &path),
+        ),
+        Depth::Screen => (selection.clone(), Vec::new()),
+    };
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
@@ -198,13 +343,14 @@ fn simulated_rotation(
         })
 }
 
-/// The grasp option to plan with: the pivot analysis's best (restricted to `options.axis` when
-/// given), or why there is none.
-fn choose_grasp(
+/// The grasps to plan with, best first: the given line on the best option when the options
+/// fix one, else the grasp set's ranked grasps (restricted to `options.axis` when given), or
+/// the refusal with its evidence.
+fn choose_grasps(
     ctx: &Planner<'_>,
     start: FacetId,
     goal: FacetId,
-) -> Result<GraspReport, PlanError> {
+) -> Result<Vec<GraspReport>, PlanError> {
     let options = ctx.options;
     for f in [start, goal] {
         if ctx.stability.pose_by_facet(f).is_none() {
@@ -224,11 +370,11 @@ fn choose_grasp(
             .retain(|o| o.rotation.axis.dot(&axis).abs() > 1f64.to_radians().cos());
         analysis.best = best_option_index(&analysis.options);
     }
-    if let (Some(q), Some(option)) = (options.line_point, analysis.best_option()) {
+    if let (Some(q), Some(option)) = (options.line_point, analysis.shown_option()) {
         // The given line on that option, as it is.
         let report = planner.evaluate_line(start, goal, option, &q);
         if report.feasible {
-            return Ok(report);
+            return Ok(vec![report]);
         }
         let reasons: Vec<String> = report
             .checks
@@ -239,23 +385,18 @@ fn choose_grasp(
         return Err(PlanError::NoGrasp {
             start,
             goal,
-            reasons: reasons.join("; "),
+            reasons: format!("the given grasp line fails: {}", reasons.join("; ")),
+            refusal: Box::new(Refusal::given_line(&report)),
         });
     }
-    if let Some(report) = analysis.best_option() {
-        return Ok(report.clone());
+    let search = planner.search_from(&analysis);
+    if search.ranked.is_empty() {
+        return Err(PlanError::NoGrasp {
+            start,
+            goal,
+            reasons: search.refusal(),
+            refusal: Box::new(Refusal::from_search(&search)),
+        });
     }
-    let mut reasons: Vec<String> = Vec::new();
-    for o in &analysis.options {
-        for c in o.checks.iter().filter(|c| c.evaluated && !c.passed) {
-            if !reasons.contains(&c.detail) {
-                reasons.push(c.detail.clone());
-            }
-        }
-    }
-    Err(PlanError::NoGrasp {
-        start,
-        goal,
-        reasons: reasons.join("; "),
-    })
+    Ok(search.ranked)
 }

@@ -1,12 +1,20 @@
-//! A route from one pose to another: the direct pivot when it is robust, else the fastest
-//! sequence of re-planned hops ([`Planner::route`], the CLI's `pivot plan` and the app's goal
-//! click).
+//! A route from one pose to another ([`Planner::route`], the CLI's `pivot plan` and the app's
+//! goal click): the direct pivot, and a sequence of hops through other poses searched beside
+//! it, any number of hops, by the fastest total action time over quick nominal plans
+//! ([`Planner::screen`]) expanded lazily, then each hop planned in full.
+//!
+//! The choice reads the selection draws only: a route's estimate is the product of its hops'
+//! selection shares (each hop's draws start from a clean pose; the chained draw, each hop
+//! starting where the last landed, is not built). The fastest candidate whose estimate reaches
+//! the robust target wins, else the one most likely to land. The plans report their held-out
+//! bounds; a route's is the product of its hops' (a bound under independent hops).
+
+use rayon::prelude::*;
 
 use super::error::PlanError;
-use super::matrix::plan_sequence;
-use super::options::{PlanOptions, RobustMode};
 use super::pivot_plan::{selection_robust, usable, PivotPlan};
 use super::planner::Planner;
+use super::report::ROBUST_TARGET;
 use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
@@ -23,6 +31,20 @@ pub struct Route {
     pub plans: Vec<PivotPlan>,
     /// For a sequence: why the direct pivot was not used.
     pub why_not_direct: Option<String>,
+    /// A faster route offered beside the chosen one (a fragile direct pivot kept because it is
+    /// more likely to land than the route): its facets, action time and estimate.
+    pub offered: Option<Offer>,
+}
+
+/// A route offered beside the chosen plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Offer {
+    /// The facets it visits.
+    pub facets: Vec<FacetId>,
+    /// Its total action time (s).
+    pub time: Real,
+    /// Its estimate: the product of its hops' selection shares.
+    pub estimate: Real,
 }
 
 impl Route {
@@ -30,28 +52,58 @@ impl Route {
     pub fn total_time(&self) -> Real {
         self.plans.iter().map(|p| p.run.timeline.total()).sum()
     }
+
+    /// The route's selection estimate: the product of its hops' selection shares (0 for an
+    /// unusable hop).
+    pub fn estimate(&self) -> Real {
+        estimate(&self.plans)
+    }
+
+    /// The route's held-out bound: the product of its hops' held-out lower bounds (each at 95%
+    /// confidence; a bound on the chain when the hops fail independently). `None` when a hop
+    /// has no held-out report.
+    pub fn held_out_bound(&self) -> Option<Real> {
+        self.plans
+            .iter()
+            .map(|p| p.robust.held_out.map(|h| h.lower_bound))
+            .product()
+    }
+}
+
+/// A sequence of hops: the facets visited (start first) and one plan per hop.
+pub type Sequence = (Vec<FacetId>, Vec<PivotPlan>);
+
+/// The product of the hops' selection shares, 0 when one is unusable.
+fn estimate(plans: &[PivotPlan]) -> Real {
+    plans
+        .iter()
+        .map(|p| {
+            if usable(p) {
+                p.selection.success_fraction
+            } else {
+                0.0
+            }
+        })
+        .product()
 }
 
 impl Planner<'_> {
-    /// A direct pivot when it is usable and robust; otherwise the fastest sequence of usable
-    /// pivots through intermediate poses (marginal poses only as the start or the goal, unless
-    /// the analysis includes them), found on nominal plans (fast) and then re-planned hop by hop
-    /// with the options asked for, keeping a nominal hop where its re-plan is not usable. A
-    /// usable but fragile direct plan gives way only to a sequence whose every hop is robust.
-    /// "Robust" here is read on each plan's selection draws ([`selection_robust`]), never on the
-    /// held-out draws it reports. With no sequence either, the direct plan is returned (or its
-    /// error).
+    /// The route from `start` to `goal`: the direct pivot when it is robust on its selection
+    /// draws; otherwise the fastest sequence of hops ([`Planner::sequence`]) beside it, each
+    /// hop planned in full, and the choice between them by the selection estimates (the
+    /// fastest that reaches the robust target, else the most likely to land). With neither,
+    /// the direct plan is returned (or its error).
     pub fn route(&self, start: FacetId, goal: FacetId) -> Result<Route, PlanError> {
         let direct = self.pivot(start, goal);
+        let single = |plan: PivotPlan| Route {
+            facets: vec![start, goal],
+            plans: vec![plan],
+            why_not_direct: None,
+            offered: None,
+        };
         // The choice reads the selection draws; the plans report their held-out bounds.
         let why = match &direct {
-            Ok(p) if selection_robust(p) => {
-                return Ok(Route {
-                    facets: vec![start, goal],
-                    plans: vec![direct?],
-                    why_not_direct: None,
-                })
-            }
+            Ok(p) if selection_robust(p) => return Ok(single(direct?)),
             Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
             Ok(p) if usable(p) => format!(
                 "the direct plan lands on the goal but is FRAGILE: it {}",
@@ -60,44 +112,137 @@ impl Planner<'_> {
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
             Err(e) => e.to_string(),
         };
-        let fragile = matches!(&direct, Ok(p) if usable(p));
-        let nominal = PlanOptions {
-            robust: RobustMode::Never,
-            ..self.options.clone()
+        let Some((facets, screened)) = self.sequence(start, goal)? else {
+            return direct.map(single);
         };
-        let search = self.with_options(&nominal);
-        // The direct pivot is what failed: the sequence goes through another pose.
-        let mut matrix = search.matrix_pairs(&self.stability.route_pairs(start, goal))?;
-        matrix.retain(|e| !(e.start == start && e.goal == goal));
-        match plan_sequence(matrix, start, goal) {
-            Some((facets, hops)) if !hops.is_empty() => {
-                let mut plans = Vec::with_capacity(hops.len());
-                for hop in hops {
-                    plans.push(match self.pivot(hop.start, hop.goal) {
-                        Ok(p) if usable(&p) => p,
-                        Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
-                        _ => hop,
-                    });
-                }
-                if fragile && !plans.iter().all(selection_robust) {
-                    return Ok(Route {
-                        facets: vec![start, goal],
-                        plans: vec![direct?],
-                        why_not_direct: None,
-                    });
-                }
-                Ok(Route {
-                    facets,
-                    plans,
-                    why_not_direct: Some(why),
-                })
-            }
-            _ => Ok(Route {
-                facets: vec![start, goal],
-                plans: vec![direct?],
-                why_not_direct: None,
-            }),
+        // Each hop in full (in parallel), keeping the screen where the full plan fails.
+        let planned: Vec<Result<PivotPlan, PlanError>> = screened
+            .par_iter()
+            .map(|hop| self.pivot(hop.start, hop.goal))
+            .collect();
+        let mut plans = Vec::with_capacity(planned.len());
+        for (full, hop) in planned.into_iter().zip(screened) {
+            plans.push(match full {
+                Ok(p) if usable(&p) => p,
+                Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
+                _ => hop,
+            });
         }
+        let route = Route {
+            facets,
+            plans,
+            why_not_direct: Some(why),
+            offered: None,
+        };
+        let Ok(direct) = direct else {
+            return Ok(route);
+        };
+        if !usable(&direct) {
+            return Ok(route);
+        }
+        // Both land: the fastest that reaches the target, else the most likely to land.
+        let (d_est, r_est) = (direct.selection.success_fraction, route.estimate());
+        let (d_time, r_time) = (direct.run.timeline.total(), route.total_time());
+        let reaches = |e: Real| e >= ROBUST_TARGET - 1e-12;
+        let route_wins = match (reaches(d_est), reaches(r_est)) {
+            (true, true) => r_time < d_time,
+            (false, true) => true,
+            (true, false) => false,
+            (false, false) => r_est > d_est,
+        };
+        if route_wins {
+            return Ok(route);
+        }
+        let mut kept = single(direct);
+        if r_time < d_time {
+            kept.offered = Some(Offer {
+                facets: route.facets.clone(),
+                time: r_time,
+                estimate: r_est,
+            });
+        }
+        Ok(kept)
+    }
+
+    /// The fastest sequence of at least two usable hops from `start` to `goal` by total action
+    /// time over quick nominal plans ([`Planner::screen`]), through the poses the analysis
+    /// keeps (marginal poses only as the start or the goal unless it includes them), any
+    /// number of hops: Dijkstra, each settled pose's hops screened when it is settled (in
+    /// parallel), a hop skipped when its start's time plus the fastest hop screened so far
+    /// cannot beat the best route to the goal found. `None` when no sequence lands.
+    pub fn sequence(&self, start: FacetId, goal: FacetId) -> Result<Option<Sequence>, PlanError> {
+        use std::collections::BTreeMap;
+        let mut nodes: Vec<FacetId> = self.stability.matrix_facets();
+        for f in [start, goal] {
+            if !nodes.contains(&f) {
+                nodes.push(f);
+            }
+        }
+        nodes.sort_unstable();
+        // Best time to each pose, and the hop that reached it.
+        let mut dist: BTreeMap<FacetId, (Real, Option<(FacetId, usize)>)> = BTreeMap::new();
+        let mut hops: Vec<PivotPlan> = Vec::new();
+        dist.insert(start, (0.0, None));
+        let mut settled: Vec<FacetId> = Vec::new();
+        let mut fastest_hop = Real::INFINITY;
+        loop {
+            let next = dist
+                .iter()
+                .filter(|(n, _)| !settled.contains(n))
+                .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0).then(a.0.cmp(b.0)))
+                .map(|(n, d)| (*n, d.0));
+            let Some((node, d)) = next else { break };
+            settled.push(node);
+            if node == goal {
+                break;
+            }
+            let best_goal = dist.get(&goal).map_or(Real::INFINITY, |g| g.0);
+            if fastest_hop.is_finite() && d + fastest_hop >= best_goal {
+                // No hop from here, or from any pose settled later, can beat it.
+                break;
+            }
+            let targets: Vec<FacetId> = nodes
+                .iter()
+                .copied()
+                .filter(|&v| !(settled.contains(&v) || (node == start && v == goal)))
+                .collect();
+            let screened: Vec<(FacetId, Result<PivotPlan, PlanError>)> = targets
+                .par_iter()
+                .map(|&v| (v, self.screen(node, v)))
+                .collect();
+            for (v, plan) in screened {
+                match plan {
+                    Ok(p) if usable(&p) => {
+                        let w = p.run.timeline.total();
+                        fastest_hop = fastest_hop.min(w);
+                        let nd = d + w;
+                        if dist.get(&v).is_none_or(|(old, _)| nd < *old) {
+                            hops.push(p);
+                            dist.insert(v, (nd, Some((node, hops.len() - 1))));
+                        }
+                    }
+                    Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
+                    _ => {}
+                }
+            }
+            if self.hooks.cancelled() {
+                return Err(PlanError::Cancelled);
+            }
+        }
+        if !dist.contains_key(&goal) {
+            return Ok(None);
+        }
+        let mut chain = Vec::new();
+        let mut cur = goal;
+        while let Some(&(_, Some((prev, i)))) = dist.get(&cur) {
+            chain.push(i);
+            cur = prev;
+        }
+        chain.reverse();
+        let plans: Vec<PivotPlan> = chain.into_iter().map(|i| hops[i].clone()).collect();
+        let mut facets = vec![start];
+        facets.extend(plans.iter().map(|p| p.goal));
+        Ok(Some((facets, plans)))
     }
 }
 
@@ -109,7 +254,7 @@ pub fn plan_pivot(
     robot: &Robot,
     start: FacetId,
     goal: FacetId,
-    options: &PlanOptions,
+    options: &super::options::PlanOptions,
 ) -> Result<PivotPlan, PlanError> {
     Planner::new(block, stability, gripper, robot, options).pivot(start, goal)
 }
