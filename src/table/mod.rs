@@ -13,10 +13,12 @@
 
 mod format;
 mod matrices;
+mod parts;
 mod replays;
 
 pub use format::{format_matrix_times, format_table};
 pub use matrices::{builtin_matrices, Matrices};
+pub use parts::{format_parts, part_names, plan_part, plan_parts, verdict, PairVerdict, PartPairs};
 pub use replays::{replay_matrices, replay_rows, Replays};
 
 use crate::core::analysis::stable::{PoseSpec, Stability};

@@ -9,8 +9,8 @@ use pivot::core::hardware::robot::Robot;
 use pivot::core::plan::PlanOptions;
 use pivot::io::text::format_verification_report;
 use pivot::table::{
-    builtin_matrices, format_matrix_times, format_table, replay_matrices, replay_rows,
-    table_one_with,
+    builtin_matrices, format_matrix_times, format_parts, format_table, part_names, plan_parts,
+    replay_matrices, replay_rows, table_one_with,
 };
 
 use crate::emit;
@@ -25,6 +25,15 @@ pub(crate) struct TableArgs {
     /// release, action time and robust fraction, with the medians.
     #[arg(long)]
     pub(crate) matrices: bool,
+    /// Also plan every ordered pair of stable poses of the built-in blocks and the generated
+    /// test parts (wedge, prisms, an L-bracket, a hexagonal prism, a tall block, a light plate,
+    /// a cylinder, a random polyhedron) as `pivot plan` does, and count robust, fragile and
+    /// refused pairs.
+    #[arg(long)]
+    pub(crate) parts: bool,
+    /// With --parts: only these parts (comma-separated names).
+    #[arg(long, value_delimiter = ',', requires = "parts")]
+    pub(crate) only: Vec<String>,
     /// Plan for this cell profile (`pivot calibrate fit --out`): its fingertip model and
     /// error ranges.
     #[arg(long)]
@@ -46,6 +55,16 @@ pub(crate) fn table(args: &TableArgs) -> Result<()> {
         ));
     } else {
         out.push_str("Uncalibrated (the error model's default ranges; --cell for a profile).\n\n");
+    }
+    if args.parts {
+        let names: Vec<&str> = if args.only.is_empty() {
+            part_names()
+        } else {
+            args.only.iter().map(String::as_str).collect()
+        };
+        let parts = plan_parts(&names, &gripper, &robot, &base)?;
+        out.push_str(&format_parts(&parts));
+        return emit(&out);
     }
     let rows = table_one_with(&gripper, &robot, &base)?;
     out.push_str(&format_table(&rows));

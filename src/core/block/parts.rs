@@ -10,6 +10,8 @@
 //! - `hex-prism`: a regular hexagon of 22 mm circumradius, 50 mm long.
 //! - `tall-block`: 22 x 22 x 90 mm.
 //! - `flat-plate`: 80 x 60 x 8 mm at 300 kg/m^3 (a light plate).
+//! - `balsa-block`: 60 x 40 x 30 mm at 150 kg/m^3: so light that the tips' Coulomb dead band is
+//!   wider than the capture margin of every grasp of its quarter turns (a dynamic pivot).
 //! - `cylinder`: 20 mm radius, 60 mm long, 24 sides (curved: marginal poses).
 //! - `random-10`: a convex polyhedron of 10 facets cut from a 30 mm sphere by seeded planes.
 
@@ -31,7 +33,7 @@ pub struct TestPart {
 }
 
 /// The test parts' names, in the order [`test_parts`] gives them.
-pub const TEST_PART_NAMES: [&str; 9] = [
+pub const TEST_PART_NAMES: [&str; 10] = [
     "wedge",
     "prism-acute",
     "prism-obtuse",
@@ -39,6 +41,7 @@ pub const TEST_PART_NAMES: [&str; 9] = [
     "hex-prism",
     "tall-block",
     "flat-plate",
+    "balsa-block",
     "cylinder",
     "random-10",
 ];
@@ -107,6 +110,11 @@ pub fn test_part(name: &str) -> Option<TestPart> {
             "light flat plate 80 x 60 x 8 mm, 300 kg/m^3",
             box_mesh(0.080, 0.060, 0.008),
             300.0,
+        ),
+        "balsa-block" => part(
+            "balsa block 60 x 40 x 30 mm, 150 kg/m^3 (the tips' dead band is wider than any quasi-static capture margin)",
+            box_mesh(0.060, 0.040, 0.030),
+            150.0,
         ),
         "cylinder" => part(
             "cylinder, 20 mm radius, 60 mm long, 24 sides, 700 kg/m^3",
@@ -302,7 +310,7 @@ mod tests {
                 "wedge" | "prism-acute" | "prism-obtuse" => 5,
                 "l-bracket" => 7, // its hull: five sides (the inner corner bridged) and two caps
                 "hex-prism" => 8,
-                "tall-block" | "flat-plate" => 6,
+                "tall-block" | "flat-plate" | "balsa-block" => 6,
                 "cylinder" => 26,
                 "random-10" => 10,
                 other => panic!("no expectation for {other}"),

@@ -112,11 +112,11 @@ impl GraspPlanner<'_> {
         let (start, goal) = (analysis.start, analysis.goal);
         let mut first = [0usize; 5];
         let mut lines: Vec<Line> = Vec::new();
-        let mut proofs: Vec<String> = Vec::new();
+        let mut proofs: Vec<(String, String)> = Vec::new();
         for (i, option) in analysis.options.iter().enumerate() {
             let fr = self.frame(start, goal, option.strategy, &option.rotation);
             if let Some(p) = self.option_proof(&fr, option) {
-                proofs.push(p);
+                proofs.push((strategy_name(option.strategy), p));
                 continue;
             }
             for q in self.grid(&fr) {
@@ -197,7 +197,11 @@ impl GraspPlanner<'_> {
                 .map(|(c, n)| (*c, n))
                 .collect(),
             not_swept,
-            proofs: if all_proven { proofs } else { Vec::new() },
+            proofs: if all_proven {
+                group_proofs(&proofs)
+            } else {
+                Vec::new()
+            },
             near_miss,
         }
     }
@@ -338,8 +342,7 @@ impl GraspPlanner<'_> {
         let axis = format!("({:.2}, {:.2}, {:.2})", fr.n.x, fr.n.y, fr.n.z);
         if plus.is_empty() || minus.is_empty() {
             return Some(format!(
-                "{}: no antiparallel face pair perpendicular to the grasp axis {axis} (within {:.1} deg)",
-                strategy_name(option.strategy),
+                "no antiparallel face pair perpendicular to the grasp axis {axis} (within {:.1} deg)",
                 self.options.parallel_tolerance.to_degrees()
             ));
         }
@@ -351,8 +354,7 @@ impl GraspPlanner<'_> {
         let opening = self.gripper.max_opening();
         if nearest > opening {
             return Some(format!(
-                "{}: no antiparallel face pair within the {:.1} mm usable opening about the axis {axis} (the nearest is {:.1} mm across)",
-                strategy_name(option.strategy),
+                "no antiparallel face pair within the {:.1} mm usable opening about the axis {axis} (the nearest is {:.1} mm across)",
                 opening * 1e3,
                 nearest * 1e3
             ));
@@ -366,12 +368,25 @@ impl GraspPlanner<'_> {
             .region_margin(self.block, target, &self.aim_direction(fr));
         (best <= 0.0).then(|| {
             format!(
-                "{}: no hanging direction about the axis {axis} lies in the capture region of facet {}",
-                strategy_name(option.strategy),
+                "no hanging direction about the axis {axis} lies in the capture region of facet {}",
                 fr.target_pose
             )
         })
     }
+}
+
+/// The proofs of the options, one per condition, naming the options it rules out.
+fn group_proofs(proofs: &[(String, String)]) -> Vec<String> {
+    let mut out: Vec<(String, Vec<String>)> = Vec::new();
+    for (strategy, condition) in proofs {
+        match out.iter_mut().find(|(c, _)| c == condition) {
+            Some((_, list)) => list.push(strategy.clone()),
+            None => out.push((condition.clone(), vec![strategy.clone()])),
+        }
+    }
+    out.into_iter()
+        .map(|(c, list)| format!("{c} ({})", list.join(", ")))
+        .collect()
 }
 
 /// A strategy in words, for a proof.

@@ -54,7 +54,7 @@ pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};
 pub use pivot::options_at_grip;
 pub use pivot_plan::{robust, selection_robust, usable, PivotPlan};
-pub use planner::Planner;
+pub use planner::{PlanCache, Planner};
 pub use report::{
     Compression, CostTerms, DrawCheck, HeldOut, OptimReport, RobustReport, SampleOutcome,
     SpeedBound, ROBUST_TARGET,

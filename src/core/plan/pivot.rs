@@ -57,6 +57,20 @@ impl Planner<'_> {
         goal: FacetId,
         depth: Depth,
     ) -> Result<PivotPlan, PlanError> {
+        match self.cache {
+            Some(cache) => cache.get_or((start, goal, depth == Depth::Screen), || {
+                self.pivot_uncached(start, goal, depth)
+            }),
+            None => self.pivot_uncached(start, goal, depth),
+        }
+    }
+
+    fn pivot_uncached(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        depth: Depth,
+    ) -> Result<PivotPlan, PlanError> {
         let (options, gripper) = (self.options, self.gripper);
         let at = |force: Real| options_at_grip(options, gripper, &self.block.material, force);
         let mut force = options.grip_force.unwrap_or(gripper.grip_force_min);
@@ -157,14 +171,15 @@ fn plan_at_grip(
         }
         return first;
     }
-    // Screen the rest in parallel, then plan the most promising in full.
-    let screened: Vec<(usize, PivotPlan)> = ranked[1..]
+    // Screen every grasp (the first too, for a like-for-like comparison) in parallel; the
+    // best screened one is planned in full when it beats the first's screen.
+    let screened: Vec<(usize, PivotPlan)> = ranked
         .par_iter()
         .enumerate()
         .filter_map(|(i, r)| {
             plan_grasp(ctx, (start, goal), r, Depth::Screen)
                 .ok()
-                .map(|p| (i + 1, p))
+                .map(|p| (i, p))
         })
         .collect();
     let Some((i, best)) = screened
@@ -174,12 +189,12 @@ fn plan_at_grip(
     else {
         return first;
     };
-    // Planned in full only when its screen is already more likely to land than the first
-    // plan (or the first failed).
-    if let Ok(a) = &first {
-        if usable(a) && best.selection.success_fraction <= a.selection.success_fraction {
-            return first;
-        }
+    let first_screen = screened.iter().find(|(j, _)| *j == 0).map(|(_, p)| p);
+    if *i == 0
+        || (first.as_ref().is_ok_and(usable)
+            && first_screen.is_some_and(|f| better(best, f).is_le()))
+    {
+        return first;
     }
     let second = plan_grasp(ctx, (start, goal), &ranked[*i], Depth::Full);
     match (first, second) {

@@ -17,6 +17,7 @@ use super::planner::Planner;
 use super::report::ROBUST_TARGET;
 use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
+use crate::core::grasp::GraspPlanner;
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::ids::FacetId;
@@ -179,6 +180,23 @@ impl Planner<'_> {
             }
         }
         nodes.sort_unstable();
+        // The goal must be reachable over hops that have a grasp at all (a grasp search is
+        // cheap: no simulation); hops without one are never screened.
+        let grasps = GraspPlanner::new(
+            self.block,
+            self.stability,
+            self.gripper,
+            self.options.grasp.clone(),
+        );
+        let has_grasp: BTreeMap<(FacetId, FacetId), bool> = nodes
+            .par_iter()
+            .flat_map_iter(|&a| nodes.iter().map(move |&b| (a, b)))
+            .filter(|&(a, b)| a != b && !(a == start && b == goal))
+            .map(|(a, b)| ((a, b), !grasps.search(a, b).ranked.is_empty()))
+            .collect();
+        if !reachable(&has_grasp, start, goal) {
+            return Ok(None);
+        }
         // Best time to each pose, and the hop that reached it.
         let mut dist: BTreeMap<FacetId, (Real, Option<(FacetId, usize)>)> = BTreeMap::new();
         let mut hops: Vec<PivotPlan> = Vec::new();
@@ -205,6 +223,7 @@ impl Planner<'_> {
                 .iter()
                 .copied()
                 .filter(|&v| !(settled.contains(&v) || (node == start && v == goal)))
+                .filter(|&v| has_grasp.get(&(node, v)).copied().unwrap_or(false))
                 .collect();
             let screened: Vec<(FacetId, Result<PivotPlan, PlanError>)> = targets
                 .par_iter()
@@ -244,6 +263,28 @@ impl Planner<'_> {
         facets.extend(plans.iter().map(|p| p.goal));
         Ok(Some((facets, plans)))
     }
+}
+
+/// Whether `goal` is reachable from `start` over the pairs marked true.
+fn reachable(
+    edges: &std::collections::BTreeMap<(FacetId, FacetId), bool>,
+    start: FacetId,
+    goal: FacetId,
+) -> bool {
+    let mut seen = vec![start];
+    let mut frontier = vec![start];
+    while let Some(a) = frontier.pop() {
+        for (&(from, to), &ok) in edges {
+            if ok && from == a && !seen.contains(&to) {
+                if to == goal {
+                    return true;
+                }
+                seen.push(to);
+                frontier.push(to);
+            }
+        }
+    }
+    false
 }
 
 /// Plans the pivot from stable facet `start` to stable facet `goal` (no hooks).

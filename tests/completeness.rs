@@ -1,0 +1,200 @@
+//! Completeness: pivots the adjusted ideal grasp misses are found in the whole grasp set
+//! (the wedge's slanted sides, a dynamic pivot through the dead band, a higher grip force), and
+//! every refusal carries its evidence: the candidates it ruled out, or a proof.
+
+use pivot::core::analysis::stable::Stability;
+use pivot::core::block::Block;
+use pivot::core::calibrate::law::{CoulombLaw, Source};
+use pivot::core::grasp::GraspPlanner;
+use pivot::core::hardware::gripper::Gripper;
+use pivot::core::hardware::material::Material;
+use pivot::core::hardware::robot::Robot;
+use pivot::core::ids::FacetId;
+use pivot::core::plan::{robust, usable, PivotPlan, PlanError, PlanOptions, Planner};
+use pivot::core::replay::verify::ReplaySettings;
+use pivot::core::Vector3;
+use pivot::io::document::{load_block, BlockRequest, BlockSource};
+
+fn part(name: &str) -> Block {
+    load_block(&BlockRequest {
+        source: BlockSource::Builtin(name.into()),
+        ..BlockRequest::default()
+    })
+    .unwrap()
+}
+
+/// The wedge's two slanted sides (start, goal).
+fn slanted(b: &Block) -> (FacetId, FacetId) {
+    (
+        b.facet_nearest_normal(&Vector3::new(-0.65, 0.0, 0.76)),
+        b.facet_nearest_normal(&Vector3::new(0.65, 0.0, 0.76)),
+    )
+}
+
+/// The plan's nominal 3D replay (hand colliders on) lands on its goal.
+fn lands_in_3d(b: &Block, plan: &PivotPlan) -> bool {
+    let file =
+        pivot::io::plan::PlanFile::from_plan(plan, b, &Gripper::default(), &Robot::default());
+    let v = pivot::io::verify::verify_file(&file, b, &ReplaySettings::default(), 0).unwrap();
+    v.nominal.success && v.nominal.replay.facet == plan.goal
+}
+
+/// A cell profile that measured the tips' Coulomb torque at the contact law's value, known to
+/// +-15% (two deviations of 7.5%).
+fn measured_coulomb(options: &mut PlanOptions, gripper: &Gripper, material: &Material) {
+    let force = gripper.grip_force_min;
+    let torque = gripper.spin_torque(force, material);
+    let law = CoulombLaw {
+        force,
+        torque,
+        sigma: 0.075 * torque,
+        exponent: 4.0 / 3.0,
+        exponent_sigma: 0.0,
+        source: Source::Measured,
+        forces: vec![force],
+        tests: Vec::new(),
+    };
+    options.coulomb_law = Some((law, 2.0));
+}
+
+/// The wedge lying on one slanted side, turned onto the other: the adjusted ideal grasp is
+/// refused (its slip adjustment turns the moment arm into the dead band), the grasp set has
+/// grasps further along the face. Under the default error model (the tips' Coulomb torque up
+/// to 3 times the contact law's) the plan lands but is FRAGILE; under a cell that measured the
+/// torque to +-15% it is robust, and its plan lands in the 3D replay.
+#[test]
+fn the_wedge_is_planned_onto_its_other_slanted_side() {
+    let b = part("wedge");
+    let s = Stability::new(&b);
+    let (g, r) = (Gripper::default(), Robot::default());
+    let (from, to) = slanted(&b);
+    let grasp = GraspPlanner::new(&b, &s, &g, Default::default());
+    assert!(grasp.analyze(from, to).best_option().is_none());
+    let search = grasp.search(from, to);
+    assert!(!search.ranked.is_empty(), "{}", search.refusal());
+    let default = PlanOptions::default();
+    let plan = Planner::new(&b, &s, &g, &r, &default)
+        .pivot(from, to)
+        .unwrap();
+    assert!(usable(&plan), "{:?}", plan.run.outcome);
+    let mut cell = PlanOptions::default();
+    measured_coulomb(&mut cell, &g, &b.material);
+    let plan = Planner::new(&b, &s, &g, &r, &cell).pivot(from, to).unwrap();
+    assert!(robust(&plan), "{}", plan.robust.summary());
+    assert!(lands_in_3d(&b, &plan));
+}
+
+/// The balsa block's quarter turn: every grasp's capture margin lies inside the tips' dead
+/// band, so gravity alone leaves the block short of the goal; the search keeps it as a dynamic
+/// grasp, the planner swings it out with the arm, and the plan lands, in 3D too.
+#[test]
+fn a_dynamic_pivot_swings_the_block_out_of_the_dead_band() {
+    let b = part("balsa-block");
+    let s = Stability::new(&b);
+    let (g, r) = (Gripper::default(), Robot::default());
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let grasp = GraspPlanner::new(&b, &s, &g, Default::default());
+    let analysis = grasp.analyze(from, to);
+    assert!(analysis.best_option().is_none());
+    let search = grasp.search_from(&analysis);
+    assert!(!search.ranked.is_empty());
+    assert!(search.ranked.iter().all(|r| r.needs_dynamics));
+    let options = PlanOptions::default();
+    let plan = Planner::new(&b, &s, &g, &r, &options)
+        .pivot(from, to)
+        .unwrap();
+    assert!(plan.grasp.needs_dynamics);
+    assert!(usable(&plan), "{:?}", plan.run.outcome);
+    // Gravity alone would stop it within the dead band: the capture margin is smaller.
+    let margin = plan.grasp.grasp.as_ref().unwrap().capture_margin;
+    assert!(
+        margin < plan.dead_band(),
+        "{margin} vs {}",
+        plan.dead_band()
+    );
+    assert!(lands_in_3d(&b, &plan));
+}
+
+/// A steel block too heavy for the tips at the gripper's minimum force: at that force the grip
+/// slips, so the planner plans it again at the force that holds it (with the grasp checks'
+/// dead band at that force), and that plan lands.
+#[test]
+fn a_heavy_part_is_planned_at_a_higher_grip_force() {
+    let mesh = pivot::core::block::shapes::box_mesh(0.08, 0.05, 0.04);
+    let steel = Material::steel();
+    let b = Block::from_mesh(
+        "steel",
+        &mesh,
+        &pivot::core::block::BlockOptions {
+            mass: pivot::core::block::MassSpec::Density(steel.density),
+            ..Default::default()
+        },
+    )
+    .unwrap()
+    .with_material(steel);
+    let s = Stability::new(&b);
+    let (g, r) = (Gripper::default(), Robot::default());
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::x()),
+    );
+    let at_min = PlanOptions {
+        grip_force: Some(g.grip_force_min),
+        ..PlanOptions::default()
+    };
+    let low = Planner::new(&b, &s, &g, &r, &at_min).pivot(from, to);
+    assert!(
+        low.as_ref().map_or(true, |p| !p.run.grip_holds),
+        "the minimum force holds"
+    );
+    let options = PlanOptions::default();
+    let plan = Planner::new(&b, &s, &g, &r, &options)
+        .pivot(from, to)
+        .unwrap();
+    assert!(plan.options.action.grip_force > g.grip_force_min);
+    assert!(usable(&plan), "{:?}", plan.run.outcome);
+    let expected = g.spin_torque(plan.options.action.grip_force, &b.material);
+    assert_eq!(plan.options.grasp.coulomb_torque, Some(expected));
+}
+
+/// Every ordered pair of some test parts: a pair the grasp set refuses says how many
+/// candidates it tried and how many each check ruled out first (all of them: a refusal never
+/// rests on one failed candidate while others went untried), or proves that no grasp exists.
+#[test]
+fn every_refusal_names_the_candidates_it_ruled_out() {
+    let (g, r) = (Gripper::default(), Robot::default());
+    let options = PlanOptions::default();
+    let mut refused = 0;
+    for name in ["tri", "wedge", "l-bracket", "hex-prism", "flat-plate"] {
+        let b = part(name);
+        let s = Stability::new(&b);
+        let grasp = GraspPlanner::new(&b, &s, &g, Default::default());
+        for (from, to) in s.ordered_pairs() {
+            let search = grasp.search(from, to);
+            if !search.ranked.is_empty() {
+                continue;
+            }
+            refused += 1;
+            // The planner refuses it with the same evidence, before any simulation.
+            let err = Planner::new(&b, &s, &g, &r, &options).pivot(from, to);
+            let Err(PlanError::NoGrasp {
+                refusal, reasons, ..
+            }) = err
+            else {
+                panic!("{name} {from} -> {to}: {err:?}");
+            };
+            if refusal.proven() {
+                assert!(reasons.contains("no grasp exists"), "{reasons}");
+            } else {
+                assert!(refusal.tried > 1, "{name} {from} -> {to}: {reasons}");
+                assert_eq!(refusal.ruled_out(), refusal.tried, "{name} {from} -> {to}");
+                assert!(reasons.contains(&format!("none of {}", refusal.tried)));
+                assert!(!refusal.near_miss.is_empty(), "{reasons}");
+            }
+        }
+    }
+    assert!(refused > 0);
+}
