@@ -123,7 +123,8 @@ fn a_dynamic_pivot_swings_the_block_out_of_the_dead_band() {
 /// dead band at that force), and that plan lands.
 #[test]
 fn a_heavy_part_is_planned_at_a_higher_grip_force() {
-    let mesh = pivot::core::block::shapes::box_mesh(0.08, 0.05, 0.04);
+    // 80 x 60 x 50 mm of steel: 1.9 kg, more than the tips' friction holds at 20 N (16 N).
+    let mesh = pivot::core::block::shapes::box_mesh(0.08, 0.06, 0.05);
     let steel = Material::steel();
     let b = Block::from_mesh(
         "steel",

@@ -264,7 +264,9 @@ fn pose_names_resolve_or_fail_clearly() {
         &PlanOptions::default(),
     )
     .unwrap_err();
-    assert!(e.to_string().contains("parallel faces"), "{e}");
+    // Proven over the whole option: the triangle has no faces perpendicular to the axis.
+    assert!(e.to_string().contains("no grasp exists"), "{e}");
+    assert!(e.to_string().contains("antiparallel face pair"), "{e}");
 }
 
 #[test]
@@ -959,10 +961,7 @@ fn routes_go_around_a_fragile_direct_plan() {
     assert!(route.plans.len() >= 2, "{:?}", route.facets);
     assert!(route.plans.iter().all(robust));
     let why = route.why_not_direct.expect("says why");
-    assert!(
-        why.contains("model-error samples") || why.contains("reliably"),
-        "{why}"
-    );
+    assert!(why.contains("FRAGILE") || why.contains("reliably"), "{why}");
 }
 
 /// Open loop: the plan commands one set-down height (the one its nominal run found), and every

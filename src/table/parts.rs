@@ -120,11 +120,11 @@ pub fn plan_part(
     let t = std::time::Instant::now();
     let stability = Stability::new(block);
     let cache = PlanCache::default();
-    let planner = Planner::new(block, &stability, gripper, robot, options).with_cache(&cache);
+    let planner = Planner::new(block, &stability, gripper, robot, options);
     let pairs: Vec<(FacetId, FacetId, PairVerdict)> = stability
         .ordered_pairs()
         .par_iter()
-        .map(|&(s, g)| (s, g, verdict(planner.route(s, g))))
+        .map(|&(s, g)| (s, g, verdict(planner.route_in(s, g, Some(&cache)))))
         .collect();
     PartPairs {
         name: name.to_string(),

@@ -128,19 +128,7 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         Some(p) => format!("Cell `{}` ({}).\n", p.name, p.hash()),
         None => "Uncalibrated (the error model's default ranges; --cell for a profile).\n".into(),
     };
-    if let Some(why) = &route.why_not_direct {
-        out.push_str(&format!(
-            "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
-            route
-                .facets
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(" -> "),
-            route.plans.len(),
-            route.total_time()
-        ));
-    }
+    out.push_str(&route_header(&route, from, to));
     let sequence = route.plans.len() > 1;
     for (i, p) in route.plans.iter().enumerate() {
         out.push_str(&text::describe_plan(&block, &gripper, &robot, p));
@@ -164,4 +152,45 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         }
     }
     emit(&out)
+}
+
+/// What `pivot plan` says about a route before its plans: why not the direct pivot, the
+/// sequence, a faster route offered beside a kept direct plan, a route's held-out bound.
+fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) -> String {
+    let mut out = String::new();
+    if let Some(why) = &route.why_not_direct {
+        out.push_str(&format!(
+            "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
+            route
+                .facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(" -> "),
+            route.plans.len(),
+            route.total_time()
+        ));
+    }
+    if let Some(o) = &route.offered {
+        out.push_str(&format!(
+            "Also: the route {} takes {:.2} s in all (the direct plan's action {:.2} s); it lands in {:.0}% of its hops' selection draws together (the product), the direct plan in more.\n\n",
+            o.facets
+                .iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(" -> "),
+            o.time,
+            route.total_time(),
+            o.estimate * 100.0
+        ));
+    }
+    if route.plans.len() > 1 {
+        out.push_str(&format!(
+            "  route: held-out bound {} (the product of its hops' bounds)\n",
+            route
+                .held_out_bound()
+                .map_or("-".to_string(), |b| format!("{:.0}%", b * 100.0))
+        ));
+    }
+    out
 }

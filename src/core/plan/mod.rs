@@ -32,6 +32,7 @@
 //! `matrix` (every pair), `route` (direct pivot, else hops); the types a plan reports in
 //! `report`, `pivot_plan` and `error`.
 
+mod cache;
 mod compress;
 mod error;
 mod matrix;
@@ -49,12 +50,13 @@ mod sensitivity;
 
 pub mod baseline;
 
+pub use cache::PlanCache;
 pub use error::{PlanError, Refusal};
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};
 pub use pivot::options_at_grip;
 pub use pivot_plan::{robust, selection_robust, usable, PivotPlan};
-pub use planner::{PlanCache, Planner};
+pub use planner::Planner;
 pub use report::{
     Compression, CostTerms, DrawCheck, HeldOut, OptimReport, RobustReport, SampleOutcome,
     SpeedBound, ROBUST_TARGET,

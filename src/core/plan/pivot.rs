@@ -15,6 +15,7 @@ use super::sensitivity::sensitivity;
 use crate::core::action::{ActionRun, PivotSetup};
 use rayon::prelude::*;
 
+use super::cache::PlanCache;
 use super::error::Refusal;
 use super::pivot_plan::{selection_robust, usable};
 use crate::core::grasp::{best_option_index, Check, CheckResult, GraspPlanner, GraspReport};
@@ -40,15 +41,31 @@ impl Planner<'_> {
     /// with `grip_safety`, it is planned again at 5% above the force that does (capped at the
     /// maximum), for at most three rounds.
     pub fn pivot(&self, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
-        self.pivot_to(start, goal, Depth::Full)
+        self.pivot_in(start, goal, None)
+    }
+
+    /// [`Planner::pivot`], kept in and reused from `cache` (plans of this planner's part and
+    /// options only).
+    pub fn pivot_in(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<PivotPlan, PlanError> {
+        self.pivot_to(start, goal, Depth::Full, cache)
     }
 
     /// A quick nominal plan of the pivot for a route search: the nominal optimum of the grasp
     /// set's ranked grasps in order until one lands, with its selection draws but without the
     /// robust stage, the time compression or the held-out report (its `robust` is the
     /// selection report). Planned again in full when a route uses it.
-    pub fn screen(&self, start: FacetId, goal: FacetId) -> Result<PivotPlan, PlanError> {
-        self.pivot_to(start, goal, Depth::Screen)
+    pub fn screen(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<PivotPlan, PlanError> {
+        self.pivot_to(start, goal, Depth::Screen, cache)
     }
 
     fn pivot_to(
@@ -56,8 +73,9 @@ impl Planner<'_> {
         start: FacetId,
         goal: FacetId,
         depth: Depth,
+        cache: Option<&PlanCache>,
     ) -> Result<PivotPlan, PlanError> {
-        match self.cache {
+        match cache {
             Some(cache) => cache.get_or((start, goal, depth == Depth::Screen), || {
                 self.pivot_uncached(start, goal, depth)
             }),

@@ -11,10 +11,6 @@ use crate::core::dynamics::DynamicsParams;
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
 use crate::core::hooks::Hooks;
-use crate::core::ids::FacetId;
-
-use super::error::PlanError;
-use super::pivot_plan::PivotPlan;
 
 /// A planner: the part, its poses, the hardware, the options and the hooks.
 #[derive(Debug, Clone, Copy)]
@@ -31,45 +27,6 @@ pub struct Planner<'a> {
     pub options: &'a PlanOptions,
     /// Progress and cancellation.
     pub hooks: Hooks<'a>,
-    /// Plans already made with these options, shared by the pairs of a matrix or a table.
-    pub cache: Option<&'a PlanCache>,
-}
-
-/// The cached plans: by start, goal and whether a screen.
-type CachedPlans =
-    std::collections::HashMap<(FacetId, FacetId, bool), Result<PivotPlan, PlanError>>;
-
-/// Plans a planner has made, by start, goal and depth (full plan or screen), so that routes
-/// over one part's pairs plan each hop once. A cache belongs to one part and one set of
-/// options: give it only to planners that share them. A cached plan is the plan the same call
-/// makes alone (planning is deterministic).
-#[derive(Debug, Default)]
-pub struct PlanCache {
-    plans: std::sync::Mutex<CachedPlans>,
-}
-
-impl PlanCache {
-    /// The cached result of `(start, goal, screen)`, else `make`'s (then cached; a cancelled
-    /// call is not).
-    pub(super) fn get_or(
-        &self,
-        key: (FacetId, FacetId, bool),
-        make: impl FnOnce() -> Result<PivotPlan, PlanError>,
-    ) -> Result<PivotPlan, PlanError> {
-        if let Some(hit) = self.lock().get(&key) {
-            return hit.clone();
-        }
-        // Made outside the lock: two threads may make the same plan, never a different one.
-        let made = make();
-        if !matches!(made, Err(PlanError::Cancelled)) {
-            self.lock().insert(key, made.clone());
-        }
-        made
-    }
-
-    fn lock(&self) -> std::sync::MutexGuard<'_, CachedPlans> {
-        self.plans.lock().unwrap_or_else(|e| e.into_inner())
-    }
 }
 
 impl<'a> Planner<'a> {
@@ -88,15 +45,6 @@ impl<'a> Planner<'a> {
             robot,
             options,
             hooks: Hooks::default(),
-            cache: None,
-        }
-    }
-
-    /// The same planner keeping its plans in `cache` (see [`PlanCache`]).
-    pub fn with_cache(self, cache: &'a PlanCache) -> Planner<'a> {
-        Planner {
-            cache: Some(cache),
-            ..self
         }
     }
 
@@ -105,13 +53,9 @@ impl<'a> Planner<'a> {
         Planner { hooks, ..self }
     }
 
-    /// The same planner with other options (and no cache: its plans were made with others).
+    /// The same planner with other options.
     pub fn with_options(self, options: &'a PlanOptions) -> Planner<'a> {
-        Planner {
-            options,
-            cache: None,
-            ..self
-        }
+        Planner { options, ..self }
     }
 
     /// The action simulator's context for the grasp `setup` under the model parameters

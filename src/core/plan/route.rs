@@ -11,6 +11,7 @@
 
 use rayon::prelude::*;
 
+use super::cache::PlanCache;
 use super::error::PlanError;
 use super::pivot_plan::{selection_robust, usable, PivotPlan};
 use super::planner::Planner;
@@ -95,7 +96,18 @@ impl Planner<'_> {
     /// fastest that reaches the robust target, else the most likely to land). With neither,
     /// the direct plan is returned (or its error).
     pub fn route(&self, start: FacetId, goal: FacetId) -> Result<Route, PlanError> {
-        let direct = self.pivot(start, goal);
+        self.route_in(start, goal, None)
+    }
+
+    /// [`Planner::route`] with its plans kept in and reused from `cache` (the pairs of one
+    /// part's table: plans of this planner's part and options only).
+    pub fn route_in(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<Route, PlanError> {
+        let direct = self.pivot_in(start, goal, cache);
         let single = |plan: PivotPlan| Route {
             facets: vec![start, goal],
             plans: vec![plan],
@@ -113,13 +125,13 @@ impl Planner<'_> {
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
             Err(e) => e.to_string(),
         };
-        let Some((facets, screened)) = self.sequence(start, goal)? else {
+        let Some((facets, screened)) = self.sequence(start, goal, cache)? else {
             return direct.map(single);
         };
         // Each hop in full (in parallel), keeping the screen where the full plan fails.
         let planned: Vec<Result<PivotPlan, PlanError>> = screened
             .par_iter()
-            .map(|hop| self.pivot(hop.start, hop.goal))
+            .map(|hop| self.pivot_in(hop.start, hop.goal, cache))
             .collect();
         let mut plans = Vec::with_capacity(planned.len());
         for (full, hop) in planned.into_iter().zip(screened) {
@@ -171,7 +183,12 @@ impl Planner<'_> {
     /// number of hops: Dijkstra, each settled pose's hops screened when it is settled (in
     /// parallel), a hop skipped when its start's time plus the fastest hop screened so far
     /// cannot beat the best route to the goal found. `None` when no sequence lands.
-    pub fn sequence(&self, start: FacetId, goal: FacetId) -> Result<Option<Sequence>, PlanError> {
+    pub fn sequence(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<Option<Sequence>, PlanError> {
         use std::collections::BTreeMap;
         let mut nodes: Vec<FacetId> = self.stability.matrix_facets();
         for f in [start, goal] {
@@ -227,7 +244,7 @@ impl Planner<'_> {
                 .collect();
             let screened: Vec<(FacetId, Result<PivotPlan, PlanError>)> = targets
                 .par_iter()
-                .map(|&v| (v, self.screen(node, v)))
+                .map(|&v| (v, self.screen(node, v, cache)))
                 .collect();
             for (v, plan) in screened {
                 match plan {
