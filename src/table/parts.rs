@@ -148,8 +148,10 @@ pub fn verdict(route: Result<Route, PlanError>) -> PairVerdict {
         }
         Ok(r) => PairVerdict::Refused {
             reason: r
-                .why_not_direct
-                .unwrap_or_else(|| "the plan does not land on the goal".into()),
+                .plans
+                .iter()
+                .find(|p| !usable(p))
+                .map_or_else(|| "a hop does not land".to_string(), unusable_reason),
             proven: false,
         },
         Err(e) => {
@@ -160,6 +162,35 @@ pub fn verdict(route: Result<Route, PlanError>) -> PairVerdict {
             }
         }
     }
+}
+
+/// Why the best plan of a pair (every grasp tried) cannot be used, from its nominal run.
+fn unusable_reason(p: &crate::core::plan::PivotPlan) -> String {
+    let run = &p.run;
+    let why = if !p.rotation.passed {
+        format!("the block turns into the hand: {}", p.rotation.detail)
+    } else if run.jammed {
+        "the block jams against the table while held".to_string()
+    } else if !run.grip_holds {
+        format!(
+            "the grip slips (the tips must carry {:.1} N)",
+            run.grip_demand
+        )
+    } else if run.hand_min_height < p.options.action.hand_clearance {
+        format!(
+            "the fingers come within {:.1} mm of the table",
+            run.hand_min_height * 1e3
+        )
+    } else {
+        format!(
+            "the nominal run lands on facet {}, not the goal",
+            run.outcome.facet
+        )
+    };
+    format!(
+        "planned over the grasp set, the best plan cannot be used: {why} (its held-out draws land in {:.0}%)",
+        p.robust.success_fraction * 100.0
+    )
 }
 
 /// The counts table, then every pair that is not robust with its figures or refusal.

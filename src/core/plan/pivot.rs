@@ -28,8 +28,8 @@ const NOMINAL_TRIES: usize = 2;
 
 /// The optimiser's iterations and compass polish budget in a screen (a tenth of a full plan's
 /// polish: a screen ranks grasps and hops, the full plan then optimises the one chosen).
-const SCREEN_ITERATIONS: usize = 10;
-const SCREEN_POLISH: usize = 40;
+const SCREEN_ITERATIONS: usize = 6;
+const SCREEN_POLISH: usize = 20;
 
 /// Rounds of planning again at a higher grip force.
 const GRIP_ROUNDS: usize = 3;
