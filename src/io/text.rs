@@ -52,7 +52,7 @@ pub fn describe_plan(block: &Block, gripper: &Gripper, robot: &Robot, p: &PivotP
         p.start,
         p.goal,
         p.grasp.rotation.angle.to_degrees(),
-        strategy_name(&p.grasp.strategy)
+        grasp_name(&p.grasp)
     );
     let _ = writeln!(
         text,
@@ -203,6 +203,17 @@ pub fn strategy_name(s: &Strategy) -> String {
     }
 }
 
+/// How a planned grasp pivots the block, in words: [`strategy_name`], and a direct grasp whose
+/// capture margin lies inside the tips' dead band is a dynamic one.
+pub fn grasp_name(g: &crate::core::grasp::GraspReport) -> String {
+    match g.strategy {
+        Strategy::Direct if g.needs_dynamics => {
+            "dynamic grasp (inside the dead band: the arm swings the block out)".to_string()
+        }
+        _ => strategy_name(&g.strategy),
+    }
+}
+
 /// The plan matrix as `pivot plan --all` prints it: each ordered pair's plan or why none.
 pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -> String {
     use std::fmt::Write;
@@ -236,7 +247,7 @@ pub fn format_matrix(block: &Block, matrix: &[crate::core::plan::MatrixEntry]) -
                     p.robust.short(),
                     p.run.timeline.pivot_time(),
                     p.run.timeline.total(),
-                    strategy_name(&p.grasp.strategy)
+                    grasp_name(&p.grasp)
                 );
             }
             Err(err) => {

@@ -4,7 +4,7 @@
 use super::TableRow;
 use crate::core::plan::{robust, usable, MatrixEntry};
 use crate::core::Real;
-use crate::io::text::strategy_name;
+use crate::io::text::grasp_name;
 
 /// The paper's Table I with our planned pivots (the text `pivot table` prints).
 pub fn format_table(rows: &[TableRow]) -> String {
@@ -39,7 +39,7 @@ pub fn format_table(rows: &[TableRow]) -> String {
                     c.paper_pick_place,
                     c.paper_pivot,
                     c.note,
-                    strategy_name(&p.grasp.strategy),
+                    grasp_name(&p.grasp),
                     if robust(p) {
                         "lands on the goal"
                     } else if usable(p) {

@@ -106,6 +106,12 @@ impl GraspPlanner<'_> {
         self.search_from(&self.analyze(start, goal))
     }
 
+    /// Whether the pivot has any grasp: the adjusted ideal's, else one of the whole set.
+    pub fn has_grasp(&self, start: FacetId, goal: FacetId) -> bool {
+        let analysis = self.analyze(start, goal);
+        analysis.best_option().is_some() || !self.search_from(&analysis).ranked.is_empty()
+    }
+
     /// Searches the whole grasp set of an analysed pivot: its options' grids, the analysis's
     /// adjusted best first when feasible.
     pub fn search_from(&self, analysis: &PivotAnalysis) -> GraspSearch {

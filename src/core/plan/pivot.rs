@@ -161,7 +161,9 @@ fn plan_at_grip(
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
-    let ranked = choose_grasps(ctx, start, goal)?;
+    // The adjusted ideal grasp first, alone when it is feasible: the whole grasp set is
+    // searched only when its plan is not good enough.
+    let (mut ranked, more) = choose_grasps(ctx, start, goal, true)?;
     let first = plan_grasp(ctx, (start, goal), &ranked[0], depth);
     // A nominal planner (a screen, `--nominal`) asks only for a plan that lands.
     let nominal = depth == Depth::Screen || ctx.options.robust == super::options::RobustMode::Never;
@@ -172,11 +174,17 @@ fn plan_at_grip(
             selection_robust(p)
         }
     };
-    if matches!(&first, Ok(p) if good(p)) || ranked.len() == 1 {
+    if matches!(&first, Ok(p) if good(p)) {
         return first;
     }
     if matches!(first, Err(PlanError::Cancelled)) || ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
+    }
+    if more {
+        ranked = choose_grasps(ctx, start, goal, false)?.0;
+    }
+    if ranked.len() == 1 {
+        return first;
     }
     if nominal {
         // The next grasps in rank order until one lands.
@@ -378,12 +386,14 @@ fn simulated_rotation(
 
 /// The grasps to plan with, best first: the given line on the best option when the options
 /// fix one, else the grasp set's ranked grasps (restricted to `options.axis` when given), or
-/// the refusal with its evidence.
+/// the refusal with its evidence. With `first_only`, the analysis's adjusted best alone when it
+/// is feasible, and `true` beside it: the rest of the set is still to search.
 fn choose_grasps(
     ctx: &Planner<'_>,
     start: FacetId,
     goal: FacetId,
-) -> Result<Vec<GraspReport>, PlanError> {
+    first_only: bool,
+) -> Result<(Vec<GraspReport>, bool), PlanError> {
     let options = ctx.options;
     for f in [start, goal] {
         if ctx.stability.pose_by_facet(f).is_none() {
@@ -407,7 +417,7 @@ fn choose_grasps(
         // The given line on that option, as it is.
         let report = planner.evaluate_line(start, goal, option, &q);
         if report.feasible {
-            return Ok(vec![report]);
+            return Ok((vec![report], false));
         }
         let reasons: Vec<String> = report
             .checks
@@ -422,6 +432,9 @@ fn choose_grasps(
             refusal: Box::new(Refusal::given_line(&report)),
         });
     }
+    if let (true, Some(best)) = (first_only, analysis.best_option()) {
+        return Ok((vec![best.clone()], true));
+    }
     let search = planner.search_from(&analysis);
     if search.ranked.is_empty() {
         return Err(PlanError::NoGrasp {
@@ -431,5 +444,5 @@ fn choose_grasps(
             refusal: Box::new(Refusal::from_search(&search)),
         });
     }
-    Ok(search.ranked)
+    Ok((search.ranked, false))
 }

@@ -209,7 +209,7 @@ impl Planner<'_> {
             .par_iter()
             .flat_map_iter(|&a| nodes.iter().map(move |&b| (a, b)))
             .filter(|&(a, b)| a != b && !(a == start && b == goal))
-            .map(|(a, b)| ((a, b), !grasps.search(a, b).ranked.is_empty()))
+            .map(|(a, b)| ((a, b), grasps.has_grasp(a, b)))
             .collect();
         if !reachable(&has_grasp, start, goal) {
             return Ok(None);
