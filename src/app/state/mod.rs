@@ -292,6 +292,7 @@ impl AppState {
                 offset,
             }],
             why_not_direct: None,
+            offered: None,
             seconds: 0.0,
             picked_grasp: false,
         });

@@ -31,6 +31,8 @@ pub struct ShownPlan {
     pub hops: Vec<Hop>,
     /// For a sequence: why the direct pivot was not used.
     pub why_not_direct: Option<String>,
+    /// A faster route offered beside a fragile direct plan that was kept, in words.
+    pub offered: Option<String>,
     /// Seconds the planner took.
     pub seconds: f64,
     /// Whether it was planned with a grasp the user picked.
@@ -65,6 +67,18 @@ impl ShownPlan {
             facets: route.facets.clone(),
             hops,
             why_not_direct: route.why_not_direct.clone(),
+            offered: route.offered.as_ref().map(|o| {
+                format!(
+                    "Also: the route {} takes {:.2} s (it lands in {:.0}% of its hops' selection draws together); the direct plan is more likely to land",
+                    o.facets
+                        .iter()
+                        .map(|f| f.to_string())
+                        .collect::<Vec<_>>()
+                        .join(" -> "),
+                    o.time,
+                    o.estimate * 100.0
+                )
+            }),
             seconds,
             picked_grasp: picked,
         }

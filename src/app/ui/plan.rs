@@ -340,6 +340,9 @@ impl App {
             }
             return;
         };
+        if let Some(offer) = &plan.offered {
+            ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));
+        }
         if let Some(why) = &plan.why_not_direct {
             ui.label(
                 RichText::new(format!(
