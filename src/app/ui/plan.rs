@@ -340,22 +340,7 @@ impl App {
             }
             return;
         };
-        if let Some(offer) = &plan.offered {
-            ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));
-        }
-        if let Some(why) = &plan.why_not_direct {
-            ui.label(
-                RichText::new(format!(
-                    "No direct pivot ({why}). Sequence {}",
-                    plan.facets
-                        .iter()
-                        .map(|f| f.to_string())
-                        .collect::<Vec<_>>()
-                        .join(" -> ")
-                ))
-                .color(colour(palette::WARNING_TEXT)),
-            );
-        }
+        route_notes(ui, plan);
         for (i, h) in plan.hops.iter().enumerate() {
             let f = &h.file;
             let o = &f.predicted.outcome;
@@ -508,4 +493,25 @@ fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
         &crate::core::plan::baseline::BaselineOptions::default(),
     )
     .total
+}
+
+/// What the plan panel says about the route before its hops: a faster route offered beside a
+/// kept direct plan, or why the direct pivot was not used and the sequence.
+fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
+    if let Some(offer) = &plan.offered {
+        ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));
+    }
+    if let Some(why) = &plan.why_not_direct {
+        ui.label(
+            RichText::new(format!(
+                "No direct pivot ({why}). Sequence {}",
+                plan.facets
+                    .iter()
+                    .map(|f| f.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" -> ")
+            ))
+            .color(colour(palette::WARNING_TEXT)),
+        );
+    }
 }
