@@ -15,3 +15,4 @@ pub mod revalidate;
 pub mod text;
 pub mod trials;
 pub mod verify;
+pub mod verify_text;

@@ -60,7 +60,7 @@ pub(crate) struct PlanArgs {
 fn verify_into(file: &mut PlanFile, block: &Block, out: &mut String) -> Result<()> {
     let settings = pivot::core::replay::verify::ReplaySettings::default();
     let v = pivot::io::verify::verify_file(file, block, &settings, 0)?;
-    for line in text::format_verification(file, &v).lines() {
+    for line in pivot::io::verify_text::format_verification(file, &v).lines() {
         out.push_str("  ");
         out.push_str(line);
         out.push('\n');

@@ -7,7 +7,7 @@ use clap::Args;
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::plan::PlanOptions;
-use pivot::io::text::format_verification_report;
+use pivot::io::verify_text::format_verification_report;
 use pivot::table::{
     builtin_matrices, format_matrix_times, format_parts, format_table, part_names, plan_parts,
     replay_matrices, replay_rows, table_one_with,

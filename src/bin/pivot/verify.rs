@@ -6,7 +6,7 @@ use anyhow::{bail, Result};
 use clap::Args;
 
 use pivot::io::document;
-use pivot::io::text;
+use pivot::io::verify_text as text;
 
 use crate::emit;
 
