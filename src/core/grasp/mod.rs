@@ -106,7 +106,9 @@ pub struct GraspOptions {
     pub coulomb_top: Real,
     /// The tips' nominal Coulomb torque (N m) the dead band is judged with: the plan's at its
     /// grip force (the planner sets it); `None` takes the contact law's at the gripper's
-    /// minimum force.
+    /// minimum force. Left out of files when `None`, so plan files from before it read and
+    /// write back unchanged (their content hash holds).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub coulomb_torque: Option<Real>,
 }
 
