@@ -271,3 +271,36 @@ fn plans_are_verified_in_3d_from_the_cli() {
     assert!(err.contains("bad.json"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `pivot table --parts --only` counts every ordered pair of the parts named, and lists each
+/// refusal with its evidence: the random polyhedron's by proof, the thin plate's by the
+/// candidates it tried (every one fails the slip check: its faces are narrower than twice the
+/// tip radius and the slip margin). A test part loads by name like a built-in; an unknown name
+/// lists them.
+#[test]
+fn table_parts_counts_pairs_and_states_each_refusal() {
+    let (code, out, err) = run(&["table", "--parts", "--only", "random-10,flat-plate"]);
+    assert_eq!(code, 0, "{err}");
+    let row = |name: &str| {
+        out.lines()
+            .find(|l| l.starts_with(name))
+            .unwrap_or_else(|| panic!("no row for {name}:\n{out}"))
+            .split_whitespace()
+            .skip(1)
+            .take(5)
+            .map(|w| w.parse::<usize>().unwrap())
+            .collect::<Vec<_>>()
+    };
+    // poses, pairs, robust, fragile, refused
+    assert_eq!(row("random-10"), vec![6, 30, 0, 0, 30], "{out}");
+    assert_eq!(row("flat-plate"), vec![2, 2, 0, 0, 2], "{out}");
+    assert!(out.contains("random-10 0 -> 1: refused: no feasible pivot grasp from facet 0 to facet 1: no grasp exists"), "{out}");
+    assert!(
+        out.contains("flat-plate 0 -> 5: refused")
+            && out.contains("candidate grasps passes (first failed check: 2304 slip)"),
+        "{out}"
+    );
+    let (code, _, err) = run(&["analyze", "--block", "no-such-part"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("the test parts: wedge"), "{err}");
+}
