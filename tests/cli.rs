@@ -273,9 +273,9 @@ fn plans_are_verified_in_3d_from_the_cli() {
 }
 
 /// `pivot table --parts --only` counts every ordered pair of the parts named, and lists each
-/// refusal with its evidence: the random polyhedron's by proof, the thin plate's by the
-/// candidates it tried (every one fails the slip check: its faces are narrower than twice the
-/// tip radius and the slip margin). A test part loads by name like a built-in; an unknown name
+/// refusal with its evidence: the random polyhedron's (no face pair perpendicular to the axis)
+/// and the thin plate's (its gripped faces are narrower than twice the tip radius and the slip
+/// margin, or it is wider than the opening) by proof. A test part loads by name like a built-in; an unknown name
 /// lists them.
 #[test]
 fn table_parts_counts_pairs_and_states_each_refusal() {
@@ -297,7 +297,9 @@ fn table_parts_counts_pairs_and_states_each_refusal() {
     assert!(out.contains("random-10 0 -> 1: refused: no feasible pivot grasp from facet 0 to facet 1: no grasp exists"), "{out}");
     assert!(
         out.contains("flat-plate 0 -> 5: refused")
-            && out.contains("candidate grasps passes (first failed check: 2304 slip)"),
+            && out.contains(
+                "too narrow for a fingertip: no point of one lies more than 4.0 mm from its edge"
+            ),
         "{out}"
     );
     let (code, _, err) = run(&["analyze", "--block", "no-such-part"]);

@@ -365,6 +365,26 @@ impl GraspPlanner<'_> {
                 nearest * 1e3
             ));
         }
+        // The slip check needs a contact this far from its face's edge; no point of a face is
+        // further from its edge than half the face's width across any of its edges.
+        let limit = self.gripper.tip_radius + self.options.slip_margin;
+        for sign in [1.0, -1.0] {
+            let widest = patches
+                .normals
+                .iter()
+                .zip(&patches.boundaries)
+                .filter(|(n, b)| n.dot(&(fr.n * sign)) >= cos && !b.is_empty())
+                .map(|(n, b)| half_width(n, b))
+                .fold(0.0, Real::max);
+            if widest < limit {
+                return Some(format!(
+                    "every face perpendicular to the grasp axis {axis} on its {} side is too narrow for a fingertip: no point of one lies more than {:.1} mm from its edge, the slip check needs {:.1}",
+                    if sign > 0.0 { "+" } else { "-" },
+                    widest * 1e3,
+                    limit * 1e3
+                ));
+            }
+        }
         if matches!(option.strategy, Strategy::BelowCom { .. }) {
             return None;
         }
@@ -378,6 +398,32 @@ impl GraspPlanner<'_> {
                 fr.target_pose
             )
         })
+    }
+}
+
+/// An upper bound on how far a point of a planar face (outward normal `n`, boundary segments
+/// `boundary`) can lie from the face's edge: half its smallest width across the directions of
+/// its edges (any direction's half width bounds the largest inscribed circle).
+fn half_width(n: &Vector3, boundary: &[(Point3, Point3)]) -> Real {
+    let mut best = Real::INFINITY;
+    for (a, b) in boundary {
+        let along = b - a;
+        let across = n.cross(&along);
+        let Some(across) = across.try_normalize(1e-12) else {
+            continue;
+        };
+        let (lo, hi) = boundary
+            .iter()
+            .flat_map(|(p, q)| [p.coords.dot(&across), q.coords.dot(&across)])
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+        best = best.min(0.5 * (hi - lo));
+    }
+    if best.is_finite() {
+        best
+    } else {
+        0.0
     }
 }
 
@@ -428,6 +474,32 @@ mod tests {
         // (a kept line's neighbours within the spacing count as swept).
         assert!(failed + kept + search.not_swept <= search.tried);
         assert!(search.proofs.is_empty());
+    }
+
+    #[test]
+    fn faces_too_thin_for_a_fingertip_are_refused_by_proof() {
+        // 8 mm thick: the +-y faces the quarter turn grips are 8 mm across, so no point of them
+        // is 7 mm (tip radius 5 + margin 2) from an edge; the bound is exactly half of 8 mm.
+        let f = BoxPivot::new([0.07, 0.045, 0.008]);
+        let planner = f.planner();
+        let (s, g) = f.pivot();
+        let search = planner.search(s, g);
+        assert!(search.proven(), "{}", search.refusal());
+        assert!(
+            search
+                .refusal()
+                .contains("no point of one lies more than 4.0 mm"),
+            "{}",
+            search.refusal()
+        );
+        // 20 mm thick passes the bound (10 mm): no such proof.
+        let f = BoxPivot::new([0.07, 0.045, 0.02]);
+        let search = f.planner().search(s, g);
+        assert!(
+            !search.refusal().contains("too narrow"),
+            "{}",
+            search.refusal()
+        );
     }
 
     #[test]
