@@ -12,55 +12,35 @@ impl GraspPlanner<'_> {
         report: &GraspReport,
     ) -> Vec<Candidate> {
         let fr = self.frame(start, goal, report.strategy, &report.rotation);
-        let c = self.block.com();
-        let (mut lo1, mut hi1, mut lo2, mut hi2) = (
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-        );
-        for p in &self.block.hull.vertices {
-            let d = p - c;
-            lo1 = lo1.min(d.dot(&fr.e1));
-            hi1 = hi1.max(d.dot(&fr.e1));
-            lo2 = lo2.min(d.dot(&fr.e2));
-            hi2 = hi2.max(d.dot(&fr.e2));
-        }
         let k = self.options.candidate_grid.max(2);
         let mut out = Vec::new();
-        for i in 0..k {
-            for j in 0..k {
-                // Cell centres, so the grid never sits exactly on the hull boundary.
-                let u = lo1 + (hi1 - lo1) * (i as Real + 0.5) / k as Real;
-                let v = lo2 + (hi2 - lo2) * (j as Real + 0.5) / k as Real;
-                let q = c + fr.e1 * u + fr.e2 * v;
-                let contacts = self.contacts(&fr, &q);
-                let Ok(cs) = &contacts else { continue };
-                let mut failures = Vec::new();
-                let dims = self.dimensions(&fr, &contacts);
-                if dims.passed {
-                    if !self.table(&fr, cs).passed {
-                        failures.push(Check::Table);
-                    }
-                    if !self.rotation_check(&fr, cs).0.passed {
-                        failures.push(Check::Rotation);
-                    }
-                    if !self.slip(cs).passed {
-                        failures.push(Check::Slip);
-                    }
-                } else {
-                    failures.push(Check::Dimensions);
+        for q in self.line_grid(&fr, k) {
+            let contacts = self.contacts(&fr, &q);
+            let Ok(cs) = &contacts else { continue };
+            let mut failures = Vec::new();
+            let dims = self.dimensions(&fr, &contacts);
+            if dims.passed {
+                if !self.table(&fr, cs).passed {
+                    failures.push(Check::Table);
                 }
-                if !self.capture(&fr, &q).0.passed {
-                    failures.push(Check::Capture);
+                if !self.rotation_check(&fr, cs).0.passed {
+                    failures.push(Check::Rotation);
                 }
-                out.push(Candidate {
-                    line_point: q,
-                    p1: cs[0].point,
-                    p2: cs[1].point,
-                    failures,
-                });
+                if !self.slip(cs).passed {
+                    failures.push(Check::Slip);
+                }
+            } else {
+                failures.push(Check::Dimensions);
             }
+            if !self.capture(&fr, &q).0.passed {
+                failures.push(Check::Capture);
+            }
+            out.push(Candidate {
+                line_point: q,
+                p1: cs[0].point,
+                p2: cs[1].point,
+                failures,
+            });
         }
         out
     }

@@ -125,7 +125,7 @@ impl GraspPlanner<'_> {
                 proofs.push((strategy_name(option.strategy), p));
                 continue;
             }
-            for q in self.grid(&fr) {
+            for q in self.line_grid(&fr, SEARCH_GRID) {
                 let line = self.screen(&fr, i, option.strategy, q);
                 if let Some(line) = line {
                     if line.reached < 4 {
@@ -210,35 +210,6 @@ impl GraspPlanner<'_> {
             },
             near_miss,
         }
-    }
-
-    /// The line points of an option's grid: cell centres over the bounding box of the hull's
-    /// cross-section in the COM plane.
-    fn grid(&self, fr: &Frame) -> Vec<Point3> {
-        let c = self.block.com();
-        let (mut lo1, mut hi1, mut lo2, mut hi2) = (
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-        );
-        for p in &self.block.hull.vertices {
-            let d = p - c;
-            lo1 = lo1.min(d.dot(&fr.e1));
-            hi1 = hi1.max(d.dot(&fr.e1));
-            lo2 = lo2.min(d.dot(&fr.e2));
-            hi2 = hi2.max(d.dot(&fr.e2));
-        }
-        let k = SEARCH_GRID;
-        let mut out = Vec::with_capacity(k * k);
-        for i in 0..k {
-            for j in 0..k {
-                let u = lo1 + (hi1 - lo1) * (i as Real + 0.5) / k as Real;
-                let v = lo2 + (hi2 - lo2) * (j as Real + 0.5) / k as Real;
-                out.push(c + fr.e1 * u + fr.e2 * v);
-            }
-        }
-        out
     }
 
     /// The cheap checks of one line in order (dimensions, slip, table, capture); `None` when

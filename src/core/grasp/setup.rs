@@ -122,6 +122,35 @@ impl GraspPlanner<'_> {
         }
     }
 
+    /// Grasp line points on a `k` x `k` grid over the bounding box of the hull's cross-section
+    /// in the COM plane: cell centres (so none sits exactly on the hull boundary), row by row
+    /// along `e1`.
+    pub(super) fn line_grid(&self, fr: &Frame, k: usize) -> Vec<Point3> {
+        let c = self.block.com();
+        let (mut lo1, mut hi1, mut lo2, mut hi2) = (
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+        );
+        for p in &self.block.hull.vertices {
+            let d = p - c;
+            lo1 = lo1.min(d.dot(&fr.e1));
+            hi1 = hi1.max(d.dot(&fr.e1));
+            lo2 = lo2.min(d.dot(&fr.e2));
+            hi2 = hi2.max(d.dot(&fr.e2));
+        }
+        let mut out = Vec::with_capacity(k * k);
+        for i in 0..k {
+            for j in 0..k {
+                let u = lo1 + (hi1 - lo1) * (i as Real + 0.5) / k as Real;
+                let v = lo2 + (hi2 - lo2) * (j as Real + 0.5) / k as Real;
+                out.push(c + fr.e1 * u + fr.e2 * v);
+            }
+        }
+        out
+    }
+
     pub(super) fn stability_index(&self, facet: FacetId) -> PoseIndex {
         self.stability.pose_of_facet(facet)
     }
