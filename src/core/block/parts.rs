@@ -15,7 +15,7 @@
 //! - `cylinder`: 20 mm radius, 60 mm long, 24 sides (curved: marginal poses).
 //! - `random-10`: a convex polyhedron of 10 facets cut from a 30 mm sphere by seeded planes.
 
-use crate::core::block::shapes::box_mesh;
+use crate::core::block::shapes::{box_mesh, extrude};
 use crate::core::block::Mesh;
 use crate::core::{Point3, Real, Vector3};
 
@@ -148,75 +148,6 @@ fn regular_polygon(n: usize, r: Real, phase: Real) -> Vec<[Real; 2]> {
             [r * a.cos(), r * a.sin()]
         })
         .collect()
-}
-
-/// A closed mesh: the simple polygon `profile` (x, z; either winding, convex or not) extruded
-/// along y over `length`, centred on y = 0. The caps are ear-clipped; the block builder orients
-/// the triangles outward.
-pub fn extrude(profile: &[[Real; 2]], length: Real) -> Mesh {
-    let n = profile.len() as u32;
-    let h = length / 2.0;
-    let mut vertices = Vec::with_capacity(2 * profile.len());
-    for y in [-h, h] {
-        for p in profile {
-            vertices.push(Point3::new(p[0], y, p[1]));
-        }
-    }
-    let mut triangles = Vec::new();
-    for i in 0..n {
-        let j = (i + 1) % n;
-        triangles.push([i, j, n + j]);
-        triangles.push([i, n + j, n + i]);
-    }
-    for [a, b, c] in ear_clip(profile) {
-        triangles.push([a, c, b]);
-        triangles.push([n + a, n + b, n + c]);
-    }
-    Mesh {
-        vertices,
-        triangles,
-    }
-}
-
-/// Triangulates a simple polygon by ear clipping (counter-clockwise triangles).
-fn ear_clip(profile: &[[Real; 2]]) -> Vec<[u32; 3]> {
-    let area: Real = (0..profile.len())
-        .map(|i| {
-            let (p, q) = (profile[i], profile[(i + 1) % profile.len()]);
-            p[0] * q[1] - q[0] * p[1]
-        })
-        .sum();
-    let mut idx: Vec<usize> = (0..profile.len()).collect();
-    if area < 0.0 {
-        idx.reverse();
-    }
-    let cross = |a: [Real; 2], b: [Real; 2], c: [Real; 2]| {
-        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-    };
-    let mut out = Vec::new();
-    while idx.len() > 3 {
-        let m = idx.len();
-        let ear = (0..m).find(|&k| {
-            let (a, b, c) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
-            let (pa, pb, pc) = (profile[a], profile[b], profile[c]);
-            cross(pa, pb, pc) > 0.0
-                && idx.iter().all(|&o| {
-                    o == a
-                        || o == b
-                        || o == c
-                        || !(cross(pa, pb, profile[o]) >= 0.0
-                            && cross(pb, pc, profile[o]) >= 0.0
-                            && cross(pc, pa, profile[o]) >= 0.0)
-                })
-        });
-        // A simple polygon always has an ear; a degenerate one falls back to a fan.
-        let k = ear.unwrap_or(1);
-        let (a, b, c) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
-        out.push([a as u32, b as u32, c as u32]);
-        idx.remove(k);
-    }
-    out.push([idx[0] as u32, idx[1] as u32, idx[2] as u32]);
-    out
 }
 
 /// A convex polyhedron: the cube of side `2 r` cut by seeded random planes tangent to the

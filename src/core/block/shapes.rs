@@ -1,5 +1,6 @@
-//! Meshes built in code: boxes, prisms, icospheres and tori. The built-in blocks, the tests,
-//! the benchmarks and the sphere view all use them (one place).
+//! Meshes built in code: boxes, prisms (convex, or any simple profile extruded), icospheres and
+//! tori. The built-in blocks, the test parts, the tests, the benchmarks and the sphere view all
+//! use them (one place).
 
 use crate::core::block::Mesh;
 use crate::core::Point3;
@@ -37,6 +38,31 @@ pub fn box_mesh(x: f64, y: f64, z: f64) -> Mesh {
 /// A closed prism mesh: the convex `profile` (x, z) extruded along y, centred.
 pub fn prism_mesh(profile: &[[f64; 2]], length: f64) -> Mesh {
     let n = profile.len() as u32;
+    let mut mesh = prism_walls(profile, length);
+    for i in 1..n - 1 {
+        mesh.triangles.push([0, i + 1, i]);
+        mesh.triangles.push([n, n + i, n + i + 1]);
+    }
+    // Orientation is made consistent and outward by the block builder.
+    mesh
+}
+
+/// A closed mesh: the simple polygon `profile` (x, z; either winding, convex or not) extruded
+/// along y over `length`, centred on y = 0. The caps are ear-clipped; the block builder orients
+/// the triangles outward.
+pub fn extrude(profile: &[[f64; 2]], length: f64) -> Mesh {
+    let n = profile.len() as u32;
+    let mut mesh = prism_walls(profile, length);
+    for [a, b, c] in ear_clip(profile) {
+        mesh.triangles.push([a, c, b]);
+        mesh.triangles.push([n + a, n + b, n + c]);
+    }
+    mesh
+}
+
+/// The profile's vertices at both ends (`-length/2` first) and the side walls, no caps.
+fn prism_walls(profile: &[[f64; 2]], length: f64) -> Mesh {
+    let n = profile.len() as u32;
     let h = length / 2.0;
     let mut vertices = Vec::with_capacity(2 * profile.len());
     for y in [-h, h] {
@@ -50,15 +76,51 @@ pub fn prism_mesh(profile: &[[f64; 2]], length: f64) -> Mesh {
         triangles.push([i, j, n + j]);
         triangles.push([i, n + j, n + i]);
     }
-    for i in 1..n - 1 {
-        triangles.push([0, i + 1, i]);
-        triangles.push([n, n + i, n + i + 1]);
-    }
-    // Orientation is made consistent and outward by the block builder.
     Mesh {
         vertices,
         triangles,
     }
+}
+
+/// Triangulates a simple polygon by ear clipping (counter-clockwise triangles).
+fn ear_clip(profile: &[[f64; 2]]) -> Vec<[u32; 3]> {
+    let area: f64 = (0..profile.len())
+        .map(|i| {
+            let (p, q) = (profile[i], profile[(i + 1) % profile.len()]);
+            p[0] * q[1] - q[0] * p[1]
+        })
+        .sum();
+    let mut idx: Vec<usize> = (0..profile.len()).collect();
+    if area < 0.0 {
+        idx.reverse();
+    }
+    let cross = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    };
+    let mut out = Vec::new();
+    while idx.len() > 3 {
+        let m = idx.len();
+        let ear = (0..m).find(|&k| {
+            let (a, b, c) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+            let (pa, pb, pc) = (profile[a], profile[b], profile[c]);
+            cross(pa, pb, pc) > 0.0
+                && idx.iter().all(|&o| {
+                    o == a
+                        || o == b
+                        || o == c
+                        || !(cross(pa, pb, profile[o]) >= 0.0
+                            && cross(pb, pc, profile[o]) >= 0.0
+                            && cross(pc, pa, profile[o]) >= 0.0)
+                })
+        });
+        // A simple polygon always has an ear; a degenerate one falls back to a fan.
+        let k = ear.unwrap_or(1);
+        let (a, b, c) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+        out.push([a as u32, b as u32, c as u32]);
+        idx.remove(k);
+    }
+    out.push([idx[0] as u32, idx[1] as u32, idx[2] as u32]);
+    out
 }
 
 /// An icosphere subdivided `levels` times (20 * 4^levels triangles) on the unit sphere, scaled
