@@ -70,11 +70,7 @@ impl ShownPlan {
             offered: route.offered.as_ref().map(|o| {
                 format!(
                     "Also: the route {} takes {:.2} s (it lands in {:.0}% of its hops' selection draws together); the direct plan is more likely to land",
-                    o.facets
-                        .iter()
-                        .map(|f| f.to_string())
-                        .collect::<Vec<_>>()
-                        .join(" -> "),
+                    crate::core::plan::path_text(&o.facets),
                     o.time,
                     o.estimate * 100.0
                 )

@@ -505,11 +505,7 @@ fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
         ui.label(
             RichText::new(format!(
                 "No direct pivot ({why}). Sequence {}",
-                plan.facets
-                    .iter()
-                    .map(|f| f.to_string())
-                    .collect::<Vec<_>>()
-                    .join(" -> ")
+                crate::core::plan::path_text(&plan.facets)
             ))
             .color(colour(palette::WARNING_TEXT)),
         );

@@ -161,12 +161,7 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
     if let Some(why) = &route.why_not_direct {
         out.push_str(&format!(
             "No direct pivot from facet {from} to facet {to} ({why}).\nSequence: {} ({} pivots, {:.2} s in all)\n\n",
-            route
-                .facets
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(" -> "),
+            pivot::core::plan::path_text(&route.facets),
             route.plans.len(),
             route.total_time()
         ));
@@ -174,11 +169,7 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
     if let Some(o) = &route.offered {
         out.push_str(&format!(
             "Also: the route {} takes {:.2} s in all (the direct plan's action {:.2} s); it lands in {:.0}% of its hops' selection draws together (the product), the direct plan in more.\n\n",
-            o.facets
-                .iter()
-                .map(|f| f.to_string())
-                .collect::<Vec<_>>()
-                .join(" -> "),
+            pivot::core::plan::path_text(&o.facets),
             o.time,
             route.total_time(),
             o.estimate * 100.0

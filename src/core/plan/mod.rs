@@ -62,6 +62,6 @@ pub use report::{
     SpeedBound, ROBUST_TARGET,
 };
 pub use robustness::evaluate_path;
-pub use route::{plan_pivot, Offer, Route};
+pub use route::{path_text, plan_pivot, Offer, Route};
 pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};
 pub use sensitivity::Sensitivity;

@@ -72,6 +72,15 @@ impl Route {
     }
 }
 
+/// The facets a route visits, in words: `2 -> 1 -> 3`.
+pub fn path_text(facets: &[FacetId]) -> String {
+    facets
+        .iter()
+        .map(|f| f.to_string())
+        .collect::<Vec<_>>()
+        .join(" -> ")
+}
+
 /// A sequence of hops: the facets visited (start first) and one plan per hop.
 pub type Sequence = (Vec<FacetId>, Vec<PivotPlan>);
 
