@@ -26,8 +26,10 @@ use crate::core::Real;
 /// How many grasps after the first a nominal planner (the route search's) tries.
 const NOMINAL_TRIES: usize = 2;
 
-/// The optimiser's iterations and compass polish budget in a screen (a tenth of a full plan's
-/// polish: a screen ranks grasps and hops, the full plan then optimises the one chosen).
+/// The optimiser's iterations and compass polish budget in a screen (against a full plan's 25
+/// and 150 by default: a screen ranks grasps and hops, the full plan then optimises the one
+/// chosen). Measured on the rect's two-hop route 2 -> 1 -> 3 (`pivot plan --block rect --from
+/// 2 --to 3`, the same route chosen): 3.4-4.1 s with 10 and 40, 3.0-3.5 s with 6 and 20.
 const SCREEN_ITERATIONS: usize = 6;
 const SCREEN_POLISH: usize = 20;
 
