@@ -18,7 +18,9 @@ use rayon::prelude::*;
 use super::cache::PlanCache;
 use super::error::Refusal;
 use super::pivot_plan::{selection_robust, usable};
-use crate::core::grasp::{best_option_index, Check, CheckResult, GraspPlanner, GraspReport};
+use crate::core::grasp::{
+    best_option_index, Check, CheckResult, GraspPlanner, GraspReport, PivotAnalysis,
+};
 use crate::core::hooks::Stage;
 use crate::core::ids::FacetId;
 use crate::core::Real;
@@ -165,7 +167,7 @@ fn plan_at_grip(
     }
     // The adjusted ideal grasp first, alone when it is feasible: the whole grasp set is
     // searched only when its plan is not good enough.
-    let (mut ranked, more) = choose_grasps(ctx, start, goal, true)?;
+    let (mut ranked, rest) = choose_grasps(ctx, start, goal, true)?;
     let first = plan_grasp(ctx, (start, goal), &ranked[0], depth);
     // A nominal planner (a screen, `--nominal`) asks only for a plan that lands.
     let nominal = depth == Depth::Screen || ctx.options.robust == super::options::RobustMode::Never;
@@ -182,8 +184,8 @@ fn plan_at_grip(
     if matches!(first, Err(PlanError::Cancelled)) || ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
-    if more {
-        ranked = choose_grasps(ctx, start, goal, false)?.0;
+    if let Some(analysis) = rest {
+        ranked = grasp_set(ctx, &analysis)?;
     }
     if ranked.len() == 1 {
         return first;
@@ -389,13 +391,13 @@ fn simulated_rotation(
 /// The grasps to plan with, best first: the given line on the best option when the options
 /// fix one, else the grasp set's ranked grasps (restricted to `options.axis` when given), or
 /// the refusal with its evidence. With `first_only`, the analysis's adjusted best alone when it
-/// is feasible, and `true` beside it: the rest of the set is still to search.
+/// is feasible, with the analysis beside it: the rest of its set is still to search.
 fn choose_grasps(
     ctx: &Planner<'_>,
     start: FacetId,
     goal: FacetId,
     first_only: bool,
-) -> Result<(Vec<GraspReport>, bool), PlanError> {
+) -> Result<(Vec<GraspReport>, Option<PivotAnalysis>), PlanError> {
     let options = ctx.options;
     for f in [start, goal] {
         if ctx.stability.pose_by_facet(f).is_none() {
@@ -419,7 +421,7 @@ fn choose_grasps(
         // The given line on that option, as it is.
         let report = planner.evaluate_line(start, goal, option, &q);
         if report.feasible {
-            return Ok((vec![report], false));
+            return Ok((vec![report], None));
         }
         let reasons: Vec<String> = report
             .checks
@@ -435,16 +437,28 @@ fn choose_grasps(
         });
     }
     if let (true, Some(best)) = (first_only, analysis.best_option()) {
-        return Ok((vec![best.clone()], true));
+        let best = best.clone();
+        return Ok((vec![best], Some(analysis)));
     }
-    let search = planner.search_from(&analysis);
+    Ok((grasp_set(ctx, &analysis)?, None))
+}
+
+/// The ranked grasps of an analysed pivot's whole grasp set, or the refusal with its evidence.
+fn grasp_set(ctx: &Planner<'_>, analysis: &PivotAnalysis) -> Result<Vec<GraspReport>, PlanError> {
+    let planner = GraspPlanner::new(
+        ctx.block,
+        ctx.stability,
+        ctx.gripper,
+        ctx.options.grasp.clone(),
+    );
+    let search = planner.search_from(analysis);
     if search.ranked.is_empty() {
         return Err(PlanError::NoGrasp {
-            start,
-            goal,
+            start: analysis.start,
+            goal: analysis.goal,
             reasons: search.refusal(),
             refusal: Box::new(Refusal::from_search(&search)),
         });
     }
-    Ok((search.ranked, false))
+    Ok(search.ranked)
 }
