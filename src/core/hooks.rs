@@ -80,6 +80,11 @@ pub(crate) struct SimulationCounter {
 }
 
 impl SimulationCounter {
+    /// Simulations counted so far.
+    pub(crate) fn count(&self) -> usize {
+        self.count.load(Ordering::Relaxed)
+    }
+
     /// Counts one simulation about to run in `stage`; false when cancelled (skip it).
     pub(crate) fn tick(&self, hooks: &Hooks<'_>, stage: Stage) -> bool {
         if hooks.cancelled() {

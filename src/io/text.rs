@@ -457,3 +457,37 @@ fn write_pivots(o: &mut String, pivots: &[PivotAnalysis]) {
         }
     }
 }
+
+/// `pivot plan --timings`: where one plan's time went, phase by phase (the simulations of each,
+/// its wall time and the wall time per simulation), everything that went into the plan.
+pub fn format_timings(p: &PivotPlan) -> String {
+    use crate::core::plan::PHASES;
+    let mut o = String::new();
+    put!(
+        o,
+        "  timings (facet {} -> {}): phase, simulations, wall, wall per simulation",
+        p.start,
+        p.goal
+    );
+    let row = |o: &mut String, name: &str, sims: usize, secs: Real| {
+        let per = if sims > 0 {
+            format!("{:.0} us", secs / sims as Real * 1e6)
+        } else {
+            "-".into()
+        };
+        put!(
+            o,
+            "    {name:<20} {sims:>6} {:>8.1} ms {per:>9}",
+            secs * 1e3
+        );
+    };
+    for phase in PHASES {
+        let t = p.timings.get(phase);
+        if t.simulations > 0 || t.seconds > 0.0 {
+            row(&mut o, phase.name(), t.simulations, t.seconds);
+        }
+    }
+    let total = p.timings.total();
+    row(&mut o, "total", total.simulations, total.seconds);
+    o
+}

@@ -54,6 +54,10 @@ pub(crate) struct PlanArgs {
     /// error model's ranges as its values +- k sigma. Without it plans are uncalibrated.
     #[arg(long)]
     cell: Option<PathBuf>,
+    /// Print where the planning time went: each plan's phases (simulations, wall time, wall
+    /// time per simulation), the whole call's wall and CPU time and how busy the cores were.
+    #[arg(long, conflicts_with = "all")]
+    timings: bool,
 }
 
 /// Verifies a plan file in 3D, appends the report to `out` and records it in the file.
@@ -123,7 +127,9 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         );
     }
     let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+    let (clock, cpu) = (std::time::Instant::now(), cpu_time::ProcessTime::now());
     let route = planner.route(from, to)?;
+    let (wall, cpu) = (clock.elapsed(), cpu.elapsed());
     let mut out = match &profile {
         Some(p) => format!("Cell `{}` ({}).\n", p.name, p.hash()),
         None => "Uncalibrated (the error model's default ranges; --cell for a profile).\n".into(),
@@ -132,6 +138,9 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
     let sequence = route.plans.len() > 1;
     for (i, p) in route.plans.iter().enumerate() {
         out.push_str(&text::describe_plan(&block, &gripper, &robot, p));
+        if args.timings {
+            out.push_str(&text::format_timings(p));
+        }
         if let Some(base) = &args.out {
             // A sequence writes one file per hop: plan.1.json, plan.2.json, ...
             let path = if sequence {
@@ -150,6 +159,15 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
             let mut file = PlanFile::from_plan(p, &block, &gripper, &robot);
             verify_into(&mut file, &block, &mut out)?;
         }
+    }
+    if args.timings {
+        out.push_str(&format!(
+            "Planned in {:.0} ms wall, {:.0} ms CPU: {:.2} of {} cores busy on average (the route search and every hop's plan).\n",
+            wall.as_secs_f64() * 1e3,
+            cpu.as_secs_f64() * 1e3,
+            cpu.as_secs_f64() / wall.as_secs_f64().max(1e-9),
+            rayon::current_num_threads()
+        ));
     }
     emit(&out)
 }

@@ -15,7 +15,18 @@ pub fn free_drive<S: Scalar>(
     omega: S,
     k: &Kinematics<S>,
 ) -> S {
-    let (s, c) = (phi.sin(), phi.cos());
+    free_drive_at(body, params, (phi.sin(), phi.cos()), omega, k)
+}
+
+/// [`free_drive`] at the angle whose sine and cosine are `(s, c)` (computed once by a caller
+/// that needs them for more than this).
+pub fn free_drive_at<S: Scalar>(
+    body: &PlanarBody,
+    params: &DynamicsParams,
+    (s, c): (S, S),
+    omega: S,
+    k: &Kinematics<S>,
+) -> S {
     let ml = S::cst(body.mass * body.arm);
     -ml * (k.a[0] * c + k.a[1] * s)
         - S::cst(body.mass * G * body.arm) * s
@@ -31,7 +42,18 @@ pub fn free_acceleration<S: Scalar>(
     omega: S,
     k: &Kinematics<S>,
 ) -> S {
-    let drive = free_drive(body, params, phi, omega, k);
+    free_acceleration_at(body, params, (phi.sin(), phi.cos()), omega, k)
+}
+
+/// [`free_acceleration`] at the angle whose sine and cosine are `sc`.
+pub fn free_acceleration_at<S: Scalar>(
+    body: &PlanarBody,
+    params: &DynamicsParams,
+    sc: (S, S),
+    omega: S,
+    k: &Kinematics<S>,
+) -> S {
+    let drive = free_drive_at(body, params, sc, omega, k);
     let m = body.axis_inertia();
     let tc = params.coulomb;
     if m <= 0.0 {

@@ -1,11 +1,11 @@
 //! The hybrid integrator: RK4 with a fixed step onto the time law's breakpoints and the sample
 //! instants, contact selection, events (lift-off, impacts, jams) located to 1e-12 s.
 
+use super::free::{free_acceleration_at, free_drive_at};
 use super::{
-    free_acceleration, free_drive, ArmMotion, DynamicsParams, Event, EventKind, Mode, PlanarBody,
-    Sample, Simulation, State, G,
+    ArmMotion, DynamicsParams, Event, EventKind, Mode, PlanarBody, Sample, Simulation, State, G,
 };
-use crate::core::numeric::math::rotate2;
+use crate::core::numeric::math::{rotate2, rotate2_sc};
 use crate::core::numeric::scalar::Scalar;
 use crate::core::trajectory::{Kinematics, P2};
 use crate::core::Real;
@@ -30,17 +30,10 @@ impl<'a> Simulator<'a> {
         Self { body, params }
     }
 
-    /// Free-mode torques other than the contact: `f` in the module docs, Coulomb as kinetic.
-    fn free_torque(&self, phi: Real, omega: Real, k: &Kinematics) -> (Real, Real) {
-        (
-            free_drive(self.body, self.params, phi, omega, k),
-            self.params.coulomb,
-        )
-    }
-
-    /// Angular acceleration in free mode, with Coulomb sticking when at rest.
-    fn free_accel(&self, phi: Real, omega: Real, k: &Kinematics) -> Real {
-        free_acceleration(self.body, self.params, phi, omega, k)
+    /// Angular acceleration in free mode, with Coulomb sticking when at rest, at the angle
+    /// whose sine and cosine are `sc`.
+    fn free_accel(&self, sc: (Real, Real), omega: Real, k: &Kinematics) -> Real {
+        free_acceleration_at(self.body, self.params, sc, omega, k)
     }
 
     /// Contact mode: angular acceleration and normal force with vertex `v` on the table.
@@ -52,12 +45,28 @@ impl<'a> Simulator<'a> {
         v: usize,
         k: &Kinematics,
     ) -> Option<(Real, Real)> {
-        let r = rotate2(phi, self.body.outline[v]);
+        self.contact_accel_at(phi.sin_cos(), omega, v, k)
+    }
+
+    /// [`Simulator::contact_accel`] at the angle whose sine and cosine are `sc` (the
+    /// trigonometry of a step's stage done once).
+    fn contact_accel_at(
+        &self,
+        sc: (Real, Real),
+        omega: Real,
+        v: usize,
+        k: &Kinematics,
+    ) -> Option<(Real, Real)> {
+        let r = rotate2_sc(sc, self.body.outline[v]);
         if r[0].abs() < SINGULAR_RX {
             return None;
         }
         let acc = (r[1] * omega * omega - k.a[1]) / r[0];
-        let (drive, tc) = self.free_torque(phi, omega, k);
+        // Free-mode torques other than the contact (`f` in the module docs), Coulomb kinetic.
+        let (drive, tc) = (
+            free_drive_at(self.body, self.params, sc, omega, k),
+            self.params.coulomb,
+        );
         // The tips' Coulomb torque opposes the block's turn in the fingers: its rate, or at
         // rest the acceleration the contact imposes (kinetic from the onset of slip).
         let turning = if omega != 0.0 { omega } else { acc };
@@ -66,7 +75,7 @@ impl<'a> Simulator<'a> {
         } else {
             drive - tc * turning.signum()
         };
-        let sigma = self.friction_ratio(phi, omega, v, k);
+        let sigma = self.friction_ratio_at(r, omega, k);
         let lever = r[0] + sigma * r[1];
         let n = if lever.abs() < 1e-12 {
             0.0
@@ -80,7 +89,11 @@ impl<'a> Simulator<'a> {
     /// Coulomb friction, smoothed near zero slip): the friction on the block is `-ratio * n`
     /// along x.
     fn friction_ratio(&self, phi: Real, omega: Real, v: usize, k: &Kinematics) -> Real {
-        let r = rotate2(phi, self.body.outline[v]);
+        self.friction_ratio_at(rotate2(phi, self.body.outline[v]), omega, k)
+    }
+
+    /// [`Simulator::friction_ratio`] with the contact vertex at `r` from the axis.
+    fn friction_ratio_at(&self, r: P2, omega: Real, k: &Kinematics) -> Real {
         match self.params.table_friction {
             Some(mu) => {
                 let slide = k.v[0] - r[1] * omega;
@@ -104,11 +117,12 @@ impl<'a> Simulator<'a> {
     }
 
     fn accel(&self, phi: Real, omega: Real, contact: Option<usize>, k: &Kinematics) -> Real {
+        let sc = phi.sin_cos();
         match contact {
             Some(v) => self
-                .contact_accel(phi, omega, v, k)
-                .map_or_else(|| self.free_accel(phi, omega, k), |(a, _)| a),
-            None => self.free_accel(phi, omega, k),
+                .contact_accel_at(sc, omega, v, k)
+                .map_or_else(|| self.free_accel(sc, omega, k), |(a, _)| a),
+            None => self.free_accel(sc, omega, k),
         }
     }
 
@@ -153,17 +167,26 @@ impl<'a> Simulator<'a> {
 
     /// Height of every outline vertex above the table.
     fn heights(&self, phi: Real, u: &P2) -> impl Iterator<Item = (usize, Real)> + '_ {
+        self.heights_at(phi.sin_cos(), u)
+    }
+
+    /// [`Simulator::heights`] at the angle whose sine and cosine are `sc`.
+    fn heights_at(&self, sc: (Real, Real), u: &P2) -> impl Iterator<Item = (usize, Real)> + '_ {
         let u = *u;
         self.body
             .outline
             .iter()
             .enumerate()
-            .map(move |(i, v)| (i, u[1] + rotate2(phi, *v)[1]))
+            .map(move |(i, v)| (i, u[1] + rotate2_sc(sc, *v)[1]))
     }
 
     /// The lowest outline vertex and its height.
     pub fn lowest(&self, phi: Real, u: &P2) -> (usize, Real) {
-        self.heights(phi, u)
+        self.lowest_at(phi.sin_cos(), u)
+    }
+
+    fn lowest_at(&self, sc: (Real, Real), u: &P2) -> (usize, Real) {
+        self.heights_at(sc, u)
             .fold((0, Real::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
     }
 
@@ -252,7 +275,7 @@ impl<'a> Simulator<'a> {
         if let Some((c, _)) = best {
             return Selection::Contact(c);
         }
-        let acc = self.free_accel(s.phi, s.omega, &k);
+        let acc = self.free_accel(s.phi.sin_cos(), s.omega, &k);
         if support.iter().all(|&j| fine(j, acc)) {
             Selection::Free
         } else {
@@ -356,9 +379,10 @@ impl<'a> Simulator<'a> {
     /// Which event, if any, happened between `a` and `b` (same mode).
     fn detect(&self, arm: &dyn ArmMotion, a: &State, b: &State) -> Option<Pending> {
         let kb = arm.at(b.t);
+        let sc = b.phi.sin_cos();
         match a.contact {
             Some(v) => {
-                let r = rotate2(b.phi, self.body.outline[v]);
+                let r = rotate2_sc(sc, self.body.outline[v]);
                 // The contact passes under the axis, or the axis rises beyond its reach.
                 let reach = self.body.outline[v][0].hypot(self.body.outline[v][1]);
                 if r[0].abs() < SINGULAR_RX * 10.0
@@ -367,19 +391,19 @@ impl<'a> Simulator<'a> {
                 {
                     return Some(Pending::Singular);
                 }
-                if let Some((_, n)) = self.contact_accel(b.phi, b.omega, v, &kb) {
+                if let Some((_, n)) = self.contact_accel_at(sc, b.omega, v, &kb) {
                     if n < 0.0 {
                         return Some(Pending::LiftOff);
                     }
                 }
                 let tol = 1e-9;
-                self.heights(b.phi, &kb.p)
+                self.heights_at(sc, &kb.p)
                     .filter(|&(i, z)| i != v && z < -tol)
                     .min_by(|x, y| x.1.total_cmp(&y.1))
                     .map(|(i, _)| Pending::Touch(i))
             }
             None => {
-                let (i, z) = self.lowest(b.phi, &kb.p);
+                let (i, z) = self.lowest_at(sc, &kb.p);
                 (z < -1e-9).then_some(Pending::Touch(i))
             }
         }

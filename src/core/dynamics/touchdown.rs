@@ -25,7 +25,7 @@
 //! still topple out of the plane as the stable-pose analysis says.
 
 use super::{DynamicsParams, PlanarBody, G};
-use crate::core::numeric::math::rotate2;
+use crate::core::numeric::math::{rotate2, rotate2_sc};
 use crate::core::trajectory::P2;
 use crate::core::Real;
 
@@ -94,14 +94,11 @@ pub fn kinetic_energy(body: &PlanarBody, s: &Flight) -> Real {
         + 0.5 * body.inertia * s.omega * s.omega
 }
 
-/// Height of outline vertex `i` (m).
-fn vertex_height(body: &PlanarBody, s: &Flight, i: usize) -> Real {
-    s.com[1] + rotate2(s.phi, from_com(body, i))[1]
-}
-
+/// The lowest outline vertex and its height (m).
 fn lowest(body: &PlanarBody, s: &Flight) -> (usize, Real) {
+    let sc = s.phi.sin_cos();
     (0..body.outline.len())
-        .map(|i| (i, vertex_height(body, s, i)))
+        .map(|i| (i, s.com[1] + rotate2_sc(sc, from_com(body, i))[1]))
         .fold((0, Real::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
 }
 
@@ -126,9 +123,37 @@ pub fn time_to_table(body: &PlanarBody, s: &Flight) -> Real {
         return 0.0;
     }
     let dt = 1e-4;
-    let mut tau = 0.0;
-    while h(tau + dt) > 0.0 && tau < 5.0 {
+    // The lowest point falls no faster than the COM's downward speed plus the rate times the
+    // farthest vertex's distance from the COM: steps that cannot reach the table yet are
+    // taken without evaluating the height (the same grid, so the same bracket and root).
+    let reach = (0..body.outline.len())
+        .map(|i| {
+            let r = from_com(body, i);
+            r[0].hypot(r[1])
+        })
+        .fold(0.0, Real::max);
+    let mut tau: Real = 0.0;
+    loop {
+        let height = h(tau + dt);
+        if !(height > 0.0 && tau < 5.0) {
+            break;
+        }
         tau += dt;
+        let horizon = 0.05;
+        let rate = s.omega.abs() * reach + (G * (tau + dt + horizon) - s.velocity[1]).max(0.0);
+        let safe = if rate > 0.0 {
+            (0.5 * height / rate).min(horizon)
+        } else {
+            horizon
+        };
+        // Grid steps j = 1..=skip beyond tau + dt are known to stay above the table.
+        let skip = (safe / dt).floor() as usize;
+        for _ in 0..skip.saturating_sub(1) {
+            if tau >= 5.0 {
+                break;
+            }
+            tau += dt;
+        }
     }
     let (mut lo, mut hi) = (tau, tau + dt);
     while hi - lo > 1e-12 {

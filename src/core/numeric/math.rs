@@ -8,7 +8,12 @@ pub const G: Real = 9.81;
 
 /// Rotates a plane vector (x, z) by `phi` (counter-clockwise).
 pub fn rotate2(phi: Real, v: [Real; 2]) -> [Real; 2] {
-    let (s, c) = phi.sin_cos();
+    rotate2_sc(phi.sin_cos(), v)
+}
+
+/// [`rotate2`] by the angle whose sine and cosine are `(s, c)`: the trigonometry done once
+/// for several vectors (the same numbers as [`rotate2`]).
+pub fn rotate2_sc((s, c): (Real, Real), v: [Real; 2]) -> [Real; 2] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
 

@@ -47,6 +47,7 @@ mod robustness;
 mod route;
 mod samples;
 mod sensitivity;
+mod timings;
 
 pub mod baseline;
 
@@ -65,3 +66,4 @@ pub use robustness::evaluate_path;
 pub use route::{path_text, plan_pivot, Offer, Route};
 pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};
 pub use sensitivity::Sensitivity;
+pub use timings::{Phase, PhaseTime, Timings, PHASES};

@@ -12,6 +12,7 @@ use super::problem::{Problem, SimFailure};
 use super::report::{Compression, OptimReport};
 use super::robustness::{held_out_report, robustness_over};
 use super::sensitivity::sensitivity;
+use super::timings::{timed, Phase, Timings};
 use crate::core::action::{ActionRun, PivotSetup};
 use rayon::prelude::*;
 
@@ -108,7 +109,9 @@ impl Planner<'_> {
                 break;
             }
             force = (1.05 * need).min(gripper.grip_force_max);
+            let earlier = plan.timings;
             plan = run(force)?;
+            plan.timings.merge(&earlier);
         }
         Ok(plan)
     }
@@ -167,8 +170,15 @@ fn plan_at_grip(
     }
     // The adjusted ideal grasp first, alone when it is feasible: the whole grasp set is
     // searched only when its plan is not good enough.
-    let (mut ranked, rest) = choose_grasps(ctx, start, goal, true)?;
-    let first = plan_grasp(ctx, (start, goal), &ranked[0], depth);
+    let mut spent = Timings::default();
+    let none = || 0;
+    let (mut ranked, rest) = timed(&mut spent, Phase::Grasp, none, || {
+        choose_grasps(ctx, start, goal, true)
+    })?;
+    let first = plan_grasp(ctx, (start, goal), &ranked[0], depth).map(|mut p| {
+        p.timings.merge(&spent);
+        p
+    });
     // A nominal planner (a screen, `--nominal`) asks only for a plan that lands.
     let nominal = depth == Depth::Screen || ctx.options.robust == super::options::RobustMode::Never;
     let good = |p: &PivotPlan| {
@@ -184,25 +194,41 @@ fn plan_at_grip(
     if matches!(first, Err(PlanError::Cancelled)) || ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
+    let mut spent = Timings::default();
     if let Some(analysis) = rest {
-        ranked = grasp_set(ctx, &analysis)?;
+        ranked = timed(&mut spent, Phase::Grasp, none, || grasp_set(ctx, &analysis))?;
     }
+    // Everything after the first plan counts into the plan returned.
+    let with_spent = |p: Result<PivotPlan, PlanError>, spent: &Timings| {
+        p.map(|mut p| {
+            p.timings.merge(spent);
+            p
+        })
+    };
     if ranked.len() == 1 {
-        return first;
+        return with_spent(first, &spent);
     }
     if nominal {
         // The next grasps in rank order until one lands.
         for r in ranked.iter().skip(1).take(NOMINAL_TRIES) {
             match plan_grasp(ctx, (start, goal), r, depth) {
-                Ok(p) if usable(&p) => return Ok(p),
+                Ok(mut p) if usable(&p) => {
+                    if let Ok(f) = &first {
+                        p.timings.merge(&f.timings);
+                    }
+                    p.timings.merge(&spent);
+                    return Ok(p);
+                }
                 Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
-                _ => {}
+                Ok(p) => spent.merge_into(Phase::Screens, &p.timings),
+                Err(_) => {}
             }
         }
-        return first;
+        return with_spent(first, &spent);
     }
     // Screen every grasp (the first too, for a like-for-like comparison) in parallel; the
     // best screened one is planned in full when it beats the first's screen.
+    let clock = std::time::Instant::now();
     let screened: Vec<(usize, PivotPlan)> = ranked
         .par_iter()
         .enumerate()
@@ -212,26 +238,41 @@ fn plan_at_grip(
                 .map(|p| (i, p))
         })
         .collect();
+    let screen_sims: usize = screened
+        .iter()
+        .map(|(_, p)| p.timings.total().simulations)
+        .sum();
+    spent.add(Phase::Screens, screen_sims, clock.elapsed().as_secs_f64());
     let Some((i, best)) = screened
         .iter()
         .filter(|(_, p)| usable(p))
         .max_by(|(_, a), (_, b)| better(a, b))
     else {
-        return first;
+        return with_spent(first, &spent);
     };
     let first_screen = screened.iter().find(|(j, _)| *j == 0).map(|(_, p)| p);
     if *i == 0
         || (first.as_ref().is_ok_and(usable)
             && first_screen.is_some_and(|f| better(best, f).is_le()))
     {
-        return first;
+        return with_spent(first, &spent);
     }
     let second = plan_grasp(ctx, (start, goal), &ranked[*i], Depth::Full);
-    match (first, second) {
-        (Ok(a), Ok(b)) => Ok(if better(&b, &a).is_gt() { b } else { a }),
+    // The plan not chosen counts as screening work of the one chosen.
+    let chosen = match (first, second) {
+        (Ok(a), Ok(mut b)) => {
+            if better(&b, &a).is_gt() {
+                spent.merge_into(Phase::Screens, &a.timings);
+                b.timings.merge(&spent);
+                return Ok(b);
+            }
+            spent.merge_into(Phase::Screens, &b.timings);
+            Ok(a)
+        }
         (Ok(a), Err(_)) => Ok(a),
         (Err(_), b) => b,
-    }
+    };
+    with_spent(chosen, &spent)
 }
 
 /// How a plan ranks against another: usable first, then the larger selection share, then
@@ -254,6 +295,17 @@ enum Depth {
     Full,
 }
 
+/// The options of a screen: no robust stage, and a shorter optimisation (a screen ranks).
+fn screen_options(options: &PlanOptions) -> PlanOptions {
+    let mut o = PlanOptions {
+        robust: super::options::RobustMode::Never,
+        ..options.clone()
+    };
+    o.optim.max_iterations = o.optim.max_iterations.min(SCREEN_ITERATIONS);
+    o.optim.polish_budget = o.optim.polish_budget.min(SCREEN_POLISH);
+    o
+}
+
 /// Plans the pivot with the grasp `report`.
 fn plan_grasp(
     ctx: &Planner<'_>,
@@ -261,17 +313,10 @@ fn plan_grasp(
     report: &GraspReport,
     depth: Depth,
 ) -> Result<PivotPlan, PlanError> {
-    let screen_options;
+    let screen;
     let ctx = if depth == Depth::Screen {
-        let mut o = PlanOptions {
-            robust: super::options::RobustMode::Never,
-            ..ctx.options.clone()
-        };
-        // A screen ranks: a shorter optimisation is enough for that.
-        o.optim.max_iterations = o.optim.max_iterations.min(SCREEN_ITERATIONS);
-        o.optim.polish_budget = o.optim.polish_budget.min(SCREEN_POLISH);
-        screen_options = o;
-        &ctx.with_options(&screen_options)
+        screen = screen_options(ctx.options);
+        &ctx.with_options(&screen)
     } else {
         ctx
     };
@@ -279,10 +324,18 @@ fn plan_grasp(
     let report = report.clone();
     let setup = PivotSetup::new(ctx.block, ctx.stability, &report, start, goal, ctx.gripper)?;
     let problem = Problem::new(*ctx, setup, report.clone());
+    let mut timings = Timings::default();
+    let count = || problem.simulations();
     let starts = initial_paths(&problem, &report);
-    let initial_cost = problem.cost(&problem.encode(&starts[0]));
-    let best = optimise_starts(&problem, &starts, Objective::Nominal, &problem.hi);
-    let optimum = robust_stage(&problem, best.minimum, best.evaluations);
+    let (initial_cost, best) = timed(&mut timings, Phase::Optimiser, count, || {
+        (
+            problem.cost(&problem.encode(&starts[0])),
+            optimise_starts(&problem, &starts, Objective::Nominal, &problem.hi),
+        )
+    });
+    let optimum = timed(&mut timings, Phase::RobustStage, count, || {
+        robust_stage(&problem, best.minimum, best.evaluations)
+    });
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
@@ -296,10 +349,14 @@ fn plan_grasp(
     // The plan commands the set-down its nominal run found; the samples replay that command.
     path.set_down = Some(run.set_down_height);
     // Every choice the compression makes, and the route's, reads the selection draws only.
-    let selected = robustness_over(&problem, &path, &problem.selection);
+    let selected = timed(&mut timings, Phase::Selection, count, || {
+        robustness_over(&problem, &path, &problem.selection)
+    });
     let (path, run, selection, compression) = if options.compresses() {
         let simulated = selected.samples;
-        let (path, run, selection, mut c) = compress(&problem, &starts, path, run, selected);
+        let (path, run, selection, mut c) = timed(&mut timings, Phase::Compression, count, || {
+            compress(&problem, &starts, path, run, selected)
+        });
         c.simulations += simulated;
         (path, run, selection, c)
     } else {
@@ -314,8 +371,12 @@ fn plan_grasp(
     // The report: held-out draws no decision read, and each error alone (not for a screen).
     let (robust, sensitivity) = match depth {
         Depth::Full => (
-            held_out_report(&problem, &path),
-            sensitivity(&problem, &path),
+            timed(&mut timings, Phase::HeldOut, count, || {
+                held_out_report(&problem, &path)
+            }),
+            timed(&mut timings, Phase::Sensitivity, count, || {
+                sensitivity(&problem, &path)
+            }),
         ),
         Depth::Screen => (selection.clone(), Vec::new()),
     };
@@ -353,6 +414,7 @@ fn plan_grasp(
         sensitivity,
         rotation,
         options: plan_options,
+        timings,
     })
 }
 

@@ -4,6 +4,7 @@
 use super::options::PlanOptions;
 use super::report::{CostTerms, OptimReport, RobustReport, ROBUST_TARGET};
 use super::sensitivity::Sensitivity;
+use super::timings::Timings;
 use crate::core::action::{ActionRun, PathParams, PivotSetup};
 use crate::core::grasp::{CheckResult, GraspReport};
 use crate::core::ids::FacetId;
@@ -40,6 +41,8 @@ pub struct PivotPlan {
     pub rotation: CheckResult,
     /// Options used, with the grip force and the nominal Coulomb torque the planner chose.
     pub options: PlanOptions,
+    /// Where the planning time went, phase by phase (everything that went into this plan).
+    pub timings: Timings,
 }
 
 impl PivotPlan {

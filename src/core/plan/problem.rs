@@ -110,6 +110,11 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// Simulations this problem has run (or skipped once cancelled) so far.
+    pub fn simulations(&self) -> usize {
+        self.counter.count()
+    }
+
     /// The options of this grip force.
     pub fn options(&self) -> &'a PlanOptions {
         self.ctx.options

@@ -281,10 +281,10 @@ impl<S: Scalar> Executed<S> {
             }
         };
         let (ru, c, rd) = (seg.ramp_up, seg.cruise, seg.ramp_down);
-        let s_up = if ru.re() > 0.0 { up(ru, ru).0 } else { zero };
         if anchor < ru.re() {
             up(tau, ru)
         } else if anchor < (ru + c).re() || rd.re() <= 0.0 {
+            let s_up = if ru.re() > 0.0 { up(ru, ru).0 } else { zero };
             (s_up + v * (tau - ru), v, zero)
         } else {
             // Slow-down mirrors a speed-up.

@@ -2,6 +2,7 @@
 //! torque resists the turn a contact imposes from rest.
 
 use super::*;
+use crate::core::dynamics::free_drive;
 use crate::core::trajectory::Kinematics;
 
 /// An arm from (0, 5 cm) at velocity `v` and constant acceleration `a` (m/s, m/s^2).
