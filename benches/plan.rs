@@ -4,10 +4,10 @@
 //! and the full plan matrix of the rectangular block. Run: `cargo bench --bench plan`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use pivot::core::action::{simulate, Perturbation};
 use pivot::core::analysis::stable::Stability;
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
-use pivot::core::action::{simulate, Perturbation};
 use pivot::core::plan::{plan_matrix, plan_pivot, DrawSet, PlanOptions, Planner, RobustMode};
 use pivot::core::Vector3;
 use pivot::io::blocks::BlockFile;
@@ -51,11 +51,17 @@ fn planning(c: &mut Criterion) {
             simulations(&mut group, &block, &stability, (f, g));
             group.bench_function("default/rect", |b| {
                 b.iter(|| {
-                    Planner::new(&block, &stability, &gripper, &robot, &PlanOptions::default())
-                        .route(f, g)
-                        .unwrap()
-                        .plans
-                        .len()
+                    Planner::new(
+                        &block,
+                        &stability,
+                        &gripper,
+                        &robot,
+                        &PlanOptions::default(),
+                    )
+                    .route(f, g)
+                    .unwrap()
+                    .plans
+                    .len()
                 })
             });
             let (from, to) = (
@@ -64,11 +70,17 @@ fn planning(c: &mut Criterion) {
             );
             group.bench_function("route_two_hop/rect", |b| {
                 b.iter(|| {
-                    Planner::new(&block, &stability, &gripper, &robot, &PlanOptions::default())
-                        .route(from, to)
-                        .unwrap()
-                        .plans
-                        .len()
+                    Planner::new(
+                        &block,
+                        &stability,
+                        &gripper,
+                        &robot,
+                        &PlanOptions::default(),
+                    )
+                    .route(from, to)
+                    .unwrap()
+                    .plans
+                    .len()
                 })
             });
             group.bench_function(format!("robust/{name}"), |b| {

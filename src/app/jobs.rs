@@ -48,6 +48,10 @@ pub struct PlanRequest {
     pub start: FacetId,
     /// Goal facet.
     pub goal: FacetId,
+    /// A live preview while a parameter is dragged: the direct pivot's quick nominal plan
+    /// (its nominal optimum and selection draws, no robust stage, time compression or
+    /// held-out report), not a route search. The robust plan follows when the drag ends.
+    pub preview: bool,
 }
 
 /// A finished job.
@@ -196,7 +200,17 @@ impl Jobs {
             simulations.clone(),
             |p| p.simulations,
             move |planner, r, seconds| {
-                let result = planner.route(r.start, r.goal).map_err(JobError::from);
+                let result = if r.preview {
+                    planner.screen(r.start, r.goal, None).map(|p| Route {
+                        facets: vec![r.start, r.goal],
+                        plans: vec![p],
+                        why_not_direct: None,
+                        offered: None,
+                    })
+                } else {
+                    planner.route(r.start, r.goal)
+                }
+                .map_err(JobError::from);
                 // The receiver is gone when the job was superseded: nothing to report.
                 let _ = tx.send(Finished {
                     id,

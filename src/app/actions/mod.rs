@@ -115,6 +115,12 @@ pub enum Action {
     /// Plan with these options (the cost weights and model parameters edited; applied when
     /// they validate, else the panel says why).
     SetOptions(Box<crate::core::plan::PlanOptions>),
+    /// A parameter being dragged: apply these options (when they validate) and re-plan the
+    /// shown pivot at once as a quick preview, cancelling and replacing the one running; the
+    /// shown plan stays until its successor is ready.
+    PreviewOptions(Box<crate::core::plan::PlanOptions>),
+    /// The drag ended: apply these options and re-plan the shown pivot in full at once.
+    CommitOptions(Box<crate::core::plan::PlanOptions>),
     /// The part's mass (kg) and centre of mass override as edited (applied by `SetMass`).
     EditMass(Real, Option<crate::core::Point3>),
     /// The Open field's path.
@@ -182,7 +188,9 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effec
             document::apply(state, jobs, action)
         }
         Click(_) | Replan | Cancel | SetStart(_) | ComputeMatrix | MatrixCell(..)
-        | SetOptions(_) => planning::apply(state, jobs, action),
+        | SetOptions(_) | PreviewOptions(_) | CommitOptions(_) => {
+            planning::apply(state, jobs, action)
+        }
         SetCellField(..) | LoadCell(_) | SaveCell(_) | UncalibratedCell | FitCell | Trial(..) => {
             cell::apply(state, action)
         }

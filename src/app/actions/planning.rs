@@ -16,7 +16,7 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
         Action::Click(Hovered::Candidate(i)) => pick_candidate(state, jobs, i),
         Action::Replan => {
             if let Some(g) = state.selection.goal {
-                start_plan(state, jobs, g, None);
+                start_plan(state, jobs, g, None, false);
             }
         }
         Action::Cancel => {
@@ -49,6 +49,7 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
                 options: state.planning.options.clone(),
                 start: state.start(),
                 goal: state.start(),
+                preview: false,
             });
         }
         Action::MatrixCell(s, g) => {
@@ -80,7 +81,31 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) {
             }
             Err(e) => state.notices.model_error = Some(format!("not applied: {e}")),
         },
+        Action::PreviewOptions(o) => set_and_replan(state, jobs, *o, true),
+        Action::CommitOptions(o) => set_and_replan(state, jobs, *o, false),
         _ => {}
+    }
+}
+
+/// Applies edited options (when they validate) and re-plans the shown (or running) pivot at
+/// once, as a quick `preview` or in full; with nothing shown they wait for the next plan.
+fn set_and_replan(
+    state: &mut AppState,
+    jobs: &mut Jobs,
+    o: crate::core::plan::PlanOptions,
+    preview: bool,
+) {
+    if let Err(e) = o.validate() {
+        state.notices.model_error = Some(format!("not applied: {e}"));
+        return;
+    }
+    state.notices.model_error = None;
+    state.planning.options = o;
+    match state.selection.goal {
+        Some(g) if state.playback.plan.is_some() || state.planning.job.is_some() => {
+            start_plan(state, jobs, g, None, preview);
+        }
+        _ => state.planning.params_changed = Some(std::time::Instant::now()),
     }
 }
 
@@ -111,7 +136,7 @@ pub(super) fn choose_goal(state: &mut AppState, jobs: &mut Jobs, f: FacetId) {
         )
     });
     state.choose_goal(f);
-    start_plan(state, jobs, f, None);
+    start_plan(state, jobs, f, None, false);
 }
 
 /// A click on candidate `i`: a feasible one is planned with; an infeasible one says why.
@@ -142,14 +167,18 @@ fn pick_candidate(state: &mut AppState, jobs: &mut Jobs, i: usize) {
         return;
     }
     state.selection.grasp = Some([c.p1, c.p2]);
-    start_plan(state, jobs, goal, Some(c.line_point));
+    start_plan(state, jobs, goal, Some(c.line_point), false);
 }
 
+/// Plans `goal` from the start pose (with the picked grasp line, or as a quick `preview`),
+/// cancelling and replacing a running job. A re-plan of the shown pivot keeps the shown plan
+/// and its playback until its successor is ready; another pivot clears it.
 fn start_plan(
     state: &mut AppState,
     jobs: &mut Jobs,
     goal: FacetId,
     line_point: Option<crate::core::Point3>,
+    preview: bool,
 ) {
     let mut options = state.planning.options.clone();
     if let Some(q) = line_point {
@@ -168,6 +197,7 @@ fn start_plan(
         options,
         start: state.start(),
         goal,
+        preview,
     };
     let id = jobs.plan(request);
     state.planning.job = Some(Planning {
@@ -176,15 +206,21 @@ fn start_plan(
         simulations: 0,
         seconds: 0.0,
         picked: line_point.is_some(),
+        preview,
     });
     state.planning.pending_options = Some(state.model());
     state.planning.params_changed = None;
-    state.playback.plan = None;
-    state.playback.clock = crate::app::state::Clock {
-        speed: state.playback.clock.speed,
-        looping: state.playback.clock.looping,
-        ..Default::default()
-    };
+    let same_pivot = state.playback.plan.as_ref().is_some_and(|p| {
+        p.facets.first() == Some(&state.start()) && p.facets.last() == Some(&goal)
+    });
+    if !same_pivot || line_point.is_some() {
+        state.playback.plan = None;
+        state.playback.clock = crate::app::state::Clock {
+            speed: state.playback.clock.speed,
+            looping: state.playback.clock.looping,
+            ..Default::default()
+        };
+    }
     state.notices.error = None;
     if line_point.is_some() {
         state.notices.message = Some("planning with the grasp you picked".into());
@@ -255,8 +291,18 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
         if !current {
             return false;
         }
-        let picked = state.planning.job.take().is_some_and(|p| p.picked);
+        let job = state.planning.job.take();
+        let picked = job.as_ref().is_some_and(|p| p.picked);
+        let preview = job.as_ref().is_some_and(|p| p.preview);
         match f.result {
+            Ok(route) if preview => {
+                // A preview replaces the shown plan where the playback is; it is not a session
+                // plan (the robust plan that follows the drag is).
+                let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+                plan.preview = true;
+                state.playback.plan = Some(plan);
+                state.planning.planned_with = state.planning.pending_options.take();
+            }
             Ok(route) => {
                 let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
                 // The plans carry the cell profile they were made for.

@@ -295,6 +295,7 @@ impl AppState {
             offered: None,
             seconds: 0.0,
             picked_grasp: false,
+            preview: false,
         });
         self.playback.clock = Clock::default();
     }

@@ -37,6 +37,9 @@ pub struct ShownPlan {
     pub seconds: f64,
     /// Whether it was planned with a grasp the user picked.
     pub picked_grasp: bool,
+    /// A quick preview planned while a parameter was dragged (nominal optimum and selection
+    /// draws only; not in the session): the robust plan follows when the drag ends.
+    pub preview: bool,
 }
 
 impl ShownPlan {
@@ -77,6 +80,7 @@ impl ShownPlan {
             }),
             seconds,
             picked_grasp: picked,
+            preview: false,
         }
     }
 
@@ -164,6 +168,8 @@ pub struct Planning {
     pub seconds: f64,
     /// Planned with a grasp the user picked.
     pub picked: bool,
+    /// A quick preview while a parameter is dragged.
+    pub preview: bool,
 }
 
 /// How long after the last parameter change a quick plan is planned again by itself.

@@ -81,32 +81,32 @@ impl App {
                 );
                 let mut edited = self.state.planning.options.clone();
                 let o = &mut edited;
-                let mut any = false;
+                let mut edits = Edits::default();
                 egui::Grid::new("params").num_columns(2).show(ui, |ui| {
                     let l = ui.label("damping (N m s)");
-                    any |= ui
-                        .add(
+                    edits.track(
+                        &ui.add(
                             egui::DragValue::new(&mut o.dynamics.damping)
                                 .range(0.0..=0.1)
                                 .speed(1e-5)
                                 .max_decimals(6),
                         )
-                        .labelled_by(l.id)
-                        .changed();
+                        .labelled_by(l.id),
+                    );
                     ui.end_row();
                     ui.label("Coulomb from grip");
-                    any |= ui.checkbox(&mut o.coulomb_from_grip, "").changed();
+                    edits.any |= ui.checkbox(&mut o.coulomb_from_grip, "").changed();
                     ui.end_row();
                     if !o.coulomb_from_grip {
                         ui.label("Coulomb (N m)");
-                        any |= ui
-                            .add(
+                        edits.track(
+                            &ui.add(
                                 egui::DragValue::new(&mut o.dynamics.coulomb)
                                     .range(0.0..=0.1)
                                     .speed(1e-5)
                                     .max_decimals(6),
-                            )
-                            .changed();
+                            ),
+                        );
                         ui.end_row();
                     }
                     ui.label("grip force (N)");
@@ -114,10 +114,10 @@ impl App {
                     ui.horizontal(|ui| {
                         if ui.checkbox(&mut auto, "auto").changed() {
                             o.grip_force = if auto { None } else { Some(fmin) };
-                            any = true;
+                            edits.any = true;
                         }
                         if let Some(f) = &mut o.grip_force {
-                            any |= ui.add(egui::DragValue::new(f).range(fmin..=fmax)).changed();
+                            edits.track(&ui.add(egui::DragValue::new(f).range(fmin..=fmax)));
                         }
                     });
                     ui.end_row();
@@ -128,19 +128,26 @@ impl App {
                         ("delta (per s)", &mut o.weights.delta),
                     ] {
                         let l = ui.label(name);
-                        any |= ui
-                            .add(egui::DragValue::new(v).range(0.0..=1000.0).speed(0.01))
-                            .labelled_by(l.id)
-                            .changed();
+                        edits.track(
+                            &ui.add(egui::DragValue::new(v).range(0.0..=1000.0).speed(0.01))
+                                .labelled_by(l.id),
+                        );
                         ui.end_row();
                     }
                     ui.label("acceleration (of max)");
-                    any |= ui
-                        .add(egui::Slider::new(&mut o.action.accel_fraction, 0.2..=1.0))
-                        .changed();
+                    edits
+                        .track(&ui.add(egui::Slider::new(&mut o.action.accel_fraction, 0.2..=1.0)));
                     ui.end_row();
                 });
-                if any {
+                // Dragging re-plans live (quick previews, cancel and replace); letting go
+                // re-plans in full at once; a typed value re-plans after a pause.
+                let previewing = self.state.playback.plan.as_ref().is_some_and(|p| p.preview)
+                    || self.state.planning.job.as_ref().is_some_and(|j| j.preview);
+                if edits.live {
+                    self.act(Action::PreviewOptions(Box::new(edited)));
+                } else if edits.released && previewing {
+                    self.act(Action::CommitOptions(Box::new(edited)));
+                } else if edits.any {
                     self.act(Action::SetOptions(Box::new(edited)));
                 }
                 self.mass_parameters(ui);
@@ -410,6 +417,14 @@ impl App {
                 }
             }
         }
+        if plan.preview {
+            ui.label(
+                RichText::new(
+                    "preview: the nominal plan while you drag (no robust stage or held-out draws); the robust plan follows when you let go",
+                )
+                .color(colour(palette::WARNING_TEXT)),
+            );
+        }
         ui.label(
             RichText::new(format!(
                 "planned in {:.2} s{}",
@@ -424,6 +439,23 @@ impl App {
         );
     }
 }
+/// What the parameter widgets did this frame: a value changed, changed while dragged, or a
+/// drag ended.
+#[derive(Default)]
+struct Edits {
+    any: bool,
+    live: bool,
+    released: bool,
+}
+
+impl Edits {
+    fn track(&mut self, r: &egui::Response) {
+        self.any |= r.changed();
+        self.live |= r.changed() && r.dragged();
+        self.released |= r.drag_stopped();
+    }
+}
+
 /// The plan's sensitivity table, open when it is not robust: each error alone, where it still
 /// lands; a row whose landing range falls inside the model's is marked.
 fn sensitivity_table(ui: &mut egui::Ui, f: &crate::io::plan::PlanFile, hop: usize, robust: bool) {

@@ -154,10 +154,15 @@ mod tests {
         assert_eq!(c.get(Phase::Screens).simulations, 271);
         assert!((c.total().seconds - 1.0).abs() < 1e-12);
         let counter = std::cell::Cell::new(3);
-        let got = timed(&mut c, Phase::Grasp, || counter.get(), || {
-            counter.set(7);
-            42
-        });
+        let got = timed(
+            &mut c,
+            Phase::Grasp,
+            || counter.get(),
+            || {
+                counter.set(7);
+                42
+            },
+        );
         assert_eq!(got, 42);
         assert_eq!(c.get(Phase::Grasp).simulations, 4);
     }
