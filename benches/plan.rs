@@ -49,40 +49,18 @@ fn planning(c: &mut Criterion) {
         });
         if name == "rect" {
             simulations(&mut group, &block, &stability, (f, g));
-            group.bench_function("default/rect", |b| {
-                b.iter(|| {
-                    Planner::new(
-                        &block,
-                        &stability,
-                        &gripper,
-                        &robot,
-                        &PlanOptions::default(),
-                    )
-                    .route(f, g)
-                    .unwrap()
-                    .plans
-                    .len()
-                })
-            });
-            let (from, to) = (
+            // What `pivot plan` makes: the default options through `Planner::route`.
+            let options = PlanOptions::default();
+            let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+            let two_hop = (
                 block.facet_nearest_normal(&-Vector3::x()),
                 block.facet_nearest_normal(&Vector3::x()),
             );
-            group.bench_function("route_two_hop/rect", |b| {
-                b.iter(|| {
-                    Planner::new(
-                        &block,
-                        &stability,
-                        &gripper,
-                        &robot,
-                        &PlanOptions::default(),
-                    )
-                    .route(from, to)
-                    .unwrap()
-                    .plans
-                    .len()
-                })
-            });
+            for (bench, (from, to)) in [("default/rect", (f, g)), ("route_two_hop/rect", two_hop)] {
+                group.bench_function(bench, |b| {
+                    b.iter(|| planner.route(from, to).unwrap().plans.len())
+                });
+            }
             group.bench_function(format!("robust/{name}"), |b| {
                 b.iter(|| {
                     plan_pivot(&block, &stability, &gripper, &robot, f, g, &robust)

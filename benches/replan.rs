@@ -11,8 +11,6 @@ use pivot::app::effects::dispatch;
 use pivot::app::jobs::Jobs;
 use pivot::app::state::Hovered;
 use pivot::app::{AppState, Document};
-use pivot::core::analysis::stable::Stability;
-use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::FacetId;
 
 fn wait(s: &mut AppState, jobs: &mut Jobs) {
@@ -23,19 +21,7 @@ fn wait(s: &mut AppState, jobs: &mut Jobs) {
 }
 
 fn replan(c: &mut Criterion) {
-    let block = pivot::io::blocks::BlockFile::builtin("rect")
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let stability = Stability::new(&block);
-    let mut s = AppState::new(Document::new(
-        block,
-        stability,
-        Gripper::default(),
-        pivot::app::state::PartSource::Block(pivot::io::document::BlockSource::Builtin(
-            "rect".into(),
-        )),
-    ));
+    let mut s = AppState::new(Document::builtin("rect").unwrap());
     let mut jobs = Jobs::new();
     dispatch(&mut s, &mut jobs, Action::Click(Hovered::Facet(FacetId(1))));
     wait(&mut s, &mut jobs);

@@ -15,25 +15,11 @@ use egui_kittest::{Harness, SnapshotOptions};
 
 use pivot::app::state::Hovered;
 use pivot::app::{App, AppState, Document};
-use pivot::core::analysis::stable::Stability;
-use pivot::core::hardware::gripper::Gripper;
 use pivot::core::ids::FacetId;
 use pivot::core::Real;
 
 fn state(name: &str) -> AppState {
-    let block = pivot::io::blocks::BlockFile::builtin(name)
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let stability = Stability::new(&block);
-    let mut s = AppState::new(Document::new(
-        block,
-        stability,
-        Gripper::default(),
-        pivot::app::state::PartSource::Block(pivot::io::document::BlockSource::Builtin(
-            name.into(),
-        )),
-    ));
+    let mut s = AppState::new(Document::builtin(name).unwrap());
     // Nothing from this machine's environment on screen (the snapshots).
     s.session.approver = String::new();
     s.session.folder = "/tmp/pivot-planner".into();

@@ -11,7 +11,6 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::Harness;
 
 use pivot::app::{App, AppState, Document};
-use pivot::core::analysis::stable::Stability;
 use pivot::core::calibrate::fit::{self, SyntheticTruth};
 use pivot::core::calibrate::{self as cal, TestContext, TestOptions};
 use pivot::core::dynamics::DynamicsParams;
@@ -19,19 +18,7 @@ use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
 
 fn state() -> AppState {
-    let block = pivot::io::blocks::BlockFile::builtin("rect")
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let stability = Stability::new(&block);
-    let mut s = AppState::new(Document::new(
-        block,
-        stability,
-        Gripper::default(),
-        pivot::app::state::PartSource::Block(pivot::io::document::BlockSource::Builtin(
-            "rect".into(),
-        )),
-    ));
+    let mut s = AppState::new(Document::builtin("rect").unwrap());
     s.session.approver = String::new();
     s.session.folder = "/tmp/pivot-planner".into();
     s

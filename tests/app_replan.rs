@@ -10,26 +10,12 @@ use pivot::app::effects::dispatch;
 use pivot::app::jobs::Jobs;
 use pivot::app::state::Hovered;
 use pivot::app::{AppState, Document};
-use pivot::core::analysis::stable::Stability;
-use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::ids::FacetId;
 
 /// The app's state for a built-in part, saving into `dir`.
 fn state(name: &str, dir: &tempfile::TempDir) -> AppState {
-    let block = pivot::io::blocks::BlockFile::builtin(name)
-        .unwrap()
-        .build(&Default::default())
-        .unwrap();
-    let stability = Stability::new(&block);
-    let mut s = AppState::new(Document::new(
-        block,
-        stability,
-        Gripper::default(),
-        pivot::app::state::PartSource::Block(pivot::io::document::BlockSource::Builtin(
-            name.into(),
-        )),
-    ));
+    let mut s = AppState::new(Document::builtin(name).unwrap());
     s.session.approver = String::new();
     s.session.folder = dir.path().display().to_string();
     s

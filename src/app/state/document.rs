@@ -74,6 +74,19 @@ impl Document {
         }
     }
 
+    /// A document of the built-in block `name` (its stable poses found) with the default
+    /// gripper and arm.
+    pub fn builtin(name: &str) -> Result<Document, crate::io::blocks::BlockFileError> {
+        let block = crate::io::blocks::BlockFile::builtin(name)?.build(&Default::default())?;
+        let stability = Stability::new(&block);
+        Ok(Document::new(
+            block,
+            stability,
+            Gripper::default(),
+            PartSource::Block(BlockSource::Builtin(name.into())),
+        ))
+    }
+
     /// The same document with the arm `robot`.
     pub fn with_robot(self, robot: Robot) -> Document {
         Document { robot, ..self }
