@@ -250,6 +250,11 @@ pub fn minimize(
 /// improvement, halve the step when none helps, until the step is below `min_step` or `budget`
 /// evaluations are spent. Robust where the cost has kinks (impacts, mode switches) that stop a
 /// quasi-Newton line search.
+///
+/// `f` must be deterministic: a point polled again (the step back to where the last move came
+/// from, a poll at a halved step that lands on an earlier point) takes its cost from the points
+/// already evaluated instead of calling `f`, and still counts against `budget`, so the search
+/// and its result are the same as if it had been called.
 pub fn compass(
     f: &mut dyn FnMut(&[Real]) -> Real,
     m: Minimum,
@@ -262,6 +267,8 @@ pub fn compass(
     let mut x = m.x.clone();
     let mut fx = m.cost;
     let mut evals = 0;
+    let mut known = KnownCosts::default();
+    known.insert(&x, fx);
     let mut h = step;
     let mut improved_any = false;
     while h >= min_step && evals < budget {
@@ -277,7 +284,11 @@ pub fn compass(
                     continue;
                 }
                 evals += 1;
-                let fy = f(&y);
+                let fy = known.get(&y).unwrap_or_else(|| {
+                    let v = f(&y);
+                    known.insert(&y, v);
+                    v
+                });
                 if fy.is_finite() && fy < fx {
                     x = y;
                     fx = fy;
@@ -301,6 +312,24 @@ pub fn compass(
         } else {
             m.stop
         },
+    }
+}
+
+/// The costs of the points a search has evaluated, keyed by their exact bits.
+#[derive(Default)]
+struct KnownCosts(std::collections::HashMap<Vec<u64>, Real>);
+
+impl KnownCosts {
+    fn key(x: &[Real]) -> Vec<u64> {
+        x.iter().map(|v| v.to_bits()).collect()
+    }
+
+    fn get(&self, x: &[Real]) -> Option<Real> {
+        self.0.get(&Self::key(x)).copied()
+    }
+
+    fn insert(&mut self, x: &[Real], cost: Real) {
+        self.0.insert(Self::key(x), cost);
     }
 }
 
@@ -328,6 +357,41 @@ mod tests {
         assert!(
             (m.x[0] - 0.5).abs() < 1e-9 && (m.x[1] - 0.25).abs() < 1e-3,
             "{m:?}"
+        );
+    }
+
+    #[test]
+    fn compass_never_evaluates_a_point_twice_and_counts_every_poll() {
+        // A quadratic bowl at (0.3, -0.7) polled from the origin: every move is followed by a
+        // poll of the point it came from, which the search knows already.
+        let mut seen: Vec<Vec<u64>> = Vec::new();
+        let mut calls = 0;
+        let mut f = |x: &[Real]| {
+            calls += 1;
+            seen.push(x.iter().map(|v| v.to_bits()).collect());
+            (x[0] - 0.3).powi(2) + (x[1] + 0.7).powi(2)
+        };
+        let start = Minimum {
+            x: vec![0.0, 0.0],
+            cost: 0.58,
+            iterations: 0,
+            evaluations: 0,
+            stop: StopReason::Gradient,
+        };
+        let m = compass(&mut f, start, &[-2.0; 2], &[2.0; 2], 0.5, 0.01, 400);
+        assert!(
+            (m.x[0] - 0.3).abs() < 0.02 && (m.x[1] + 0.7).abs() < 0.02,
+            "{m:?}"
+        );
+        let mut unique = seen.clone();
+        unique.sort();
+        unique.dedup();
+        assert_eq!(unique.len(), seen.len(), "a point was evaluated twice");
+        // The polls answered from memory count as evaluations all the same.
+        assert!(
+            m.evaluations > calls,
+            "{} evaluations, {calls} calls",
+            m.evaluations
         );
     }
 }

@@ -44,8 +44,6 @@ pub(super) struct Optimum {
     pub robust_stage: bool,
     /// The robust objective's value when it ran.
     pub robust_objective: Option<Real>,
-    /// Simulations of both stages.
-    pub simulations: usize,
 }
 
 /// The optimiser's starts: the paper's straight lift (until the hanging block's lowest point
@@ -132,19 +130,17 @@ pub(super) fn optimise_starts(
 /// simulation budget, decided by count so that output is deterministic).
 pub(super) fn robust_stage(problem: &Problem<'_>, m: Minimum, evaluations: usize) -> Optimum {
     let options = problem.options();
-    let mut simulations = evaluations;
     let robust_cost_sims = options.robust_evaluations * (1 + options.robust_samples);
     let run_robust = match options.robust {
         RobustMode::Always => true,
         RobustMode::Never => false,
-        RobustMode::Auto => simulations + robust_cost_sims <= options.simulation_budget,
+        RobustMode::Auto => evaluations + robust_cost_sims <= options.simulation_budget,
     } && options.robust_samples > 0;
     if !run_robust {
         return Optimum {
             minimum: m,
             robust_stage: false,
             robust_objective: None,
-            simulations,
         };
     }
     let mut fr = |x: &[Real]| problem.robust_cost(x);
@@ -164,7 +160,6 @@ pub(super) fn robust_stage(problem: &Problem<'_>, m: Minimum, evaluations: usize
         COMPASS_MIN_STEP,
         options.robust_evaluations.saturating_sub(1),
     );
-    simulations += (polished.evaluations + 1) * (1 + options.robust_samples);
     let objective = polished.cost;
     Optimum {
         minimum: Minimum {
@@ -173,6 +168,5 @@ pub(super) fn robust_stage(problem: &Problem<'_>, m: Minimum, evaluations: usize
         },
         robust_stage: true,
         robust_objective: Some(objective),
-        simulations,
     }
 }

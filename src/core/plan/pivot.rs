@@ -403,7 +403,7 @@ fn plan_grasp(
             best_start: best.start,
             iterations: m.iterations,
             evaluations: best.evaluations,
-            simulations: optimum.simulations + compression.simulations + robust.samples,
+            simulations: problem.simulations(),
             robust_stage: optimum.robust_stage,
             stop: m.stop,
             initial_cost,

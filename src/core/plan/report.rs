@@ -184,7 +184,9 @@ pub struct OptimReport {
     pub iterations: usize,
     /// Cost evaluations of the nominal stage over all starts.
     pub evaluations: usize,
-    /// Action simulations over both stages.
+    /// Action simulations the plan ran: the optimiser's stages, the selection draws, the
+    /// compression, the held-out report and the sensitivity table (a point a compass search
+    /// polls again reuses its cost and is not simulated again).
     pub simulations: usize,
     /// Whether the robust stage ran.
     pub robust_stage: bool,

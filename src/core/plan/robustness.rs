@@ -28,13 +28,13 @@ pub(super) fn held_out_report(problem: &Problem<'_>, path: &PathParams) -> Robus
 }
 
 /// The plan's report over the draws `samples` when it fails at most `allowed` of them, judged
-/// in batches of [`BATCH`] that stop once too many have failed; with the simulations run.
+/// in batches of [`BATCH`] that stop once too many have failed.
 pub(super) fn passes_over(
     problem: &Problem<'_>,
     path: &PathParams,
     samples: &[ErrorSample],
     allowed: usize,
-) -> (Option<RobustReport>, usize) {
+) -> Option<RobustReport> {
     let mut outcomes: Vec<SampleOutcome> = Vec::with_capacity(samples.len());
     let mut failed = 0;
     for chunk in samples.chunks(BATCH) {
@@ -45,11 +45,10 @@ pub(super) fn passes_over(
         failed += batch.iter().filter(|o| !o.success).count();
         outcomes.extend(batch);
         if failed > allowed {
-            return (None, outcomes.len());
+            return None;
         }
     }
-    let n = outcomes.len();
-    (Some(robust_report(outcomes)), n)
+    Some(robust_report(outcomes))
 }
 
 /// The plan re-simulated under the model-error draws `samples`.

@@ -50,7 +50,6 @@ impl Compressor<'_, '_> {
             }
             let mut nominal = base.clone();
             nominal.set_down = None;
-            self.record.simulations += 1;
             let Ok(run) = self.problem.nominal(&nominal, Stage::Robustness) else {
                 continue;
             };
@@ -131,9 +130,7 @@ impl Compressor<'_, '_> {
         };
         // On the full model with the set-down at the cap: the release time plus half a second
         // per radian of swing the move leaves.
-        let simulations = &mut self.record.simulations;
         let mut judge = |x: &[Real]| -> Real {
-            *simulations += 1;
             let mut p = candidate(x);
             p.set_down_speed = Some(vmax);
             problem
@@ -170,7 +167,6 @@ impl Compressor<'_, '_> {
             ANTI_SWAY_EVALUATIONS,
         );
         let p = candidate(&m.x);
-        self.record.simulations += 1;
         let left = problem
             .nominal(&p, Stage::Robustness)
             .ok()

@@ -102,7 +102,6 @@ impl<'p, 'a> Compressor<'p, 'a> {
         }
         let (problem, o) = (self.problem, self.problem.options());
         self.record.tried += 1;
-        self.record.simulations += 1;
         let mut p = cand.clone();
         p.set_down = None;
         let r = problem
@@ -139,9 +138,7 @@ impl<'p, 'a> Compressor<'p, 'a> {
             return Err(Refusal::NoSooner);
         }
         p.set_down = Some(r.set_down_height);
-        let (report, simulated) = passes_over(problem, &p, &problem.selection, self.allowed);
-        self.record.simulations += simulated;
-        let Some(rb) = report else {
+        let Some(rb) = passes_over(problem, &p, &problem.selection, self.allowed) else {
             return Err(Refusal::Draws {
                 floor: self.floor,
                 draws: SELECTION_SAMPLES,

@@ -24,7 +24,6 @@ impl Compressor<'_, '_> {
             *h = h.min(self.vmax);
         }
         let found = optimise_starts(problem, starts, Objective::Landing, &hi);
-        self.record.simulations += found.evaluations;
         let mut honest = problem.decode(&found.minimum.x);
         honest.set_down_speed = best.path.set_down_speed;
         let h = self.judge(&honest, release_before).ok()?;

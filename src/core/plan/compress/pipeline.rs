@@ -19,6 +19,7 @@ pub(in crate::core::plan) fn compress(
     robust: RobustReport,
 ) -> (PathParams, ActionRun, RobustReport, Compression) {
     let optimised = Kept { path, run, robust };
+    let simulated = problem.simulations();
     let mut z = Compressor::new(problem, &optimised);
     if !optimised.run.outcome.success || optimised.run.jammed {
         z.record.release_after = optimised.run.release_at;
@@ -68,6 +69,7 @@ pub(in crate::core::plan) fn compress(
         sway_why,
     );
     z.record.release_after = best.run.release_at;
+    z.record.simulations = problem.simulations() - simulated;
     let Kept { path, run, robust } = best;
     (path, run, robust, z.record)
 }

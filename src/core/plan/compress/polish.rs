@@ -45,9 +45,7 @@ impl Compressor<'_, '_> {
         {
             return None;
         }
-        let simulations = &mut self.record.simulations;
         let mut f = |x: &[Real]| {
-            *simulations += 1;
             problem
                 .nominal(&decode(x), Stage::Robustness)
                 .map_or(UNSIMULATABLE_COST, |r| problem.landing_cost(&r))
