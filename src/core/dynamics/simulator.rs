@@ -150,16 +150,23 @@ impl<'a> Simulator<'a> {
     }
 
     /// Projects a contact state back onto the constraint `u_z + r_z = 0` (Newton) and its rate.
+    /// At most three Newton steps; a step of exactly zero leaves the angle as it is, so the
+    /// steps after it would repeat it and are skipped.
     fn project(&self, arm: &dyn ArmMotion, s: &mut State, v: usize) {
         let k = arm.at(s.t);
+        let vertex = self.body.outline[v];
+        let mut r = rotate2(s.phi, vertex);
         for _ in 0..3 {
-            let r = rotate2(s.phi, self.body.outline[v]);
             if r[0].abs() < SINGULAR_RX {
                 return;
             }
-            s.phi -= (k.p[1] + r[1]) / r[0];
+            let step = (k.p[1] + r[1]) / r[0];
+            if step == 0.0 {
+                break;
+            }
+            s.phi -= step;
+            r = rotate2(s.phi, vertex);
         }
-        let r = rotate2(s.phi, self.body.outline[v]);
         if r[0].abs() >= SINGULAR_RX {
             s.omega = -k.v[1] / r[0];
         }
