@@ -329,6 +329,17 @@ fn approve_verify_and_export_from_the_plan_panel() {
         return;
     };
     assert_eq!(h.state().state.session.plans.len(), 1);
+    // No name in the approver field: the error names the field, not a command-line flag.
+    h.state_mut().state.session.approver = String::new();
+    click_button(&mut h, "Approve");
+    let error = h.state().state.notices.error.clone().unwrap_or_default();
+    assert!(
+        error.contains("approver field") && !error.contains("--"),
+        "{error}"
+    );
+    assert!(!h.state().state.session.plans[0].file.approved);
+    h.state_mut().state.session.approver = "Kit Tester".into();
+    h.state_mut().state.notices.error = None;
     // Unverified: Approve asks, Cancel keeps it unapproved.
     click_button(&mut h, "Approve");
     h.get_by_label("Approve without a 3D verification?");
@@ -344,6 +355,11 @@ fn approve_verify_and_export_from_the_plan_panel() {
         pivot::io::approval::verification_state(&h.state().state.session.plans[0].file),
         pivot::io::approval::VerificationState::Passed
     );
+    let message = h.state().state.notices.message.clone().unwrap_or_default();
+    assert!(message.ends_with(": verified in 3D"), "{message}");
+    // The plans list's badge.
+    let name = h.state().state.session.plans[0].name.clone();
+    h.get_by_label(&format!("1. {name}   verified in 3D"));
     click_button(&mut h, "Approve");
     assert!(h.state().state.session.confirm_approve.is_none());
     let f = &h.state().state.session.plans[0].file;

@@ -57,14 +57,31 @@ fn approve_export_and_import_from_the_command_line() {
     );
     // No name to record: refused, the file untouched.
     let before = std::fs::read_to_string(&plan).unwrap();
-    let (code, _, err) = run(&["approve", &plan], &[]);
+    let (code, _, err) = run(&["approve", &plan, "--by", "  "], &[]);
     assert_eq!(code, 2);
-    assert!(err.contains("no approver name"), "{err}");
+    assert!(
+        err.contains("no approver name") && err.contains("pass --by NAME"),
+        "{err}"
+    );
     assert_eq!(std::fs::read_to_string(&plan).unwrap(), before);
-    // Approved from the environment's user name, with a note.
+    // With USER, LOGNAME and USERNAME unset, the OS account approves.
+    let account = whoami::fallible::username().expect("this process's account has a name");
+    let (code, out, err) = run(&["approve", &plan], &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains(&format!("approved by {account} at")), "{out}");
+    let (code, _, err) = run(&["approve", "--revoke", &plan], &[]);
+    assert_eq!(code, 0, "{err}");
+    // Approved by the name given (before the OS account and USER), with a note.
     let (code, out, err) = run(
-        &["approve", &plan, "--note", "checked on the bench"],
-        &[("USER", "ada"), ("SOURCE_DATE_EPOCH", "1796000000")],
+        &[
+            "approve",
+            &plan,
+            "--by",
+            "ada",
+            "--note",
+            "checked on the bench",
+        ],
+        &[("USER", "bob"), ("SOURCE_DATE_EPOCH", "1796000000")],
     );
     assert_eq!(code, 0, "{err}");
     assert!(

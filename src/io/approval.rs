@@ -71,7 +71,7 @@ impl VerificationState {
             VerificationState::Passed => "verified".into(),
             VerificationState::NotRun => "3D verification not run".into(),
             VerificationState::Failed(why) => format!("3D verification failed: {why}"),
-            VerificationState::Stale => "3D verification is stale: the plan changed after it was verified (or the record predates content hashes); run `pivot verify --record` again".into(),
+            VerificationState::Stale => "3D verification is stale: the plan changed after it was verified (or the record predates content hashes)".into(),
         }
     }
 }
@@ -81,7 +81,7 @@ impl VerificationState {
 #[non_exhaustive]
 pub enum ApprovalError {
     /// No name to record.
-    #[error("no approver name: set USER (or LOGNAME/USERNAME) or pass --by NAME")]
+    #[error("no approver name: the OS account has no usable name and USER, LOGNAME and USERNAME are unset")]
     NoName,
     /// A name or note with characters a RAPID comment cannot carry, or too long.
     #[error("{what} `{text}` must be 1 to {max} printable ASCII characters")]
@@ -94,7 +94,9 @@ pub enum ApprovalError {
         max: usize,
     },
     /// The plan is not verified and `--unverified` was not given.
-    #[error("{0}; approve it anyway with --unverified, or run `pivot verify --record` first")]
+    #[error(
+        "{0}; approve it anyway with --unverified, or run `pivot verify --record` (again) first"
+    )]
     Unverified(String),
 }
 
@@ -166,15 +168,11 @@ pub fn verification_state(file: &PlanFile) -> VerificationState {
     }
 }
 
-/// The approver's name: `by` when given, else the user name from the environment.
+/// The approver's name: `by` when given, else [`default_approver`].
 pub fn approver(by: Option<&str>) -> Result<String, ApprovalError> {
     let name = match by {
         Some(b) => b.trim().to_string(),
-        None => ["USER", "LOGNAME", "USERNAME"]
-            .iter()
-            .find_map(|k| std::env::var(k).ok().filter(|v| !v.trim().is_empty()))
-            .map(|v| v.trim().to_string())
-            .ok_or(ApprovalError::NoName)?,
+        None => default_approver().ok_or(ApprovalError::NoName)?,
     };
     if name.is_empty() {
         return Err(ApprovalError::NoName);
@@ -204,6 +202,21 @@ pub fn now() -> String {
             std::time::UNIX_EPOCH + std::time::Duration::from_secs(s)
         });
     humantime::format_rfc3339_seconds(t).to_string()
+}
+
+/// Who approves when nobody says: the OS account's name (the user database's entry for this
+/// process's user, as `whoami` prints it), else USER, LOGNAME or USERNAME from the environment;
+/// the first that an approval can record (printable ASCII, at most 40 characters).
+pub fn default_approver() -> Option<String> {
+    let account = whoami::fallible::username().ok();
+    let environment = ["USER", "LOGNAME", "USERNAME"]
+        .iter()
+        .filter_map(|k| std::env::var(k).ok());
+    account
+        .into_iter()
+        .chain(environment)
+        .map(|v| v.trim().to_string())
+        .find(|v| !v.is_empty() && check_text("approver name", v, 40).is_ok())
 }
 
 /// Approves `file` in memory: by `by` at `at`, with `note`. A plan whose 3D verification did not

@@ -270,9 +270,9 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
                 p.file.record_verification(&ver);
                 p.refresh();
                 state.notices.message = Some(format!(
-                    "{}: 3D verification {}",
+                    "{}: {}",
                     p.name,
-                    crate::io::approval::verification_state(&p.file).describe()
+                    verification_message(&crate::io::approval::verification_state(&p.file))
                 ));
             }
             (Some(p), Ok(_)) => {
@@ -333,5 +333,14 @@ pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
             true
         }
         _ => false,
+    }
+}
+
+/// What the status line says when a 3D verification finishes.
+fn verification_message(state: &crate::io::approval::VerificationState) -> String {
+    use crate::io::approval::VerificationState;
+    match state {
+        VerificationState::Passed => "verified in 3D".into(),
+        other => other.describe(),
     }
 }

@@ -50,7 +50,12 @@ fn approve(state: &mut AppState, i: usize, unverified: bool) {
     let by = match approval::approver(Some(&state.session.approver)) {
         Ok(b) => b,
         Err(e) => {
-            state.notices.error = Some(format!("{e} (type a name in the approver field)"));
+            state.notices.error = Some(match e {
+                approval::ApprovalError::NoName => {
+                    "no approver name: type a name in the approver field".to_string()
+                }
+                e => format!("approver field: {e}"),
+            });
             return;
         }
     };

@@ -52,7 +52,7 @@ impl VerificationBadge {
     pub fn label(self) -> &'static str {
         match self {
             VerificationBadge::NotRun => "",
-            VerificationBadge::Passed => "3D verified",
+            VerificationBadge::Passed => "verified in 3D",
             VerificationBadge::Failed => "3D FAILED",
             VerificationBadge::Stale => "3D stale",
         }

@@ -37,7 +37,7 @@ impl App {
         if let Some(m) = &self.state.planning.matrix {
             ui.label(
                 RichText::new(format!(
-                    "rows: from, columns: to; action time in s (planned in {:.1} s)",
+                    "rows: from, columns: to; action time in s (planned in {:.1} s); click a cell to open its plan, or to see why there is none",
                     m.seconds
                 ))
                 .weak(),
@@ -61,25 +61,31 @@ impl App {
                                 Ok(f) if c.robust => (
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_ROBUST),
-                                    format!("facet {s} -> {g}: robust, {}", f.robust.summary()),
+                                    format!(
+                                        "facet {s} -> {g}: robust, {}; click to open and play this plan",
+                                        f.robust.summary()
+                                    ),
                                 ),
                                 Ok(f) if c.usable => (
                                     format!("{:.1}", f.total_time),
                                     colour(palette::CELL_FRAGILE),
-                                    format!("facet {s} -> {g}: FRAGILE, {}", f.robust.summary()),
+                                    format!(
+                                        "facet {s} -> {g}: FRAGILE, {}; click to open and play this plan",
+                                        f.robust.summary()
+                                    ),
                                 ),
                                 Ok(f) => (
                                     "x".to_string(),
                                     colour(palette::CELL_REFUSED),
                                     format!(
-                                        "facet {s} -> {g}: not usable (lands on facet {})",
+                                        "facet {s} -> {g}: not usable (lands on facet {}); click to open it",
                                         f.predicted.outcome.facet
                                     ),
                                 ),
                                 Err(why) => (
                                     "x".to_string(),
                                     colour(palette::CELL_REFUSED),
-                                    format!("facet {s} -> {g}: {why}"),
+                                    format!("facet {s} -> {g}: {why}; click to show why"),
                                 ),
                             };
                             let b = egui::Button::new(RichText::new(text).color(Color32::BLACK))

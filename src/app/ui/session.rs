@@ -15,6 +15,10 @@ impl App {
         let verifying = self.jobs.verifying();
         if self.state.session.plans.is_empty() {
             ui.label(RichText::new("none yet: plan a pivot").weak());
+        } else {
+            ui.label(
+                RichText::new("click a plan to show and play it; the buttons act on it").weak(),
+            );
         }
         let mut act = self.session_list(ui);
         let sel = self
@@ -143,6 +147,7 @@ impl App {
                     let text = format!("{}. {}  {badge} {ver}{stale}", i + 1, p.name);
                     if ui
                         .selectable_label(self.state.session.selected == Some(i), text)
+                        .on_hover_text("click to show and play this plan")
                         .clicked()
                     {
                         act = Some(Action::SelectPlan(i));

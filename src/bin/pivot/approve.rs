@@ -16,7 +16,7 @@ pub struct ApproveArgs {
     /// A note recorded with the approval (printable ASCII, at most 200 characters).
     #[arg(long)]
     note: Option<String>,
-    /// Who approves (default: the user name from the environment).
+    /// Who approves (default: the OS account's name, else USER, LOGNAME or USERNAME).
     #[arg(long)]
     by: Option<String>,
     /// Remove the approval instead.
@@ -40,7 +40,7 @@ pub fn approve(args: &ApproveArgs) -> Result<String> {
             format!("{name}: was not approved; nothing to revoke\n")
         });
     }
-    let by = approval::approver(args.by.as_deref())?;
+    let by = approval::approver(args.by.as_deref()).map_err(with_flag)?;
     let a = approval::approve(
         &mut doc.file,
         by,
@@ -53,4 +53,12 @@ pub fn approve(args: &ApproveArgs) -> Result<String> {
         "{name}: approved by {} at {} ({}), hash {}\n",
         a.by, a.at, a.verification, a.hash
     ))
+}
+
+/// An approval error as the CLI says it: a missing name asks for `--by NAME`.
+pub fn with_flag(e: approval::ApprovalError) -> anyhow::Error {
+    match e {
+        approval::ApprovalError::NoName => anyhow::anyhow!("{e}; pass --by NAME"),
+        e => e.into(),
+    }
 }

@@ -66,7 +66,7 @@ struct TestArgs {
     /// Write the test (a plan file with `kind`, `record`, `sync_at`, `open_command_at`).
     #[arg(long)]
     out: PathBuf,
-    /// Also approve the test (by --by or $USER) and write it as a RAPID module into this folder.
+    /// Also approve the test (by --by, else the OS account) and write it as a RAPID module into this folder.
     #[arg(long)]
     rapid: Option<PathBuf>,
     /// Who approves the test for --rapid.
@@ -206,7 +206,8 @@ fn plan_test(a: &TestArgs, kind: TestKind) -> Result<String> {
     file.cell = profile.as_ref().map(CellProfile::record);
     let mut out = describe_test(&file, &test);
     if let Some(dir) = &a.rapid {
-        let by = pivot::io::approval::approver(a.by.as_deref())?;
+        let by =
+            pivot::io::approval::approver(a.by.as_deref()).map_err(crate::approve::with_flag)?;
         pivot::io::approval::approve(
             &mut file,
             by,
