@@ -261,9 +261,11 @@ fn plans_are_verified_in_3d_from_the_cli() {
     let (code, out, _) = run(&["verify", p, "--samples", "4"]);
     assert_eq!(code, 0);
     assert!(out.contains("all 260 draws"), "{out}");
-    let (code, out, _) = run(&["verify", "--report", p, p]);
+    let (code, out, err) = run(&["verify", "--report", p, p]);
     assert_eq!(code, 0);
     assert!(out.contains("2 plans; per-sample agreement"), "{out}");
+    // Standard error is not a terminal here: no progress bar is drawn on it.
+    assert!(err.is_empty(), "{err}");
     let bad = dir.join("bad.json");
     std::fs::write(&bad, "{\"format\": \"pivot-plan/1\"").unwrap();
     let (code, _, err) = run(&["verify", bad.to_str().unwrap()]);
@@ -281,6 +283,8 @@ fn plans_are_verified_in_3d_from_the_cli() {
 fn table_parts_counts_pairs_and_states_each_refusal() {
     let (code, out, err) = run(&["table", "--parts", "--only", "random-10,flat-plate"]);
     assert_eq!(code, 0, "{err}");
+    // Captured, not a terminal: no progress bar.
+    assert!(err.is_empty(), "{err}");
     let row = |name: &str| {
         out.lines()
             .find(|l| l.starts_with(name))

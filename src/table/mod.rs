@@ -17,6 +17,11 @@ mod parts;
 mod replays;
 
 pub use format::{format_matrix_times, format_table};
+
+/// What a long table run reports as it goes, from its worker threads: what it works on, and how
+/// many of how many items are done (0 of n as it starts on them). The CLI draws it as a progress
+/// bar on a terminal.
+pub type Tick<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
 pub use matrices::{builtin_matrices, Matrices};
 pub use parts::{format_parts, part_names, plan_part, plan_parts, verdict, PairVerdict, PartPairs};
 pub use replays::{replay_matrices, replay_rows, Replays};

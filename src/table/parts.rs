@@ -9,6 +9,7 @@
 
 use rayon::prelude::*;
 
+use super::Tick;
 use crate::core::analysis::stable::Stability;
 use crate::core::block::parts::TEST_PART_NAMES;
 use crate::core::block::Block;
@@ -97,6 +98,7 @@ pub fn plan_parts(
     gripper: &Gripper,
     robot: &Robot,
     options: &PlanOptions,
+    tick: Tick<'_>,
 ) -> Result<Vec<PartPairs>, DocumentError> {
     let mut out = Vec::with_capacity(names.len());
     for name in names {
@@ -104,27 +106,35 @@ pub fn plan_parts(
             source: BlockSource::Builtin((*name).to_string()),
             ..BlockRequest::default()
         })?;
-        out.push(plan_part(name, &block, gripper, robot, options));
+        out.push(plan_part(name, &block, gripper, robot, options, tick));
     }
     Ok(out)
 }
 
-/// Plans every ordered pair of one part's matrix poses.
+/// Plans every ordered pair of one part's matrix poses, telling `tick` each pair done.
 pub fn plan_part(
     name: &str,
     block: &Block,
     gripper: &Gripper,
     robot: &Robot,
     options: &PlanOptions,
+    tick: Tick<'_>,
 ) -> PartPairs {
     let t = std::time::Instant::now();
     let stability = Stability::new(block);
     let cache = PlanCache::default();
     let planner = Planner::new(block, &stability, gripper, robot, options);
-    let pairs: Vec<(FacetId, FacetId, PairVerdict)> = stability
-        .ordered_pairs()
+    let ordered = stability.ordered_pairs();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    tick(name, 0, ordered.len());
+    let pairs: Vec<(FacetId, FacetId, PairVerdict)> = ordered
         .par_iter()
-        .map(|&(s, g)| (s, g, verdict(planner.route_in(s, g, Some(&cache)))))
+        .map(|&(s, g)| {
+            let v = verdict(planner.route_in(s, g, Some(&cache)));
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            tick(name, n, ordered.len());
+            (s, g, v)
+        })
         .collect();
     PartPairs {
         name: name.to_string(),

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use super::{Matrices, TableRow};
+use super::{Matrices, TableRow, Tick};
 use crate::core::block::Block;
 use crate::core::hardware::gripper::Gripper;
 use crate::core::hardware::robot::Robot;
@@ -34,10 +34,12 @@ pub fn replay_rows(
     gripper: &Gripper,
     robot: &Robot,
     extra: usize,
+    tick: Tick<'_>,
 ) -> Result<Replays, ReplayError> {
     let settings = ReplaySettings::default();
     let mut checked = Vec::new();
-    for row in rows {
+    for (i, row) in rows.iter().enumerate() {
+        tick("Table I in 3D", i, rows.len());
         let Ok(p) = &row.plan else { continue };
         let block = BlockFile::builtin(row.case.block)?.build(&Overrides::default())?;
         let v = replay(p, &block, gripper, robot, &settings, extra)?;
@@ -59,12 +61,15 @@ pub fn replay_matrices(
     gripper: &Gripper,
     robot: &Robot,
     extra: usize,
+    tick: Tick<'_>,
 ) -> Result<Replays, ReplayError> {
     let settings = ReplaySettings::default();
     let mut checked = Vec::new();
     for (name, entries) in matrices {
         let block = BlockFile::builtin(name)?.build(&Overrides::default())?;
-        for e in entries {
+        let label = format!("{name} matrix in 3D");
+        for (i, e) in entries.iter().enumerate() {
+            tick(&label, i, entries.len());
             let Ok(p) = &e.plan else { continue };
             if !usable(p) {
                 continue;

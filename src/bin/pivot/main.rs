@@ -14,6 +14,7 @@ mod cell;
 mod export;
 mod import_rapid;
 mod plan;
+mod progress;
 #[cfg(feature = "render")]
 mod render;
 mod table;

@@ -98,7 +98,21 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         p.apply(&mut options);
     }
     if args.all {
-        let matrix = Planner::new(&block, &stability, &gripper, &robot, &options).matrix()?;
+        let bar = crate::progress::Bar::new();
+        let tick = |p: pivot::core::hooks::Progress| {
+            if p.stage == pivot::core::hooks::Stage::Matrix {
+                bar.tick("plan matrix", p.done, p.total);
+            }
+        };
+        let hooks = pivot::core::hooks::Hooks {
+            progress: Some(&tick),
+            cancel: None,
+        };
+        bar.tick("plan matrix", 0, stability.ordered_pairs().len());
+        let matrix = Planner::new(&block, &stability, &gripper, &robot, &options)
+            .with_hooks(hooks)
+            .matrix()?;
+        drop(bar);
         let mut text = text::format_matrix(&block, &matrix);
         let left_out = stability.poses.len() - stability.matrix_facets().len();
         if left_out > 0 {

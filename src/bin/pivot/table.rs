@@ -62,27 +62,34 @@ pub(crate) fn table(args: &TableArgs) -> Result<()> {
         } else {
             args.only.iter().map(String::as_str).collect()
         };
-        let parts = plan_parts(&names, &gripper, &robot, &base)?;
+        let bar = crate::progress::Bar::new();
+        let parts = plan_parts(&names, &gripper, &robot, &base, &|w, d, t| {
+            bar.tick(w, d, t)
+        })?;
+        drop(bar);
         out.push_str(&format_parts(&parts));
         return emit(&out);
     }
     let rows = table_one_with(&gripper, &robot, &base)?;
     out.push_str(&format_table(&rows));
+    let bar = crate::progress::Bar::new();
+    let tick = |w: &str, d, t| bar.tick(w, d, t);
     if let Some(extra) = args.verify {
         out.push_str("\n3D replay of every row (pivot verify):\n");
         out.push_str(&format_verification_report(&replay_rows(
-            &rows, &gripper, &robot, extra,
+            &rows, &gripper, &robot, extra, &tick,
         )?));
     }
     if args.matrices {
-        let matrices = builtin_matrices(&gripper, &robot, &base)?;
+        let matrices = builtin_matrices(&gripper, &robot, &base, &tick)?;
         out.push_str(&format_matrix_times(&matrices));
         if let Some(extra) = args.verify {
             out.push_str("\n3D replay of every matrix plan that lands (pivot verify):\n");
             out.push_str(&format_verification_report(&replay_matrices(
-                &matrices, &gripper, &robot, extra,
+                &matrices, &gripper, &robot, extra, &tick,
             )?));
         }
     }
+    drop(bar);
     emit(&out)
 }

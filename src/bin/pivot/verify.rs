@@ -71,13 +71,16 @@ pub(crate) fn verify(args: &VerifyArgs) -> Result<()> {
     if args.report {
         let mut rows = Vec::new();
         let mut notes = String::new();
-        for path in &args.plans {
+        let bar = crate::progress::Bar::new();
+        for (i, path) in args.plans.iter().enumerate() {
+            bar.tick("3D replays", i, args.plans.len());
             let mut doc = document::load_plan(path, Default::default())?;
             let (samples, note) = with_cell(args, &mut doc, &path.display().to_string())?;
             notes.push_str(&note);
             let v = pivot::io::verify::verify_file(&doc.file, &doc.block, &settings, samples)?;
             rows.push((path.display().to_string(), v));
         }
+        drop(bar);
         return emit(&(notes + &text::format_verification_report(&rows)));
     }
     if args.plans.len() != 1 {
