@@ -681,6 +681,30 @@ fn import_refuses_targets_off_the_pivot_plane_with_the_line() {
     let edited = line.replacen(&format!("[[{x},"), "[[-10,", 1);
     let e = run(&text.replace(line, &edited)).unwrap_err();
     assert!(e.to_string().contains("is not vertical"), "{e}");
+    // A target 4295 km up (a fuzzed module that made the import allocate 7.5 GB).
+    let d = line_of(&text, "robtarget pW3 :=");
+    let line = text.lines().nth(d - 1).unwrap();
+    let z = line.split("[[").nth(1).unwrap().split(']').next().unwrap();
+    let far = z.rsplitn(2, ',').nth(1).unwrap().to_string() + ",4294967295";
+    let e = run(&text.replace(line, &line.replacen(z, &far, 1))).unwrap_err();
+    assert!(e.to_string().contains(&format!("line {d}:")), "{e}");
+    assert!(
+        e.to_string()
+            .contains("from the grasp: farther than an arm"),
+        "{e}"
+    );
+    // A wait of 11 days in the pivot path: refused before it is simulated.
+    let e = run(&text.replacen(
+        "MoveL pW2, vW2, fine, tPivotGripper \\WObj:=wPivotTable;\n",
+        "MoveL pW2, vW2, fine, tPivotGripper \\WObj:=wPivotTable;\n    WaitTime 1000000;\n",
+        1,
+    ))
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("longer than the 600 s a pivot may take"),
+        "{e}"
+    );
 }
 
 #[test]

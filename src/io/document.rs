@@ -215,8 +215,27 @@ pub struct PlanDocument {
 /// tolerance, checks the recorded facet ids against it ([`PlanFile::check`]) and builds the
 /// playback.
 pub fn load_plan(path: &Path, options: StabilityOptions) -> Result<PlanDocument, DocumentError> {
-    let name = path.display().to_string();
     let file = PlanFile::load(path)?;
+    plan_document(file, path, options)
+}
+
+/// [`load_plan`] of a plan file's text, as if read from `path` (which names it in errors).
+pub fn load_plan_text(
+    text: &str,
+    path: &Path,
+    options: StabilityOptions,
+) -> Result<PlanDocument, DocumentError> {
+    let file = PlanFile::parse(text, &path.display().to_string())?;
+    plan_document(file, path, options)
+}
+
+/// A parsed plan file's document: its part rebuilt, checked, and its playback.
+fn plan_document(
+    file: PlanFile,
+    path: &Path,
+    options: StabilityOptions,
+) -> Result<PlanDocument, DocumentError> {
+    let name = path.display().to_string();
     // The part's recorded name, else the file's stem (errors name the file itself).
     let part = if file.object.name.is_empty() {
         path.file_stem()

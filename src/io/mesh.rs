@@ -46,18 +46,47 @@ pub enum MeshError {
     },
 }
 
+/// The mesh formats read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeshKind {
+    /// STL, binary or ASCII.
+    Stl,
+    /// Wavefront OBJ.
+    Obj,
+}
+
+impl MeshKind {
+    /// The kind a file's extension names (case-insensitive), if any.
+    pub fn of(path: &Path) -> Option<MeshKind> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "stl" => Some(MeshKind::Stl),
+            "obj" => Some(MeshKind::Obj),
+            _ => None,
+        }
+    }
+}
+
 /// Loads an STL or OBJ file, scaling coordinates to metres.
 pub fn load_mesh(path: &Path, unit: Unit) -> Result<Mesh, MeshError> {
     let name = path.display().to_string();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .unwrap_or_default();
-    let mut mesh = match ext.as_str() {
-        "stl" => load_stl(path, &name)?,
-        "obj" => load_obj(path, &name)?,
-        _ => return Err(MeshError::Format { path: name }),
+    let Some(kind) = MeshKind::of(path) else {
+        return Err(MeshError::Format { path: name });
+    };
+    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    parse_mesh(&bytes, kind, &name, unit)
+}
+
+/// Reads a mesh of `kind` from the bytes of a file named `name` (for messages), scaling
+/// coordinates to metres.
+pub fn parse_mesh(bytes: &[u8], kind: MeshKind, name: &str, unit: Unit) -> Result<Mesh, MeshError> {
+    let name = name.to_string();
+    let mut mesh = match kind {
+        MeshKind::Stl => read_stl(bytes, &name)?,
+        MeshKind::Obj => read_obj(bytes, &name)?,
     };
     if mesh.triangles.is_empty() {
         return Err(MeshError::Empty { path: name });
@@ -110,16 +139,13 @@ pub fn save_stl(path: &Path, mesh: &Mesh, unit: Unit) -> Result<(), MeshError> {
     })
 }
 
-fn load_stl(path: &Path, name: &str) -> Result<Mesh, MeshError> {
-    let mut file = std::fs::File::open(path).map_err(|source| MeshError::Io {
-        path: name.to_string(),
-        source,
-    })?;
-    let parsed = stl_io::read_stl(&mut file).map_err(|e| MeshError::Parse {
-        path: name.to_string(),
-        kind: "STL",
-        message: e.to_string(),
-    })?;
+fn read_stl(bytes: &[u8], name: &str) -> Result<Mesh, MeshError> {
+    let parsed =
+        stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| MeshError::Parse {
+            path: name.to_string(),
+            kind: "STL",
+            message: e.to_string(),
+        })?;
     let vertices = parsed
         .vertices
         .iter()
@@ -142,24 +168,23 @@ fn load_stl(path: &Path, name: &str) -> Result<Mesh, MeshError> {
     })
 }
 
-fn load_obj(path: &Path, name: &str) -> Result<Mesh, MeshError> {
+fn read_obj(bytes: &[u8], name: &str) -> Result<Mesh, MeshError> {
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj(path, &options).map_err(|e| match e {
-        tobj::LoadError::OpenFileFailed => MeshError::Io {
-            path: name.to_string(),
-            source: std::io::Error::new(std::io::ErrorKind::NotFound, "cannot open the file"),
-        },
-        other => MeshError::Parse {
-            path: name.to_string(),
-            kind: "OBJ",
-            message: other.to_string(),
-        },
-    })?;
+    // Materials are not read: a part's look is not its geometry.
+    let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+    let (models, _) =
+        tobj::load_obj_buf(&mut std::io::BufReader::new(bytes), &options, no_materials).map_err(
+            |e| MeshError::Parse {
+                path: name.to_string(),
+                kind: "OBJ",
+                message: e.to_string(),
+            },
+        )?;
     let mut mesh = Mesh::default();
     for m in models {
         let base = mesh.vertices.len() as u32;

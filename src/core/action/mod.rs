@@ -31,7 +31,7 @@ mod setup;
 mod sway;
 
 pub use landing::angle_diff;
-pub use run::{simulate, swing_amplitude};
+pub use run::{simulate, swing_amplitude, MAX_PIVOT_TIME};
 pub use setup::{GraspLine, PivotSetup};
 pub use sway::{anti_sway_move, equivalent_length, two_impulse_move, SwayMove};
 
@@ -48,6 +48,14 @@ pub enum ActionError {
     /// The trajectory's numbers are unusable.
     #[error(transparent)]
     Trajectory(#[from] TrajectoryError),
+    /// The pivot path takes longer than any pivot could ([`MAX_PIVOT_TIME`]).
+    #[error("the pivot path takes {seconds:.3e} s, longer than the {limit:.0} s a pivot may take: a speed, a distance or a wait is far out of range")]
+    TooLong {
+        /// The path's duration (s).
+        seconds: Real,
+        /// The limit (s).
+        limit: Real,
+    },
 }
 
 /// Options of the action (SI units).

@@ -11,6 +11,12 @@ use crate::core::numeric::math::rotate2;
 use crate::core::trajectory::Executed;
 use crate::core::{Real, Vector3};
 
+/// The longest pivot path (s, waits included) simulated: ten minutes. The planner's slowest
+/// path (every segment at its 2 cm/s floor across the whole workspace) takes under 90 s; a
+/// longer one comes from a corrupt file or an edited program, and simulating it would take
+/// minutes and gigabytes.
+pub const MAX_PIVOT_TIME: Real = 600.0;
+
 /// Simulates an action along `path` under model error `error`: pivot path, set-down, release,
 /// fall, outcome.
 pub fn simulate(
@@ -49,6 +55,12 @@ pub fn simulate(
     )?
     .settled(error.settle)
     .dwelled(&path.dwells);
+    if !(pivot.end_time() <= MAX_PIVOT_TIME) {
+        return Err(ActionError::TooLong {
+            seconds: pivot.end_time(),
+            limit: MAX_PIVOT_TIME,
+        });
+    }
     let sim = Simulator::new(&body, dynamics);
     let start = State {
         t: 0.0,

@@ -71,6 +71,19 @@ pub(super) fn place(original: &PlanFile, prog: &Program<'_>) -> Result<Isometry3
                 ),
             ));
         }
+        // Both within the arm's reach of its base: at most twice the reach apart.
+        let far = (world(&placement, t) - g).norm();
+        if !(far <= 2.0 * original.robot.reach) {
+            return Err(bad(
+                *line,
+                format!(
+                    "target {} is {:.0} mm from the grasp: farther than an arm reaching {:.0} mm can move between two targets",
+                    t.name,
+                    far * 1e3,
+                    original.robot.reach * 1e3
+                ),
+            ));
+        }
         let off = (world(&placement, t) - g).dot(&w);
         if off.abs() > PLANE_TOL {
             return Err(bad(
