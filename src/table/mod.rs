@@ -11,6 +11,7 @@
 //! A report over the core, beside `io` (which never imports it): `format` prints it, `matrices`
 //! plans the built-in blocks' whole matrices, `replays` checks rows and matrix plans in 3D.
 
+pub mod batch;
 mod format;
 mod matrices;
 mod parts;

@@ -9,10 +9,12 @@ use clap::{Parser, Subcommand};
 mod analyze;
 mod approve;
 mod args;
+mod batch;
 mod calibrate;
 mod cell;
 mod export;
 mod import_rapid;
+mod parts;
 mod plan;
 mod progress;
 #[cfg(feature = "render")]
@@ -68,6 +70,15 @@ enum Command {
     /// Rebuild a plan from a RAPID module it was exported as (or an edited copy), with the
     /// original plan's grasp, part and models: the planner's prediction of the program.
     ImportRapid(import_rapid::ImportArgs),
+    /// Plan a catalogue of parts (files and folders of STL/OBJ meshes): per part its analysis,
+    /// robust plan matrix (routes included), plan files and a picture, and a summary; resumable,
+    /// and split into shards with --shard K/N for N machines.
+    Batch(batch::BatchArgs),
+    /// Join the summaries of `pivot batch --shard` runs' folders.
+    BatchMerge(batch::MergeArgs),
+    /// Write the built-in blocks and the generated test parts as STL files (a catalogue to try
+    /// `pivot batch` on).
+    Parts(parts::PartsArgs),
     /// Render the scene and/or the capture-region sphere to a PNG, without a window (Mesa's
     /// software adapter where there is no GPU).
     #[cfg(feature = "render")]
@@ -110,6 +121,9 @@ fn main() -> ExitCode {
         Some(Command::Trial(a)) => cell::trial(&a).and_then(|t| emit(&t)),
         Some(Command::Trials(a)) => cell::trials_report(&a).and_then(|t| emit(&t)),
         Some(Command::ImportRapid(a)) => import_rapid::import_rapid(&a).and_then(|t| emit(&t)),
+        Some(Command::Batch(a)) => batch::batch(&a),
+        Some(Command::BatchMerge(a)) => batch::merge(&a),
+        Some(Command::Parts(a)) => parts::parts(&a).and_then(|t| emit(&t)),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(&a),
         #[cfg(feature = "render")]

@@ -34,6 +34,17 @@ impl Bar {
     }
 }
 
+impl Bar {
+    /// A line of news: above the bar on a terminal, else a plain line on standard error.
+    pub fn say(&self, line: &str) {
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.println(line);
+        }
+    }
+}
+
 impl Drop for Bar {
     fn drop(&mut self) {
         self.bar.finish_and_clear();

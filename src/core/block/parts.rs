@@ -130,6 +130,36 @@ pub fn test_part(name: &str) -> Option<TestPart> {
     })
 }
 
+/// More parts for a catalogue beside the test parts (`pivot parts`): boxes of six proportions
+/// and random convex polyhedra of 8, 12 and 14 facets, each named, in metres.
+pub fn catalogue_extras() -> Vec<(String, Mesh)> {
+    let boxes = [
+        [0.020, 0.030, 0.040],
+        [0.025, 0.025, 0.060],
+        [0.050, 0.030, 0.015],
+        [0.040, 0.040, 0.040],
+        [0.070, 0.020, 0.020],
+        [0.035, 0.045, 0.055],
+    ];
+    let mut out: Vec<(String, Mesh)> = boxes
+        .iter()
+        .map(|[x, y, z]| {
+            let mm = |v: &Real| (v * 1e3).round() as i64;
+            (
+                format!("box-{}x{}x{}", mm(x), mm(y), mm(z)),
+                box_mesh(*x, *y, *z),
+            )
+        })
+        .collect();
+    for (facets, seed) in [(8, 11), (12, 13), (14, 17)] {
+        out.push((
+            format!("random-{facets}"),
+            random_convex(facets, 0.030, seed),
+        ));
+    }
+    out
+}
+
 /// A triangle (x, z) with sides `a` (the base, along x), `b` and `c`, obtuse when
 /// `a^2 > b^2 + c^2`.
 fn obtuse_triangle(a: Real, b: Real, c: Real) -> Vec<[Real; 2]> {
