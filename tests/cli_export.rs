@@ -36,6 +36,28 @@ fn s(p: &Path) -> String {
     p.display().to_string()
 }
 
+/// Who approves: a blank `--by` is refused (the file untouched); with USER, LOGNAME and
+/// USERNAME unset, the OS account's name.
+#[test]
+fn the_approver_is_the_name_given_else_the_os_account() {
+    let d = workdir("approver");
+    let plan = s(&d.join("plan.json"));
+    let (code, _, err) = run(&["approve", "--revoke", &plan], &[]);
+    assert_eq!(code, 0, "{err}");
+    let before = std::fs::read_to_string(&plan).unwrap();
+    let (code, _, err) = run(&["approve", &plan, "--by", "  "], &[]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("no approver name") && err.contains("pass --by NAME"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_to_string(&plan).unwrap(), before);
+    let account = whoami::fallible::username().expect("this process's account has a name");
+    let (code, out, err) = run(&["approve", &plan], &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains(&format!("approved by {account} at")), "{out}");
+}
+
 #[test]
 fn approve_export_and_import_from_the_command_line() {
     let d = workdir("flow");
@@ -55,22 +77,6 @@ fn approve_export_and_import_from_the_command_line() {
         !d.join("rapid").exists(),
         "a refused export wrote its folder"
     );
-    // No name to record: refused, the file untouched.
-    let before = std::fs::read_to_string(&plan).unwrap();
-    let (code, _, err) = run(&["approve", &plan, "--by", "  "], &[]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("no approver name") && err.contains("pass --by NAME"),
-        "{err}"
-    );
-    assert_eq!(std::fs::read_to_string(&plan).unwrap(), before);
-    // With USER, LOGNAME and USERNAME unset, the OS account approves.
-    let account = whoami::fallible::username().expect("this process's account has a name");
-    let (code, out, err) = run(&["approve", &plan], &[]);
-    assert_eq!(code, 0, "{err}");
-    assert!(out.contains(&format!("approved by {account} at")), "{out}");
-    let (code, _, err) = run(&["approve", "--revoke", &plan], &[]);
-    assert_eq!(code, 0, "{err}");
     // Approved by the name given (before the OS account and USER), with a note.
     let (code, out, err) = run(
         &[

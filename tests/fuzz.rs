@@ -156,11 +156,14 @@ fn is_token(b: u8) -> bool {
     b.is_ascii_alphanumeric() || matches!(b, b'.' | b'-' | b'+' | b'_')
 }
 
+/// What a target does with an input.
+type Reader<'a> = Box<dyn Fn(&[u8]) -> Outcome + 'a>;
+
 /// A parser under test: its seeds and what it does with an input.
 struct Target<'a> {
     name: &'static str,
     seeds: Vec<Vec<u8>>,
-    run: Box<dyn Fn(&[u8]) -> Outcome + 'a>,
+    run: Reader<'a>,
 }
 
 /// What a target's run found wrong, by input.

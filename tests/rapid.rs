@@ -685,7 +685,7 @@ fn import_refuses_targets_off_the_pivot_plane_with_the_line() {
     let d = line_of(&text, "robtarget pW3 :=");
     let line = text.lines().nth(d - 1).unwrap();
     let z = line.split("[[").nth(1).unwrap().split(']').next().unwrap();
-    let far = z.rsplitn(2, ',').nth(1).unwrap().to_string() + ",4294967295";
+    let far = z.rsplit_once(',').unwrap().0.to_string() + ",4294967295";
     let e = run(&text.replace(line, &line.replacen(z, &far, 1))).unwrap_err();
     assert!(e.to_string().contains(&format!("line {d}:")), "{e}");
     assert!(

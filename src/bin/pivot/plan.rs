@@ -98,29 +98,8 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
         p.apply(&mut options);
     }
     if args.all {
-        let bar = crate::progress::Bar::new();
-        let tick = |p: pivot::core::hooks::Progress| {
-            if p.stage == pivot::core::hooks::Stage::Matrix {
-                bar.tick("plan matrix", p.done, p.total);
-            }
-        };
-        let hooks = pivot::core::hooks::Hooks {
-            progress: Some(&tick),
-            cancel: None,
-        };
-        bar.tick("plan matrix", 0, stability.ordered_pairs().len());
-        let matrix = Planner::new(&block, &stability, &gripper, &robot, &options)
-            .with_hooks(hooks)
-            .matrix()?;
-        drop(bar);
-        let mut text = text::format_matrix(&block, &matrix);
-        let left_out = stability.poses.len() - stability.matrix_facets().len();
-        if left_out > 0 {
-            text.push_str(&format!(
-                "  ({left_out} marginal poses left out; --include-marginal keeps them)\n"
-            ));
-        }
-        return emit(&text);
+        let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+        return plan_all(&planner);
     }
     let pose = |text: &str, what: &str| -> Result<FacetId> {
         stability
@@ -216,4 +195,30 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
         ));
     }
     out
+}
+
+/// `pivot plan --all`: the plan matrix, with a progress bar on a terminal.
+fn plan_all(planner: &Planner<'_>) -> Result<()> {
+    let (block, stability) = (planner.block, planner.stability);
+    let bar = crate::progress::Bar::new();
+    let tick = |p: pivot::core::hooks::Progress| {
+        if p.stage == pivot::core::hooks::Stage::Matrix {
+            bar.tick("plan matrix", p.done, p.total);
+        }
+    };
+    let hooks = pivot::core::hooks::Hooks {
+        progress: Some(&tick),
+        cancel: None,
+    };
+    bar.tick("plan matrix", 0, stability.ordered_pairs().len());
+    let matrix = planner.with_hooks(hooks).matrix()?;
+    drop(bar);
+    let mut text = text::format_matrix(block, &matrix);
+    let left_out = stability.poses.len() - stability.matrix_facets().len();
+    if left_out > 0 {
+        text.push_str(&format!(
+            "  ({left_out} marginal poses left out; --include-marginal keeps them)\n"
+        ));
+    }
+    emit(&text)
 }

@@ -17,6 +17,41 @@ use crate::core::{Real, Vector3};
 /// minutes and gigabytes.
 pub const MAX_PIVOT_TIME: Real = 600.0;
 
+/// The arm's motion along the pivot path from the grasp at `u0` (the controller's settling and
+/// the waits included), refused when it takes over [`MAX_PIVOT_TIME`].
+fn pivot_motion(
+    context: &ActionContext<'_>,
+    path: &PathParams,
+    error: &Perturbation,
+    u0: [Real; 2],
+    accel: Real,
+) -> Result<Executed<Real>, ActionError> {
+    let (robot, options) = (context.robot, context.options);
+    let zones = path
+        .zones
+        .clone()
+        .unwrap_or_else(|| vec![options.zone; path.speeds.len().saturating_sub(1)]);
+    let pivot = Executed::with_zones(
+        &path.points(&u0),
+        &path.speeds,
+        &zones,
+        robot.max_tcp_speed,
+        accel,
+        options.law,
+        0.0,
+    )?
+    .settled(error.settle)
+    .dwelled(&path.dwells);
+    let seconds = pivot.end_time();
+    if seconds.is_nan() || seconds > MAX_PIVOT_TIME {
+        return Err(ActionError::TooLong {
+            seconds,
+            limit: MAX_PIVOT_TIME,
+        });
+    }
+    Ok(pivot)
+}
+
 /// Simulates an action along `path` under model error `error`: pivot path, set-down, release,
 /// fall, outcome.
 pub fn simulate(
@@ -40,27 +75,7 @@ pub fn simulate(
         + error.com_along;
     let (body, phi0, u0) = perturbed(setup, error, along);
     let accel = robot.max_tcp_accel * options.accel_fraction * (1.0 + error.accel_scale);
-    let zones = path
-        .zones
-        .clone()
-        .unwrap_or_else(|| vec![options.zone; path.speeds.len().saturating_sub(1)]);
-    let pivot = Executed::with_zones(
-        &path.points(&u0),
-        &path.speeds,
-        &zones,
-        robot.max_tcp_speed,
-        accel,
-        options.law,
-        0.0,
-    )?
-    .settled(error.settle)
-    .dwelled(&path.dwells);
-    if !(pivot.end_time() <= MAX_PIVOT_TIME) {
-        return Err(ActionError::TooLong {
-            seconds: pivot.end_time(),
-            limit: MAX_PIVOT_TIME,
-        });
-    }
+    let pivot = pivot_motion(context, path, error, u0, accel)?;
     let sim = Simulator::new(&body, dynamics);
     let start = State {
         t: 0.0,

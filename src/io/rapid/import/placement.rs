@@ -73,7 +73,7 @@ pub(super) fn place(original: &PlanFile, prog: &Program<'_>) -> Result<Isometry3
         }
         // Both within the arm's reach of its base: at most twice the reach apart.
         let far = (world(&placement, t) - g).norm();
-        if !(far <= 2.0 * original.robot.reach) {
+        if far.is_nan() || far > 2.0 * original.robot.reach {
             return Err(bad(
                 *line,
                 format!(
