@@ -32,7 +32,7 @@ pub const PART_FORMAT: &str = "pivot-batch-part/1";
 #[non_exhaustive]
 pub enum BatchError {
     /// A file or folder could not be read or written.
-    #[error("`{path}`: {source}")]
+    #[error("cannot read or write `{path}`")]
     Io {
         /// The path.
         path: String,
@@ -45,6 +45,12 @@ pub enum BatchError {
     /// An input that is neither a mesh file nor a folder.
     #[error("`{0}` is not an STL or OBJ file or a folder")]
     NotAPart(String),
+    /// An input that is not there.
+    #[error("`{0}` does not exist")]
+    Missing(String),
+    /// A folder given to merge that no batch wrote.
+    #[error("`{0}` is not a batch folder (it has no parts/ folder)")]
+    NotABatch(String),
     /// Nothing to plan.
     #[error("no STL or OBJ files in {0}")]
     Empty(String),
@@ -114,6 +120,9 @@ pub struct CataloguePart {
 pub fn catalogue(inputs: &[PathBuf]) -> Result<Vec<CataloguePart>, BatchError> {
     let mut files = Vec::new();
     for input in inputs {
+        if !input.exists() {
+            return Err(BatchError::Missing(input.display().to_string()));
+        }
         if input.is_dir() {
             collect(input, &mut files)?;
         } else if is_mesh(input) {

@@ -12,6 +12,9 @@ pub fn records(dirs: &[PathBuf]) -> Result<Vec<PartRecord>, BatchError> {
     let mut out: Vec<PartRecord> = Vec::new();
     for d in dirs {
         let parts = d.join("parts");
+        if !parts.is_dir() {
+            return Err(BatchError::NotABatch(d.display().to_string()));
+        }
         let mut names: Vec<PathBuf> = std::fs::read_dir(&parts)
             .map_err(io_error(&parts))?
             .filter_map(|e| e.ok().map(|e| e.path()))
