@@ -109,4 +109,12 @@ fn a_catalogue_is_planned_resumed_sharded_and_merged() {
     let (code, _, err) = batch(&root.path().join("bad"), Some("3/2"));
     assert_eq!(code, 2);
     assert!(err.contains("--shard `3/2` must be K/N"), "{err}");
+    // A part that is not there, a folder no batch wrote.
+    let missing = root.path().join("missing.stl");
+    let (code, _, err) = run(&["batch", &s(&missing), "--out", &s(&whole)]);
+    assert_eq!(code, 2);
+    assert!(err.contains("missing.stl` does not exist"), "{err}");
+    let (code, _, err) = run(&["batch-merge", &s(&cat), "--out", &s(&merged)]);
+    assert_eq!(code, 2);
+    assert!(err.contains("is not a batch folder"), "{err}");
 }
