@@ -143,33 +143,59 @@ pub(super) fn weld(mesh: &Mesh, tol: Real) -> Mesh {
 /// Undirected edge adjacency of a triangle list: for triangle t and edge i (vertex i to i+1),
 /// the other triangle sharing that edge, or `u32::MAX` when the edge is a border or is shared by
 /// more than two triangles (non-manifold). Also returns whether every edge has exactly two
-/// triangles. Sort-based: linear-ish and allocation-light on large meshes.
+/// triangles. The edges are bucketed by their smaller vertex (a counting sort), and each bucket
+/// (a vertex's few edges) sorted by the larger vertex and the edge's index: the order one sort
+/// of every edge by (vertex pair, index) gives, in linear time.
 pub(super) fn edge_adjacency(triangles: &[[u32; 3]]) -> (Vec<[u32; 3]>, bool) {
-    let mut edges: Vec<(u64, u32)> = Vec::with_capacity(triangles.len() * 3);
-    for (ti, t) in triangles.iter().enumerate() {
+    let n = triangles
+        .iter()
+        .flatten()
+        .max()
+        .map_or(0, |&m| m as usize + 1);
+    let ends = |t: &[u32; 3], i: usize| {
+        let (a, b) = (t[i], t[(i + 1) % 3]);
+        (a.min(b), a.max(b))
+    };
+    let mut start = vec![0u32; n + 1];
+    for t in triangles {
         for i in 0..3 {
-            let (a, b) = (t[i], t[(i + 1) % 3]);
-            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-            edges.push((key, (ti as u32) * 3 + i as u32));
+            start[ends(t, i).0 as usize + 1] += 1;
         }
     }
-    edges.sort_unstable();
+    for v in 0..n {
+        start[v + 1] += start[v];
+    }
+    // (the larger vertex, the edge as triangle * 3 + i), filled in edge order.
+    let mut edges = vec![(0u32, 0u32); triangles.len() * 3];
+    let mut fill = start.clone();
+    for (ti, t) in triangles.iter().enumerate() {
+        for i in 0..3 {
+            let (lo, hi) = ends(t, i);
+            let at = &mut fill[lo as usize];
+            edges[*at as usize] = (hi, (ti as u32) * 3 + i as u32);
+            *at += 1;
+        }
+    }
     let mut adjacent = vec![[u32::MAX; 3]; triangles.len()];
     let mut manifold = true;
-    let mut i = 0;
-    while i < edges.len() {
-        let mut j = i + 1;
-        while j < edges.len() && edges[j].0 == edges[i].0 {
-            j += 1;
+    for v in 0..n {
+        let bucket = &mut edges[start[v] as usize..start[v + 1] as usize];
+        bucket.sort_unstable();
+        let mut i = 0;
+        while i < bucket.len() {
+            let mut j = i + 1;
+            while j < bucket.len() && bucket[j].0 == bucket[i].0 {
+                j += 1;
+            }
+            if j - i == 2 {
+                let (e1, e2) = (bucket[i].1, bucket[i + 1].1);
+                adjacent[(e1 / 3) as usize][(e1 % 3) as usize] = e2 / 3;
+                adjacent[(e2 / 3) as usize][(e2 % 3) as usize] = e1 / 3;
+            } else {
+                manifold = false;
+            }
+            i = j;
         }
-        if j - i == 2 {
-            let (e1, e2) = (edges[i].1, edges[i + 1].1);
-            adjacent[(e1 / 3) as usize][(e1 % 3) as usize] = e2 / 3;
-            adjacent[(e2 / 3) as usize][(e2 % 3) as usize] = e1 / 3;
-        } else {
-            manifold = false;
-        }
-        i = j;
     }
     (adjacent, manifold)
 }
