@@ -132,3 +132,16 @@ pub fn earlier_options() -> pivot::core::plan::PlanOptions {
         ..Default::default()
     }
 }
+
+/// Runs the `pivot` binary with `args`: its exit code, standard output and standard error.
+pub fn run_pivot(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}

@@ -91,6 +91,11 @@ pub(crate) fn parse_vec3(text: &str, what: &str) -> Result<[f64; 3]> {
     Ok(out)
 }
 
+/// `--material NAME`, when given.
+pub(crate) fn parse_material(name: Option<&str>) -> Result<Option<Material>> {
+    name.map(Material::named).transpose().context("--material")
+}
+
 pub(crate) fn load_block(args: &BlockArgs) -> Result<Block> {
     let com = args
         .com
@@ -111,12 +116,7 @@ pub(crate) fn load_block(args: &BlockArgs) -> Result<Block> {
         com,
         mass,
         facet_tolerance: args.facet_tol,
-        material: args
-            .material
-            .as_deref()
-            .map(Material::named)
-            .transpose()
-            .context("--material")?,
+        material: parse_material(args.material.as_deref())?,
     };
     let block = document::load_block(&request)?;
     for w in &block.warnings {

@@ -3,12 +3,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use pivot::core::analysis::stable::StabilityOptions;
 use pivot::core::block::{MassSpec, DEFAULT_FACET_TOLERANCE};
-use pivot::core::hardware::material::Material;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::plan::{PlanOptions, RobustMode};
 use pivot::io::document::{BlockRequest, BlockSource};
@@ -88,12 +87,7 @@ fn options(args: &BatchArgs) -> Result<BatchOptions> {
         com: None,
         mass: args.density.map(MassSpec::Density),
         facet_tolerance: DEFAULT_FACET_TOLERANCE,
-        material: args
-            .material
-            .as_deref()
-            .map(Material::named)
-            .transpose()
-            .context("--material")?,
+        material: crate::args::parse_material(args.material.as_deref())?,
     };
     Ok(BatchOptions {
         block,
@@ -187,15 +181,22 @@ pub(crate) fn merge(args: &MergeArgs) -> Result<()> {
 }
 
 /// A picture per planned part (the scene in its most likely stable pose beside the
-/// capture-region sphere), when a GPU adapter (or Mesa's software one) is there.
+/// capture-region sphere), when a GPU adapter (or Mesa's software one) is there; the renderer
+/// is made for the first picture and drawn with for the rest.
 struct Pictures {
     /// Whether to draw; off after the first failure (said once).
     on: bool,
+    #[cfg(feature = "render")]
+    offscreen: Option<crate::render::Offscreen>,
 }
 
 impl Pictures {
     fn new(on: bool) -> Pictures {
-        Pictures { on }
+        Pictures {
+            on,
+            #[cfg(feature = "render")]
+            offscreen: None,
+        }
     }
 
     /// Draws `planned` to `path`; a note to show when it could not (the first time).
@@ -208,7 +209,7 @@ impl Pictures {
         if !self.on {
             return None;
         }
-        match picture(planned, options, path) {
+        match self.picture(planned, options, path) {
             Ok(()) => None,
             Err(e) => {
                 self.on = false;
@@ -216,41 +217,42 @@ impl Pictures {
             }
         }
     }
-}
 
-#[cfg(feature = "render")]
-fn picture(planned: &batch::Planned, options: &BatchOptions, path: &std::path::Path) -> Result<()> {
-    use pivot::render::{
-        target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
-    };
-    use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
-    let (block, stability) = (&planned.block, &planned.stability);
-    let builder = SceneBuilder::new(block, stability, &options.gripper);
-    let pose = stability.pose_of_facet(stability.default_start());
-    let state = SceneState {
-        pose,
-        hover: None,
-        goal: None,
-        candidates: &[],
-        grasp: None,
-        playback: None,
-        camera: builder.camera(NamedView::Iso, pose),
-        sphere_camera: None,
-        mode: ViewMode::Both,
-        colouring: FacetColouring::ByPose,
-        gripper: Default::default(),
-    };
-    let scene = builder.scene(&state);
-    let size = [960, 540];
-    let ctx = GpuContext::headless()?;
-    let target = OffscreenTarget::new(&ctx, size)?;
-    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, 4);
-    renderer.render(&ctx, &scene, &target.view, size)?;
-    save_png(&target.read(&ctx)?, path)?;
-    Ok(())
-}
+    #[cfg(feature = "render")]
+    fn picture(
+        &mut self,
+        planned: &batch::Planned,
+        options: &BatchOptions,
+        path: &std::path::Path,
+    ) -> Result<()> {
+        use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState, ViewMode};
+        let (block, stability) = (&planned.block, &planned.stability);
+        let builder = SceneBuilder::new(block, stability, &options.gripper);
+        let pose = stability.pose_of_facet(stability.default_start());
+        let state = SceneState {
+            pose,
+            hover: None,
+            goal: None,
+            candidates: &[],
+            grasp: None,
+            playback: None,
+            camera: builder.camera(NamedView::Iso, pose),
+            sphere_camera: None,
+            mode: ViewMode::Both,
+            colouring: FacetColouring::ByPose,
+            gripper: Default::default(),
+        };
+        let offscreen = match &mut self.offscreen {
+            Some(o) => o,
+            None => self
+                .offscreen
+                .insert(crate::render::Offscreen::new([960, 540], 4)?),
+        };
+        offscreen.png(&builder.scene(&state), path)
+    }
 
-#[cfg(not(feature = "render"))]
-fn picture(_: &batch::Planned, _: &BatchOptions, _: &std::path::Path) -> Result<()> {
-    anyhow::bail!("this build has no renderer (the `render` feature)")
+    #[cfg(not(feature = "render"))]
+    fn picture(&mut self, _: &batch::Planned, _: &BatchOptions, _: &std::path::Path) -> Result<()> {
+        anyhow::bail!("this build has no renderer (the `render` feature)")
+    }
 }

@@ -75,11 +75,48 @@ pub(crate) enum CameraArg {
     Top,
 }
 
+/// A headless renderer that writes PNGs of one size: the adapter, the target and the
+/// pipelines made once, for any number of scenes.
+pub(crate) struct Offscreen {
+    ctx: pivot::render::GpuContext,
+    target: pivot::render::OffscreenTarget,
+    renderer: pivot::render::Renderer,
+    size: [u32; 2],
+}
+
+impl Offscreen {
+    /// On the headless adapter (Mesa's software one where there is no GPU), `samples` of MSAA.
+    pub(crate) fn new(size: [u32; 2], samples: u32) -> Result<Offscreen> {
+        use pivot::render::{GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT};
+        let ctx = GpuContext::headless()?;
+        log::info!("rendering on {}", ctx.describe());
+        let target = OffscreenTarget::new(&ctx, size)?;
+        let renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, samples);
+        Ok(Offscreen {
+            ctx,
+            target,
+            renderer,
+            size,
+        })
+    }
+
+    /// `scene` drawn and written to `out` as a PNG.
+    pub(crate) fn png(&mut self, scene: &pivot::scene::Scene, out: &std::path::Path) -> Result<()> {
+        let ctx = &self.ctx;
+        self.renderer
+            .render(ctx, scene, &self.target.view, self.size)?;
+        pivot::render::target::save_png(&self.target.read(ctx)?, out)?;
+        Ok(())
+    }
+
+    /// The adapter, in words.
+    pub(crate) fn describe(&self) -> String {
+        self.ctx.describe()
+    }
+}
+
 pub(crate) fn render(args: &RenderArgs) -> Result<()> {
     use pivot::core::grasp::{GraspOptions, GraspPlanner};
-    use pivot::render::{
-        target::save_png, GpuContext, OffscreenTarget, Renderer, OFFSCREEN_FORMAT,
-    };
     use pivot::scene::{FacetColouring, NamedView, SceneBuilder, SceneState};
 
     let size = parse_size(&args.size)?;
@@ -128,13 +165,8 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
         gripper: Default::default(),
     };
     let scene = builder.scene(&state);
-    let ctx = GpuContext::headless()?;
-    log::info!("rendering on {}", ctx.describe());
-    let target = OffscreenTarget::new(&ctx, size)?;
-    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, args.samples);
-    renderer.render(&ctx, &scene, &target.view, size)?;
-    let img = target.read(&ctx)?;
-    save_png(&img, &args.out)?;
+    let mut offscreen = Offscreen::new(size, args.samples)?;
+    offscreen.png(&scene, &args.out)?;
     let block = &loaded.block;
     eprintln!(
         "wrote {} ({}x{}, {} on {})",
@@ -142,7 +174,7 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
         size[0],
         size[1],
         block.name,
-        ctx.describe()
+        offscreen.describe()
     );
     Ok(())
 }
