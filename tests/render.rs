@@ -66,6 +66,7 @@ fn state<'a>(builder: &SceneBuilder, pose: PoseIndex, mode: ViewMode) -> SceneSt
         mode,
         colouring: FacetColouring::ByPose,
         gripper: Default::default(),
+        arm: None,
     }
 }
 

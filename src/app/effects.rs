@@ -12,6 +12,7 @@ pub fn dispatch(state: &mut AppState, jobs: &mut Jobs, action: Action) {
     for effect in apply(state, jobs, action) {
         run(state, effect);
     }
+    state.refresh_arm();
 }
 
 /// Runs one effect.
@@ -122,11 +123,9 @@ fn export(state: &mut AppState) {
         date: crate::io::approval::now(),
         user: state.session.approver.clone(),
     });
-    // The cell's work object and I/O.
+    // The work object as the Cell panel shows it, and the cell's I/O.
+    options.wobj = state.cell.wobj.0;
     if let Some(r) = profile.and_then(|p| p.rapid.as_ref()) {
-        if let Some(w) = r.wobj_mm_deg {
-            options.wobj = [w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()];
-        }
         if let Some(d) = &r.do_close {
             options.do_close.clone_from(d);
         }

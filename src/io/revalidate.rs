@@ -21,7 +21,9 @@ pub fn is_current(file: &PlanFile, profile: Option<&CellProfile>) -> bool {
 pub fn is_current_with(file: &PlanFile, profile_hash: Option<&str>) -> bool {
     match (profile_hash, &file.cell) {
         (None, None) => true,
-        (Some(h), Some(c)) => c.hash == h,
+        // A record written before the hash left out the controller's side is current when its
+        // profile hashes the same now.
+        (Some(h), Some(c)) => c.hash == h || c.profile.hash() == h,
         _ => false,
     }
 }

@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use nalgebra::Matrix4;
 
+use super::arm::{arm_instances, cell_instances, ArmPose};
 use super::camera::{Camera, NamedView};
 use super::colouring::FacetColouring;
 use super::description::{
@@ -101,6 +102,8 @@ pub struct SceneState<'a> {
     pub colouring: FacetColouring,
     /// How the gripper is drawn.
     pub gripper: GripperStyle,
+    /// The arm, its pedestal and the table, when shown.
+    pub arm: Option<ArmPose>,
 }
 
 /// Long-lived geometry of one block, and the per-frame scene assembly.
@@ -205,6 +208,16 @@ impl SceneBuilder {
         add(&(pb.final_pose() * self.block.com()));
         let centre = Point3::from((lo.coords + hi.coords) * 0.5);
         let radius = 0.5 * (hi - lo).norm() + 0.5 * self.block.size + 0.03;
+        Camera::named(view, centre, radius)
+    }
+
+    /// A camera framing the cell: the arm standing at `base` (its base frame in the world), the
+    /// block resting in `pose` and the arm's reach over it.
+    pub fn cell_camera(&self, view: NamedView, pose: PoseIndex, base: &Isometry3) -> Camera {
+        let c = self.stability.poses[pose].rest * self.block.com();
+        let b = base * Point3::new(0.0, 0.0, 0.35);
+        let centre = Point3::from((c.coords + b.coords) * 0.5);
+        let radius = 0.5 * (c - b).norm() + 0.3;
         Camera::named(view, centre, radius)
     }
 
@@ -325,11 +338,20 @@ impl SceneBuilder {
         let pose = self.object_pose(state);
         let rest = self.stability.poses[state.pose].rest;
         let target = state.camera.target;
-        let table = Table {
-            centre: Point3::new(target.x, target.y, 0.0),
-            half_size: (6.0 * self.block.size).max(0.3),
-            minor: 0.01,
-            major: 0.05,
+        // The grid around the camera's target; with the cell drawn, on the table itself.
+        let table = match &state.arm {
+            Some(_) => Table {
+                centre: Point3::origin(),
+                half_size: super::arm::TABLE_HALF[0],
+                minor: 0.01,
+                major: 0.05,
+            },
+            None => Table {
+                centre: Point3::new(target.x, target.y, 0.0),
+                half_size: (6.0 * self.block.size).max(0.3),
+                minor: 0.01,
+                major: 0.05,
+            },
         };
         view.lines.extend(table.grid_lines());
         view.table = Some(table);
@@ -348,6 +370,10 @@ impl SceneBuilder {
             });
         }
         self.outline_lines(state, &pose, &mut view.lines);
+        if let Some(arm) = &state.arm {
+            view.meshes.extend(cell_instances(&self.cube, &arm.base));
+            view.meshes.extend(arm_instances(&self.cube, arm));
+        }
         // Candidate grasps at the rest pose: discs on the contact faces, nudged off the surface
         // along the axis, sized to the candidate grid. (A caller playing a plan passes them only
         // while the block still rests in its start pose.)

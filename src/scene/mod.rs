@@ -2,6 +2,7 @@
 //! that turns the core's types into a scene, and picking. No GPU types here: the renderer
 //! (`crate::render`) draws a [`Scene`], tests inspect one.
 
+pub mod arm;
 pub mod build;
 pub mod camera;
 pub mod colouring;
@@ -11,6 +12,7 @@ pub mod palette;
 pub mod pick;
 pub mod sphere;
 
+pub use arm::ArmPose;
 pub use build::{GripperStyle, SceneBuilder, SceneState, ViewMode};
 pub use camera::{Camera, NamedView, Projection};
 pub use colouring::FacetColouring;

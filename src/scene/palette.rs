@@ -199,6 +199,17 @@ pub const PHASE_FALL: Srgba = Srgba([190, 90, 80, 255]);
 /// See [`PHASE_APPROACH`].
 pub const PHASE_SETTLE: Srgba = Srgba([110, 110, 110, 255]);
 
+/// The arm's links (ABB's orange).
+pub const ARM: Srgba = Srgba([236, 120, 40, 255]);
+/// The arm's base, motor housings and flange.
+pub const ARM_DARK: Srgba = Srgba([70, 74, 80, 255]);
+/// The arm at a frame it cannot reach (drawn at its last reached pose).
+pub const ARM_UNREACHED: Srgba = Srgba([215, 40, 40, 255]);
+/// The table top and its legs.
+pub const TABLE: Srgba = Srgba([196, 186, 168, 255]);
+/// The pedestal the arm stands on.
+pub const PEDESTAL: Srgba = Srgba([150, 154, 160, 255]);
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -33,6 +33,7 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
         }
         Action::FitCell => run_fit(state),
         Action::Trial(i, landed) => trial(state, i, landed),
+        Action::SetWorkObject(w) => state.set_work_object(w),
         _ => Ok(()),
     };
     if let Err(e) = result {

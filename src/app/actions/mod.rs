@@ -70,6 +70,8 @@ pub enum Action {
     TogglePlots,
     /// Show or hide the help.
     ToggleHelp,
+    /// Draw the arm, its pedestal and the table, or not (the view frames the cell or the part).
+    ToggleArm,
     /// Dismiss the message and the error.
     Dismiss,
     /// Advance the playing clock by wall time (s).
@@ -80,6 +82,9 @@ pub enum Action {
     Approve(usize),
     /// Approve it although its 3D verification did not pass (the confirmation's answer).
     ApproveUnverified(usize),
+    /// Approve it although the RAPID export would refuse it at the work object (the
+    /// confirmation's answer; its 3D verification is still asked about).
+    ApproveUnreachable(usize),
     /// Remove its approval.
     Unapprove(usize),
     /// Run the 3D verification of a session plan.
@@ -151,6 +156,9 @@ pub enum Action {
     FitCell,
     /// Record a run of a saved session plan on the cell: landed or not.
     Trial(usize, bool),
+    /// Move the work object (the table in the robot's base frame): x, y, z (m) and the turn
+    /// about z (rad). The arm and the export follow; no plan changes.
+    SetWorkObject([Real; 4]),
 }
 
 /// What an action asks of the outside world, run by the job layer after the state changed.
@@ -178,11 +186,22 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effec
         }
         Hover(_) | Orbit(..) | TurnSphere(..) | Pan(..) | Zoom(..) | View(_) | Fit
         | CycleGripper | SetGripperStyle(_) | SetViewMode(_) | ToggleCandidates | CycleViews
-        | TogglePlots | ToggleHelp | Dismiss | Notify(_) => camera::apply(state, action),
-        SelectPlan(_) | Approve(_) | ApproveUnverified(_) | Unapprove(_) | Verify(_) | Save(_)
-        | SaveAll | ExportApproved | OpenFolder | SetFolder(_) | SetApprover(_) | CancelApprove => {
-            return session::apply(state, jobs, action)
+        | TogglePlots | ToggleHelp | Dismiss | Notify(_) | ToggleArm => {
+            camera::apply(state, action)
         }
+        SelectPlan(_)
+        | Approve(_)
+        | ApproveUnverified(_)
+        | Unapprove(_)
+        | Verify(_)
+        | Save(_)
+        | SaveAll
+        | ExportApproved
+        | OpenFolder
+        | SetFolder(_)
+        | SetApprover(_)
+        | CancelApprove
+        | ApproveUnreachable(_) => return session::apply(state, jobs, action),
         LoadBuiltin(_) | Open(_) | SetMass(..) | SetMaterial(_) | SetGripper(_) | SetRobot(_)
         | EditMass(..) | SetOpenPath(_) | SetOpenUnit(_) | SetOpenDensity(_) | SetOpenMass(_) => {
             document::apply(state, jobs, action)
@@ -191,9 +210,8 @@ pub fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Vec<Effec
         | SetOptions(_) | PreviewOptions(_) | CommitOptions(_) => {
             planning::apply(state, jobs, action)
         }
-        SetCellField(..) | LoadCell(_) | SaveCell(_) | UncalibratedCell | FitCell | Trial(..) => {
-            cell::apply(state, action)
-        }
+        SetCellField(..) | LoadCell(_) | SaveCell(_) | UncalibratedCell | FitCell | Trial(..)
+        | SetWorkObject(_) => cell::apply(state, action),
     }
     Vec::new()
 }

@@ -227,9 +227,15 @@ fn start_plan(
     }
 }
 
-/// Takes the running job's progress and, when it has finished, its plan. Returns whether
-/// anything changed.
+/// Takes the running job's progress and, when it has finished, its plan; the arm follows the
+/// plan shown. Returns whether anything changed.
 pub fn poll(state: &mut AppState, jobs: &mut Jobs) -> bool {
+    let changed = poll_jobs(state, jobs);
+    state.refresh_arm();
+    changed
+}
+
+fn poll_jobs(state: &mut AppState, jobs: &mut Jobs) -> bool {
     if let Some(m) = jobs.poll_matrix() {
         match m.result {
             Ok(entries) => {

@@ -18,7 +18,18 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Ve
                 state.show_file(file);
             }
         }
-        Action::Approve(i) => approve(state, i, false),
+        Action::Approve(i) => {
+            // The exporter's verdict first: a plan it would refuse is approved only when the
+            // user says so.
+            match state.export_refusal(i) {
+                Some(r) => state.arm.confirm = Some((i, r)),
+                None => approve(state, i, false),
+            }
+        }
+        Action::ApproveUnreachable(i) => {
+            state.arm.confirm = None;
+            approve(state, i, false);
+        }
         Action::ApproveUnverified(i) => approve(state, i, true),
         Action::Unapprove(i) => {
             if let Some(p) = state.session.plans.get_mut(i) {
@@ -39,7 +50,10 @@ pub(super) fn apply(state: &mut AppState, jobs: &mut Jobs, action: Action) -> Ve
         Action::OpenFolder => return vec![Effect::OpenFolder],
         Action::SetFolder(f) => state.session.folder = f,
         Action::SetApprover(a) => state.session.approver = a,
-        Action::CancelApprove => state.session.confirm_approve = None,
+        Action::CancelApprove => {
+            state.session.confirm_approve = None;
+            state.arm.confirm = None;
+        }
         _ => {}
     }
     Vec::new()

@@ -3,6 +3,7 @@
 
 use crate::core::calibrate::cell::CellProfile;
 use crate::core::plan::PlanOptions;
+use crate::core::Real;
 
 /// A fit shown in the Cell panel.
 #[derive(Debug, Clone, PartialEq)]
@@ -17,9 +18,22 @@ pub struct CellFit {
     pub unit: &'static str,
 }
 
+/// The work object: the table (the plans' world) in the robot's base frame, x, y, z (m) and
+/// the turn about z (rad). The view places the arm by it and the export writes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WorkObject(pub [Real; 4]);
+
+impl Default for WorkObject {
+    fn default() -> Self {
+        WorkObject(crate::io::rapid::DEFAULT_WOBJ)
+    }
+}
+
 /// The Cell panel's state.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct CellState {
+    /// The work object (the profile's when it gives one, as edited since).
+    pub wobj: WorkObject,
     /// The profile plans are made for (`None`: uncalibrated).
     pub profile: Option<CellProfile>,
     /// Its hash (kept with it: the panels ask for it every frame).
@@ -72,8 +86,30 @@ impl super::AppState {
             )
         });
         self.cell.hash = profile.as_ref().map(CellProfile::hash);
+        if let Some(w) = profile
+            .as_ref()
+            .and_then(|p| p.rapid.as_ref())
+            .and_then(|r| r.wobj())
+        {
+            self.cell.wobj = WorkObject(w);
+        }
         self.cell.profile = profile;
         self.planning.options = o;
         self.planning.params_changed = Some(std::time::Instant::now());
+    }
+
+    /// Moves the work object (the table in the robot's base frame): the view's arm and the
+    /// export follow; a loaded profile keeps it in its `rapid` section (its hash, and so the
+    /// plans made for it, unchanged). Refused when a value is not finite.
+    pub fn set_work_object(&mut self, w: [Real; 4]) -> Result<(), String> {
+        if !w.iter().all(|v| v.is_finite()) {
+            return Err("the work object's x, y, z and yaw must be finite numbers".into());
+        }
+        self.cell.wobj = WorkObject(w);
+        if let Some(p) = &mut self.cell.profile {
+            let r = p.rapid.get_or_insert_with(Default::default);
+            r.wobj_mm_deg = Some([w[0] * 1e3, w[1] * 1e3, w[2] * 1e3, w[3].to_degrees()]);
+        }
+        Ok(())
     }
 }

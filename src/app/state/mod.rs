@@ -8,6 +8,7 @@
 //! planning job, the matrix), `session` (the session's plans and their badges), `settings`
 //! (what is remembered between runs); this file holds the state and its groups.
 
+pub mod arm;
 pub mod cell;
 mod document;
 mod plan;
@@ -60,6 +61,8 @@ pub struct AppState {
     pub notices: Notices,
     /// The cell plans are made for, and the Cell panel's fields and fit.
     pub cell: cell::CellState,
+    /// The arm: drawn or not, and along the shown plan.
+    pub arm: arm::ArmState,
 }
 
 /// What is chosen and pointed at: the start pose, the goal, the hovered item, the candidate grasps.
@@ -229,6 +232,7 @@ impl AppState {
                 approver: crate::io::approval::approver(None).unwrap_or_default(),
             },
             cell: cell::CellState::default(),
+            arm: arm::ArmState::default(),
             forms: Forms {
                 open_path: String::new(),
                 open_unit: crate::io::mesh::Unit::M,
@@ -262,6 +266,8 @@ impl AppState {
         next.view.gripper_style = self.view.gripper_style;
         next.view.mode = self.view.mode;
         next.view.show_candidates = self.view.show_candidates;
+        next.cell = std::mem::take(&mut self.cell);
+        next.arm.show = self.arm.show;
         *self = next;
     }
 
@@ -290,6 +296,7 @@ impl AppState {
                 file,
                 playback,
                 offset,
+                placement: Isometry3::identity(),
             }],
             why_not_direct: None,
             offered: None,
@@ -333,6 +340,7 @@ impl AppState {
             mode: self.view.mode,
             colouring: FacetColouring::ByPose,
             gripper: self.view.gripper_style,
+            arm: self.arm_pose(),
         }
     }
 

@@ -20,6 +20,9 @@ pub struct Hop {
     pub playback: Playback,
     /// When this hop starts on the shown plan's clock (s).
     pub offset: Real,
+    /// Where it is played: the world of the first hop to this hop's own frame (a turn about
+    /// z and a shift along the table; identity for the first).
+    pub placement: Isometry3,
 }
 
 /// The shown plan: a direct pivot (one hop) or a sequence.
@@ -64,6 +67,7 @@ impl ShownPlan {
                 file,
                 playback,
                 offset,
+                placement: t,
             });
         }
         ShownPlan {

@@ -15,6 +15,7 @@ use super::jobs::Jobs;
 use super::state::{AppState, Hovered, QUICK_PLAN_SECONDS, REPLAN_PAUSE};
 use super::view::SceneTexture;
 
+mod arm;
 mod cell;
 mod part;
 mod plan;
@@ -180,6 +181,7 @@ impl App {
             self.help(&ctx);
         }
         self.confirm(&ctx);
+        self.confirm_unreachable(&ctx);
         // Redraw only on change: while playing, while a plan computes (its progress), and for
         // a scripted screenshot.
         if self.state.playback.clock.playing {
@@ -222,7 +224,7 @@ impl App {
             return;
         }
         let pressed = |k: Key| ui.input(|i| i.key_pressed(k));
-        let bindings: [(Key, Action); 15] = [
+        let bindings: [(Key, Action); 16] = [
             (Key::Space, Action::TogglePlay),
             (Key::ArrowRight, Action::Step(1)),
             (Key::ArrowLeft, Action::Step(-1)),
@@ -234,6 +236,7 @@ impl App {
             (Key::Num4, Action::View(NamedView::Top)),
             (Key::F, Action::Fit),
             (Key::G, Action::CycleGripper),
+            (Key::A, Action::ToggleArm),
             (Key::C, Action::ToggleCandidates),
             (Key::V, Action::CycleViews),
             (Key::F1, Action::ToggleHelp),
@@ -307,6 +310,7 @@ impl App {
                         ("1 2 3 4", "iso, front, side, top view"),
                         ("F", "fit the part"),
                         ("G", "gripper solid, see-through, hidden"),
+                        ("A", "the arm and the table drawn or not"),
                         ("C", "candidate grasps on / off"),
                         ("V", "both views, 3D, sphere"),
                         ("F1", "this help"),

@@ -60,6 +60,7 @@ impl App {
                     .auto_shrink([false, true])
                     .show(ui, |ui| {
                         self.summary(ui);
+                        self.arm_section(ui);
                         self.parameters(ui);
                         self.cell_section(ui);
                         self.session_section(ui);

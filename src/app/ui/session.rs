@@ -191,4 +191,55 @@ impl App {
             self.act(a);
         }
     }
+
+    /// Asks before approving a plan the RAPID export would refuse at the work object.
+    pub(super) fn confirm_unreachable(&mut self, ctx: &egui::Context) {
+        let Some((i, why)) = self.state.arm.confirm.clone() else {
+            return;
+        };
+        let Some(p) = self.state.session.plans.get(i) else {
+            self.act(Action::CancelApprove);
+            return;
+        };
+        let name = p.name.clone();
+        let mut act = None;
+        let mut seek = None;
+        egui::Window::new("Approve a plan the arm cannot run here?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label(format!("{name}: {why}."));
+                ui.label(
+                    "Move the work object (the Arm section) or plan again; or approve it anyway for another cell.",
+                );
+                ui.horizontal(|ui| {
+                    if let Some(t) = why.at {
+                        if ui.button("Show that instant").clicked() {
+                            act = Some(vec![Action::CancelApprove, Action::SelectPlan(i)]);
+                            seek = Some(t);
+                        }
+                    }
+                    if ui.button("Approve anyway").clicked() {
+                        act = Some(vec![Action::ApproveUnreachable(i)]);
+                    }
+                    if ui.button("Cancel").clicked() {
+                        act = Some(vec![Action::CancelApprove]);
+                    }
+                });
+            });
+        for a in act.into_iter().flatten() {
+            self.act(a);
+        }
+        // The instant on the shown plan's clock, once the plan is shown.
+        if let Some(t) = seek {
+            let offset = self
+                .state
+                .playback
+                .plan
+                .as_ref()
+                .map_or(0.0, |p| p.hops[0].offset);
+            self.act(Action::Seek(t + offset));
+        }
+    }
 }

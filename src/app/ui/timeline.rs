@@ -87,7 +87,7 @@ impl App {
             ui.allocate_exact_size(Vec2::new(ui.available_width(), 18.0), Sense::click());
         let x = |t: Real| rect.left() + rect.width() * (t / end) as f32;
         let painter = ui.painter_at(rect);
-        for h in &plan.hops {
+        for (k, h) in plan.hops.iter().enumerate() {
             let tl = &h.playback.timeline;
             let o = h.offset;
             let td = h.playback.touchdown_at;
@@ -166,6 +166,18 @@ impl App {
                     );
                 }
             }
+            // The arm's marks along the top: near a limit, near the wrist singularity, too fast
+            // or out of reach (at least 2 px wide, so a single frame shows).
+            if let Some(arm) = self.state.arm.hops.get(k) {
+                for m in &arm.track.marks {
+                    let (a, b) = (x(m.from + o), x(m.to + o));
+                    let r = Rect::from_min_max(
+                        Pos2::new(a.min(b - 2.0), rect.top()),
+                        Pos2::new(b.max(a + 2.0), rect.top() + 5.0),
+                    );
+                    painter.rect_filled(r, 0.0, super::arm::issue_colour(&m.issue));
+                }
+            }
         }
         let cursor = x(self.state.playback.clock.t);
         painter.vline(
@@ -179,7 +191,7 @@ impl App {
                 self.act(Action::Seek(t));
             }
         }
-        resp.on_hover_text("phases: approach, close, pivot (yellow ticks: swaying against the table), set-down, release, fall, settle; click to seek");
+        resp.on_hover_text("phases: approach, close, pivot (yellow ticks: swaying against the table), set-down, release, fall, settle; along the top, the arm: orange near an axis limit, purple near the wrist singularity, red out of reach or too fast (the Arm section lists them); click to seek");
     }
 
     pub(super) fn plots(&mut self, ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {

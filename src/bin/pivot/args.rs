@@ -172,3 +172,37 @@ pub(crate) fn parse_size(text: &str) -> Result<[u32; 2]> {
     };
     Ok([p(w)?, p(h)?])
 }
+
+/// `--wobj X,Y,Z[,RZ]` (mm, degrees) in SI units (m, rad).
+pub(crate) fn parse_wobj(text: &str) -> Result<[f64; 4]> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if !(3..=4).contains(&parts.len()) {
+        bail!("--wobj `{text}` must be X,Y,Z or X,Y,Z,RZ (mm, degrees)");
+    }
+    let mut v = [0.0; 4];
+    for (i, p) in parts.iter().enumerate() {
+        let x: f64 = p
+            .parse()
+            .with_context(|| format!("--wobj `{text}`: `{p}` is not a number"))?;
+        if !x.is_finite() {
+            bail!("--wobj `{text}`: `{p}` is not finite");
+        }
+        v[i] = if i < 3 { x * 1e-3 } else { x.to_radians() };
+    }
+    Ok(v)
+}
+
+/// The work object: `--wobj` when given, else the cell profile's, else the default
+/// (500, 0, 0) mm, 0 deg.
+pub(crate) fn work_object(
+    flag: Option<&str>,
+    cell: Option<&pivot::core::calibrate::cell::CellProfile>,
+) -> Result<[f64; 4]> {
+    match flag {
+        Some(w) => parse_wobj(w),
+        None => Ok(cell
+            .and_then(|p| p.rapid.as_ref())
+            .and_then(|r| r.wobj())
+            .unwrap_or(pivot::io::rapid::DEFAULT_WOBJ)),
+    }
+}

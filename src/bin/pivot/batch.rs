@@ -241,6 +241,7 @@ impl Pictures {
             mode: ViewMode::Both,
             colouring: FacetColouring::ByPose,
             gripper: Default::default(),
+            arm: None,
         };
         let offscreen = match &mut self.offscreen {
             Some(o) => o,

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 
 use pivot::io::approval;
@@ -51,24 +51,6 @@ pub struct ExportArgs {
     overwrite: bool,
 }
 
-fn parse_wobj(text: &str) -> Result<[f64; 4]> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if !(3..=4).contains(&parts.len()) {
-        bail!("--wobj `{text}` must be X,Y,Z or X,Y,Z,RZ (mm, degrees)");
-    }
-    let mut v = [0.0; 4];
-    for (i, p) in parts.iter().enumerate() {
-        let x: f64 = p
-            .parse()
-            .with_context(|| format!("--wobj `{text}`: `{p}` is not a number"))?;
-        if !x.is_finite() {
-            bail!("--wobj `{text}`: `{p}` is not finite");
-        }
-        v[i] = if i < 3 { x * 1e-3 } else { x.to_radians() };
-    }
-    Ok(v)
-}
-
 pub fn export(args: &ExportArgs) -> Result<String> {
     let mut plans = Vec::new();
     for p in &args.plans {
@@ -109,11 +91,7 @@ pub fn export(args: &ExportArgs) -> Result<String> {
         .as_ref()
         .and_then(|p| p.rapid.clone())
         .unwrap_or_default();
-    options.wobj = match (&args.wobj, rapid_cell.wobj_mm_deg) {
-        (Some(w), _) => parse_wobj(w)?,
-        (None, Some(w)) => [w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()],
-        (None, None) => parse_wobj("500,0,0,0")?,
-    };
+    options.wobj = crate::args::work_object(args.wobj.as_deref(), profile.as_ref())?;
     options.do_close = args
         .do_close
         .clone()

@@ -30,6 +30,18 @@ pub(crate) struct RenderArgs {
     /// Goal pose: highlighted, with its grasp's gripper when one is feasible.
     #[arg(long, allow_hyphen_values = true)]
     to: Option<String>,
+    /// Draw the ABB IRB 140 posed at --t by the RAPID exporter's inverse kinematics, on its
+    /// pedestal, with the table (the work object); prints the exporter's verdict on the plan
+    /// and the arm's marks (near an axis limit or the wrist singularity, out of reach).
+    #[arg(long, requires = "plan")]
+    arm: bool,
+    /// The work object for --arm: X,Y,Z in mm and an optional turn RZ in degrees. Default:
+    /// the cell profile's, else 500,0,0,0.
+    #[arg(long, allow_hyphen_values = true, requires = "arm")]
+    wobj: Option<String>,
+    /// A cell profile whose work object places the table for --arm.
+    #[arg(long, requires = "arm")]
+    cell: Option<PathBuf>,
     /// Also mark the candidate grasps for --from/--to, coloured by why they fail.
     #[arg(long, requires = "to")]
     candidates: bool,
@@ -148,6 +160,10 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
         CameraArg::Side => NamedView::Side,
         CameraArg::Top => NamedView::Top,
     };
+    let arm = match (args.arm, playback, &loaded.plan_file) {
+        (true, Some(pb), Some(file)) => Some(arm_at(args, file, pb, gripper)?),
+        _ => None,
+    };
     let state = SceneState {
         pose,
         hover: None,
@@ -155,14 +171,16 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
         candidates: &candidates,
         grasp: grasp_contacts,
         playback: playback.map(|p| (p, args.t)),
-        camera: match playback {
-            Some(pb) => builder.playback_camera(named, pb),
-            None => builder.camera(named, pose),
+        camera: match (&arm, playback) {
+            (Some(a), _) => builder.cell_camera(named, pose, &a.base),
+            (None, Some(pb)) => builder.playback_camera(named, pb),
+            (None, None) => builder.camera(named, pose),
         },
         sphere_camera: None,
         mode: args.view.into(),
         colouring: FacetColouring::ByPose,
         gripper: Default::default(),
+        arm,
     };
     let scene = builder.scene(&state);
     let mut offscreen = Offscreen::new(size, args.samples)?;
@@ -177,4 +195,42 @@ pub(crate) fn render(args: &RenderArgs) -> Result<()> {
         offscreen.describe()
     );
     Ok(())
+}
+
+/// The arm at `--t` for `--arm`, with the exporter's verdict and the arm's marks printed.
+fn arm_at(
+    args: &RenderArgs,
+    file: &pivot::io::plan::PlanFile,
+    pb: &pivot::core::replay::playback::Playback,
+    gripper: &pivot::core::hardware::gripper::Gripper,
+) -> Result<pivot::scene::ArmPose> {
+    let profile = args
+        .cell
+        .as_deref()
+        .map(pivot::io::calibrate::load_profile)
+        .transpose()?;
+    let wobj = crate::args::work_object(args.wobj.as_deref(), profile.as_ref())?;
+    let arm = pivot::io::rapid::arm::plan_arm(file, pb, &Default::default(), &wobj);
+    match &arm.verdict {
+        Ok(v) => eprintln!(
+            "arm: the RAPID export can run it (configuration cfx {}, work object {:.0}, {:.0}, {:.0} mm, {:.1} deg)",
+            v.cfx,
+            wobj[0] * 1e3,
+            wobj[1] * 1e3,
+            wobj[2] * 1e3,
+            wobj[3].to_degrees()
+        ),
+        Err(r) => eprintln!("arm: {r}"),
+    }
+    for m in &arm.track.marks {
+        eprintln!("arm: {:.2} to {:.2} s: {}", m.from, m.to, m.issue);
+    }
+    let (q, reached) = arm.track.shown_at(pb, args.t);
+    if !reached {
+        eprintln!(
+            "arm: no joint solution at t = {:.2} s within the axis ranges: drawn red",
+            args.t
+        );
+    }
+    Ok(pivot::scene::ArmPose::new(&arm.track, q, reached, gripper))
 }

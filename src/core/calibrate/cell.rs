@@ -54,6 +54,14 @@ pub struct RapidCell {
     pub do_open: Option<String>,
 }
 
+impl RapidCell {
+    /// The work object in SI units (m, rad), when the profile gives one.
+    pub fn wobj(&self) -> Option<[Real; 4]> {
+        self.wobj_mm_deg
+            .map(|w| [w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()])
+    }
+}
+
 /// The table.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -152,9 +160,15 @@ impl Default for CellProfile {
 }
 
 impl CellProfile {
-    /// `sha256:` and the digest of the profile's canonical JSON.
+    /// `sha256:` and the digest of the profile's canonical JSON, its `rapid` section left out.
     pub fn hash(&self) -> String {
-        let text = serde_json::to_string(self).expect("a profile serialises");
+        // The controller's side (the work object, the I/O) changes no plan: moving the table in
+        // the app keeps the plans made for the cell current.
+        let model = CellProfile {
+            rapid: None,
+            ..self.clone()
+        };
+        let text = serde_json::to_string(&model).expect("a profile serialises");
         let d = Sha256::digest(text.as_bytes());
         format!(
             "sha256:{}",

@@ -158,6 +158,29 @@ impl ArmGeometry {
         Isometry3::from_parts(p.coords.into(), r)
     }
 
+    /// The frame of every moving link, base frame: the turret (axis 1, at the base), the lower
+    /// arm (at axis 2, z along the arm), the upper arm (at axis 3, x toward the wrist), the
+    /// forearm turned by axis 4 (at axis 3), the wrist (axis 5, at the wrist centre) and the
+    /// flange (tool0). What the 3D view draws the links from; the last is [`Self::forward`].
+    pub fn link_frames(&self, q: &Joints) -> [Isometry3; 6] {
+        let place = |p: Vector3, r: UnitQuaternion| Isometry3::from_parts(p.into(), r);
+        let turret = rot_z(q[0]);
+        let shoulder = turret * Vector3::new(self.a1, 0.0, self.d1);
+        let lower = turret * rot_y(q[1]);
+        let elbow = shoulder + lower * Vector3::new(0.0, 0.0, self.a2);
+        let upper = turret * rot_y(q[1] + q[2]);
+        let forearm = upper * rot_x(q[3]);
+        let wrist = forearm * rot_y(q[4]);
+        [
+            place(Vector3::zeros(), turret),
+            place(shoulder, lower),
+            place(elbow, upper),
+            place(elbow, forearm),
+            place(self.wrist_centre(q).coords, wrist),
+            self.forward(q),
+        ]
+    }
+
     /// Every joint solution that puts the flange at `flange` (base frame): up to eight, each
     /// angle in (-pi, pi] (other turns of axes 4 and 6 are [`ArmGeometry::turns`]); limits not
     /// applied. Empty when the wrist centre is out of reach. At the wrist singularity (axis 5 at
@@ -283,6 +306,21 @@ impl ArmGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn link_frames_chain_to_the_wrist_centre_and_the_flange() {
+        let arm = ArmGeometry::default();
+        let q = [0.3, -0.4, 0.7, 1.1, -0.8, 2.0];
+        let f = arm.link_frames(&q);
+        // The upper arm's x axis reaches the wrist centre after d4; the wrist frame's x axis
+        // (the flange axis before the flange's quarter turn) reaches the flange after d6.
+        let wc = f[2] * Point3::new(arm.d4, 0.0, 0.0);
+        assert!((wc - arm.wrist_centre(&q)).norm() < 1e-12);
+        assert!((f[4].translation.vector - wc.coords).norm() < 1e-12);
+        let flange = f[4] * Point3::new(arm.d6, 0.0, 0.0);
+        assert!((flange.coords - arm.forward(&q).translation.vector).norm() < 1e-12);
+        assert!((f[1] * Point3::new(0.0, 0.0, arm.a2) - f[2] * Point3::origin()).norm() < 1e-12);
+    }
 
     #[test]
     fn zero_pose_matches_abb_product_data() {

@@ -87,7 +87,7 @@ struct Export<'a> {
 }
 
 /// The tool of a plan's gripper.
-fn tool_of(e: &ExportPlan) -> Tool {
+pub(super) fn tool_of(e: &ExportPlan) -> Tool {
     Tool {
         name: "tPivotGripper".into(),
         tcp: [0.0, 0.0, e.file.gripper.tcp_offset],

@@ -72,7 +72,7 @@ fn pose(p: &crate::io::plan::PoseSection) -> Isometry3 {
 }
 
 /// The work object's placement in the base frame.
-pub(super) fn wobj_frame(w: &[Real; 4]) -> Isometry3 {
+pub fn wobj_frame(w: &[Real; 4]) -> Isometry3 {
     Isometry3::from_parts(
         Vector3::new(w[0], w[1], w[2]).into(),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), w[3]),

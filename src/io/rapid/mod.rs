@@ -28,7 +28,8 @@
 //!
 //! Files: `model` (the RAPID data the exporter builds), `names` (unique RAPID names), `hops`
 //! (where each plan sits), `header` (the comment lines), `routine` (one plan's routine: targets,
-//! the arm's solution, statements), `reach` (the arm's checks), `export` (the modules of an
+//! the arm's solution, statements), `reach` (the arm's checks), `arm` (the exporter's verdict on
+//! one plan before approval, and the arm along its playback), `export` (the modules of an
 //! export), `format` (the module writer), `write` (into a folder, all or nothing), `read` (the
 //! subset reader) and `import` (a module back into a plan); this file holds the options and the
 //! errors.
@@ -40,6 +41,7 @@ use thiserror::Error;
 use super::plan::PlanFile;
 use crate::core::Real;
 
+pub mod arm;
 mod export;
 pub mod format;
 mod header;
@@ -52,9 +54,9 @@ pub mod read;
 mod routine;
 mod write;
 
+pub use crate::core::replay::arm::tool_rotation;
 pub use export::export_modules;
 pub use model::{Module, ModuleFile, Routine, Speed, Step, Target, Tool, Wobj, Zone};
-pub use routine::tool_rotation;
 pub use write::write_modules;
 
 /// What is stamped into every module (injectable, so golden files are exact).
@@ -67,6 +69,10 @@ pub struct Stamp {
     /// Who exported.
     pub user: String,
 }
+
+/// The work object when neither a flag nor the cell profile gives one: (500, 0, 0) mm, 0 deg
+/// (x, y, z in m and the turn about z in rad).
+pub const DEFAULT_WOBJ: [Real; 4] = [0.5, 0.0, 0.0, 0.0];
 
 /// Export options (SI units; millimetres and degrees only in the text written).
 #[derive(Debug, Clone, PartialEq)]
@@ -91,10 +97,10 @@ pub struct ExportOptions {
 }
 
 impl ExportOptions {
-    /// Defaults: the table frame at (500, 0, 0) mm, signals `doGripClose` and `doGripOpen`.
+    /// Defaults: the table frame at [`DEFAULT_WOBJ`], signals `doGripClose` and `doGripOpen`.
     pub fn new(stamp: Stamp) -> ExportOptions {
         ExportOptions {
-            wobj: [0.5, 0.0, 0.0, 0.0],
+            wobj: DEFAULT_WOBJ,
             do_close: "doGripClose".into(),
             do_open: "doGripOpen".into(),
             single: false,

@@ -5,20 +5,11 @@ use super::header::{ascii, strategy_name};
 use super::model::{Routine, Speed, Step, Target, Tool, Zone};
 use super::reach;
 use super::{ExportError, ExportOptions, ExportPlan};
-use crate::core::hardware::kinematics::Confdata;
+use crate::core::replay::arm::tool_rotation;
 use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 
 /// The smallest cap `PathAccLim` takes (m/s^2).
 pub(super) const PATH_ACC_MIN: Real = 0.1;
-
-/// The tool frame for a TCP on the grasp axis `n` (world), pointing down: y along `n`, z down,
-/// x = y x z.
-pub fn tool_rotation(n: &Vector3) -> UnitQuaternion {
-    let y = Vector3::new(n.x, n.y, 0.0).normalize();
-    let z = -Vector3::z();
-    let x = y.cross(&z);
-    UnitQuaternion::from_rotation_matrix(&nalgebra::Rotation3::from_basis_unchecked(&[x, y, z]))
-}
 
 /// Checks the numbers a routine is built from.
 pub(super) fn check_numbers(e: &ExportPlan) -> Result<(), ExportError> {
@@ -121,7 +112,8 @@ pub(super) fn build_routine(
     let points = named_points(e, req.hop, req.tag);
     let legs = legs(e, &points);
     let axis = req.hop.rotation * Vector3::from(f.grasp_axis_world);
-    let (conf, rot, sense) = solve(e, cell, &points, &legs, &axis)?;
+    let (solution, rot, sense) = solve(e, cell, &points, &legs, &axis)?;
+    let conf = solution.conf;
     let targets: Vec<Target> = points
         .iter()
         .zip(&conf)
@@ -159,7 +151,7 @@ pub(super) fn build_routine(
 
 /// The routine's positions (name, point in the work object): above the grasp, the grasp, the
 /// pivot waypoints, the set-down and above it.
-fn named_points(e: &ExportPlan, hop: &Isometry3, tag: &str) -> Vec<(String, Point3)> {
+pub(super) fn named_points(e: &ExportPlan, hop: &Isometry3, tag: &str) -> Vec<(String, Point3)> {
     let f = &e.file;
     let n = f.waypoints.len();
     let up = Vector3::z() * f.action.approach_height;
@@ -183,7 +175,7 @@ fn named_points(e: &ExportPlan, hop: &Isometry3, tag: &str) -> Vec<(String, Poin
 /// acceleration (the plan's, with the error model's top acceleration error; the trapezoid's
 /// triangle, the jerk-limited law's ramps reach less); next to a fly-by zone it may run at its
 /// commanded speed.
-fn legs(e: &ExportPlan, points: &[(String, Point3)]) -> Vec<reach::Leg> {
+pub(super) fn legs(e: &ExportPlan, points: &[(String, Point3)]) -> Vec<reach::Leg> {
     let f = &e.file;
     let m = points.len();
     let accel = f.acceleration * f.error_model.accel_factor[1].max(1.0);
@@ -218,15 +210,15 @@ fn legs(e: &ExportPlan, points: &[(String, Point3)]) -> Vec<reach::Leg> {
         .collect()
 }
 
-/// The arm's configurations at the points for the first sense of the grasp axis (the gripper
-/// is symmetric) it can run, the tool's rotation and the sense (`+` or `-`); or why neither.
-fn solve(
+/// The arm's solution at the points for the first sense of the grasp axis (the gripper is
+/// symmetric) it can run, the tool's rotation and the sense (`+` or `-`); or why neither.
+pub(super) fn solve(
     e: &ExportPlan,
     cell: &Cell<'_>,
     points: &[(String, Point3)],
     legs: &[reach::Leg],
     axis: &Vector3,
-) -> Result<(Vec<Confdata>, UnitQuaternion, &'static str), ExportError> {
+) -> Result<(reach::Solution, UnitQuaternion, &'static str), ExportError> {
     let tcp = cell.tool.tcp;
     let tool_to_flange = Isometry3::translation(-tcp[0], -tcp[1], -tcp[2]);
     let mut failure = None;
@@ -240,7 +232,7 @@ fn solve(
             })
             .collect();
         match reach::solve(&e.file.robot.arm, &poses, legs) {
-            Ok(s) => return Ok((s.conf, rot, label)),
+            Ok(s) => return Ok((s, rot, label)),
             Err(err) => {
                 failure.get_or_insert(err);
             }

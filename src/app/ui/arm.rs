@@ -1,0 +1,212 @@
+//! The plan panel's Arm section: the work object (where the table stands in the robot's base
+//! frame), the RAPID exporter's verdict on the shown plan with the instant it is about, the six
+//! joints against their ranges at the shown instant, and the arm's marks (near a limit, near the
+//! wrist singularity, too fast, out of reach), each a click away from its instant.
+
+use eframe::egui;
+use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, Vec2};
+
+use super::{colour, App};
+use crate::app::actions::Action;
+use crate::core::replay::arm::{ArmIssue, NEAR_LIMIT};
+use crate::core::Real;
+use crate::scene::palette;
+
+/// The colour an arm mark is drawn in, on the timeline and in the list.
+pub(super) fn issue_colour(issue: &ArmIssue) -> Color32 {
+    match issue {
+        ArmIssue::NearLimit { .. } => Color32::from_rgb(235, 140, 0),
+        ArmIssue::NearSingular { .. } => Color32::from_rgb(150, 70, 200),
+        ArmIssue::TooFast { .. } | ArmIssue::OutOfReach(_) => Color32::from_rgb(215, 40, 40),
+    }
+}
+
+impl App {
+    /// The Arm section of the plan panel.
+    pub(super) fn arm_section(&mut self, ui: &mut egui::Ui) {
+        ui.separator();
+        egui::CollapsingHeader::new(RichText::new("Arm (ABB IRB 140)").heading())
+            .id_salt("arm")
+            .default_open(true)
+            .show(ui, |ui| {
+                let mut act = self.work_object_row(ui);
+                let mut show = self.state.arm.show;
+                if ui
+                    .checkbox(&mut show, "draw the arm and the table (A)")
+                    .changed()
+                {
+                    act = Some(Action::ToggleArm);
+                }
+                act = act.or(self.arm_verdict(ui));
+                self.joint_bars(ui);
+                act = act.or(self.arm_marks(ui));
+                if let Some(a) = act {
+                    self.act(a);
+                }
+            });
+    }
+
+    /// The work object's x, y, z (mm) and yaw (deg), dragged or typed.
+    fn work_object_row(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let mut w = self.state.work_object_mm_deg();
+        let mut changed = false;
+        ui.label("work object (the table in the robot's base frame; saved with the cell)");
+        ui.horizontal(|ui| {
+            for (k, (name, unit)) in [("x", "mm"), ("y", "mm"), ("z", "mm"), ("yaw", "deg")]
+                .iter()
+                .enumerate()
+            {
+                ui.label(*name);
+                let r = ui.add(
+                    egui::DragValue::new(&mut w[k])
+                        .speed(if k < 3 { 2.0 } else { 0.5 })
+                        .suffix(format!(" {unit}"))
+                        .max_decimals(1),
+                );
+                changed |= r.changed();
+            }
+        });
+        changed.then(|| {
+            Action::SetWorkObject([w[0] * 1e-3, w[1] * 1e-3, w[2] * 1e-3, w[3].to_radians()])
+        })
+    }
+
+    /// What the RAPID export makes of the shown plan's hops.
+    fn arm_verdict(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let plan = self.state.playback.plan.as_ref()?;
+        let mut act = None;
+        for (i, arm) in self.state.arm.hops.iter().enumerate() {
+            let hop = if plan.hops.len() > 1 {
+                format!("hop {}: ", i + 1)
+            } else {
+                String::new()
+            };
+            match &arm.verdict {
+                Ok(v) => {
+                    ui.label(
+                        RichText::new(format!(
+                            "{hop}the RAPID export can run it: configuration cfx {}, tool y along the {}grasp axis",
+                            v.cfx,
+                            if v.sense < 0.0 { "reversed " } else { "" }
+                        ))
+                        .color(colour(palette::SUCCESS_TEXT)),
+                    );
+                }
+                Err(r) => {
+                    ui.label(
+                        RichText::new(format!("{hop}{r}"))
+                            .color(colour(palette::ERROR_TEXT))
+                            .strong(),
+                    );
+                    if let Some(t) = r.at {
+                        if ui
+                            .button("Show that instant")
+                            .on_hover_text("seek the playback there")
+                            .clicked()
+                        {
+                            act = Some(Action::Seek(t + plan.hops[i].offset));
+                        }
+                    }
+                }
+            }
+        }
+        act
+    }
+
+    /// The six joints at the shown instant against their ranges: the bar spans the range, the
+    /// last 5 degrees at each end shaded, the marker where the axis stands.
+    fn joint_bars(&mut self, ui: &mut egui::Ui) {
+        let Some((arm, q, reached)) = self.state.arm_now() else {
+            return;
+        };
+        let limits = arm.track.setup.arm.limits;
+        if !reached {
+            ui.label(
+                RichText::new(
+                    "no joint solution at this instant: the arm is drawn where it last reached",
+                )
+                .color(colour(palette::ERROR_TEXT)),
+            );
+        }
+        egui::Grid::new("joints").num_columns(3).show(ui, |ui| {
+            for k in 0..6 {
+                ui.label(format!("axis {}", k + 1));
+                joint_bar(ui, q[k], limits[k], reached);
+                ui.label(RichText::new(format!("{:7.1} deg", q[k].to_degrees())).monospace());
+                ui.end_row();
+            }
+        });
+    }
+
+    /// The marks of every hop, each seeking to its start when clicked.
+    fn arm_marks(&mut self, ui: &mut egui::Ui) -> Option<Action> {
+        let plan = self.state.playback.plan.as_ref()?;
+        let mut act = None;
+        let mut any = false;
+        for (arm, hop) in self.state.arm.hops.iter().zip(&plan.hops) {
+            for m in &arm.track.marks {
+                any = true;
+                let (a, b) = (m.from + hop.offset, m.to + hop.offset);
+                let text = RichText::new(format!("{a:.2} to {b:.2} s: {}", m.issue))
+                    .color(issue_colour(&m.issue));
+                if ui
+                    .add(egui::Label::new(text).sense(Sense::click()))
+                    .on_hover_text("click to seek there")
+                    .clicked()
+                {
+                    act = Some(Action::Seek(a));
+                }
+            }
+        }
+        if !any {
+            ui.label(
+                RichText::new(
+                    "no frame within 5 deg of an axis limit or 10 deg of the wrist singularity",
+                )
+                .weak(),
+            );
+        }
+        act
+    }
+}
+
+/// One joint's bar.
+fn joint_bar(ui: &mut egui::Ui, q: Real, range: [Real; 2], reached: bool) {
+    let (rect, _) = ui.allocate_exact_size(Vec2::new(150.0, 12.0), Sense::hover());
+    let p = ui.painter_at(rect);
+    let span = (range[1] - range[0]).max(1e-9);
+    let x = |a: Real| rect.left() + rect.width() * ((a - range[0]) / span).clamp(0.0, 1.0) as f32;
+    p.rect_filled(rect, 2.0, Color32::from_gray(210));
+    let warn = Color32::from_rgba_unmultiplied(235, 140, 0, 120);
+    for (a, b) in [
+        (range[0], range[0] + NEAR_LIMIT),
+        (range[1] - NEAR_LIMIT, range[1]),
+    ] {
+        p.rect_filled(
+            Rect::from_min_max(Pos2::new(x(a), rect.top()), Pos2::new(x(b), rect.bottom())),
+            0.0,
+            warn,
+        );
+    }
+    // Zero, when inside the range.
+    if range[0] < 0.0 && range[1] > 0.0 {
+        p.vline(
+            x(0.0),
+            rect.y_range(),
+            Stroke::new(1.0, Color32::from_gray(150)),
+        );
+    }
+    let margin = (q - range[0]).min(range[1] - q);
+    let c = if !reached || margin < 0.0 {
+        Color32::from_rgb(215, 40, 40)
+    } else if margin < NEAR_LIMIT {
+        Color32::from_rgb(235, 140, 0)
+    } else {
+        Color32::from_rgb(40, 90, 160)
+    };
+    p.rect_filled(
+        Rect::from_center_size(Pos2::new(x(q), rect.center().y), Vec2::new(5.0, 14.0)),
+        1.0,
+        c,
+    );
+}
