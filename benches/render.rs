@@ -54,6 +54,7 @@ fn bench(c: &mut Criterion) {
         mode: ViewMode::Both,
         colouring: FacetColouring::ByPose,
         gripper: Default::default(),
+        arm: None,
     };
     let full = SceneState {
         pose,

@@ -85,6 +85,50 @@ fn render_of_a_corrupt_plan_names_the_problem() {
     assert!(!out.exists());
 }
 
+/// `render --arm`: the arm posed at --t with the exporter's verdict on stderr; a table out of
+/// reach still draws (the arm red) and names the refusal and its instant; --arm needs a plan.
+#[test]
+fn render_arm_draws_the_cell_and_says_what_the_export_makes_of_it() {
+    let plan = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/rapid/seq.1.json"
+    );
+    let out = tmp("arm.png");
+    let o = out.to_str().unwrap();
+    let (code, err) = run_env(&["render", "--arm", "--out", o], &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--plan"), "{err}");
+    assert!(!out.exists());
+    if !adapter_available() {
+        return;
+    }
+    let base = [
+        "render", "--plan", plan, "--arm", "--t", "0.3", "--size", "320x240",
+    ];
+    let (code, err) = run_env(&[&base[..], &["--out", o]].concat(), &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("arm: the RAPID export can run it (configuration cfx 0"),
+        "{err}"
+    );
+    assert!(image::open(&out).is_ok());
+    let (code, err) = run_env(
+        &[&base[..], &["--wobj", "900,0,0", "--out", o]].concat(),
+        &[],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains(
+            "arm: the RAPID export would refuse it: target pApproach: out of the arm's reach"
+        ) && err.contains("(at -0.69 s)"),
+        "{err}"
+    );
+    assert!(err.contains("drawn red"), "{err}");
+    let (code, err) = run_env(&[&base[..], &["--wobj", "9x", "--out", o]].concat(), &[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--wobj"), "{err}");
+}
+
 #[test]
 fn a_missing_adapter_names_the_package_to_install() {
     // Hide every Vulkan driver and allow no other backend.

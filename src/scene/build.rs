@@ -217,7 +217,9 @@ impl SceneBuilder {
         let c = self.stability.poses[pose].rest * self.block.com();
         let b = base * Point3::new(0.0, 0.0, 0.35);
         let centre = Point3::from((c.coords + b.coords) * 0.5);
-        let radius = 0.5 * (c - b).norm() + 0.3;
+        // Room for the upper arm over the base and the table around the block, in a view
+        // narrower than it is tall (the scene beside the sphere).
+        let radius = 0.5 * (c - b).norm() + 0.45;
         Camera::named(view, centre, radius)
     }
 

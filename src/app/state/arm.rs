@@ -34,15 +34,7 @@ impl super::AppState {
                 key.extend(f.waypoints.iter().flatten().map(|v| v.to_bits()));
                 key.extend(p.world_axis.iter().map(|v| v.to_bits()));
                 key.extend(h.placement.to_homogeneous().iter().map(|v| v.to_bits()));
-                key.push(
-                    f.robot
-                        .arm
-                        .limits
-                        .iter()
-                        .flatten()
-                        .map(|v| v.to_bits())
-                        .sum(),
-                );
+                key.extend(f.robot.arm.limits.iter().flatten().map(|v| v.to_bits()));
             }
         }
         key

@@ -25,25 +25,50 @@ impl App {
     /// The Arm section of the plan panel.
     pub(super) fn arm_section(&mut self, ui: &mut egui::Ui) {
         ui.separator();
-        egui::CollapsingHeader::new(RichText::new("Arm (ABB IRB 140)").heading())
-            .id_salt("arm")
-            .default_open(true)
-            .show(ui, |ui| {
-                let mut act = self.work_object_row(ui);
-                let mut show = self.state.arm.show;
-                if ui
-                    .checkbox(&mut show, "draw the arm and the table (A)")
-                    .changed()
-                {
-                    act = Some(Action::ToggleArm);
-                }
-                act = act.or(self.arm_verdict(ui));
-                self.joint_bars(ui);
-                act = act.or(self.arm_marks(ui));
-                if let Some(a) = act {
-                    self.act(a);
-                }
-            });
+        // The header says where the shown plan stands, so a refusal shows folded too.
+        let hops = &self.state.arm.hops;
+        let marks: usize = hops.iter().map(|a| a.track.marks.len()).sum();
+        let (status, c) = if hops.is_empty() {
+            (String::new(), ui.visuals().text_color())
+        } else if hops.iter().any(|a| a.verdict.is_err()) {
+            (
+                ": the export would REFUSE it".to_string(),
+                colour(palette::ERROR_TEXT),
+            )
+        } else if marks > 0 {
+            (
+                format!(": {marks} mark{}", if marks == 1 { "" } else { "s" }),
+                colour(palette::WARNING_TEXT),
+            )
+        } else {
+            (
+                ": the export runs it".to_string(),
+                ui.visuals().text_color(),
+            )
+        };
+        egui::CollapsingHeader::new(
+            RichText::new(format!("Arm (IRB 140){status}"))
+                .heading()
+                .color(c),
+        )
+        .id_salt("arm")
+        .default_open(self.state.arm.show)
+        .show(ui, |ui| {
+            let mut act = self.work_object_row(ui);
+            let mut show = self.state.arm.show;
+            if ui
+                .checkbox(&mut show, "draw the arm and the table (A)")
+                .changed()
+            {
+                act = Some(Action::ToggleArm);
+            }
+            act = act.or(self.arm_verdict(ui));
+            self.joint_bars(ui);
+            act = act.or(self.arm_marks(ui));
+            if let Some(a) = act {
+                self.act(a);
+            }
+        });
     }
 
     /// The work object's x, y, z (mm) and yaw (deg), dragged or typed.
@@ -52,17 +77,15 @@ impl App {
         let mut changed = false;
         ui.label("work object (the table in the robot's base frame; saved with the cell)");
         ui.horizontal(|ui| {
-            for (k, (name, unit)) in [("x", "mm"), ("y", "mm"), ("z", "mm"), ("yaw", "deg")]
-                .iter()
-                .enumerate()
-            {
-                ui.label(*name);
-                let r = ui.add(
-                    egui::DragValue::new(&mut w[k])
-                        .speed(if k < 3 { 2.0 } else { 0.5 })
-                        .suffix(format!(" {unit}"))
-                        .max_decimals(1),
-                );
+            for (k, name) in ["x mm", "y mm", "z mm", "yaw deg"].iter().enumerate() {
+                let l = ui.label(*name);
+                let r = ui
+                    .add(
+                        egui::DragValue::new(&mut w[k])
+                            .speed(if k < 3 { 2.0 } else { 0.5 })
+                            .max_decimals(1),
+                    )
+                    .labelled_by(l.id);
                 changed |= r.changed();
             }
         });

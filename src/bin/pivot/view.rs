@@ -50,6 +50,13 @@ pub(crate) struct ViewArgs {
     /// Plan for this cell profile (the Cell panel shows it).
     #[arg(long)]
     pub(crate) cell: Option<PathBuf>,
+    /// Start with the ABB IRB 140, its pedestal and the table drawn (the A key toggles them).
+    #[arg(long)]
+    pub(crate) arm: bool,
+    /// The work object (the table in the robot's base frame): X,Y,Z in mm and an optional
+    /// turn RZ in degrees. Default: the cell profile's, else 500,0,0,0.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) wobj: Option<String>,
 }
 
 /// What `render` and `view` show: the part (from the plan when given), its poses, the start
@@ -145,9 +152,24 @@ pub(crate) fn app(args: &ViewArgs) -> Result<()> {
         state.cell.profile_path = path.display().to_string();
         state.use_cell(Some(p));
     }
+    if let Some(w) = &args.wobj {
+        state
+            .set_work_object(crate::args::parse_wobj(w)?)
+            .map_err(anyhow::Error::msg)?;
+    }
     match (&args.plan, input.plan_file) {
         (Some(_), Some(file)) => state.show_file(file),
         _ => state.selection.pending_goal = input.goal,
+    }
+    if args.arm {
+        state.arm.show = true;
+        let base = pivot::io::rapid::arm::wobj_frame(&state.cell.wobj.0).inverse();
+        state.view.camera = state.doc.builder.cell_camera(
+            pivot::scene::NamedView::Iso,
+            state.selection.pose,
+            &base,
+        );
+        state.refresh_arm();
     }
     let screenshot = args
         .screenshot
