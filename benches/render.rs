@@ -3,7 +3,8 @@
 //! views), the grasp scene (gripper, goal, candidates), and the floor (the same target only
 //! cleared and resolved). Each frame is submitted and waited for. Also reports the GPU buffers
 //! created after the first frame (must be zero for a static scene), and, for context, the
-//! default scene and the floor without MSAA.
+//! default scene and the floor without MSAA; a playback frame with the arm drawn and the arm's
+//! recomputation.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -97,62 +98,6 @@ fn bench(c: &mut Criterion) {
             after.frames - before.frames
         );
     }
-    // A playback frame with the arm drawn, as the app draws it while playing: the arm solved at
-    // the frame's instant, the scene built and drawn.
-    let doc = pivot::io::document::load_plan(
-        std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/fixtures/rapid/seq.1.json"
-        )),
-        Default::default(),
-    )
-    .unwrap();
-    let cell_builder = SceneBuilder::new(&doc.block, &doc.stability, &doc.file.gripper);
-    let arm = pivot::io::rapid::arm::plan_arm(
-        &doc.file,
-        &doc.playback,
-        &Default::default(),
-        &pivot::io::rapid::DEFAULT_WOBJ,
-    );
-    let start = doc.stability.pose_of_facet(doc.file.start_facet);
-    let base = arm.track.setup.base_in_world();
-    let mut t = 0.0;
-    group.bench_function("playback_with_arm", |b| {
-        b.iter(|| {
-            t = (t + 0.013) % 1.0;
-            let (q, reached) = arm.track.shown_at(&doc.playback, t);
-            let state = SceneState {
-                pose: start,
-                playback: Some((&doc.playback, t)),
-                camera: cell_builder.cell_camera(NamedView::Iso, start, &base),
-                arm: Some(pivot::scene::ArmPose::new(
-                    &arm.track,
-                    q,
-                    reached,
-                    &doc.file.gripper,
-                )),
-                ..plain.clone()
-            };
-            let scene = cell_builder.scene(&state);
-            renderer.render(&ctx, &scene, &target.view, SIZE).unwrap();
-            wait(&ctx);
-        })
-    });
-    group.finish();
-    // What the app computes again when the plan or the work object changes: the exporter's
-    // verdict and the arm tracked along the playback.
-    let mut group = c.benchmark_group("arm");
-    group.sample_size(20);
-    group.bench_function("plan_arm_seq1", |b| {
-        b.iter(|| {
-            pivot::io::rapid::arm::plan_arm(
-                &doc.file,
-                &doc.playback,
-                &Default::default(),
-                &pivot::io::rapid::DEFAULT_WOBJ,
-            )
-        })
-    });
     group.finish();
     // For context: the same default scene and floor without MSAA.
     let mut single = Renderer::new(&ctx, OFFSCREEN_FORMAT, 1);
@@ -174,5 +119,79 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// A playback frame with the arm drawn, as the app draws it while playing (the arm solved at the
+/// frame's instant, the scene built and drawn), and what the app computes again when the plan or
+/// the work object changes (the exporter's verdict and the arm along the playback).
+fn bench_arm(c: &mut Criterion) {
+    let Ok(ctx) = GpuContext::headless() else {
+        return;
+    };
+    let target = OffscreenTarget::new(&ctx, SIZE).unwrap();
+    let mut renderer = Renderer::new(&ctx, OFFSCREEN_FORMAT, 4);
+    let mut group = c.benchmark_group("arm");
+    group.sample_size(20);
+    // A playback frame with the arm drawn, as the app draws it while playing: the arm solved at
+    // the frame's instant, the scene built and drawn.
+    let doc = pivot::io::document::load_plan(
+        std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/fixtures/rapid/seq.1.json"
+        )),
+        Default::default(),
+    )
+    .unwrap();
+    let cell_builder = SceneBuilder::new(&doc.block, &doc.stability, &doc.file.gripper);
+    let arm = pivot::io::rapid::arm::plan_arm(
+        &doc.file,
+        &doc.playback,
+        &Default::default(),
+        &pivot::io::rapid::DEFAULT_WOBJ,
+    );
+    let start = doc.stability.pose_of_facet(doc.file.start_facet);
+    let base = arm.track.setup.base_in_world();
+    let mut t = 0.0;
+    group.bench_function("playback_frame_1280x720_msaa4", |b| {
+        b.iter(|| {
+            t = (t + 0.013) % 1.0;
+            let (q, reached) = arm.track.shown_at(&doc.playback, t);
+            let state = SceneState {
+                pose: start,
+                playback: Some((&doc.playback, t)),
+                camera: cell_builder.cell_camera(NamedView::Iso, start, &base),
+                arm: Some(pivot::scene::ArmPose::new(
+                    &arm.track,
+                    q,
+                    reached,
+                    &doc.file.gripper,
+                )),
+                hover: None,
+                goal: None,
+                candidates: &[],
+                grasp: None,
+                sphere_camera: None,
+                mode: ViewMode::Both,
+                colouring: FacetColouring::ByPose,
+                gripper: Default::default(),
+            };
+            let scene = cell_builder.scene(&state);
+            renderer.render(&ctx, &scene, &target.view, SIZE).unwrap();
+            wait(&ctx);
+        })
+    });
+    // What the app computes again when the plan or the work object changes: the exporter's
+    // verdict and the arm tracked along the playback.
+    group.bench_function("plan_arm_seq1", |b| {
+        b.iter(|| {
+            pivot::io::rapid::arm::plan_arm(
+                &doc.file,
+                &doc.playback,
+                &Default::default(),
+                &pivot::io::rapid::DEFAULT_WOBJ,
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_arm);
 criterion_main!(benches);

@@ -233,3 +233,27 @@ fn joint_bar(ui: &mut egui::Ui, q: Real, range: [Real; 2], reached: bool) {
         c,
     );
 }
+
+/// A hop's arm marks along the top of the phase bar `rect` (`x`: its clock to a position), two
+/// rows: near a limit, out of reach or too fast above, near the wrist singularity below (at least
+/// 2 px wide, so a single frame shows).
+pub(super) fn paint_marks(
+    painter: &egui::Painter,
+    rect: Rect,
+    x: &dyn Fn(Real) -> f32,
+    arm: &crate::io::rapid::arm::PlanArm,
+    offset: Real,
+) {
+    for m in &arm.track.marks {
+        let (a, b) = (x(m.from + offset), x(m.to + offset));
+        let row = match m.issue {
+            ArmIssue::NearSingular { .. } => 4.0,
+            _ => 0.0,
+        };
+        let r = Rect::from_min_max(
+            Pos2::new(a.min(b - 2.0), rect.top() + row),
+            Pos2::new(b.max(a + 2.0), rect.top() + row + 4.0),
+        );
+        painter.rect_filled(r, 0.0, issue_colour(&m.issue));
+    }
+}

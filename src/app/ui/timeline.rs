@@ -166,22 +166,8 @@ impl App {
                     );
                 }
             }
-            // The arm's marks along the top, two rows: near a limit, out of reach or too fast
-            // above, near the wrist singularity below (at least 2 px wide, so a single frame
-            // shows).
             if let Some(arm) = self.state.arm.hops.get(k) {
-                for m in &arm.track.marks {
-                    let (a, b) = (x(m.from + o), x(m.to + o));
-                    let row = match m.issue {
-                        crate::core::replay::arm::ArmIssue::NearSingular { .. } => 4.0,
-                        _ => 0.0,
-                    };
-                    let r = Rect::from_min_max(
-                        Pos2::new(a.min(b - 2.0), rect.top() + row),
-                        Pos2::new(b.max(a + 2.0), rect.top() + row + 4.0),
-                    );
-                    painter.rect_filled(r, 0.0, super::arm::issue_colour(&m.issue));
-                }
+                super::arm::paint_marks(&painter, rect, &x, arm, o);
             }
         }
         let cursor = x(self.state.playback.clock.t);
