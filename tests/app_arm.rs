@@ -110,8 +110,11 @@ fn a_near_limit_pass_is_listed_and_marked() {
         return;
     };
     h.get_by_label_contains("no frame within 5 deg");
+    assert!(h.query_by_label_contains("pedestal overlaps").is_none());
     act(&mut h, Action::SetWorkObject([0.34, 0.0, 0.0, 0.0]));
     h.get_by_label("Arm (IRB 140): 2 marks");
+    // 340 mm out, the arm's pedestal stands in the table.
+    h.get_by_label_contains("the arm's pedestal overlaps the table here");
     let marks = h.state().state.arm.hops[0].track.marks.clone();
     assert!(marks
         .iter()

@@ -13,8 +13,10 @@ use crate::core::hardware::kinematics::{ArmGeometry, Joints};
 use crate::core::replay::arm::ArmTrack;
 use crate::core::{Isometry3, Real, Vector3};
 
-/// The table's half extents along the work object's x and y (m): 0.6 m by 0.8 m.
-pub const TABLE_HALF: [Real; 2] = [0.3, 0.4];
+/// The table's half extents along the work object's x and y (m): 0.5 m by 0.8 m.
+pub const TABLE_HALF: [Real; 2] = [0.25, 0.4];
+/// The pedestal's half extents about the arm's base (m): the IRB 140's 400 x 450 mm foot.
+pub const PEDESTAL_HALF: [Real; 2] = [0.22, 0.2];
 /// The table top's thickness (m).
 pub const TABLE_THICKNESS: Real = 0.03;
 /// The floor below the table top (m): a 750 mm table.
@@ -166,9 +168,74 @@ pub(super) fn cell_instances(cube: &Arc<MeshGeometry>, base: &Isometry3) -> Vec<
             cube,
             base,
             [0.0, 0.0, -0.5 * height],
-            [0.22, 0.2, 0.5 * height],
+            [PEDESTAL_HALF[0], PEDESTAL_HALF[1], 0.5 * height],
             palette::PEDESTAL,
         ));
     }
     out
+}
+
+/// Whether the arm's pedestal (its footprint about the base at `base`, the base frame in the
+/// world) overlaps the table's top seen from above: the cell as placed cannot be built. Two
+/// rectangles, separated along one of their four edge normals or not.
+pub fn base_overlaps_table(base: &Isometry3) -> bool {
+    let corners = |frame: &Isometry3, half: [Real; 2]| -> [Vector3; 4] {
+        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)].map(|(sx, sy)| {
+            frame * Vector3::new(sx * half[0], sy * half[1], 0.0) + frame.translation.vector
+        })
+    };
+    let table = corners(&Isometry3::identity(), TABLE_HALF);
+    let pedestal = corners(base, PEDESTAL_HALF);
+    let axes = [
+        Vector3::x(),
+        Vector3::y(),
+        base.rotation * Vector3::x(),
+        base.rotation * Vector3::y(),
+    ];
+    !axes.iter().any(|n| {
+        let span = |c: &[Vector3; 4]| {
+            c.iter()
+                .map(|p| p.dot(n))
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), d| {
+                    (lo.min(d), hi.max(d))
+                })
+        };
+        let (a, b) = (span(&table), span(&pedestal));
+        a.1 < b.0 || b.1 < a.0
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::UnitQuaternion;
+
+    fn base_at(x: Real, y: Real, yaw: Real) -> Isometry3 {
+        Isometry3::from_parts(
+            Vector3::new(x, y, 0.0).into(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw),
+        )
+    }
+
+    #[test]
+    fn the_pedestal_overlaps_the_table_only_where_their_footprints_meet() {
+        // The default work object, 500 mm out: 30 mm between them.
+        assert!(!base_overlaps_table(&base_at(-0.5, 0.0, 0.0)));
+        // 450 mm: 20 mm of overlap.
+        assert!(base_overlaps_table(&base_at(-0.45, 0.0, 0.0)));
+        // Beside the table along y, clear; turned 45 degrees at a corner, its corner reaches in.
+        assert!(!base_overlaps_table(&base_at(0.0, -0.65, 0.0)));
+        // Turned 45 degrees, the foot reaches (0.22 + 0.2) / sqrt 2 along x.
+        let d = 0.25 + (0.22 + 0.2) / std::f64::consts::SQRT_2 - 0.01;
+        assert!(base_overlaps_table(&base_at(
+            -d,
+            0.0,
+            std::f64::consts::FRAC_PI_4
+        )));
+        assert!(!base_overlaps_table(&base_at(
+            -d - 0.02,
+            0.0,
+            std::f64::consts::FRAC_PI_4
+        )));
+    }
 }

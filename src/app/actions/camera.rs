@@ -41,18 +41,7 @@ pub(super) fn apply(state: &mut AppState, action: Action) {
             }
             c.zoom(f);
         }
-        Action::View(v) => {
-            // With the arm drawn, the cell: the arm's base and the block.
-            let base = state.arm.show.then(|| {
-                let wobj = crate::io::rapid::arm::wobj_frame(&state.cell.wobj.0);
-                wobj.inverse()
-            });
-            state.view.camera = match (base, state.shown_hop()) {
-                (Some(b), _) => state.doc.builder.cell_camera(v, state.selection.pose, &b),
-                (None, Some((_, h, _))) => state.doc.builder.playback_camera(v, &h.playback),
-                (None, None) => state.doc.builder.camera(v, state.selection.pose),
-            };
-        }
+        Action::View(v) => state.view.camera = state.framing(v),
         Action::ToggleArm => {
             state.arm.show = !state.arm.show;
             apply(state, Action::View(NamedView::Iso));

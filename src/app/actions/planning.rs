@@ -319,12 +319,9 @@ fn poll_jobs(state: &mut AppState, jobs: &mut Jobs) -> bool {
                 for h in &plan.hops {
                     state.add_to_session(h.file.clone());
                 }
-                state.view.camera = state
-                    .doc
-                    .builder
-                    .playback_camera(NamedView::Iso, &plan.hops[0].playback);
                 state.playback.plan = Some(plan);
                 state.playback.clock.t = 0.0;
+                state.view.camera = state.framing(NamedView::Iso);
                 state.planning.planned_with = state.planning.pending_options.take();
             }
             Err(e) => state.notices.error = Some(e.to_string()),

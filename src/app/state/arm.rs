@@ -85,6 +85,22 @@ impl super::AppState {
             .err()
     }
 
+    /// The robot's base frame in the plan's world (the inverse of the work object).
+    pub fn arm_base(&self) -> crate::core::Isometry3 {
+        crate::io::rapid::arm::wobj_frame(&self.cell.wobj.0).inverse()
+    }
+
+    /// A camera from a named view framing what is drawn: the cell when the arm is, else the
+    /// shown plan's playback, else the part at rest.
+    pub fn framing(&self, view: crate::scene::NamedView) -> crate::scene::Camera {
+        let b = &self.doc.builder;
+        match (self.arm.show, self.shown_hop()) {
+            (true, _) => b.cell_camera(view, self.selection.pose, &self.arm_base()),
+            (false, Some((_, h, _))) => b.playback_camera(view, &h.playback),
+            (false, None) => b.camera(view, self.selection.pose),
+        }
+    }
+
     /// The work object in the Cell panel's units: x, y, z (mm) and yaw (deg).
     pub fn work_object_mm_deg(&self) -> [Real; 4] {
         let w = self.cell.wobj.0;

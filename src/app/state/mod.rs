@@ -288,7 +288,6 @@ impl AppState {
         self.selection.pose = self.doc.stability.pose_of_facet(file.start_facet);
         self.selection.goal = Some(file.goal_facet);
         self.selection.goal_chosen = true;
-        self.view.camera = self.doc.builder.playback_camera(NamedView::Iso, &playback);
         let offset = -playback.start_time();
         self.playback.plan = Some(ShownPlan {
             facets: vec![file.start_facet, file.goal_facet],
@@ -305,6 +304,7 @@ impl AppState {
             preview: false,
         });
         self.playback.clock = Clock::default();
+        self.view.camera = self.framing(NamedView::Iso);
     }
 
     /// The start facet.

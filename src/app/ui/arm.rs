@@ -62,6 +62,14 @@ impl App {
             {
                 act = Some(Action::ToggleArm);
             }
+            if crate::scene::arm::base_overlaps_table(&self.state.arm_base()) {
+                ui.label(
+                    RichText::new(
+                        "the arm's pedestal overlaps the table here: move the work object",
+                    )
+                    .color(colour(palette::WARNING_TEXT)),
+                );
+            }
             act = act.or(self.arm_verdict(ui));
             self.joint_bars(ui);
             act = act.or(self.arm_marks(ui));

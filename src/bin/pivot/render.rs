@@ -225,6 +225,9 @@ fn arm_at(
     for m in &arm.track.marks {
         eprintln!("arm: {:.2} to {:.2} s: {}", m.from, m.to, m.issue);
     }
+    if pivot::scene::arm::base_overlaps_table(&arm.track.setup.base_in_world()) {
+        eprintln!("arm: the arm's pedestal overlaps the table at this work object");
+    }
     let (q, reached) = arm.track.shown_at(pb, args.t);
     if !reached {
         eprintln!(

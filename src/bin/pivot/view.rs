@@ -163,12 +163,7 @@ pub(crate) fn app(args: &ViewArgs) -> Result<()> {
     }
     if args.arm {
         state.arm.show = true;
-        let base = pivot::io::rapid::arm::wobj_frame(&state.cell.wobj.0).inverse();
-        state.view.camera = state.doc.builder.cell_camera(
-            pivot::scene::NamedView::Iso,
-            state.selection.pose,
-            &base,
-        );
+        state.view.camera = state.framing(pivot::scene::NamedView::Iso);
         state.refresh_arm();
     }
     let screenshot = args
