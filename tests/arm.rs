@@ -292,3 +292,71 @@ fn the_arm_is_drawn_where_its_kinematics_put_it() {
         }
     }
 }
+
+/// Where the export writes a configuration other than the one nearest the middle of the axis
+/// ranges, it says why, in the verdict and in the module's header: the rect's `-z -> +x` plan
+/// (the README's) needs axis 2 past its speed on a line in configuration 0, so it runs turned
+/// over itself; the committed plan runs in configuration 0 and passes nothing over.
+#[test]
+fn a_configuration_passed_over_is_named_with_its_reason() {
+    use pivot::core::analysis::stable::Stability;
+    use pivot::core::hardware::gripper::Gripper;
+    use pivot::core::hardware::robot::Robot;
+    use pivot::core::plan::{PlanOptions, Planner};
+    use pivot::io::plan::PlanFile;
+    let doc = fixture("seq.1.json");
+    let a = plan_arm(
+        &doc.file,
+        &doc.playback,
+        &Isometry3::identity(),
+        &[0.5, 0.0, 0.0, 0.0],
+    );
+    assert!(a.verdict.unwrap().passed_over.is_empty());
+    let block = pivot::io::blocks::BlockFile::builtin("rect")
+        .unwrap()
+        .build(&Default::default())
+        .unwrap();
+    let stability = Stability::new(&block);
+    let (gripper, robot) = (Gripper::default(), Robot::default());
+    let options = PlanOptions::default();
+    let planner = Planner::new(&block, &stability, &gripper, &robot, &options);
+    let from = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
+    let to = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
+    let route = planner.route_in(from, to, None).unwrap();
+    let file = PlanFile::from_plan(&route.plans[0], &block, &gripper, &robot);
+    let pb = file.playback(&block, &stability);
+    let a = plan_arm(
+        &file,
+        &pb,
+        &Isometry3::identity(),
+        &pivot::io::rapid::DEFAULT_WOBJ,
+    );
+    let v = a.verdict.expect("exported");
+    let mut o = ExportOptions::new(Stamp {
+        version: "test".into(),
+        date: "2026-01-01T00:00:00Z".into(),
+        user: "test".into(),
+    });
+    o.force = true;
+    let modules = export_modules(
+        &[ExportPlan {
+            path: "rect.json".into(),
+            file: file.clone(),
+        }],
+        &o,
+    )
+    .unwrap();
+    let text = &modules[0].text;
+    if v.cfx == 0 {
+        assert!(v.passed_over.is_empty());
+        assert!(!text.contains("Not cfx"));
+    } else {
+        let (cfx, why) = &v.passed_over[0];
+        assert_eq!(*cfx, 0, "{:?}", v.passed_over);
+        assert!(why.contains("would turn at"), "{why}");
+        assert!(text.contains("Not cfx 0 (nearer the middle of the axis ranges)"));
+        // The arm stands where the configuration says: its wrist centre behind axis 1.
+        let q = a.track.joints[0].unwrap();
+        assert_eq!(a.track.setup.arm.configuration(&q).cfx, v.cfx);
+    }
+}

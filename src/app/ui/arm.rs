@@ -122,6 +122,14 @@ impl App {
                         ))
                         .color(colour(palette::SUCCESS_TEXT)),
                     );
+                    for (cfx, why) in &v.passed_over {
+                        ui.label(
+                            RichText::new(format!(
+                                "not cfx {cfx} (nearer the middle of the axis ranges): {why}"
+                            ))
+                            .color(colour(palette::WARNING_TEXT)),
+                        );
+                    }
                 }
                 Err(r) => {
                     ui.label(

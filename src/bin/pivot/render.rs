@@ -222,6 +222,9 @@ fn arm_at(
         ),
         Err(r) => eprintln!("arm: {r}"),
     }
+    for (cfx, why) in arm.verdict.iter().flat_map(|v| &v.passed_over) {
+        eprintln!("arm: not cfx {cfx} (nearer the middle of the axis ranges): {why}");
+    }
     for m in &arm.track.marks {
         eprintln!("arm: {:.2} to {:.2} s: {}", m.from, m.to, m.issue);
     }

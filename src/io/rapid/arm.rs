@@ -27,6 +27,9 @@ pub struct ArmTargets {
     pub sense: Real,
     /// The arm configuration (`cfx`) kept throughout.
     pub cfx: i32,
+    /// The configurations nearer the middle of the axis ranges that cannot run it, and why
+    /// (`target: reason`), nearest first.
+    pub passed_over: Vec<(i32, String)>,
 }
 
 /// Why the exporter would refuse the plan.
@@ -98,6 +101,11 @@ pub fn arm_targets(
         names: points.iter().map(|p| p.0.clone()).collect(),
         points: points.iter().map(|p| p.1).collect(),
         cfx: solution.conf.first().map_or(0, |c| c.cfx),
+        passed_over: solution
+            .passed_over
+            .iter()
+            .map(|(c, e)| (*c, format!("{}: {}", e.target, e.reason)))
+            .collect(),
         joints: solution.joints,
         sense: if sense == "-" { -1.0 } else { 1.0 },
     })

@@ -47,6 +47,10 @@ pub struct Solution {
     pub joints: Vec<Joints>,
     /// Configuration data per target.
     pub conf: Vec<Confdata>,
+    /// The configurations nearer the middle of the axis ranges at the first target than the one
+    /// written, each with why it cannot run the program (one per `cfx`, nearest first): why the
+    /// arm runs it in the configuration it does.
+    pub passed_over: Vec<(i32, ReachError)>,
 }
 
 /// The wrist is called singular within this angle of axis 5 = 0 (rad): 2 degrees.
@@ -219,6 +223,14 @@ fn unreachable_reason(
     }
 }
 
+/// How far a solution is from the middle of the axis ranges, relative to their widths.
+fn off_centre(arm: &ArmGeometry, q: &Joints) -> Real {
+    q.iter()
+        .zip(&arm.limits)
+        .map(|(a, r)| ((a - 0.5 * (r[0] + r[1])) / (r[1] - r[0])).powi(2))
+        .sum()
+}
+
 /// Solves the program: tries every configuration of the first target and keeps the one that
 /// runs the whole program nearest the middle of the axis ranges. The error names the target
 /// where the configuration that got furthest failed.
@@ -229,6 +241,7 @@ pub fn solve(arm: &ArmGeometry, poses: &[Pose], legs: &[Leg]) -> Result<Solution
     })?;
     let mut best: Option<(Real, Vec<Joints>)> = None;
     let mut worst_error: Option<(usize, ReachError)> = None;
+    let mut failed: Vec<(Real, i32, ReachError)> = Vec::new();
     let seeds: Vec<Joints> = arm
         .inverse(&first.flange)
         .iter()
@@ -255,20 +268,13 @@ pub fn solve(arm: &ArmGeometry, poses: &[Pose], legs: &[Leg]) -> Result<Solution
         match follow(arm, poses, legs, q0, cfx) {
             Ok(joints) => {
                 // Nearest the middle of the ranges, relative to their widths.
-                let score = joints
-                    .iter()
-                    .flat_map(|q| {
-                        q.iter().zip(&arm.limits).map(|(a, r)| {
-                            let mid = 0.5 * (r[0] + r[1]);
-                            ((a - mid) / (r[1] - r[0])).powi(2)
-                        })
-                    })
-                    .sum::<Real>();
+                let score = joints.iter().map(|q| off_centre(arm, q)).sum::<Real>();
                 if best.as_ref().is_none_or(|b| score < b.0) {
                     best = Some((score, joints));
                 }
             }
             Err(e) => {
+                failed.push((off_centre(arm, &q0), cfx, e.clone()));
                 let reached = poses.iter().position(|p| p.name == e.target).unwrap_or(0);
                 if worst_error.as_ref().is_none_or(|w| reached > w.0) {
                     worst_error = Some((reached, e));
@@ -277,10 +283,22 @@ pub fn solve(arm: &ArmGeometry, poses: &[Pose], legs: &[Leg]) -> Result<Solution
         }
     }
     match best {
-        Some((_, joints)) => Ok(Solution {
-            conf: joints.iter().map(|q| arm.configuration(q)).collect(),
-            joints,
-        }),
+        Some((_, joints)) => {
+            let chosen = off_centre(arm, &joints[0]);
+            failed.retain(|f| f.0 < chosen);
+            failed.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut passed_over: Vec<(i32, ReachError)> = Vec::new();
+            for (_, cfx, e) in failed {
+                if !passed_over.iter().any(|p| p.0 == cfx) {
+                    passed_over.push((cfx, e));
+                }
+            }
+            Ok(Solution {
+                conf: joints.iter().map(|q| arm.configuration(q)).collect(),
+                joints,
+                passed_over,
+            })
+        }
         None => Err(worst_error.map(|w| w.1).expect("some seed was tried")),
     }
 }

@@ -113,6 +113,7 @@ pub(super) fn build_routine(
     let legs = legs(e, &points);
     let axis = req.hop.rotation * Vector3::from(f.grasp_axis_world);
     let (solution, rot, sense) = solve(e, cell, &points, &legs, &axis)?;
+    let passed_over = solution.passed_over;
     let conf = solution.conf;
     let targets: Vec<Target> = points
         .iter()
@@ -139,6 +140,15 @@ pub(super) fn build_routine(
             conf[0].cfx
         ),
     ];
+    // Why not a configuration nearer the middle of the axis ranges: the engineer reading the
+    // module sees why the arm stands as it does.
+    let mut header = header;
+    for (cfx, why) in &passed_over {
+        header.push(ascii(&format!(
+            "Not cfx {cfx} (nearer the middle of the axis ranges): {}: {}.",
+            why.target, why.reason
+        )));
+    }
     Ok(Routine {
         name: req.name,
         header,
