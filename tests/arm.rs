@@ -347,6 +347,28 @@ fn a_configuration_passed_over_is_named_with_its_reason() {
     )
     .unwrap();
     let text = &modules[0].text;
+    // `pivot table --matrices`'s arm section says the same of it.
+    let matrices: pivot::table::Matrices = vec![(
+        "rect".into(),
+        vec![pivot::core::plan::MatrixEntry {
+            start: from,
+            goal: to,
+            plan: Ok(route.plans[0].clone()),
+        }],
+    )];
+    let section = pivot::table::format_matrix_arms(&matrices, &gripper, &robot).unwrap();
+    if v.cfx == 0 {
+        assert!(
+            section.contains("1 of 1 direct plans run in configuration cfx 0"),
+            "{section}"
+        );
+    } else {
+        assert!(section.contains("0 of 1 direct plans"), "{section}");
+        assert!(
+            section.contains(&format!("cfx {}; not cfx 0: ", v.cfx)),
+            "{section}"
+        );
+    }
     if v.cfx == 0 {
         assert!(v.passed_over.is_empty());
         assert!(!text.contains("Not cfx"));

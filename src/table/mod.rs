@@ -23,7 +23,7 @@ pub use format::{format_matrix_times, format_table};
 /// many of how many items are done (0 of n as it starts on them). The CLI draws it as a progress
 /// bar on a terminal.
 pub type Tick<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
-pub use matrices::{builtin_matrices, Matrices};
+pub use matrices::{builtin_matrices, format_matrix_arms, Matrices};
 pub use parts::{format_parts, part_names, plan_part, plan_parts, verdict, PairVerdict, PartPairs};
 pub use replays::{replay_matrices, replay_rows, Replays};
 

@@ -83,6 +83,9 @@ pub(crate) fn table(args: &TableArgs) -> Result<()> {
     if args.matrices {
         let matrices = builtin_matrices(&gripper, &robot, &base, &tick)?;
         out.push_str(&format_matrix_times(&matrices));
+        out.push_str(&pivot::table::format_matrix_arms(
+            &matrices, &gripper, &robot,
+        )?);
         if let Some(extra) = args.verify {
             out.push_str("\n3D replay of every matrix plan that lands (pivot verify):\n");
             out.push_str(&format_verification_report(&replay_matrices(
