@@ -137,6 +137,15 @@ fn a_near_limit_pass_is_listed_and_marked() {
     assert!((t - (near.from + offset)).abs() < 1e-9, "{t}");
     // The exporter still runs it: no refusal.
     assert!(h.state().state.arm.hops[0].verdict.is_ok());
+    // The plots show the axes over the plan beside phi, omega and the hand.
+    act(&mut h, Action::TogglePlots);
+    h.get_by_label("the arm's axes (0 and 1: each axis's stops)");
+    if let Ok(dir) = std::env::var("PIVOT_SHOT_DIR") {
+        h.render()
+            .unwrap()
+            .save(std::path::Path::new(&dir).join("app_arm_plots.png"))
+            .unwrap();
+    }
 }
 
 #[test]

@@ -12,6 +12,16 @@ use crate::core::replay::arm::{ArmIssue, NEAR_LIMIT};
 use crate::core::Real;
 use crate::scene::palette;
 
+/// Each axis's colour, in the joint rows and the plot over the plan.
+const AXIS_COLOURS: [Color32; 6] = [
+    Color32::from_rgb(31, 119, 180),
+    Color32::from_rgb(255, 127, 14),
+    Color32::from_rgb(44, 160, 44),
+    Color32::from_rgb(148, 103, 189),
+    Color32::from_rgb(214, 39, 40),
+    Color32::from_rgb(140, 86, 75),
+];
+
 /// The colour an arm mark is drawn in, on the timeline and in the list.
 pub(super) fn issue_colour(issue: &ArmIssue) -> Color32 {
     match issue {
@@ -169,12 +179,56 @@ impl App {
         }
         egui::Grid::new("joints").num_columns(3).show(ui, |ui| {
             for k in 0..6 {
-                ui.label(format!("axis {}", k + 1));
+                ui.label(RichText::new(format!("axis {}", k + 1)).color(AXIS_COLOURS[k]));
                 joint_bar(ui, q[k], limits[k], reached);
                 ui.label(RichText::new(format!("{:7.1} deg", q[k].to_degrees())).monospace());
                 ui.end_row();
             }
         });
+    }
+
+    /// The six axes over the whole plan, each as the fraction of its range it stands at (0 and 1
+    /// are its stops; coloured as the rows above), with the shown instant; a click seeks.
+    pub(super) fn joint_plot(&self, ui: &mut egui::Ui) -> Option<Action> {
+        use egui_plot::{HLine, Line, Plot, PlotPoints, VLine};
+        let plan = self.state.playback.plan.as_ref()?;
+        let mut series: [Vec<[f64; 2]>; 6] = Default::default();
+        for (arm, hop) in self.state.arm.hops.iter().zip(&plan.hops) {
+            let limits = arm.track.setup.arm.limits;
+            for (t, q) in arm.track.times.iter().zip(&arm.track.joints) {
+                let Some(q) = q else { continue };
+                for k in 0..6 {
+                    let [lo, hi] = limits[k];
+                    series[k].push([t + hop.offset, (q[k] - lo) / (hi - lo)]);
+                }
+            }
+        }
+        let now = self.state.playback.clock.t;
+        let r = Plot::new("joints_over_time")
+            .height(110.0)
+            .include_y(0.0)
+            .include_y(1.0)
+            .allow_zoom(false)
+            .allow_drag(false)
+            .allow_scroll(false)
+            .show(ui, |p| {
+                // The stops first, so an axis at its stop shows over them.
+                for y in [0.0, 1.0] {
+                    p.hline(HLine::new("stop", y).color(Color32::from_gray(60)));
+                }
+                for (k, s) in series.into_iter().enumerate() {
+                    p.line(
+                        Line::new(format!("axis {}", k + 1), PlotPoints::from(s))
+                            .color(AXIS_COLOURS[k])
+                            .width(1.5),
+                    );
+                }
+                p.vline(VLine::new("now", now).color(Color32::from_gray(120)));
+            });
+        let pos = r.response.interact_pointer_pos()?;
+        r.response
+            .clicked()
+            .then(|| Action::Seek(r.transform.value_from_position(pos).x))
     }
 
     /// The marks of every hop, each seeking to its start when clicked.

@@ -210,7 +210,12 @@ impl App {
         ];
         let t = self.state.playback.clock.t;
         let mut seek = None;
-        ui.columns(4, |cols| {
+        ui.columns(5, |cols| {
+            let (cols, joints) = cols.split_at_mut(4);
+            joints[0].label("the arm's axes (0 and 1: each axis's stops)");
+            if let Some(Action::Seek(s)) = self.joint_plot(&mut joints[0]) {
+                seek = Some(s);
+            }
             for (k, col) in cols.iter_mut().enumerate() {
                 col.label(names[k]);
                 let data = series[k].clone();
