@@ -35,6 +35,11 @@ pub struct Settings {
     pub gripper: GripperStyle,
     /// Plots open.
     pub plots: bool,
+    /// The arm and the table drawn.
+    pub arm: bool,
+    /// The work object (x, y, z m, yaw rad) as last set; a cell profile loaded later gives its
+    /// own.
+    pub wobj: Option<[Real; 4]>,
 }
 
 /// The gripper style in the settings file: its name, or the number earlier versions wrote (0
@@ -104,6 +109,8 @@ impl Default for Settings {
             camera: None,
             gripper: GripperStyle::Translucent,
             plots: false,
+            arm: false,
+            wobj: None,
         }
     }
 }
@@ -133,6 +140,8 @@ impl AppState {
             ]),
             gripper: self.view.gripper_style,
             plots: self.view.show_plots,
+            arm: self.arm.show,
+            wobj: Some(self.cell.wobj.0),
         }
     }
 
@@ -161,6 +170,11 @@ impl AppState {
         }
         self.view.gripper_style = s.gripper;
         self.view.show_plots = s.plots;
+        self.arm.show = s.arm;
+        if let Some(w) = s.wobj {
+            // A work object that is not finite is not taken (the default stays).
+            let _ = self.set_work_object(w);
+        }
     }
 }
 
@@ -181,5 +195,31 @@ mod tests {
         let back: Settings = ron::from_str(&written).expect("settings read back");
         assert_eq!(back, old);
         assert!(ron::from_str::<Settings>("(gripper: \"sideways\")").is_err());
+    }
+
+    #[test]
+    fn the_arm_and_the_work_object_are_remembered() {
+        let s = Settings {
+            arm: true,
+            wobj: Some([0.45, -0.1, 0.02, 0.3]),
+            ..Settings::default()
+        };
+        let back: Settings = ron::from_str(&ron::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+        let mut state = AppState::new(super::super::Document::builtin("rect").unwrap());
+        state.apply_settings(&back);
+        assert!(state.arm.show);
+        assert_eq!(state.cell.wobj.0, [0.45, -0.1, 0.02, 0.3]);
+        assert_eq!(state.settings().wobj, s.wobj);
+        // Settings written before the arm read as no arm and the default work object.
+        let old: Settings = ron::from_str("(plots: true)").unwrap();
+        assert!(!old.arm && old.wobj.is_none());
+        let nan = Settings {
+            wobj: Some([f64::NAN, 0.0, 0.0, 0.0]),
+            ..Settings::default()
+        };
+        let mut state = AppState::new(super::super::Document::builtin("rect").unwrap());
+        state.apply_settings(&nan);
+        assert_eq!(state.cell.wobj.0, crate::io::rapid::DEFAULT_WOBJ);
     }
 }
