@@ -23,18 +23,50 @@ pub struct ArmState {
 }
 
 impl super::AppState {
-    /// What the arm's hops depend on: the work object, and each hop's plan as placed.
+    /// What the arm's hops depend on: the work object, and for each hop what the exporter's
+    /// routine is built from (its targets, speeds, zones, acceleration, approach, tool and arm)
+    /// and the playback as placed.
     fn arm_key(&self) -> Vec<u64> {
         let mut key: Vec<u64> = self.cell.wobj.0.iter().map(|v| v.to_bits()).collect();
         if let Some(plan) = &self.playback.plan {
             for h in &plan.hops {
-                let f = &h.file;
-                let p = &h.playback;
-                key.extend([f.release_at, f.acceleration, f.gripper.tcp_offset].map(f64::to_bits));
+                let (f, p, a) = (&h.file, &h.playback, &h.file.robot.arm);
+                let scalars = [
+                    f.release_at,
+                    f.acceleration,
+                    f.gripper.tcp_offset,
+                    f.action.approach_height,
+                    f.action.approach_speed,
+                    p.start_time(),
+                    p.end_time(),
+                    a.d1,
+                    a.a1,
+                    a.a2,
+                    a.d4,
+                    a.d6,
+                ];
+                key.extend(scalars.map(f64::to_bits));
                 key.extend(f.waypoints.iter().flatten().map(|v| v.to_bits()));
-                key.extend(p.world_axis.iter().map(|v| v.to_bits()));
+                key.extend(
+                    f.segment_speeds
+                        .iter()
+                        .chain(&f.zone_radii)
+                        .map(|v| v.to_bits()),
+                );
+                key.extend(
+                    f.grasp_axis_world
+                        .iter()
+                        .chain(p.world_axis.iter())
+                        .map(|v| v.to_bits()),
+                );
                 key.extend(h.placement.to_homogeneous().iter().map(|v| v.to_bits()));
-                key.extend(f.robot.arm.limits.iter().flatten().map(|v| v.to_bits()));
+                key.extend(
+                    a.limits
+                        .iter()
+                        .flatten()
+                        .chain(&a.axis_speeds)
+                        .map(|v| v.to_bits()),
+                );
             }
         }
         key

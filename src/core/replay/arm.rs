@@ -19,6 +19,9 @@ pub const NEAR_LIMIT: Real = 5.0 * std::f64::consts::PI / 180.0;
 pub const NEAR_SINGULAR: Real = 10.0 * std::f64::consts::PI / 180.0;
 /// The tracking step (s): 100 frames a second.
 pub const TRACK_STEP: Real = 0.01;
+/// Between frames, a solution further than this from the frame before (rad, any axis) is a
+/// jump to another branch, not the arm's motion: the frame's own joints are drawn instead.
+const BETWEEN_FRAMES_JUMP: Real = 0.5;
 
 /// The tool frame for a TCP on the grasp axis `n` (world), pointing down: y along `n`, z down,
 /// x = y x z (the RAPID export's tool frame).
@@ -118,7 +121,9 @@ impl ArmIssue {
         }
     }
 
-    /// Whether the exporter would refuse a plan with it (out of reach, too fast).
+    /// Whether the arm cannot follow the playback there: no solution, or an axis over its
+    /// speed. (The exporter, which checks straight lines between its targets at each move's
+    /// peak speed, refuses the first always and the second where its lines need it too.)
     pub fn blocks_export(&self) -> bool {
         matches!(self, ArmIssue::OutOfReach(_) | ArmIssue::TooFast { .. })
     }
@@ -322,14 +327,14 @@ impl ArmTrack {
     }
 
     /// The joints at playback time `t`: the solution at `t` nearest the tracked frame before
-    /// it (the frame's own where `t` has none).
+    /// it (the frame's own where `t` has none, or only one [`BETWEEN_FRAMES_JUMP`] away).
     pub fn at(&self, pb: &Playback, t: Real) -> Option<Joints> {
         let t0 = *self.times.first()?;
         let i = (((t - t0) / TRACK_STEP).floor().max(0.0) as usize).min(self.times.len() - 1);
         let near = self.joints[..=i].iter().rev().find_map(|q| *q)?;
         let flange = self.setup.flange_at(pb, t);
         nearest(solutions(&self.setup.arm, &flange, self.cfx), &near)
-            .filter(|q| distance(q, &near) < 0.5)
+            .filter(|q| distance(q, &near) < BETWEEN_FRAMES_JUMP)
             .or(self.joints[i])
     }
 
