@@ -371,12 +371,18 @@ fn a_configuration_passed_over_is_named_with_its_reason() {
     }
     if v.cfx == 0 {
         assert!(v.passed_over.is_empty());
-        assert!(!text.contains("Not cfx"));
+        assert!(!text.contains("Not cfx") && modules[0].notes.is_empty());
     } else {
         let (cfx, why) = &v.passed_over[0];
         assert_eq!(*cfx, 0, "{:?}", v.passed_over);
         assert!(why.contains("would turn at"), "{why}");
         assert!(text.contains("Not cfx 0 (nearer the middle of the axis ranges)"));
+        // And the export says so beside the file it wrote.
+        assert!(
+            modules[0].notes[0].contains("Not cfx 0 (nearer the middle"),
+            "{:?}",
+            modules[0].notes
+        );
         // The arm stands where the configuration says: its wrist centre behind axis 1.
         let q = a.track.joints[0].unwrap();
         assert_eq!(a.track.setup.arm.configuration(&q).cfx, v.cfx);

@@ -134,14 +134,23 @@ fn export(state: &mut AppState) {
         }
     }
     let dir = std::path::PathBuf::from(&state.session.folder);
-    match rapid::export_modules(&plans, &options).and_then(|m| rapid::write_modules(&m, &dir, true))
-    {
-        Ok(paths) => {
+    let written = rapid::export_modules(&plans, &options)
+        .and_then(|m| rapid::write_modules(&m, &dir, true).map(|paths| (m, paths)));
+    match written {
+        Ok((modules, paths)) => {
+            // What the engineer should know before running them (a routine in another
+            // configuration than the one nearest the middle of the axis ranges, and why).
+            let notes: Vec<String> = modules.iter().flat_map(|m| m.notes.clone()).collect();
             state.notices.message = Some(format!(
-                "exported {} RAPID module{} into {}",
+                "exported {} RAPID module{} into {}{}",
                 paths.len(),
                 if paths.len() == 1 { "" } else { "s" },
-                dir.display()
+                dir.display(),
+                if notes.is_empty() {
+                    String::new()
+                } else {
+                    format!("; note: {}", notes.join("; "))
+                }
             ));
         }
         Err(e) => state.notices.error = Some(e.to_string()),

@@ -111,6 +111,9 @@ pub fn export(args: &ExportArgs) -> Result<String> {
     let mut out = String::new();
     for (m, p) in modules.iter().zip(&written) {
         out.push_str(&format!("wrote {} (module {})\n", p.display(), m.module));
+        for n in &m.notes {
+            out.push_str(&format!("  note: {n}\n"));
+        }
     }
     Ok(out)
 }

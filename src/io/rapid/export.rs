@@ -279,6 +279,16 @@ fn checked_files(
             file_name: format!("{}.mod", m.name),
             module: m.name.clone(),
             text: format::write_module(m),
+            notes: m
+                .routines
+                .iter()
+                .flat_map(|r| {
+                    r.header
+                        .iter()
+                        .filter(|l| l.starts_with(super::routine::PASSED_OVER))
+                        .map(|l| format!("{}: {l}", r.name))
+                })
+                .collect(),
         })
         .collect::<Vec<_>>();
     let max_speed = plans

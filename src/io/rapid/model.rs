@@ -146,4 +146,7 @@ pub struct ModuleFile {
     pub module: String,
     /// The text.
     pub text: String,
+    /// What the engineer should know before running it (a routine in a configuration other
+    /// than the one nearest the middle of the axis ranges, and why), one line each.
+    pub notes: Vec<String>,
 }

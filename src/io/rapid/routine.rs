@@ -8,6 +8,9 @@ use super::{ExportError, ExportOptions, ExportPlan};
 use crate::core::replay::arm::tool_rotation;
 use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 
+/// How a routine's header line naming a configuration passed over begins.
+pub(super) const PASSED_OVER: &str = "Not cfx ";
+
 /// The smallest cap `PathAccLim` takes (m/s^2).
 pub(super) const PATH_ACC_MIN: Real = 0.1;
 
@@ -145,7 +148,7 @@ pub(super) fn build_routine(
     let mut header = header;
     for (cfx, why) in &passed_over {
         header.push(ascii(&format!(
-            "Not cfx {cfx} (nearer the middle of the axis ranges): {}: {}.",
+            "{PASSED_OVER}{cfx} (nearer the middle of the axis ranges): {}: {}.",
             why.target, why.reason
         )));
     }
