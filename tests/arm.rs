@@ -294,16 +294,12 @@ fn the_arm_is_drawn_where_its_kinematics_put_it() {
 }
 
 /// Where the export writes a configuration other than the one nearest the middle of the axis
-/// ranges, it says why, in the verdict and in the module's header: the rect's `-z -> +x` plan
-/// (the README's) needs axis 2 past its speed on a line in configuration 0, so it runs turned
-/// over itself; the committed plan runs in configuration 0 and passes nothing over.
+/// ranges, it says why, in the verdict, the module's header and beside the file: the rect's `-z
+/// -> +x` as planned before the planner kept its segments within the arm's axis speeds
+/// (`tests/fixtures/arm/rect-fast.json`, 1.33 m/s on segment 4) needs axis 2 past its speed on a
+/// line in configuration 0, so it runs turned over itself (cfx 7).
 #[test]
 fn a_configuration_passed_over_is_named_with_its_reason() {
-    use pivot::core::analysis::stable::Stability;
-    use pivot::core::hardware::gripper::Gripper;
-    use pivot::core::hardware::robot::Robot;
-    use pivot::core::plan::{PlanOptions, Planner};
-    use pivot::io::plan::PlanFile;
     let doc = fixture("seq.1.json");
     let a = plan_arm(
         &doc.file,
@@ -312,6 +308,61 @@ fn a_configuration_passed_over_is_named_with_its_reason() {
         &[0.5, 0.0, 0.0, 0.0],
     );
     assert!(a.verdict.unwrap().passed_over.is_empty());
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/arm/rect-fast.json");
+    let doc = load_plan(&path, Default::default()).unwrap();
+    let a = plan_arm(
+        &doc.file,
+        &doc.playback,
+        &Isometry3::identity(),
+        &[0.5, 0.0, 0.0, 0.0],
+    );
+    let v = a.verdict.expect("exported");
+    assert_eq!(v.cfx, 7);
+    let (cfx, why) = &v.passed_over[0];
+    assert_eq!(*cfx, 0, "{:?}", v.passed_over);
+    assert!(
+        why.contains("pW3 -> pW4: axis 2 would turn at 202 deg/s"),
+        "{why}"
+    );
+    // The arm stands where the configuration says, axis 1 at its stop (marked).
+    let q = a.track.joints[0].unwrap();
+    assert_eq!(a.track.setup.arm.configuration(&q).cfx, 7);
+    assert!(a
+        .track
+        .marks
+        .iter()
+        .any(|m| matches!(m.issue, ArmIssue::NearLimit { axis: 1, .. })));
+    let mut o = ExportOptions::new(Stamp {
+        version: "test".into(),
+        date: "2026-01-01T00:00:00Z".into(),
+        user: "test".into(),
+    });
+    o.force = true;
+    let modules = export_modules(
+        &[ExportPlan {
+            path: "rect-fast.json".into(),
+            file: doc.file.clone(),
+        }],
+        &o,
+    )
+    .unwrap();
+    assert!(modules[0]
+        .text
+        .contains("Not cfx 0 (nearer the middle of the axis ranges)"));
+    assert!(modules[0].notes[0].contains("Not cfx 0 (nearer the middle"));
+}
+
+/// The planner keeps every pivot segment within what the arm's axes allow along its line in
+/// the default cell: the same pivot planned now slows segment 4 to what axis 2 allows, says so,
+/// and exports in configuration 0 with no mark; `pivot table --matrices`'s arm section says so
+/// of it.
+#[test]
+fn the_planner_keeps_each_segment_within_the_arms_axis_speeds() {
+    use pivot::core::analysis::stable::Stability;
+    use pivot::core::hardware::gripper::Gripper;
+    use pivot::core::hardware::robot::Robot;
+    use pivot::core::plan::{PlanOptions, Planner};
+    use pivot::io::plan::PlanFile;
     let block = pivot::io::blocks::BlockFile::builtin("rect")
         .unwrap()
         .build(&Default::default())
@@ -323,7 +374,13 @@ fn a_configuration_passed_over_is_named_with_its_reason() {
     let from = stability.resolve(&block, &"-z".parse().unwrap()).unwrap();
     let to = stability.resolve(&block, &"+x".parse().unwrap()).unwrap();
     let route = planner.route_in(from, to, None).unwrap();
-    let file = PlanFile::from_plan(&route.plans[0], &block, &gripper, &robot);
+    let plan = &route.plans[0];
+    let bound = &plan.optim.compression.bounds[3];
+    assert!(
+        bound.bound.contains("axis 2 at its speed along this line"),
+        "{bound:?}"
+    );
+    let file = PlanFile::from_plan(plan, &block, &gripper, &robot);
     let pb = file.playback(&block, &stability);
     let a = plan_arm(
         &file,
@@ -332,59 +389,26 @@ fn a_configuration_passed_over_is_named_with_its_reason() {
         &pivot::io::rapid::DEFAULT_WOBJ,
     );
     let v = a.verdict.expect("exported");
-    let mut o = ExportOptions::new(Stamp {
-        version: "test".into(),
-        date: "2026-01-01T00:00:00Z".into(),
-        user: "test".into(),
-    });
-    o.force = true;
-    let modules = export_modules(
-        &[ExportPlan {
-            path: "rect.json".into(),
-            file: file.clone(),
-        }],
-        &o,
+    assert_eq!(v.cfx, 0);
+    assert!(v.passed_over.is_empty() && a.track.marks.is_empty());
+    // Still the same promise: it lands in the held-out draws as the faster plan did.
+    let old = load_plan(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/arm/rect-fast.json"),
+        Default::default(),
     )
     .unwrap();
-    let text = &modules[0].text;
-    // `pivot table --matrices`'s arm section says the same of it.
+    assert!(file.robust.lower_bound() >= old.file.robust.lower_bound());
     let matrices: pivot::table::Matrices = vec![(
         "rect".into(),
         vec![pivot::core::plan::MatrixEntry {
             start: from,
             goal: to,
-            plan: Ok(route.plans[0].clone()),
+            plan: Ok(plan.clone()),
         }],
     )];
     let section = pivot::table::format_matrix_arms(&matrices, &gripper, &robot).unwrap();
-    if v.cfx == 0 {
-        assert!(
-            section.contains("1 of 1 direct plans run in configuration cfx 0"),
-            "{section}"
-        );
-    } else {
-        assert!(section.contains("0 of 1 direct plans"), "{section}");
-        assert!(
-            section.contains(&format!("cfx {}; not cfx 0: ", v.cfx)),
-            "{section}"
-        );
-    }
-    if v.cfx == 0 {
-        assert!(v.passed_over.is_empty());
-        assert!(!text.contains("Not cfx") && modules[0].notes.is_empty());
-    } else {
-        let (cfx, why) = &v.passed_over[0];
-        assert_eq!(*cfx, 0, "{:?}", v.passed_over);
-        assert!(why.contains("would turn at"), "{why}");
-        assert!(text.contains("Not cfx 0 (nearer the middle of the axis ranges)"));
-        // And the export says so beside the file it wrote.
-        assert!(
-            modules[0].notes[0].contains("Not cfx 0 (nearer the middle"),
-            "{:?}",
-            modules[0].notes
-        );
-        // The arm stands where the configuration says: its wrist centre behind axis 1.
-        let q = a.track.joints[0].unwrap();
-        assert_eq!(a.track.setup.arm.configuration(&q).cfx, v.cfx);
-    }
+    assert!(
+        section.contains("1 of 1 direct plans run in configuration cfx 0"),
+        "{section}"
+    );
 }

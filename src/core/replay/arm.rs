@@ -12,6 +12,10 @@ use crate::core::hardware::kinematics::{ArmGeometry, Joints};
 use crate::core::replay::playback::Playback;
 use crate::core::{Isometry3, Real, UnitQuaternion, Vector3};
 
+/// The work object the planner checks the arm's axis speeds in: the RAPID export's default,
+/// the table 500 mm in front of the robot's base, level with it (x, y, z m, yaw rad).
+pub const DEFAULT_WORK_OBJECT: [Real; 4] = [0.5, 0.0, 0.0, 0.0];
+
 /// A frame within this angle of an axis limit is marked (rad): 5 degrees.
 pub const NEAR_LIMIT: Real = 5.0 * std::f64::consts::PI / 180.0;
 /// A frame with axis 5 within this angle of 0 is marked near the wrist singularity (rad): 10
@@ -176,7 +180,8 @@ pub struct ArmTrack {
     pub marks: Vec<ArmMark>,
 }
 
-fn distance(a: &Joints, b: &Joints) -> Real {
+/// The largest change of any axis between two solutions (rad).
+pub(crate) fn distance(a: &Joints, b: &Joints) -> Real {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
@@ -184,7 +189,7 @@ fn distance(a: &Joints, b: &Joints) -> Real {
 }
 
 /// How far a solution is from the middle of the axis ranges (relative to their widths).
-fn off_centre(arm: &ArmGeometry, q: &Joints) -> Real {
+pub(crate) fn off_centre(arm: &ArmGeometry, q: &Joints) -> Real {
     q.iter()
         .zip(&arm.limits)
         .map(|(a, r)| ((a - 0.5 * (r[0] + r[1])) / (r[1] - r[0])).powi(2))
@@ -193,7 +198,7 @@ fn off_centre(arm: &ArmGeometry, q: &Joints) -> Real {
 
 /// Every solution of `flange` within the axis ranges (all turns of axes 4 and 6), in
 /// configuration `cfx` when given.
-fn solutions(arm: &ArmGeometry, flange: &Isometry3, cfx: Option<i32>) -> Vec<Joints> {
+pub(crate) fn solutions(arm: &ArmGeometry, flange: &Isometry3, cfx: Option<i32>) -> Vec<Joints> {
     arm.inverse(flange)
         .iter()
         .filter(|q| cfx.is_none_or(|c| arm.configuration(q).cfx == c))
@@ -368,7 +373,8 @@ impl ArmTrack {
     }
 }
 
-fn nearest(cands: Vec<Joints>, to: &Joints) -> Option<Joints> {
+/// The candidate nearest `to` (the largest axis change the least).
+pub(crate) fn nearest(cands: Vec<Joints>, to: &Joints) -> Option<Joints> {
     cands
         .into_iter()
         .min_by(|a, b| distance(a, to).total_cmp(&distance(b, to)))

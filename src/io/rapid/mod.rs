@@ -72,7 +72,7 @@ pub struct Stamp {
 
 /// The work object when neither a flag nor the cell profile gives one: (500, 0, 0) mm, 0 deg
 /// (x, y, z in m and the turn about z in rad).
-pub const DEFAULT_WOBJ: [Real; 4] = [0.5, 0.0, 0.0, 0.0];
+pub const DEFAULT_WOBJ: [Real; 4] = crate::core::replay::arm::DEFAULT_WORK_OBJECT;
 
 /// Export options (SI units; millimetres and degrees only in the text written).
 #[derive(Debug, Clone, PartialEq)]

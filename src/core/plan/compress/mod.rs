@@ -8,13 +8,16 @@
 //!   honestly, sped up the same way;
 //! - `anti_sway`: an anti-sway move appended where the block still swings;
 //! - `polish`: a compass polish of the best path on the landing-judged cost, and the set-down
-//!   once more.
+//!   once more;
+//! - `arm_speed`: every pivot segment no faster than the arm's axes allow along its line in
+//!   the default cell, in the configuration the RAPID export would write.
 //!
 //! Every candidate passes the same acceptance rules (`compressor`: [`Compressor::judge`]);
 //! a refused one says why (`refusal`), and `bounds` turns the last refusals into what bounds
 //! each move of the result.
 
 mod anti_sway;
+mod arm_speed;
 mod bounds;
 mod compressor;
 mod honest;

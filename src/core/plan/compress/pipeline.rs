@@ -59,6 +59,15 @@ pub(in crate::core::plan) fn compress(
         why.remove(&Move::SetDown);
         best = z.speed_up(best, false, &mut why);
     }
+    // No faster than the arm's axes allow along each line, in its natural configuration.
+    let mut slowed = Vec::new();
+    if !z.cancelled() {
+        if let Some((b, s)) = z.within_axis_speeds(&best) {
+            best = b;
+            z.record.kept += 1;
+            slowed = s;
+        }
+    }
     let set_down_speed = problem.options().action.set_down_speed;
     z.record.bounds = speed_bounds(
         &best.path,
@@ -68,6 +77,14 @@ pub(in crate::core::plan) fn compress(
         &why,
         sway_why,
     );
+    for (i, cap) in slowed {
+        if let Some(b) = z.record.bounds.get_mut(i) {
+            b.bound = format!(
+                "the IRB 140's axis {} at its speed along this line ({:.2} m/s allows it) in the default cell",
+                cap.axis, cap.speed
+            );
+        }
+    }
     z.record.release_after = best.run.release_at;
     z.record.simulations = problem.simulations() - simulated;
     let Kept { path, run, robust } = best;
