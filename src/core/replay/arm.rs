@@ -21,6 +21,9 @@ pub const NEAR_LIMIT: Real = 5.0 * std::f64::consts::PI / 180.0;
 /// A frame with axis 5 within this angle of 0 is marked near the wrist singularity (rad): 10
 /// degrees (the exporter refuses within 2).
 pub const NEAR_SINGULAR: Real = 10.0 * std::f64::consts::PI / 180.0;
+/// Largest joint change between two samples 2 mm apart along a line before it counts as a
+/// flip (rad): 5 degrees (the RAPID export's check, and the planner's).
+pub const FLIP: Real = 0.087;
 /// The tracking step (s): 100 frames a second.
 pub const TRACK_STEP: Real = 0.01;
 /// Between frames, a solution further than this from the frame before (rad, any axis) is a

@@ -4,6 +4,7 @@
 //! and the joint speeds a `MoveL` needs at its commanded TCP speed within the axis speeds.
 
 use crate::core::hardware::kinematics::{ArmGeometry, Confdata, Joints};
+use crate::core::replay::arm::{distance, nearest, off_centre, solutions, FLIP};
 use crate::core::{Isometry3, Real};
 
 /// One target of the program: its name and TCP pose in the robot's base frame.
@@ -55,31 +56,10 @@ pub struct Solution {
 
 /// The wrist is called singular within this angle of axis 5 = 0 (rad): 2 degrees.
 const SINGULAR: Real = 0.035;
-/// Largest joint change between two samples 2 mm apart along a line before it counts as a
-/// flip (rad): 5 degrees.
-const FLIP: Real = 0.087;
 
 /// Solutions of `flange` with configuration `cfx`, every turn of axes 4 and 6, within limits.
 fn candidates(arm: &ArmGeometry, flange: &Isometry3, cfx: i32) -> Vec<Joints> {
-    arm.inverse(flange)
-        .iter()
-        .filter(|q| arm.configuration(q).cfx == cfx)
-        .flat_map(|q| arm.turns(q))
-        .filter(|q| arm.check_limits(q).is_ok())
-        .collect()
-}
-
-fn distance(a: &Joints, b: &Joints) -> Real {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, Real::max)
-}
-
-fn nearest(cands: Vec<Joints>, to: &Joints) -> Option<Joints> {
-    cands
-        .into_iter()
-        .min_by(|a, b| distance(a, to).total_cmp(&distance(b, to)))
+    solutions(arm, flange, Some(cfx))
 }
 
 /// Follows the program from `q0` at the first target with configuration `cfx`.
@@ -221,14 +201,6 @@ fn unreachable_reason(
             Ok(()) => format!("not reachable{at} within the axis ranges (cfx {cfx})"),
         },
     }
-}
-
-/// How far a solution is from the middle of the axis ranges, relative to their widths.
-fn off_centre(arm: &ArmGeometry, q: &Joints) -> Real {
-    q.iter()
-        .zip(&arm.limits)
-        .map(|(a, r)| ((a - 0.5 * (r[0] + r[1])) / (r[1] - r[0])).powi(2))
-        .sum()
 }
 
 /// Solves the program: tries every configuration of the first target and keeps the one that

@@ -12,7 +12,7 @@ use crate::core::action::PathParams;
 use crate::core::hardware::kinematics::{ArmGeometry, Joints};
 use crate::core::plan::problem::Problem;
 use crate::core::replay::arm::{
-    distance, nearest, off_centre, solutions, tool_rotation, DEFAULT_WORK_OBJECT,
+    distance, nearest, off_centre, solutions, tool_rotation, DEFAULT_WORK_OBJECT, FLIP,
 };
 use crate::core::{Isometry3, Point3, Real, UnitQuaternion, Vector3};
 
@@ -71,7 +71,7 @@ fn follow(
     for i in 1..=n {
         let pose = a.lerp_slerp(b, i as Real / n as Real);
         let next = nearest(solutions(arm, &pose, Some(cfx)), &q)?;
-        if distance(&next, &q) > 0.087 {
+        if distance(&next, &q) > FLIP {
             return None;
         }
         for k in 0..6 {
