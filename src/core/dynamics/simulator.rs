@@ -5,15 +5,19 @@ use super::free::{free_acceleration_at, free_drive_at};
 use super::{
     ArmMotion, DynamicsParams, Event, EventKind, Mode, PlanarBody, Sample, Simulation, State, G,
 };
-use crate::core::numeric::math::{rotate2, rotate2_sc};
+use crate::core::numeric::math::rotate2_sc;
 use crate::core::numeric::scalar::Scalar;
 use crate::core::trajectory::{Kinematics, P2};
 use crate::core::Real;
+use memo::{Remembered, Trig};
+use std::cell::Cell;
 
 /// Integrates the hybrid model for one body.
 pub struct Simulator<'a> {
     body: &'a PlanarBody,
     params: &'a DynamicsParams,
+    /// The last few angles' sines and cosines (see [`Trig`]).
+    trig: Trig,
 }
 
 const SINGULAR_RX: Real = 1e-5;
@@ -23,11 +27,29 @@ const GAIN_JAM: Real = 1e-4;
 const SLIDE_SMOOTHING: Real = 1e-4;
 // Tight, so that costs built on simulations are smooth enough for finite differences.
 const EVENT_TIME_TOL: Real = 1e-12;
+/// How far (s) a step's start must be from every breakpoint of the arm's motion for the plain
+/// kinematics there to be the step's own phase's: far beyond the rounding of the breakpoints
+/// (1e-16 s) and the breakpoints the step loop passes over as reached (1e-12 s).
+const PHASE_EDGE: Real = 1e-9;
 
 impl<'a> Simulator<'a> {
     /// A simulator for a body with model parameters.
     pub fn new(body: &'a PlanarBody, params: &'a DynamicsParams) -> Self {
-        Self { body, params }
+        Self {
+            body,
+            params,
+            trig: Trig::new(),
+        }
+    }
+
+    /// `phi.sin_cos()`, remembered for the last few angles.
+    fn sc(&self, phi: Real) -> (Real, Real) {
+        self.trig.sin_cos(phi)
+    }
+
+    /// `rotate2(phi, v)` with the remembered sine and cosine.
+    fn rot(&self, phi: Real, v: P2) -> P2 {
+        rotate2_sc(self.sc(phi), v)
     }
 
     /// Angular acceleration in free mode, with Coulomb sticking when at rest, at the angle
@@ -45,7 +67,24 @@ impl<'a> Simulator<'a> {
         v: usize,
         k: &Kinematics,
     ) -> Option<(Real, Real)> {
-        self.contact_accel_at(phi.sin_cos(), omega, v, k)
+        self.contact_accel_at(self.sc(phi), omega, v, k)
+    }
+
+    /// Contact mode's angular acceleration alone (the constraint fixes it; the normal force is
+    /// not needed to integrate), with the contact vertex's offset from the axis; None when
+    /// singular. The same numbers as [`Simulator::contact_accel_at`].
+    fn contact_rate_at(
+        &self,
+        sc: (Real, Real),
+        omega: Real,
+        v: usize,
+        k: &Kinematics,
+    ) -> Option<(P2, Real)> {
+        let r = rotate2_sc(sc, self.body.outline[v]);
+        if r[0].abs() < SINGULAR_RX {
+            return None;
+        }
+        Some((r, (r[1] * omega * omega - k.a[1]) / r[0]))
     }
 
     /// [`Simulator::contact_accel`] at the angle whose sine and cosine are `sc` (the
@@ -57,11 +96,7 @@ impl<'a> Simulator<'a> {
         v: usize,
         k: &Kinematics,
     ) -> Option<(Real, Real)> {
-        let r = rotate2_sc(sc, self.body.outline[v]);
-        if r[0].abs() < SINGULAR_RX {
-            return None;
-        }
-        let acc = (r[1] * omega * omega - k.a[1]) / r[0];
+        let (r, acc) = self.contact_rate_at(sc, omega, v, k)?;
         // Free-mode torques other than the contact (`f` in the module docs), Coulomb kinetic.
         let (drive, tc) = (
             free_drive_at(self.body, self.params, sc, omega, k),
@@ -89,7 +124,7 @@ impl<'a> Simulator<'a> {
     /// Coulomb friction, smoothed near zero slip): the friction on the block is `-ratio * n`
     /// along x.
     fn friction_ratio(&self, phi: Real, omega: Real, v: usize, k: &Kinematics) -> Real {
-        self.friction_ratio_at(rotate2(phi, self.body.outline[v]), omega, k)
+        self.friction_ratio_at(self.rot(phi, self.body.outline[v]), omega, k)
     }
 
     /// [`Simulator::friction_ratio`] with the contact vertex at `r` from the axis.
@@ -117,20 +152,36 @@ impl<'a> Simulator<'a> {
     }
 
     fn accel(&self, phi: Real, omega: Real, contact: Option<usize>, k: &Kinematics) -> Real {
-        let sc = phi.sin_cos();
+        let sc = self.sc(phi);
         match contact {
             Some(v) => self
-                .contact_accel_at(sc, omega, v, k)
-                .map_or_else(|| self.free_accel(sc, omega, k), |(a, _)| a),
+                .contact_rate_at(sc, omega, v, k)
+                .map_or_else(|| self.free_accel(sc, omega, k), |(_, a)| a),
             None => self.free_accel(sc, omega, k),
         }
     }
 
-    fn rk4(&self, arm: &dyn ArmMotion, s: &State, h: Real) -> State {
+    /// One RK4 step of `h` from `s`. `interior`: `s.t` lies inside a phase of the arm's
+    /// motion, clear of its breakpoints, so the plain kinematics at `s.t` are those of the
+    /// step's own phase (the value the last step's event check asked for).
+    fn rk4(&self, arm: &dyn ArmMotion, s: &State, h: Real, interior: bool) -> State {
         // Every stage uses the acceleration of the phase this step lies in (steps never cross
         // a breakpoint), so a step ending on one keeps its own phase's acceleration.
         let mid = s.t + 0.5 * h;
-        let f = |t: Real, phi: Real, om: Real| self.accel(phi, om, s.contact, &arm.at_in(t, mid));
+        // The two middle stages share an instant: its kinematics are evaluated once.
+        let last: Cell<Option<(Real, Kinematics)>> =
+            Cell::new(interior.then(|| (s.t, arm.at(s.t))));
+        let f = |t: Real, phi: Real, om: Real| {
+            let k = match last.get() {
+                Some((at, k)) if at.to_bits() == t.to_bits() => k,
+                _ => {
+                    let k = arm.at_in(t, mid);
+                    last.set(Some((t, k)));
+                    k
+                }
+            };
+            self.accel(phi, om, s.contact, &k)
+        };
         let (phi, omega) = rk4_step(f, s.t, s.phi, s.omega, h);
         let w = s.omega;
         let mut out = State {
@@ -155,7 +206,7 @@ impl<'a> Simulator<'a> {
     fn project(&self, arm: &dyn ArmMotion, s: &mut State, v: usize) {
         let k = arm.at(s.t);
         let vertex = self.body.outline[v];
-        let mut r = rotate2(s.phi, vertex);
+        let mut r = self.rot(s.phi, vertex);
         for _ in 0..3 {
             if r[0].abs() < SINGULAR_RX {
                 return;
@@ -165,7 +216,7 @@ impl<'a> Simulator<'a> {
                 break;
             }
             s.phi -= step;
-            r = rotate2(s.phi, vertex);
+            r = self.rot(s.phi, vertex);
         }
         if r[0].abs() >= SINGULAR_RX {
             s.omega = -k.v[1] / r[0];
@@ -174,7 +225,7 @@ impl<'a> Simulator<'a> {
 
     /// Height of every outline vertex above the table.
     fn heights(&self, phi: Real, u: &P2) -> impl Iterator<Item = (usize, Real)> + '_ {
-        self.heights_at(phi.sin_cos(), u)
+        self.heights_at(self.sc(phi), u)
     }
 
     /// [`Simulator::heights`] at the angle whose sine and cosine are `sc`.
@@ -189,7 +240,7 @@ impl<'a> Simulator<'a> {
 
     /// The lowest outline vertex and its height.
     pub fn lowest(&self, phi: Real, u: &P2) -> (usize, Real) {
-        self.lowest_at(phi.sin_cos(), u)
+        self.lowest_at(self.sc(phi), u)
     }
 
     fn lowest_at(&self, sc: (Real, Real), u: &P2) -> (usize, Real) {
@@ -214,7 +265,7 @@ impl<'a> Simulator<'a> {
         let b = self.body;
         let k = arm.at(s.t);
         let a = self.accel(s.phi, s.omega, s.contact, &k);
-        let (sn, cs) = s.phi.sin_cos();
+        let (sn, cs) = self.sc(s.phi);
         // COM = u + l (sin, -cos): acceleration u'' + l phi'' (cos, sin) + l phi'^2 (-sin, cos).
         let ax = k.a[0] + b.arm * (a * cs - s.omega * s.omega * sn);
         let az = k.a[1] + b.arm * (a * sn + s.omega * s.omega * cs);
@@ -258,7 +309,7 @@ impl<'a> Simulator<'a> {
         }
         // Vertical velocity and acceleration of outline vertex j for a given phi''.
         let vertical = |j: usize, acc: Real| {
-            let r = rotate2(s.phi, self.body.outline[j]);
+            let r = self.rot(s.phi, self.body.outline[j]);
             (
                 k.v[1] + r[0] * s.omega,
                 k.a[1] + r[0] * acc - r[1] * s.omega * s.omega,
@@ -282,7 +333,7 @@ impl<'a> Simulator<'a> {
         if let Some((c, _)) = best {
             return Selection::Contact(c);
         }
-        let acc = self.free_accel(s.phi.sin_cos(), s.omega, &k);
+        let acc = self.free_accel(self.sc(s.phi), s.omega, &k);
         if support.iter().all(|&j| fine(j, acc)) {
             Selection::Free
         } else {
@@ -298,14 +349,19 @@ impl<'a> Simulator<'a> {
         t_end: Real,
         sample_dt: Real,
     ) -> Simulation {
+        let arm = &Remembered::new(arm);
         let mut s = start;
         let mut samples = Vec::new();
         let mut events = Vec::new();
         let mut jammed = false;
         let mut peak_grip: Real = 0.0;
-        let mut breaks: Vec<Real> = arm
-            .breakpoints()
-            .into_iter()
+        // Every phase boundary of the arm's motion, for the steps that start clear of them.
+        let mut arm_breaks = arm.breakpoints();
+        arm_breaks.sort_by(Real::total_cmp);
+        let mut aj = 0;
+        let mut breaks: Vec<Real> = arm_breaks
+            .iter()
+            .copied()
             .filter(|&b| b > s.t && b < t_end)
             .collect();
         breaks.push(t_end);
@@ -337,9 +393,13 @@ impl<'a> Simulator<'a> {
             while bi < breaks.len() && breaks[bi] <= s.t + 1e-12 {
                 bi += 1;
             }
+            while aj < arm_breaks.len() && arm_breaks[aj] <= s.t + PHASE_EDGE {
+                aj += 1;
+            }
+            let interior = aj == 0 || arm_breaks[aj - 1] < s.t - PHASE_EDGE;
             let limit = breaks.get(bi).copied().unwrap_or(t_end).min(next_sample);
             let h = h0.min(limit - s.t).max(1e-9);
-            let next = self.rk4(arm, &s, h);
+            let next = self.rk4(arm, &s, h, interior);
             match self.detect(arm, &s, &next) {
                 None => s = next,
                 Some(_) => {
@@ -347,13 +407,16 @@ impl<'a> Simulator<'a> {
                     let (mut lo, mut hi) = (0.0, h);
                     while hi - lo > EVENT_TIME_TOL {
                         let mid = 0.5 * (lo + hi);
-                        if self.detect(arm, &s, &self.rk4(arm, &s, mid)).is_some() {
+                        if self
+                            .detect(arm, &s, &self.rk4(arm, &s, mid, interior))
+                            .is_some()
+                        {
                             hi = mid;
                         } else {
                             lo = mid;
                         }
                     }
-                    let at = self.rk4(arm, &s, hi);
+                    let at = self.rk4(arm, &s, hi, interior);
                     let kind = self.detect(arm, &s, &at).expect("event inside the bracket");
                     s = self.transition(arm, at, kind, &mut events);
                     if matches!(events.last(), Some(e) if e.kind == EventKind::Jammed) {
@@ -386,14 +449,14 @@ impl<'a> Simulator<'a> {
     /// Which event, if any, happened between `a` and `b` (same mode).
     fn detect(&self, arm: &dyn ArmMotion, a: &State, b: &State) -> Option<Pending> {
         let kb = arm.at(b.t);
-        let sc = b.phi.sin_cos();
+        let sc = self.sc(b.phi);
         match a.contact {
             Some(v) => {
                 let r = rotate2_sc(sc, self.body.outline[v]);
                 // The contact passes under the axis, or the axis rises beyond its reach.
                 let reach = self.body.outline[v][0].hypot(self.body.outline[v][1]);
                 if r[0].abs() < SINGULAR_RX * 10.0
-                    || r[0] * rotate2(a.phi, self.body.outline[v])[0] < 0.0
+                    || r[0] * self.rot(a.phi, self.body.outline[v])[0] < 0.0
                     || kb.p[1] > reach
                 {
                     return Some(Pending::Singular);
@@ -440,7 +503,7 @@ impl<'a> Simulator<'a> {
                 });
             }
             Pending::Touch(j) => {
-                let r = rotate2(s.phi, self.body.outline[j]);
+                let r = self.rot(s.phi, self.body.outline[j]);
                 let vz = k.v[1] + r[0] * s.omega;
                 let m = self.body.axis_inertia();
                 let before = 0.5 * m * s.omega * s.omega;
@@ -527,5 +590,6 @@ pub fn rk4_step<S: Scalar>(f: impl Fn(S, S, S) -> S, t: S, p: S, w: S, h: S) -> 
     )
 }
 
+mod memo;
 #[cfg(test)]
 mod tests;

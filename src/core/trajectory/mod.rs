@@ -113,6 +113,9 @@ impl<S: Scalar> Piece<S> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Executed<S = Real> {
     pieces: Vec<Piece<S>>,
+    /// Each piece's start time's value, in order (see [`Executed::index_pieces`]): the lookup
+    /// an integrator makes at every stage reads these instead of the pieces.
+    starts: Vec<Real>,
     law: TimeLaw,
     accel: S,
     start: [S; 2],
@@ -160,6 +163,12 @@ impl<S: Scalar> Executed<S> {
     /// Time at which the first segment starts (s).
     pub fn start_time(&self) -> S {
         self.pieces.first().map_or(self.t_end, Piece::t0)
+    }
+
+    /// Sets the pieces, and the start times [`Executed::at_in`] looks them up by.
+    fn index_pieces(&mut self, pieces: Vec<Piece<S>>) {
+        self.starts = pieces.iter().map(|p| p.t0().re()).collect();
+        self.pieces = pieces;
     }
 
     /// Instants where the acceleration may jump (phase boundaries), with their dependence on
@@ -217,13 +226,13 @@ impl<S: Scalar> Executed<S> {
         if anchor >= self.t_end.re() {
             return rest(self.end);
         }
-        // Pieces are few (about ten): a linear scan is fastest.
-        let piece = self
-            .pieces
+        // Pieces are few (about ten): a linear scan over their start times is fastest.
+        let index = self
+            .starts
             .iter()
-            .rev()
-            .find(|p| anchor >= p.t0().re())
+            .rposition(|&t0| anchor >= t0)
             .expect("the anchor is inside the motion");
+        let piece = &self.pieces[index];
         match piece {
             Piece::Move(seg) => {
                 let (s, sd, sdd) = self.profile(seg, t - seg.t0, anchor - seg.t0.re());

@@ -305,8 +305,9 @@ impl<S: Scalar> Executed<S> {
         let polyline = corners.geo.iter().fold(S::cst(0.0), |a, g| a + g.length);
         let mut used = vec![0.0; n + 1];
         used[1..n].copy_from_slice(&corners.zone);
-        Ok(Executed {
-            pieces,
+        let mut executed = Executed {
+            pieces: Vec::new(),
+            starts: Vec::new(),
             law,
             accel,
             start: points[0],
@@ -314,7 +315,9 @@ impl<S: Scalar> Executed<S> {
             t_end,
             polyline,
             zones: used,
-        })
+        };
+        executed.index_pieces(pieces);
+        Ok(executed)
     }
 
     /// The same motion with the controller holding still `dwells[i]` seconds at waypoint `i`
@@ -368,7 +371,7 @@ impl<S: Scalar> Executed<S> {
                 kept.push(Piece::Move(w));
             }
         }
-        self.pieces = kept;
+        self.index_pieces(kept);
         self.t_end = self.t_end + added;
         self
     }
@@ -416,7 +419,7 @@ impl<S: Scalar> Executed<S> {
                 settled.push(piece);
             }
         }
-        self.pieces = settled;
+        self.index_pieces(settled);
         self.t_end = self.t_end + added;
         self
     }

@@ -3,6 +3,7 @@
 
 use super::*;
 use crate::core::dynamics::free_drive;
+use crate::core::numeric::math::rotate2;
 use crate::core::trajectory::Kinematics;
 
 /// An arm from (0, 5 cm) at velocity `v` and constant acceleration `a` (m/s, m/s^2).
