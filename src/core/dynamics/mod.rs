@@ -43,7 +43,7 @@ pub use free::{free_acceleration, free_drive, free_swing, pendulum_energy};
 use serde::{Deserialize, Serialize};
 pub use simulator::{rk4_step, Simulator};
 
-use crate::core::trajectory::{Executed, Kinematics, P2};
+use crate::core::trajectory::{Executed, Kinematics, TimeLaw, P2};
 use crate::core::Real;
 
 pub use crate::core::numeric::math::G;
@@ -194,6 +194,12 @@ pub trait ArmMotion {
         let _ = anchor;
         self.at(t)
     }
+    /// Whether the acceleration is the same, bit for bit, at every instant of each phase (the
+    /// intervals between breakpoints); the integrator then knows that a block the tips hold
+    /// still at a step's start stays held through it. False unless an implementation knows.
+    fn constant_acceleration(&self) -> bool {
+        false
+    }
 }
 
 impl ArmMotion for Executed {
@@ -206,6 +212,11 @@ impl ArmMotion for Executed {
     fn breakpoints(&self) -> Vec<Real> {
         Executed::breakpoints(self)
     }
+    fn constant_acceleration(&self) -> bool {
+        // The trapezoid's phases are constant acceleration, cruise and constant deceleration,
+        // its corners constant-acceleration blends; the jerk-limited ramps are not.
+        self.law() == TimeLaw::Trapezoid
+    }
 }
 
 /// The arm holding still at a point.
@@ -213,6 +224,9 @@ impl ArmMotion for Executed {
 pub struct Hold(pub P2);
 
 impl ArmMotion for Hold {
+    fn constant_acceleration(&self) -> bool {
+        true
+    }
     fn at(&self, _t: Real) -> Kinematics {
         Kinematics {
             p: self.0,

@@ -6,9 +6,10 @@ use super::{
     ArmMotion, DynamicsParams, Event, EventKind, Mode, PlanarBody, Sample, Simulation, State, G,
 };
 use crate::core::numeric::math::rotate2_sc;
-use crate::core::numeric::scalar::Scalar;
+pub use crate::core::numeric::rk4::rk4_step;
 use crate::core::trajectory::{Kinematics, P2};
 use crate::core::Real;
+use contact::Selection;
 use memo::{Remembered, Trig};
 use std::cell::Cell;
 
@@ -182,7 +183,19 @@ impl<'a> Simulator<'a> {
             };
             self.accel(phi, om, s.contact, &k)
         };
-        let (phi, omega) = rk4_step(f, s.t, s.phi, s.omega, h);
+        // A block the tips hold still (free, at rest, its stage-1 acceleration zero) through a
+        // phase of constant arm acceleration stays held at every stage: each sees the same
+        // angle, rate and acceleration as the first, so each gives its zero, and the step is the
+        // same arithmetic on that zero.
+        let held = s.contact.is_none()
+            && s.omega == 0.0
+            && arm.constant_acceleration()
+            && f(s.t, s.phi, s.omega) == 0.0;
+        let (phi, omega) = if held {
+            rk4_step(|_, _, _| 0.0, s.t, s.phi, s.omega, h)
+        } else {
+            rk4_step(f, s.t, s.phi, s.omega, h)
+        };
         let w = s.omega;
         let mut out = State {
             t: s.t + h,
@@ -273,72 +286,6 @@ impl<'a> Simulator<'a> {
         let fx = b.mass * ax - table[0];
         let fz = b.mass * (az + G) - table[1];
         0.5 * fx.hypot(fz)
-    }
-
-    /// The mode the block starts in when resting on the table at `t0` with angle `phi0` (at
-    /// rest): among the vertices on the table, the one whose contact keeps a non-negative normal
-    /// force while no other is driven into the table; free if none.
-    pub fn initial_contact(&self, arm: &dyn ArmMotion, t0: Real, phi0: Real) -> Option<usize> {
-        let s = State {
-            t: t0,
-            phi: phi0,
-            omega: 0.0,
-            contact: None,
-        };
-        match self.select_contact(arm, &s, 1e-6) {
-            Selection::Contact(c) => Some(c),
-            _ => None,
-        }
-    }
-
-    /// Chooses the mode when one or more outline vertices touch the table: among the touching
-    /// vertices, the one whose contact keeps a non-negative normal force while no other touching
-    /// vertex is driven into the table (largest force wins); else free if free motion drives
-    /// none into the table; else jammed. `probe` looks that far ahead for the arm's acceleration
-    /// (its acceleration jumps at breakpoints).
-    fn select_contact(&self, arm: &dyn ArmMotion, s: &State, probe: Real) -> Selection {
-        let k = arm.at(s.t + probe);
-        let tol = 1e-7 * (1.0 + self.body.arm.abs() * 100.0);
-        let support: Vec<usize> = self
-            .heights(s.phi, &arm.at(s.t).p)
-            .filter(|&(_, z)| z <= tol)
-            .map(|(i, _)| i)
-            .collect();
-        if support.is_empty() {
-            return Selection::Free;
-        }
-        // Vertical velocity and acceleration of outline vertex j for a given phi''.
-        let vertical = |j: usize, acc: Real| {
-            let r = self.rot(s.phi, self.body.outline[j]);
-            (
-                k.v[1] + r[0] * s.omega,
-                k.a[1] + r[0] * acc - r[1] * s.omega * s.omega,
-            )
-        };
-        let fine = |j: usize, acc: Real| {
-            let (v, a) = vertical(j, acc);
-            v > 1e-6 || (v >= -1e-6 && a >= -1e-6)
-        };
-        let mut best: Option<(usize, Real)> = None;
-        // A vertex leaving the table (a bounce) cannot be the contact.
-        for &c in support.iter().filter(|&&c| vertical(c, 0.0).0 <= 1e-6) {
-            let Some((acc, n)) = self.contact_accel(s.phi, s.omega, c, &k) else {
-                continue;
-            };
-            let others = support.iter().all(|&j| j == c || fine(j, acc));
-            if others && n >= 0.0 && best.is_none_or(|(_, bn)| n > bn) {
-                best = Some((c, n));
-            }
-        }
-        if let Some((c, _)) = best {
-            return Selection::Contact(c);
-        }
-        let acc = self.free_accel(self.sc(s.phi), s.omega, &k);
-        if support.iter().all(|&j| fine(j, acc)) {
-            Selection::Free
-        } else {
-            Selection::Jammed
-        }
     }
 
     /// Simulates from `start` until `t_end`, recording a sample every `sample_dt`.
@@ -560,36 +507,13 @@ impl<'a> Simulator<'a> {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Selection {
-    Contact(usize),
-    Free,
-    Jammed,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq)]
 enum Pending {
     LiftOff,
     Singular,
     Touch(usize),
 }
 
-/// One classical RK4 step of `phi'' = f(t, phi, phi')` from `(t, p, w)` over `h`.
-pub fn rk4_step<S: Scalar>(f: impl Fn(S, S, S) -> S, t: S, p: S, w: S, h: S) -> (S, S) {
-    let (half, two, sixth) = (S::cst(0.5), S::cst(2.0), S::cst(1.0 / 6.0));
-    let k1p = w;
-    let k1w = f(t, p, w);
-    let k2p = w + half * h * k1w;
-    let k2w = f(t + half * h, p + half * h * k1p, k2p);
-    let k3p = w + half * h * k2w;
-    let k3w = f(t + half * h, p + half * h * k2p, k3p);
-    let k4p = w + h * k3w;
-    let k4w = f(t + h, p + h * k3p, k4p);
-    (
-        p + h * sixth * (k1p + two * k2p + two * k3p + k4p),
-        w + h * sixth * (k1w + two * k2w + two * k3w + k4w),
-    )
-}
-
+mod contact;
 mod memo;
 #[cfg(test)]
 mod tests;

@@ -155,6 +155,11 @@ impl<S: Scalar> Executed<S> {
         &self.zones
     }
 
+    /// The controller's velocity profile this motion follows.
+    pub fn law(&self) -> TimeLaw {
+        self.law
+    }
+
     /// Time at which the last segment stops (s).
     pub fn end_time(&self) -> S {
         self.t_end

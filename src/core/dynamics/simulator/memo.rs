@@ -82,6 +82,9 @@ impl ArmMotion for Remembered<'_> {
     fn at_in(&self, t: Real, anchor: Real) -> Kinematics {
         self.arm.at_in(t, anchor)
     }
+    fn constant_acceleration(&self) -> bool {
+        self.arm.constant_acceleration()
+    }
 }
 
 #[cfg(test)]
@@ -191,6 +194,32 @@ mod tests {
                 }
             }
             assert!(checked > 50_000, "{checked}");
+        }
+    }
+
+    /// The trapezoid's acceleration is one value, bit for bit, through each phase, as
+    /// [`ArmMotion::constant_acceleration`] says (the simulator steps a block the tips hold
+    /// still on it); the jerk-limited law's is not, and says so. 200 instants per phase, each
+    /// from the phase's own formula (anchored at the phase's middle).
+    #[test]
+    fn the_trapezoid_s_acceleration_is_constant_through_each_phase() {
+        for arm in motions() {
+            let mut edges = vec![-1.0];
+            edges.extend(arm.breakpoints());
+            edges.push(arm.end_time() + 1.0);
+            let mut varies = false;
+            for w in edges.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                let anchor = 0.5 * (a + b);
+                let first = arm.at_in(a, anchor).a;
+                for i in 0..=200 {
+                    let t = a + (b - a) * i as Real / 200.0;
+                    let acc = arm.at_in(t, anchor).a;
+                    varies |= acc.map(Real::to_bits) != first.map(Real::to_bits);
+                }
+            }
+            assert_eq!(arm.constant_acceleration(), !varies, "{:?}", arm.law());
+            assert_eq!(arm.constant_acceleration(), arm.law() == TimeLaw::Trapezoid);
         }
     }
 
