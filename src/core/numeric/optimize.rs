@@ -8,6 +8,7 @@
 //! balances truncation error (`h f''/2`) against that noise. `tests/gradient.rs` checks these
 //! differences against forward-mode automatic differentiation of the same simulation.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::core::Real;
@@ -80,23 +81,24 @@ fn dot(a: &[Real], b: &[Real]) -> Real {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Forward-difference gradient, stepping inward at an upper bound.
+/// Forward-difference gradient, stepping inward at an upper bound. The coordinates' costs are
+/// independent, so they are evaluated in parallel (each the same number as one at a time).
 pub fn gradient(
-    f: &mut dyn FnMut(&[Real]) -> Real,
+    f: &(dyn Fn(&[Real]) -> Real + Sync),
     x: &[Real],
     fx: Real,
     h: Real,
     hi: &[Real],
 ) -> Vec<Real> {
-    let mut g = vec![0.0; x.len()];
-    let mut xp = x.to_vec();
-    for i in 0..x.len() {
-        let step = if x[i] + h > hi[i] { -h } else { h };
-        xp[i] = x[i] + step;
-        g[i] = (f(&xp) - fx) / step;
-        xp[i] = x[i];
-    }
-    g
+    (0..x.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut xp = x.to_vec();
+            let step = if x[i] + h > hi[i] { -h } else { h };
+            xp[i] = x[i] + step;
+            (f(&xp) - fx) / step
+        })
+        .collect()
 }
 
 /// The L-BFGS descent direction for the projected gradient `pg` from the stored step and
@@ -136,7 +138,7 @@ fn lbfgs_direction(mem: &[(Vec<Real>, Vec<Real>)], pg: &[Real]) -> Vec<Real> {
 
 /// Minimises `f` over the box `[lo, hi]` from `x0`.
 pub fn minimize(
-    f: &mut dyn FnMut(&[Real]) -> Real,
+    f: &(dyn Fn(&[Real]) -> Real + Sync),
     x0: &[Real],
     lo: &[Real],
     hi: &[Real],
@@ -146,7 +148,7 @@ pub fn minimize(
     let mut x = x0.to_vec();
     project(&mut x, lo, hi);
     let mut evals = 0usize;
-    let eval = |f: &mut dyn FnMut(&[Real]) -> Real, x: &[Real], evals: &mut usize| {
+    let eval = |f: &(dyn Fn(&[Real]) -> Real + Sync), x: &[Real], evals: &mut usize| {
         *evals += 1;
         let v = f(x);
         if v.is_finite() {
@@ -339,7 +341,7 @@ mod tests {
 
     #[test]
     fn minimises_a_bounded_rosenbrock() {
-        let mut f = |x: &[Real]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
+        let f = |x: &[Real]| (1.0 - x[0]).powi(2) + 100.0 * (x[1] - x[0] * x[0]).powi(2);
         let opts = OptimOptions {
             max_iterations: 500,
             fd_step: 1e-7,
@@ -347,13 +349,13 @@ mod tests {
             cost_tol: 1e-14,
             polish_budget: 0,
         };
-        let m = minimize(&mut f, &[-1.2, 1.0], &[-2.0, -2.0], &[2.0, 2.0], &opts);
+        let m = minimize(&f, &[-1.2, 1.0], &[-2.0, -2.0], &[2.0, 2.0], &opts);
         assert!(
             (m.x[0] - 1.0).abs() < 1e-3 && (m.x[1] - 1.0).abs() < 2e-3,
             "{m:?}"
         );
         // With the minimum outside the box, it stops on the bound.
-        let m = minimize(&mut f, &[-1.2, 1.0], &[-2.0, -2.0], &[0.5, 2.0], &opts);
+        let m = minimize(&f, &[-1.2, 1.0], &[-2.0, -2.0], &[0.5, 2.0], &opts);
         assert!(
             (m.x[0] - 0.5).abs() < 1e-9 && (m.x[1] - 0.25).abs() < 1e-3,
             "{m:?}"

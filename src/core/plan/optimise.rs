@@ -94,13 +94,13 @@ pub(super) fn optimise_starts(
     let results: Vec<Minimum> = starts
         .par_iter()
         .map(|s| {
-            let mut f = |x: &[Real]| match objective {
+            let f = |x: &[Real]| match objective {
                 Objective::Nominal => problem.cost(x),
                 Objective::Landing => problem.honest_cost(x),
             };
-            let m = minimize(&mut f, &problem.encode(s), &problem.lo, hi, &options.optim);
+            let m = minimize(&f, &problem.encode(s), &problem.lo, hi, &options.optim);
             compass(
-                &mut f,
+                &mut |x: &[Real]| f(x),
                 m,
                 &problem.lo,
                 hi,
