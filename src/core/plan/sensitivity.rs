@@ -141,7 +141,12 @@ fn lands_at(
 }
 
 /// One dimension's row: the walk and the bisection on `lands`.
-fn row(dim: ErrorDim, model: &ErrorModel, v0: Real, lands: impl Fn(Real) -> bool) -> Sensitivity {
+fn row(
+    dim: ErrorDim,
+    model: &ErrorModel,
+    v0: Real,
+    lands: impl Fn(Real) -> bool + Sync,
+) -> Sensitivity {
     let range = model.range(dim);
     let w = range[1] - range[0];
     let mid = 0.5 * (range[0] + range[1]);
@@ -185,7 +190,9 @@ fn row(dim: ErrorDim, model: &ErrorModel, v0: Real, lands: impl Fn(Real) -> bool
             return good;
         }
     };
-    let lands = Some([edge(searched[0]), edge(searched[1])]);
+    // The two edges are independent walks: each on its own core when one is free.
+    let (below, above) = rayon::join(|| edge(searched[0]), || edge(searched[1]));
+    let lands = Some([below, above]);
     Sensitivity {
         dim,
         range,
