@@ -163,7 +163,8 @@ fn a_heavy_part_is_planned_at_a_higher_grip_force() {
 
 /// Every ordered pair of some test parts: a pair the grasp set refuses says how many
 /// candidates it tried and how many each check ruled out first (all of them: a refusal never
-/// rests on one failed candidate while others went untried), or proves that no grasp exists.
+/// rests on one failed candidate while others went untried), or proves that no grasp exists
+/// (every one of the L-bracket's).
 #[test]
 fn every_refusal_names_the_candidates_it_ruled_out() {
     let (g, r) = (Gripper::default(), Robot::default());
@@ -187,6 +188,12 @@ fn every_refusal_names_the_candidates_it_ruled_out() {
             else {
                 panic!("{name} {from} -> {to}: {err:?}");
             };
+            // The L-bracket's refusals are all proven: by its face pairs' bound where no
+            // single face rules an option out (`grasp/overlap.rs`).
+            assert!(
+                refusal.proven() || name != "l-bracket",
+                "{name} {from} -> {to}: {reasons}"
+            );
             if refusal.proven() {
                 assert!(reasons.contains("no grasp exists"), "{reasons}");
             } else {

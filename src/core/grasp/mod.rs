@@ -32,7 +32,9 @@
 //!
 //! Files: `setup` (the grasp frame, the ideal grasp, contacts), `checks` (the four checks and
 //! the capture check), `adjust` (evaluating a grasp line: checks with adjustments),
-//! `candidates` (the grid of candidate grasps for the viewer); this file holds the types, the
+//! `candidates` (the grid of candidate grasps for the viewer), `search` (the whole grasp set),
+//! `proofs` (conditions that rule out a whole option), `overlap` (the bound over an option's
+//! face pairs: a proof, or the lines the search's grid missed); this file holds the types, the
 //! planner and the pivot matrix.
 //!
 //! After every adjustment the capture check is repeated: the hanging direction must still lie in
@@ -53,7 +55,9 @@ use crate::core::{Point3, Real, Vector3};
 mod adjust;
 mod candidates;
 mod checks;
+mod overlap;
 mod overlay;
+mod proofs;
 mod search;
 mod setup;
 

@@ -6,18 +6,24 @@
 //! swing the block out of the dead band (the planner's dynamic starts), judged by the same
 //! simulation and draws as the rest.
 //!
+//! An option whose grid has no line through the cheap checks and the capture check, or (when
+//! nothing is feasible) whose swept lines all fail, is bounded over its whole face pairs
+//! (`overlap.rs`): that proves no line of it passes, or gives lines the grid missed, which are
+//! screened and swept like the grid's.
+//!
 //! When nothing passes, the search is the refusal's evidence: how many candidates failed each
-//! check first, the conditions proven over a whole option (no face pair perpendicular to the
-//! axis within the opening; no hanging direction about the axis in the target's capture
-//! region), and the nearest miss.
+//! check first, the conditions proven over a whole option (`proofs.rs` and `overlap.rs`), and
+//! the nearest miss.
 
+use super::overlap::Overlap;
+use super::proofs::{group_proofs, strategy_name};
 use super::*;
 
 /// How many ranked grasps a search keeps (the planner plans them best first).
 pub const SEARCH_KEEP: usize = 8;
 
 /// Grid side of the line points over an option's cross-section.
-const SEARCH_GRID: usize = 24;
+pub(super) const SEARCH_GRID: usize = 24;
 
 /// Kept grasp lines are at least this far apart (m), so the ranked list is not one grasp
 /// eight times.
@@ -88,12 +94,21 @@ impl GraspSearch {
     }
 }
 
+/// A search's running state: which options are proven, their proofs (strategy, condition), the
+/// lines screened and the first failures counted.
+type SearchState<'s> = (
+    &'s mut Vec<bool>,
+    &'s mut Vec<(String, String)>,
+    &'s mut Vec<Line>,
+    &'s mut [usize; 5],
+);
+
 /// One grid line and how far it got.
-struct Line {
+pub(super) struct Line {
     option: usize,
     q: Point3,
     /// Checks passed before the first failure (0 = dimensions failed).
-    reached: usize,
+    pub(super) reached: usize,
     /// Capture margin less the dead band (rad; -inf when not evaluated).
     score: Real,
     /// It passed the capture check quasi-statically.
@@ -119,58 +134,41 @@ impl GraspPlanner<'_> {
         let mut first = [0usize; 5];
         let mut lines: Vec<Line> = Vec::new();
         let mut proofs: Vec<(String, String)> = Vec::new();
+        let mut proven = vec![false; analysis.options.len()];
         for (i, option) in analysis.options.iter().enumerate() {
             let fr = self.frame(start, goal, option.strategy, &option.rotation);
             if let Some(p) = self.option_proof(&fr, option) {
                 proofs.push((strategy_name(option.strategy), p));
+                proven[i] = true;
                 continue;
             }
-            for q in self.line_grid(&fr, SEARCH_GRID) {
-                let line = self.screen(&fr, i, option.strategy, q);
-                if let Some(line) = line {
-                    if line.reached < 4 {
-                        first[line.reached] += 1;
-                    }
-                    lines.push(line);
-                }
-            }
+            let grid = self.line_grid(&fr, SEARCH_GRID);
+            self.screen_all(&fr, i, option.strategy, grid, &mut lines, &mut first);
         }
-        let all_proven = proofs.len() == analysis.options.len() && !proofs.is_empty();
-        // The survivors, best first; the rotation sweep on them in that order.
-        let mut survivors: Vec<&Line> = lines.iter().filter(|l| l.reached >= 4).collect();
-        survivors.sort_by(|a, b| {
-            (b.quasi_static, b.score)
-                .partial_cmp(&(a.quasi_static, a.score))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+        // Options whose grid has no line through the cheap checks and the capture check are
+        // bounded over their whole face pairs now; the others once their swept lines all fail.
+        let n = analysis.options.len();
+        let early: Vec<bool> = (0..n)
+            .map(|i| !proven[i] && !lines.iter().any(|l| l.option == i && l.reached >= 4))
+            .collect();
+        let mut state = (&mut proven, &mut proofs, &mut lines, &mut first);
+        self.bound_options(analysis, &early, &mut state);
         let mut ranked: Vec<GraspReport> = Vec::new();
         if let Some(best) = analysis.best_option() {
             ranked.push(best.clone());
         }
-        let mut swept = 0;
-        for l in &survivors {
-            if ranked.len() >= SEARCH_KEEP {
-                break;
-            }
-            let too_near = ranked.iter().any(|r| {
-                r.grasp
-                    .as_ref()
-                    .is_some_and(|g| (g.line_point - l.q).norm() < MIN_SPACING)
-                    && r.strategy == analysis.options[l.option].strategy
-            });
-            if too_near {
-                swept += 1;
-                continue;
-            }
-            swept += 1;
-            let report = self.line_report(start, goal, &analysis.options[l.option], &l.q);
-            if report.feasible {
-                ranked.push(report);
-            } else {
-                first[4] += 1;
-            }
+        let (mut survivors, mut swept) = self.sweep(analysis, &lines, &mut ranked, &mut first);
+        if ranked.is_empty() {
+            let late: Vec<bool> = (0..n).map(|i| !proven[i] && !early[i]).collect();
+            let from = lines.len();
+            let mut state = (&mut proven, &mut proofs, &mut lines, &mut first);
+            self.bound_options(analysis, &late, &mut state);
+            let (more, more_swept) = self.sweep(analysis, &lines[from..], &mut ranked, &mut first);
+            survivors += more;
+            swept += more_swept;
         }
-        let not_swept = survivors.len() - swept;
+        let all_proven = n > 0 && proven.iter().all(|p| *p);
+        let not_swept = survivors - swept;
         let near_miss = if ranked.is_empty() {
             lines
                 .iter()
@@ -212,9 +210,105 @@ impl GraspPlanner<'_> {
         }
     }
 
+    /// Screens the lines through `points` of option `option` into `lines`, counting each
+    /// line's first failed check into `first`.
+    fn screen_all(
+        &self,
+        fr: &Frame,
+        option: usize,
+        strategy: Strategy,
+        points: Vec<Point3>,
+        lines: &mut Vec<Line>,
+        first: &mut [usize; 5],
+    ) {
+        for q in points {
+            if let Some(line) = self.screen(fr, option, strategy, q) {
+                if line.reached < 4 {
+                    first[line.reached] += 1;
+                }
+                lines.push(line);
+            }
+        }
+    }
+
+    /// Bounds the options marked in `which` over their whole face pairs
+    /// ([`GraspPlanner::overlap_bound`]): a proof marks its option proven, and the witness
+    /// lines of the others (lines the grid missed) are screened into the lines.
+    fn bound_options(&self, analysis: &PivotAnalysis, which: &[bool], state: &mut SearchState<'_>) {
+        let (proven, proofs, lines, first) = state;
+        for (i, option) in analysis.options.iter().enumerate() {
+            if !which[i] {
+                continue;
+            }
+            let fr = self.frame(
+                analysis.start,
+                analysis.goal,
+                option.strategy,
+                &option.rotation,
+            );
+            match self.overlap_bound(&fr) {
+                Overlap::Proven(p) => {
+                    proofs.push((strategy_name(option.strategy), p));
+                    proven[i] = true;
+                }
+                Overlap::Witnesses(w) => self.screen_all(&fr, i, option.strategy, w, lines, first),
+                Overlap::Undecided => {}
+            }
+        }
+    }
+
+    /// The rotation sweep on the lines that passed the cheap checks and the capture check,
+    /// best first, into `ranked` (at most [`SEARCH_KEEP`], [`MIN_SPACING`] apart); a line that
+    /// fails it counts as a rotation failure. Returns how many lines survived to the sweep and
+    /// how many of them it reached.
+    fn sweep(
+        &self,
+        analysis: &PivotAnalysis,
+        lines: &[Line],
+        ranked: &mut Vec<GraspReport>,
+        first: &mut [usize; 5],
+    ) -> (usize, usize) {
+        let mut survivors: Vec<&Line> = lines.iter().filter(|l| l.reached >= 4).collect();
+        survivors.sort_by(|a, b| {
+            (b.quasi_static, b.score)
+                .partial_cmp(&(a.quasi_static, a.score))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        let mut swept = 0;
+        for l in &survivors {
+            if ranked.len() >= SEARCH_KEEP {
+                break;
+            }
+            swept += 1;
+            let option = &analysis.options[l.option];
+            let too_near = ranked.iter().any(|r| {
+                r.grasp
+                    .as_ref()
+                    .is_some_and(|g| (g.line_point - l.q).norm() < MIN_SPACING)
+                    && r.strategy == option.strategy
+            });
+            if too_near {
+                continue;
+            }
+            let report = self.line_report(analysis.start, analysis.goal, option, &l.q);
+            if report.feasible {
+                ranked.push(report);
+            } else {
+                first[4] += 1;
+            }
+        }
+        (survivors.len(), swept)
+    }
+
     /// The cheap checks of one line in order (dimensions, slip, table, capture); `None` when
     /// the line misses the part (not a candidate).
-    fn screen(&self, fr: &Frame, option: usize, strategy: Strategy, q: Point3) -> Option<Line> {
+    pub(super) fn screen(
+        &self,
+        fr: &Frame,
+        option: usize,
+        strategy: Strategy,
+        q: Point3,
+    ) -> Option<Line> {
         let contacts = self.contacts(fr, &q);
         let Ok(cs) = &contacts else { return None };
         let mut line = Line {
@@ -273,7 +367,7 @@ impl GraspPlanner<'_> {
     /// The report of an option's line through `q`, as it is; a line that fails the capture
     /// check only for the dead band becomes a dynamic grasp (its capture check passes, saying
     /// so, and the planner gives it the dynamic starts).
-    fn line_report(
+    pub(super) fn line_report(
         &self,
         start: FacetId,
         goal: FacetId,
@@ -299,129 +393,6 @@ impl GraspPlanner<'_> {
         }
         report
     }
-
-    /// A condition that rules out every line of an option, where one holds exactly: no face
-    /// pair perpendicular to the axis within the opening, or no hanging direction about the
-    /// axis inside the target's capture region.
-    fn option_proof(&self, fr: &Frame, option: &GraspReport) -> Option<String> {
-        let patches = self.block.patches();
-        let cos = self.options.parallel_tolerance.cos();
-        let offsets = |sign: Real| -> Vec<Real> {
-            patches
-                .normals
-                .iter()
-                .zip(&patches.boundaries)
-                .filter(|(n, b)| n.dot(&(fr.n * sign)) >= cos && !b.is_empty())
-                .map(|(_, b)| sign * b[0].0.coords.dot(&fr.n))
-                .collect()
-        };
-        let (plus, minus) = (offsets(1.0), offsets(-1.0));
-        let axis = format!("({:.2}, {:.2}, {:.2})", fr.n.x, fr.n.y, fr.n.z);
-        if plus.is_empty() || minus.is_empty() {
-            return Some(format!(
-                "no antiparallel face pair perpendicular to the grasp axis {axis} (within {:.1} deg)",
-                self.options.parallel_tolerance.to_degrees()
-            ));
-        }
-        let nearest = plus
-            .iter()
-            .flat_map(|a| minus.iter().map(move |b| a + b))
-            .filter(|w| *w > 0.0)
-            .fold(Real::INFINITY, Real::min);
-        let opening = self.gripper.max_opening();
-        if nearest > opening {
-            return Some(format!(
-                "no antiparallel face pair within the {:.1} mm usable opening about the axis {axis} (the nearest is {:.1} mm across)",
-                opening * 1e3,
-                nearest * 1e3
-            ));
-        }
-        // The slip check needs a contact this far from its face's edge; no point of a face is
-        // further from its edge than half the face's width across any of its edges.
-        let limit = self.gripper.tip_radius + self.options.slip_margin;
-        for sign in [1.0, -1.0] {
-            let widest = patches
-                .normals
-                .iter()
-                .zip(&patches.boundaries)
-                .filter(|(n, b)| n.dot(&(fr.n * sign)) >= cos && !b.is_empty())
-                .map(|(n, b)| half_width(n, b))
-                .fold(0.0, Real::max);
-            if widest < limit {
-                return Some(format!(
-                    "every face perpendicular to the grasp axis {axis} on its {} side is too narrow for a fingertip: no point of one lies more than {:.1} mm from its edge, the slip check needs {:.1}",
-                    if sign > 0.0 { "+" } else { "-" },
-                    widest * 1e3,
-                    limit * 1e3
-                ));
-            }
-        }
-        if matches!(option.strategy, Strategy::BelowCom { .. }) {
-            return None;
-        }
-        let target = self.stability_index(fr.target_pose);
-        let best = self
-            .stability
-            .region_margin(self.block, target, &self.aim_direction(fr));
-        (best <= 0.0).then(|| {
-            format!(
-                "no hanging direction about the axis {axis} lies in the capture region of facet {}",
-                fr.target_pose
-            )
-        })
-    }
-}
-
-/// An upper bound on how far a point of a planar face (outward normal `n`, boundary segments
-/// `boundary`) can lie from the face's edge: half its smallest width across the directions of
-/// its edges (any direction's half width bounds the largest inscribed circle).
-fn half_width(n: &Vector3, boundary: &[(Point3, Point3)]) -> Real {
-    let mut best = Real::INFINITY;
-    for (a, b) in boundary {
-        let along = b - a;
-        let across = n.cross(&along);
-        let Some(across) = across.try_normalize(1e-12) else {
-            continue;
-        };
-        let (lo, hi) = boundary
-            .iter()
-            .flat_map(|(p, q)| [p.coords.dot(&across), q.coords.dot(&across)])
-            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), x| {
-                (lo.min(x), hi.max(x))
-            });
-        best = best.min(0.5 * (hi - lo));
-    }
-    if best.is_finite() {
-        best
-    } else {
-        0.0
-    }
-}
-
-/// The proofs of the options, one per condition, naming the options it rules out.
-fn group_proofs(proofs: &[(String, String)]) -> Vec<String> {
-    let mut out: Vec<(String, Vec<String>)> = Vec::new();
-    for (strategy, condition) in proofs {
-        match out.iter_mut().find(|(c, _)| c == condition) {
-            Some((_, list)) => list.push(strategy.clone()),
-            None => out.push((condition.clone(), vec![strategy.clone()])),
-        }
-    }
-    out.into_iter()
-        .map(|(c, list)| format!("{c} ({})", list.join(", ")))
-        .collect()
-}
-
-/// A strategy in words, for a proof.
-fn strategy_name(s: Strategy) -> String {
-    match s {
-        Strategy::Direct => "direct".into(),
-        Strategy::ViaIntermediate { via } => format!("via facet {via}"),
-        Strategy::BelowCom { side } => format!(
-            "below the COM, falling {}",
-            if side > 0 { "forward" } else { "back" }
-        ),
-    }
 }
 
 #[cfg(test)]
@@ -445,47 +416,5 @@ mod tests {
         // (a kept line's neighbours within the spacing count as swept).
         assert!(failed + kept + search.not_swept <= search.tried);
         assert!(search.proofs.is_empty());
-    }
-
-    #[test]
-    fn faces_too_thin_for_a_fingertip_are_refused_by_proof() {
-        // 8 mm thick: the +-y faces the quarter turn grips are 8 mm across, so no point of them
-        // is 7 mm (tip radius 5 + margin 2) from an edge; the bound is exactly half of 8 mm.
-        let f = BoxPivot::new([0.07, 0.045, 0.008]);
-        let planner = f.planner();
-        let (s, g) = f.pivot();
-        let search = planner.search(s, g);
-        assert!(search.proven(), "{}", search.refusal());
-        assert!(
-            search
-                .refusal()
-                .contains("no point of one lies more than 4.0 mm"),
-            "{}",
-            search.refusal()
-        );
-        // 20 mm thick passes the bound (10 mm): no such proof.
-        let f = BoxPivot::new([0.07, 0.045, 0.02]);
-        let search = f.planner().search(s, g);
-        assert!(
-            !search.refusal().contains("too narrow"),
-            "{}",
-            search.refusal()
-        );
-    }
-
-    #[test]
-    fn a_part_too_wide_for_the_gripper_is_refused_by_proof() {
-        // 120 mm across the only axis of the quarter turn: wider than the opening.
-        let f = BoxPivot::new([0.07, 0.12, 0.03]);
-        let planner = f.planner();
-        let (s, g) = f.pivot();
-        let search = planner.search(s, g);
-        assert!(search.ranked.is_empty());
-        assert!(search.proven(), "{:?}", search.proofs);
-        assert!(
-            search.refusal().contains("usable opening"),
-            "{}",
-            search.refusal()
-        );
     }
 }
