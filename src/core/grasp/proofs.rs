@@ -213,6 +213,35 @@ mod tests {
     }
 
     #[test]
+    fn no_line_passes_where_the_face_pairs_bound_proves_none_does() {
+        // Every refusal of the test parts proven by the bound over face pairs, checked on a
+        // 40 x 40 grid of lines per option (the search's is 24 x 24, at other points): no line
+        // is feasible, dynamic grasps included.
+        let mut checked = 0;
+        for name in crate::core::block::parts::TEST_PART_NAMES {
+            let (block, stability, gripper) = part(name);
+            let planner = GraspPlanner::new(&block, &stability, &gripper, GraspOptions::default());
+            for (s, g) in stability.ordered_pairs() {
+                let analysis = planner.analyze(s, g);
+                let search = planner.search_from(&analysis);
+                if !(search.proven() && search.proofs.iter().any(|p| p.contains("bounded over"))) {
+                    continue;
+                }
+                checked += 1;
+                for o in &analysis.options {
+                    let fr = planner.frame(s, g, o.strategy, &o.rotation);
+                    for q in planner.line_grid(&fr, 40) {
+                        let report = planner.line_report(s, g, o, &q);
+                        assert!(!report.feasible, "{name} {s} -> {g}: {q:?}");
+                    }
+                }
+            }
+        }
+        // The L-bracket's 16 and the obtuse prism's one at this commit.
+        assert!(checked >= 17, "{checked}");
+    }
+
+    #[test]
     fn a_refusal_for_the_rotation_sweep_is_a_bound_too() {
         // Standing on facet 1 to be turned onto facet 0: lines pass the cheap checks and the
         // capture check, and every swept one meets the palm or the fingers; the bound with the
