@@ -10,6 +10,11 @@
 //! executed trajectories' piece index left out; the last line counts the simulations. Equal
 //! outputs mean the same routes, grasps, paths, release times and held-out counts bit for bit.
 //! Compare builds of one toolchain: the standard hasher may change between Rust releases.
+//!
+//! For a change meant to change the plans within the speed issue's rule (the same grasp and
+//! route, each release time within 5% and each held-out bound no lower), `-- --summary` prints
+//! per hop its grasp line point, release time, action time and held-out count and bound
+//! instead of the hash, to be compared field by field.
 use pivot::core::analysis::stable::Stability;
 use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::robot::Robot;
@@ -36,7 +41,32 @@ fn fingerprint(plan: &PivotPlan) -> u64 {
     h.finish()
 }
 
+/// One hop's figures the speed issue's rule compares.
+fn summary(plan: &PivotPlan) -> String {
+    let q = plan
+        .grasp
+        .grasp
+        .as_ref()
+        .map(|g| g.line_point.coords * 1e3)
+        .unwrap_or_default();
+    let (k, n, bound) = plan
+        .robust
+        .held_out
+        .map_or((0, 0, 0.0), |h| (h.successes, h.samples, h.lower_bound));
+    format!(
+        "{}->{} q=({:.3},{:.3},{:.3})mm release={:.4}s action={:.4}s held={k}/{n} bound={bound:.4}",
+        plan.start,
+        plan.goal,
+        q.x,
+        q.y,
+        q.z,
+        plan.run.release_at,
+        plan.run.timeline.total()
+    )
+}
+
 fn main() {
+    let summarise = std::env::args().any(|a| a == "--summary");
     let mut total = 0u64;
     // The blocks and pairs in a fixed order, so two outputs diff line by line.
     for name in ["tri", "square", "rect"] {
@@ -57,10 +87,15 @@ fn main() {
                         .iter()
                         .map(|p| {
                             total += p.timings.total().simulations as u64;
-                            format!("{:016x}", fingerprint(p))
+                            if summarise {
+                                summary(p)
+                            } else {
+                                format!("{:016x}", fingerprint(p))
+                            }
                         })
                         .collect();
-                    println!("{name} {a}->{b} {:?} {}", route.facets, fps.join(" "));
+                    let sep = if summarise { " | " } else { " " };
+                    println!("{name} {a}->{b} {:?} {}", route.facets, fps.join(sep));
                 }
                 Err(e) => println!("{name} {a}->{b} error {e}"),
             }
