@@ -964,6 +964,40 @@ fn routes_go_around_a_fragile_direct_plan() {
     assert!(why.contains("FRAGILE") || why.contains("reliably"), "{why}");
 }
 
+/// The rect's long-axis flip: no route reaches the robust target under the default error
+/// model, so the two-hop route most likely to land is chosen over the fastest, and the fastest
+/// is offered beside it.
+#[test]
+fn a_route_short_of_the_target_gives_way_to_a_likelier_one() {
+    use pivot::core::plan::{PlanCache, Planner};
+    let (b, s) = builtin("rect");
+    let (g, r) = (Gripper::default(), Robot::default());
+    let options = PlanOptions::default();
+    let planner = Planner::new(&b, &s, &g, &r, &options);
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::z()),
+    );
+    let cache = PlanCache::default();
+    let (fastest, _) = planner.sequence(from, to, Some(&cache)).unwrap().unwrap();
+    let route = planner.route_in(from, to, Some(&cache)).unwrap();
+    assert_eq!(route.plans.len(), 2, "{:?}", route.facets);
+    assert_ne!(route.facets, fastest);
+    assert!(route.estimate() < 0.95, "{}", route.estimate());
+    let offer = route.offered.as_ref().expect("the fastest offered");
+    assert_eq!(offer.facets, fastest);
+    assert!(offer.time < route.total_time());
+    assert!(
+        route.estimate() > offer.estimate,
+        "{} vs {}",
+        route.estimate(),
+        offer.estimate
+    );
+    // The same route planned without a shared cache.
+    let alone = planner.route(from, to).unwrap();
+    assert_eq!(alone.facets, route.facets);
+}
+
 /// Open loop: the plan commands one set-down height (the one its nominal run found), and every
 /// model-error sample replays that command, whatever its block does; a sample whose block hangs
 /// lower does not get a set-down of its own.

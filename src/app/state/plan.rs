@@ -34,7 +34,8 @@ pub struct ShownPlan {
     pub hops: Vec<Hop>,
     /// For a sequence: why the direct pivot was not used.
     pub why_not_direct: Option<String>,
-    /// A faster route offered beside a fragile direct plan that was kept, in words.
+    /// A faster route offered beside the plan kept (a fragile direct plan, or a route more
+    /// likely to land), in words.
     pub offered: Option<String>,
     /// Seconds the planner took.
     pub seconds: f64,
@@ -76,7 +77,7 @@ impl ShownPlan {
             why_not_direct: route.why_not_direct.clone(),
             offered: route.offered.as_ref().map(|o| {
                 format!(
-                    "Also: the route {} takes {:.2} s (it lands in {:.0}% of its hops' selection draws together); the direct plan is more likely to land",
+                    "Also: the route {} takes {:.2} s (it lands in {:.0}% of its hops' selection draws together); the plan shown is more likely to land",
                     crate::core::plan::path_text(&o.facets),
                     o.time,
                     o.estimate * 100.0

@@ -528,8 +528,8 @@ fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
     .total
 }
 
-/// What the plan panel says about the route before its hops: a faster route offered beside a
-/// kept direct plan, or why the direct pivot was not used and the sequence.
+/// What the plan panel says about the route before its hops: a faster route offered beside the
+/// plan kept, or why the direct pivot was not used and the sequence.
 fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
     if let Some(offer) = &plan.offered {
         ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));

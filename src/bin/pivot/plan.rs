@@ -166,7 +166,8 @@ pub(crate) fn plan(args: &PlanArgs) -> Result<()> {
 }
 
 /// What `pivot plan` says about a route before its plans: why not the direct pivot, the
-/// sequence, a faster route offered beside a kept direct plan, a route's held-out bound.
+/// sequence, a faster route offered beside the plan kept (direct or a likelier route), a
+/// route's held-out bound.
 fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) -> String {
     let mut out = String::new();
     if let Some(why) = &route.why_not_direct {
@@ -179,7 +180,7 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
     }
     if let Some(o) = &route.offered {
         out.push_str(&format!(
-            "Also: the route {} takes {:.2} s in all (the direct plan's action {:.2} s); it lands in {:.0}% of its hops' selection draws together (the product), the direct plan in more.\n\n",
+            "Also: the route {} takes {:.2} s in all (this plan's action {:.2} s); it lands in {:.0}% of its hops' selection draws together (the product), this plan in more.\n\n",
             pivot::core::plan::path_text(&o.facets),
             o.time,
             route.total_time(),

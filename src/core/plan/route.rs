@@ -116,6 +116,10 @@ impl Planner<'_> {
         goal: FacetId,
         cache: Option<&PlanCache>,
     ) -> Result<Route, PlanError> {
+        // A cache of this call's own when none is given: the likeliest route reuses the
+        // fastest one's screens and plans (a cached plan is the plan made alone).
+        let local = PlanCache::default();
+        let cache = Some(cache.unwrap_or(&local));
         let direct = self.pivot_in(start, goal, cache);
         let single = |plan: PivotPlan| Route {
             facets: vec![start, goal],
@@ -134,28 +138,19 @@ impl Planner<'_> {
             Ok(_) => "the direct plan does not land on the goal reliably".to_string(),
             Err(e) => e.to_string(),
         };
-        let Some((facets, screened)) = self.sequence(start, goal, cache)? else {
+        let Some(fastest) = self.sequence(start, goal, cache)? else {
             return direct.map(single);
         };
-        // Each hop in full (in parallel), keeping the screen where the full plan fails.
-        let planned: Vec<Result<PivotPlan, PlanError>> = screened
-            .par_iter()
-            .map(|hop| self.pivot_in(hop.start, hop.goal, cache))
-            .collect();
-        let mut plans = Vec::with_capacity(planned.len());
-        for (full, hop) in planned.into_iter().zip(screened) {
-            plans.push(match full {
-                Ok(p) if usable(&p) => p,
-                Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
-                _ => hop,
-            });
+        let mut routes = vec![self.in_full(fastest, &why, cache)?];
+        // The fastest short of the target: the two-hop route most likely to land beside it.
+        if !reaches(routes[0].estimate()) {
+            if let Some(likeliest) = self.likeliest_two_hop(start, goal, cache)? {
+                if likeliest.0 != routes[0].facets {
+                    routes.push(self.in_full(likeliest, &why, cache)?);
+                }
+            }
         }
-        let route = Route {
-            facets,
-            plans,
-            why_not_direct: Some(why),
-            offered: None,
-        };
+        let route = best_route(routes);
         let Ok(direct) = direct else {
             return Ok(route);
         };
@@ -165,7 +160,6 @@ impl Planner<'_> {
         // Both land: the fastest that reaches the target, else the most likely to land.
         let (d_est, r_est) = (direct.selection.success_fraction, route.estimate());
         let (d_time, r_time) = (direct.run.timeline.total(), route.total_time());
-        let reaches = |e: Real| e >= ROBUST_TARGET - 1e-12;
         let route_wins = match (reaches(d_est), reaches(r_est)) {
             (true, true) => r_time < d_time,
             (false, true) => true,
@@ -184,6 +178,74 @@ impl Planner<'_> {
             });
         }
         Ok(kept)
+    }
+
+    /// A sequence's hops each planned in full (in parallel), keeping the screen where the full
+    /// plan fails.
+    fn in_full(
+        &self,
+        (facets, screened): Sequence,
+        why: &str,
+        cache: Option<&PlanCache>,
+    ) -> Result<Route, PlanError> {
+        let planned: Vec<Result<PivotPlan, PlanError>> = screened
+            .par_iter()
+            .map(|hop| self.pivot_in(hop.start, hop.goal, cache))
+            .collect();
+        let mut plans = Vec::with_capacity(planned.len());
+        for (full, hop) in planned.into_iter().zip(screened) {
+            plans.push(match full {
+                Ok(p) if usable(&p) => p,
+                Err(PlanError::Cancelled) => return Err(PlanError::Cancelled),
+                _ => hop,
+            });
+        }
+        Ok(Route {
+            facets,
+            plans,
+            why_not_direct: Some(why.to_string()),
+            offered: None,
+        })
+    }
+
+    /// The two-hop route most likely to land by its hops' screens (the product of their
+    /// selection shares; the faster on a tie), over every intermediate pose the analysis
+    /// keeps; `None` when no two-hop route lands.
+    pub fn likeliest_two_hop(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<Option<Sequence>, PlanError> {
+        let vias: Vec<FacetId> = self
+            .stability
+            .matrix_facets()
+            .into_iter()
+            .filter(|&v| v != start && v != goal)
+            .collect();
+        let screened: Vec<_> = vias
+            .par_iter()
+            .map(|&v| (v, self.screen(start, v, cache), self.screen(v, goal, cache)))
+            .collect();
+        let mut best: Option<(Real, Real, Sequence)> = None;
+        for (v, first, second) in screened {
+            let (a, b) = match (first, second) {
+                (Err(PlanError::Cancelled), _) | (_, Err(PlanError::Cancelled)) => {
+                    return Err(PlanError::Cancelled)
+                }
+                (Ok(a), Ok(b)) if usable(&a) && usable(&b) => (a, b),
+                _ => continue,
+            };
+            let e = a.selection.success_fraction * b.selection.success_fraction;
+            let t = a.run.timeline.total() + b.run.timeline.total();
+            if best
+                .as_ref()
+                .is_none_or(|(be, bt, _)| e > *be || (e == *be && t < *bt))
+            {
+                best = Some((e, t, (vec![start, v, goal], vec![a, b])));
+            }
+        }
+        Ok(best.map(|(_, _, s)| s))
     }
 
     /// The fastest sequence of at least two usable hops from `start` to `goal` by total action
@@ -289,6 +351,47 @@ impl Planner<'_> {
         facets.extend(plans.iter().map(|p| p.goal));
         Ok(Some((facets, plans)))
     }
+}
+
+/// Whether a selection estimate reaches the robust target.
+fn reaches(estimate: Real) -> bool {
+    estimate >= ROBUST_TARGET - 1e-12
+}
+
+/// Of routes planned in full: the fastest whose estimate reaches the target, else the most
+/// likely to land (the faster on a tie; the first on a full tie), with the fastest of the
+/// others offered beside it when it is faster.
+fn best_route(routes: Vec<Route>) -> Route {
+    let fastest = routes
+        .iter()
+        .min_by(|a, b| a.total_time().total_cmp(&b.total_time()))
+        .map(|r| Offer {
+            facets: r.facets.clone(),
+            time: r.total_time(),
+            estimate: r.estimate(),
+        });
+    let mut best: Option<Route> = None;
+    for r in routes {
+        let better =
+            best.as_ref()
+                .is_none_or(|b| match (reaches(r.estimate()), reaches(b.estimate())) {
+                    (true, false) => true,
+                    (false, true) => false,
+                    (true, true) => r.total_time() < b.total_time(),
+                    (false, false) => {
+                        r.estimate() > b.estimate()
+                            || (r.estimate() == b.estimate() && r.total_time() < b.total_time())
+                    }
+                });
+        if better {
+            best = Some(r);
+        }
+    }
+    let mut best = best.expect("at least one route");
+    if let Some(f) = fastest.filter(|f| f.time < best.total_time()) {
+        best.offered = Some(f);
+    }
+    best
 }
 
 /// Whether `goal` is reachable from `start` over the pairs marked true.
