@@ -528,12 +528,9 @@ fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
     .total
 }
 
-/// What the plan panel says about the route before its hops: a faster route offered beside the
-/// plan kept, or why the direct pivot was not used and the sequence.
+/// What the plan panel says about the route before its hops: why the direct pivot was not used
+/// and the sequence, then a faster route offered beside the plan kept.
 fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
-    if let Some(offer) = &plan.offered {
-        ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));
-    }
     if let Some(why) = &plan.why_not_direct {
         ui.label(
             RichText::new(format!(
@@ -542,5 +539,9 @@ fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
             ))
             .color(colour(palette::WARNING_TEXT)),
         );
+    }
+    // The offer qualifies the plan kept, so it follows what that plan is.
+    if let Some(offer) = &plan.offered {
+        ui.label(RichText::new(offer).color(colour(palette::WARNING_TEXT)));
     }
 }
