@@ -131,6 +131,14 @@ impl GraspPlanner<'_> {
             .flat_map(|p| plus.iter().map(move |q| (p, q)))
             .filter(|(p, q)| q.along.0 - p.along.1 <= opening)
             .collect();
+        if pairs.is_empty() {
+            // Every line meets faces further apart than the opening (or none at all).
+            return Overlap::Proven(format!(
+                "no pair of faces perpendicular to the axis {} lies within the {:.1} mm usable opening",
+                axis_words(&fr.n),
+                opening * 1e3
+            ));
+        }
         let r = (self.gripper.tip_radius + self.options.slip_margin) * cos;
         let capture = |x: [Real; 2], delta: Real| self.capture_bound(fr, x, delta);
         let rotation = |p1: &Point3, p2: &Point3| self.rotation_term(fr, p1, p2);
