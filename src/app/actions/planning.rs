@@ -3,7 +3,7 @@
 //! jobs' progress and results.
 
 use super::Action;
-use crate::app::jobs::{Jobs, PlanRequest};
+use crate::app::jobs::{Finished, Jobs, PlanRequest};
 use crate::app::state::{AppState, Hovered, Planning, ShownPlan};
 use crate::core::ids::FacetId;
 use crate::io::plan::PlanFile;
@@ -200,6 +200,7 @@ fn start_plan(
         preview,
     };
     let id = jobs.plan(request);
+    state.planning.refusal = None;
     state.planning.job = Some(Planning {
         id,
         pivot: (state.start(), goal),
@@ -300,32 +301,7 @@ fn poll_jobs(state: &mut AppState, jobs: &mut Jobs) -> bool {
         let job = state.planning.job.take();
         let picked = job.as_ref().is_some_and(|p| p.picked);
         let preview = job.as_ref().is_some_and(|p| p.preview);
-        match f.result {
-            Ok(route) if preview => {
-                // A preview replaces the shown plan where the playback is; it is not a session
-                // plan (the robust plan that follows the drag is).
-                let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
-                plan.preview = true;
-                state.playback.plan = Some(plan);
-                state.planning.planned_with = state.planning.pending_options.take();
-            }
-            Ok(route) => {
-                let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
-                // The plans carry the cell profile they were made for.
-                let record = state.cell.profile.as_ref().map(|p| p.record());
-                for h in &mut plan.hops {
-                    h.file.cell.clone_from(&record);
-                }
-                for h in &plan.hops {
-                    state.add_to_session(h.file.clone());
-                }
-                state.playback.plan = Some(plan);
-                state.playback.clock.t = 0.0;
-                state.view.camera = state.framing(NamedView::Iso);
-                state.planning.planned_with = state.planning.pending_options.take();
-            }
-            Err(e) => state.notices.error = Some(e.to_string()),
-        }
+        plan_finished(state, f, picked, preview);
         return true;
     }
     match (jobs.running(), &mut state.planning.job) {
@@ -345,5 +321,64 @@ fn verification_message(state: &crate::io::approval::VerificationState) -> Strin
     match state {
         VerificationState::Passed => "verified in 3D".into(),
         other => other.describe(),
+    }
+}
+
+/// Shows a finished plan (a preview where the playback is; a full plan added to the session and
+/// framed), or its error: a refusal proven by several conditions in one line, the conditions in
+/// the plan panel.
+fn plan_finished(state: &mut AppState, f: Finished, picked: bool, preview: bool) {
+    match f.result {
+        Ok(route) if preview => {
+            // A preview replaces the shown plan where the playback is; it is not a session
+            // plan (the robust plan that follows the drag is).
+            let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+            plan.preview = true;
+            state.playback.plan = Some(plan);
+            state.planning.planned_with = state.planning.pending_options.take();
+        }
+        Ok(route) => {
+            let mut plan = ShownPlan::from_route(&state.doc, &route, f.seconds, picked);
+            // The plans carry the cell profile they were made for.
+            let record = state.cell.profile.as_ref().map(|p| p.record());
+            for h in &mut plan.hops {
+                h.file.cell.clone_from(&record);
+            }
+            for h in &plan.hops {
+                state.add_to_session(h.file.clone());
+            }
+            state.playback.plan = Some(plan);
+            state.playback.clock.t = 0.0;
+            state.view.camera = state.framing(NamedView::Iso);
+            state.planning.planned_with = state.planning.pending_options.take();
+        }
+        Err(e) => {
+            let (headline, proofs) = refusal_headline(&e);
+            state.notices.error = Some(headline);
+            state.planning.refusal = proofs;
+        }
+    }
+}
+
+/// What the banner says about a failed plan, and the proofs the plan panel lists: a refusal
+/// proven by several conditions (one per option, each a sentence) is said in one line there,
+/// the conditions listed in the panel; anything else in full.
+fn refusal_headline(e: &crate::app::jobs::JobError) -> (String, Option<Vec<String>>) {
+    use crate::app::jobs::JobError;
+    use crate::core::plan::PlanError;
+    match e {
+        JobError::Plan(PlanError::NoGrasp {
+            start,
+            goal,
+            refusal,
+            ..
+        }) if refusal.proven() && refusal.proofs.len() > 1 => (
+            format!(
+                "no grasp exists from facet {start} to facet {goal}: {} conditions rule out every option (listed in the Plan panel)",
+                refusal.proofs.len()
+            ),
+            Some(refusal.proofs.clone()),
+        ),
+        _ => (e.to_string(), None),
     }
 }

@@ -130,6 +130,9 @@ pub struct PlanningState {
     pub params_changed: Option<std::time::Instant>,
     /// The part's pivot matrix, once planned.
     pub matrix: Option<Matrix>,
+    /// The proofs of the last plan refused by proof, when the banner gives only its headline:
+    /// the plan panel lists them.
+    pub refusal: Option<Vec<String>>,
 }
 
 /// The plans of this session, the one selected, an approval waiting for confirmation, and where and by whom they are saved, approved and exported.
@@ -221,6 +224,7 @@ impl AppState {
                 pending_options: None,
                 params_changed: None,
                 matrix: None,
+                refusal: None,
             },
             session: Session {
                 plans: Vec::new(),

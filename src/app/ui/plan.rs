@@ -342,6 +342,9 @@ impl App {
 
     /// The shown plan's outcome.
     pub(super) fn summary(&mut self, ui: &mut egui::Ui) {
+        if let Some(proofs) = &self.state.planning.refusal {
+            refusal_proofs(ui, proofs);
+        }
         let Some(plan) = &self.state.playback.plan else {
             if self.state.planning.job.is_some() {
                 ui.label("planning...");
@@ -526,6 +529,20 @@ fn baseline(state: &AppState, f: &crate::io::plan::PlanFile) -> Real {
         &crate::core::plan::baseline::BaselineOptions::default(),
     )
     .total
+}
+
+/// The conditions that rule out every option of the pivot last refused by proof (the banner
+/// says it in one line).
+fn refusal_proofs(ui: &mut egui::Ui, proofs: &[String]) {
+    ui.label(
+        RichText::new("No grasp exists for this pivot:")
+            .color(colour(palette::FAILURE_TEXT))
+            .strong(),
+    );
+    for p in proofs {
+        ui.label(RichText::new(format!("- {p}")).color(colour(palette::WARNING_TEXT)));
+    }
+    ui.separator();
 }
 
 /// What the plan panel says about the route before its hops: why the direct pivot was not used
