@@ -36,8 +36,15 @@ use super::*;
 /// Cells per side of the bound's first grid over a pair's overlap.
 const FIRST_CELLS: usize = 8;
 
-/// Cells the refinement judges (each open cell splits in four) before it gives up: undecided.
-const MAX_JUDGED: usize = 200_000;
+/// The work one option's bound may do over all its face pairs and terms, in cell judgements,
+/// before it gives up (undecided): a mesh with many small faces perpendicular to the axis must
+/// not hold a refusal up. Every option of the built-ins and the test parts uses at most 2,400
+/// (`pivot table --parts`, 2026-12-25).
+const BUDGET: usize = 100_000;
+
+/// What one rotation sweep costs against [`BUDGET`]: about as much as this many cells' other
+/// terms.
+const SWEEP_COST: usize = 50;
 
 /// At most this many witnesses come back per option.
 const MAX_WITNESSES: usize = 4;
@@ -148,10 +155,12 @@ impl GraspPlanner<'_> {
         // point's travel between samples) by that times half a step.
         let rotation_lipschitz = (1.0 + 2.0 * self.options.parallel_tolerance.tan())
             * (1.0 + self.options.sweep_step / 2.0);
+        let budget = std::cell::Cell::new(BUDGET);
         let mode = |table, capture, rotation| Mode {
             table,
             capture,
             rotation,
+            budget: &budget,
         };
         let modes = [
             mode(false, None, None),
@@ -334,11 +343,14 @@ struct Mode<'a> {
     /// The rotation check passed too: for the two contacts, its value less its limit (m),
     /// Lipschitz in the foot with the constant beside it.
     rotation: Option<(RotationTerm<'a>, Real)>,
+    /// The work left for the whole option's bound, in cell judgements (a rotation sweep
+    /// counts as [`SWEEP_COST`]); at zero the bound is undecided.
+    budget: &'a std::cell::Cell<usize>,
 }
 
 /// The bound of one pair over the overlap of the two outlines' boxes: a grid of cells, the
 /// open ones split in four until every cell is ruled out (negative), one holds a witness, or
-/// [`MAX_JUDGED`] cells have been judged (undecided).
+/// the option's budget is spent (undecided).
 fn pair_bound(p: &SeenPatch, q: &SeenPatch, r: Real, mode: Mode<'_>) -> PairBound {
     let lo = [p.lo[0].max(q.lo[0]), p.lo[1].max(q.lo[1])];
     let hi = [p.hi[0].min(q.hi[0]), p.hi[1].min(q.hi[1])];
@@ -362,6 +374,10 @@ fn pair_bound(p: &SeenPatch, q: &SeenPatch, r: Real, mode: Mode<'_>) -> PairBoun
     };
     // A cell is open when the bound does not rule it out; a centre that passes is a witness.
     let judge = |x: [Real; 2], half_diagonal: Real| -> Cell {
+        if mode.budget.get() == 0 {
+            return Cell::Spent;
+        }
+        mode.budget.set(mode.budget.get() - 1);
         let v = h(x);
         if v + lipschitz * half_diagonal < 0.0 {
             return Cell::Out;
@@ -373,6 +389,8 @@ fn pair_bound(p: &SeenPatch, q: &SeenPatch, r: Real, mode: Mode<'_>) -> PairBoun
             return Cell::Out;
         }
         let clear = mode.rotation.map_or(Real::INFINITY, |(f, lipschitz)| {
+            mode.budget
+                .set(mode.budget.get().saturating_sub(SWEEP_COST));
             let d = f(&p.point(x), &q.point(x));
             if d + lipschitz * half_diagonal < 0.0 {
                 Real::NEG_INFINITY
@@ -404,26 +422,23 @@ fn pair_bound(p: &SeenPatch, q: &SeenPatch, r: Real, mode: Mode<'_>) -> PairBoun
                 Cell::Out => {}
                 Cell::Open => open.push((x, size)),
                 Cell::Witness(v) => witnesses.push((v, x)),
+                Cell::Spent => return PairBound::Undecided,
             }
         }
     }
     // The open cells split in four until each is ruled out or one holds a witness.
-    let mut judged = 0;
     while witnesses.is_empty() {
         let Some((x, size)) = open.pop() else {
             return PairBound::Negative;
         };
         let half = [size[0] / 2.0, size[1] / 2.0];
         for (di, dj) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
-            judged += 1;
-            if judged > MAX_JUDGED {
-                return PairBound::Undecided;
-            }
             let y = [x[0] + di * half[0] / 2.0, x[1] + dj * half[1] / 2.0];
             match judge(y, half[0].hypot(half[1]) / 2.0) {
                 Cell::Out => {}
                 Cell::Open => open.push((y, half)),
                 Cell::Witness(v) => witnesses.push((v, y)),
+                Cell::Spent => return PairBound::Undecided,
             }
         }
     }
@@ -440,6 +455,8 @@ enum Cell {
     Open,
     /// Its centre passes, by this much (the smaller of `h` and the capture margin).
     Witness(Real),
+    /// The option's budget is spent: undecided.
+    Spent,
 }
 
 #[cfg(test)]
@@ -447,16 +464,15 @@ mod tests {
     use super::super::fixture::BoxPivot;
     use super::*;
 
-    const SLIP: Mode<'static> = Mode {
-        table: false,
-        capture: None,
-        rotation: None,
-    };
-    const TABLE: Mode<'static> = Mode {
-        table: true,
-        capture: None,
-        rotation: None,
-    };
+    /// The slip term alone, or with the table, on a budget of its own.
+    fn terms(table: bool, budget: &std::cell::Cell<usize>) -> Mode<'_> {
+        Mode {
+            table,
+            capture: None,
+            rotation: None,
+            budget,
+        }
+    }
 
     fn square(side: Real) -> SeenPatch {
         let h = side / 2.0;
@@ -501,11 +517,12 @@ mod tests {
         }
         q.lo[0] += 0.012;
         q.hi[0] += 0.012;
+        let budget = std::cell::Cell::new(BUDGET);
         assert!(matches!(
-            pair_bound(&p, &q, 0.0041, SLIP),
+            pair_bound(&p, &q, 0.0041, terms(false, &budget)),
             PairBound::Negative
         ));
-        let PairBound::Witness(w) = pair_bound(&p, &q, 0.0039, SLIP) else {
+        let PairBound::Witness(w) = pair_bound(&p, &q, 0.0039, terms(false, &budget)) else {
             panic!("a point 3.9 mm inside both exists");
         };
         for (v, x) in w {
@@ -518,9 +535,26 @@ mod tests {
             s
         };
         assert!(matches!(
-            pair_bound(&low(square(0.020)), &low(square(0.020)), 0.0039, TABLE),
+            pair_bound(
+                &low(square(0.020)),
+                &low(square(0.020)),
+                0.0039,
+                terms(true, &budget)
+            ),
             PairBound::Negative
         ));
+    }
+
+    #[test]
+    fn a_spent_budget_leaves_the_bound_undecided() {
+        // The first 8 x 8 grid alone needs 64 judgements: with 10 left the bound gives up.
+        let budget = std::cell::Cell::new(10);
+        let p = square(0.020);
+        assert!(matches!(
+            pair_bound(&p, &square(0.020), 0.0041, terms(false, &budget)),
+            PairBound::Undecided
+        ));
+        assert_eq!(budget.get(), 0);
     }
 
     #[test]
