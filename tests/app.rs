@@ -747,22 +747,7 @@ fn editing_the_mass_com_gripper_and_arm_limits() {
 /// option): the banner says it in one line, the plan panel lists the conditions.
 #[test]
 fn a_proven_refusal_is_one_line_in_the_banner_and_listed_in_the_panel() {
-    use pivot::app::state::PartSource;
-    use pivot::core::analysis::stable::Stability;
-    use pivot::core::block::{Block, BlockOptions, MassSpec};
-    use pivot::io::document::BlockSource;
-    let p = pivot::core::block::parts::test_part("l-bracket").unwrap();
-    let options = BlockOptions {
-        mass: MassSpec::Density(p.density),
-        ..BlockOptions::default()
-    };
-    let block = Block::from_mesh(p.name, &p.mesh, &options).unwrap();
-    let stability = Stability::new(&block);
-    let source = PartSource::Block(BlockSource::Builtin("l-bracket".into()));
-    let gripper = pivot::core::hardware::gripper::Gripper::default();
-    let mut s = AppState::new(Document::new(block, stability, gripper, source));
-    s.session.approver = String::new();
-    s.session.folder = "/tmp/pivot-planner".into();
+    let mut s = state("l-bracket");
     s.selection.pose = s.doc.stability.pose_of_facet(FacetId(1));
     let Some(h) = planned(s, FacetId(4)) else {
         return;

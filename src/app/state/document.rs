@@ -74,10 +74,13 @@ impl Document {
         }
     }
 
-    /// A document of the built-in block `name` (its stable poses found) with the default
-    /// gripper and arm.
-    pub fn builtin(name: &str) -> Result<Document, crate::io::blocks::BlockFileError> {
-        let block = crate::io::blocks::BlockFile::builtin(name)?.build(&Default::default())?;
+    /// A document of the built-in block or generated test part `name` (its stable poses found)
+    /// with the default gripper and arm, loaded as `--block name` loads it.
+    pub fn builtin(name: &str) -> Result<Document, crate::io::document::DocumentError> {
+        let block = crate::io::document::load_block(&crate::io::document::BlockRequest {
+            source: BlockSource::Builtin(name.into()),
+            ..Default::default()
+        })?;
         let stability = Stability::new(&block);
         Ok(Document::new(
             block,
