@@ -762,6 +762,43 @@ fn a_proven_refusal_is_one_line_in_the_banner_and_listed_in_the_panel() {
     h.get_by_label_contains(&format!("- {}", proofs[0]));
 }
 
+/// A pivot refused after a plan of another one takes that plan off the view and the panel (it
+/// stays in the session): the triangular prism's 0 -> 2 is planned, then its 0 -> 1 (no face
+/// pair for the fingers) is refused, and nothing of 0 -> 2 is left shown.
+#[test]
+fn a_refused_pivot_leaves_no_plan_of_another_pivot_shown() {
+    let mut s = state("tri");
+    s.selection.pose = s.doc.stability.pose_of_facet(FacetId(0));
+    let Some(mut h) = planned(s, FacetId(2)) else {
+        return;
+    };
+    let shown = h
+        .state()
+        .state
+        .playback
+        .plan
+        .as_ref()
+        .map(|p| p.facets.clone());
+    assert_eq!(shown, Some(vec![FacetId(0), FacetId(2)]));
+    let in_session = h.state().state.session.plans.len();
+    assert!(in_session >= 1);
+    h.state_mut().state.selection.pending_goal = Some(FacetId(1));
+    h.run_steps(2);
+    assert!(h
+        .state_mut()
+        .wait_for_plan(std::time::Duration::from_secs(60)));
+    h.run_steps(3);
+    let st = &h.state().state;
+    let e = st.notices.error.clone().expect("refused");
+    assert!(e.contains("facet 0 to facet 1"), "{e}");
+    assert!(
+        st.playback.plan.is_none(),
+        "the plan of 0 -> 2 is still shown"
+    );
+    assert_eq!(st.session.plans.len(), in_session);
+    assert!(h.query_by_label_contains("lands on facet 2").is_none());
+}
+
 /// Options out of range are refused with the reason and the last valid ones kept; valid ones
 /// apply and start the pause before a quick re-plan. (No window: the action layer alone.)
 #[test]
