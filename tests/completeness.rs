@@ -1,6 +1,7 @@
 //! Completeness: pivots the adjusted ideal grasp misses are found in the whole grasp set
 //! (the wedge's slanted sides, a dynamic pivot through the dead band, a higher grip force), and
-//! every refusal carries its evidence: the candidates it ruled out, or a proof.
+//! every refusal carries its evidence: the candidates it ruled out, or a proof; a plan short of
+//! the selection target is held to fresh draws before a choice counts it robust.
 
 use pivot::core::analysis::stable::Stability;
 use pivot::core::block::Block;
@@ -10,7 +11,9 @@ use pivot::core::hardware::gripper::Gripper;
 use pivot::core::hardware::material::Material;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::ids::FacetId;
-use pivot::core::plan::{robust, usable, PivotPlan, PlanError, PlanOptions, Planner};
+use pivot::core::plan::{
+    robust, selection_robust, usable, PivotPlan, PlanError, PlanOptions, Planner, ROBUST_TARGET,
+};
 use pivot::core::replay::verify::ReplaySettings;
 use pivot::core::Vector3;
 use pivot::io::document::{load_block, BlockRequest, BlockSource};
@@ -205,4 +208,34 @@ fn every_refusal_names_the_candidates_it_ruled_out() {
         }
     }
     assert!(refused > 0);
+}
+
+/// The rect's long-axis 180 (from its large face onto the other) under a cell that measured the
+/// tips' Coulomb torque to +-15%: the direct plan lands in at least 95% of its selection draws,
+/// which its time compression was judged on, but not of its fresh confirmation draws, so a
+/// choice does not count it robust (its held-out bound is 92%); the route through an end face
+/// is planned instead, and it is robust by its hops' held-out bounds.
+#[test]
+fn a_plan_short_of_the_selection_target_is_held_to_its_confirmation_draws() {
+    let b = part("rect");
+    let s = Stability::new(&b);
+    let (g, r) = (Gripper::default(), Robot::default());
+    let (from, to) = (
+        b.facet_nearest_normal(&-Vector3::z()),
+        b.facet_nearest_normal(&Vector3::z()),
+    );
+    let mut cell = PlanOptions::default();
+    measured_coulomb(&mut cell, &g, &b.material);
+    let planner = Planner::new(&b, &s, &g, &r, &cell);
+    let direct = planner.pivot(from, to).unwrap();
+    let confirmation = direct.confirmation.as_ref().expect("short of 98%");
+    assert!(direct.selection.success_fraction >= ROBUST_TARGET);
+    assert!(confirmation.success_fraction < ROBUST_TARGET);
+    assert!(direct.choice_share() < ROBUST_TARGET);
+    assert!(!selection_robust(&direct));
+    assert!(!robust(&direct), "{}", direct.robust.summary());
+    let route = planner.route(from, to).unwrap();
+    assert_eq!(route.plans.len(), 2, "{:?}", route.facets);
+    let bound = route.held_out_bound().unwrap();
+    assert!(bound >= ROBUST_TARGET, "{:?}: {bound}", route.facets);
 }

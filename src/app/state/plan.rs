@@ -77,7 +77,7 @@ impl ShownPlan {
             why_not_direct: route.why_not_direct.clone(),
             offered: route.offered.as_ref().map(|o| {
                 format!(
-                    "Also: the route {} takes {:.2} s (it lands in {:.0}% of its hops' selection draws together); the plan shown is more likely to land",
+                    "Also: the route {} takes {:.2} s (it lands in {:.0}% of the draws a choice reads, its hops' together); the plan shown is more likely to land",
                     crate::core::plan::path_text(&o.facets),
                     o.time,
                     o.estimate * 100.0

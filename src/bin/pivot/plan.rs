@@ -180,7 +180,7 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
     }
     if let Some(o) = &route.offered {
         out.push_str(&format!(
-            "Also: the route {} takes {:.2} s in all (this plan's action {:.2} s); it lands in {:.0}% of its hops' selection draws together (the product), this plan in more.\n\n",
+            "Also: the route {} takes {:.2} s in all (this plan's action {:.2} s); it lands in {:.0}% of the draws a choice reads (its hops' selection draws, and their confirmation draws where a hop falls short of 98% there; the product), this plan in more.\n\n",
             pivot::core::plan::path_text(&o.facets),
             o.time,
             route.total_time(),

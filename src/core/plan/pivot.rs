@@ -9,11 +9,11 @@ use super::options::PlanOptions;
 use super::pivot_plan::PivotPlan;
 use super::planner::Planner;
 use super::problem::{Problem, SimFailure};
-use super::report::{Compression, OptimReport};
+use super::report::{Compression, OptimReport, RobustReport, SELECTION_TARGET};
 use super::robustness::{held_out_report, robustness_over};
-use super::sensitivity::sensitivity;
+use super::sensitivity::{sensitivity, Sensitivity};
 use super::timings::{timed, Phase, Timings};
-use crate::core::action::{ActionRun, PivotSetup};
+use crate::core::action::{ActionRun, PathParams, PivotSetup};
 use rayon::prelude::*;
 
 use super::cache::PlanCache;
@@ -156,7 +156,8 @@ pub fn options_at_grip(
 
 /// Plans the pivot at the grip force and Coulomb torque `ctx.options` hold, over the grasp
 /// set's ranked grasps ([`GraspPlanner::search_from`]): the best is planned in full; when its
-/// plan is not robust on the selection draws (or fails), the others are screened (the nominal
+/// plan is not robust on the draws a choice reads ([`super::pivot_plan::selection_robust`]; or
+/// fails), the others are screened (the nominal
 /// optimum and its selection draws) and the best screened one is planned in full too. The
 /// more likely to land wins, then the faster.
 fn plan_at_grip(
@@ -275,10 +276,10 @@ fn plan_at_grip(
     with_spent(chosen, &spent)
 }
 
-/// How a plan ranks against another: usable first, then the larger selection share, then
+/// How a plan ranks against another: usable first, then the larger choice share, then
 /// the shorter action.
 fn better(a: &PivotPlan, b: &PivotPlan) -> std::cmp::Ordering {
-    let key = |p: &PivotPlan| (usable(p), p.selection.success_fraction);
+    let key = |p: &PivotPlan| (usable(p), p.choice_share());
     key(a)
         .partial_cmp(&key(b))
         .unwrap_or(std::cmp::Ordering::Equal)
@@ -304,6 +305,52 @@ fn screen_options(options: &PlanOptions) -> PlanOptions {
     o.optim.max_iterations = o.optim.max_iterations.min(SCREEN_ITERATIONS);
     o.optim.polish_budget = o.optim.polish_budget.min(SCREEN_POLISH);
     o
+}
+
+/// What a plan is judged on after its path is fixed.
+struct Judged {
+    /// Its confirmation draws, for a full plan short of the selection target.
+    confirmation: Option<RobustReport>,
+    /// Its report: the held-out draws (a screen's: its selection draws).
+    robust: RobustReport,
+    /// Its sensitivity table (none for a screen).
+    sensitivity: Vec<Sensitivity>,
+}
+
+/// Judges the plan `path` whose selection report is `selection`: a full plan short of the
+/// selection target gets fresh draws for the choices among plans, and the report of held-out
+/// draws no decision read and of each error alone; a screen only its selection draws.
+fn judged(
+    problem: &Problem<'_>,
+    path: &PathParams,
+    selection: &RobustReport,
+    depth: Depth,
+    timings: &mut Timings,
+) -> Judged {
+    let count = || problem.simulations();
+    let confirmation = (depth == Depth::Full
+        && selection.success_fraction < SELECTION_TARGET - 1e-12)
+        .then(|| {
+            timed(timings, Phase::Confirmation, count, || {
+                robustness_over(problem, path, &problem.confirmation)
+            })
+        });
+    let (robust, sensitivity) = match depth {
+        Depth::Full => (
+            timed(timings, Phase::HeldOut, count, || {
+                held_out_report(problem, path)
+            }),
+            timed(timings, Phase::Sensitivity, count, || {
+                sensitivity(problem, path)
+            }),
+        ),
+        Depth::Screen => (selection.clone(), Vec::new()),
+    };
+    Judged {
+        confirmation,
+        robust,
+        sensitivity,
+    }
 }
 
 /// Plans the pivot with the grasp `report`.
@@ -368,18 +415,11 @@ fn plan_grasp(
         };
         (path, run, selected, c)
     };
-    // The report: held-out draws no decision read, and each error alone (not for a screen).
-    let (robust, sensitivity) = match depth {
-        Depth::Full => (
-            timed(&mut timings, Phase::HeldOut, count, || {
-                held_out_report(&problem, &path)
-            }),
-            timed(&mut timings, Phase::Sensitivity, count, || {
-                sensitivity(&problem, &path)
-            }),
-        ),
-        Depth::Screen => (selection.clone(), Vec::new()),
-    };
+    let Judged {
+        confirmation,
+        robust,
+        sensitivity,
+    } = judged(&problem, &path, &selection, depth, &mut timings);
     if ctx.hooks.cancelled() {
         return Err(PlanError::Cancelled);
     }
@@ -411,6 +451,7 @@ fn plan_grasp(
         },
         robust,
         selection,
+        confirmation,
         sensitivity,
         rotation,
         options: plan_options,

@@ -33,6 +33,10 @@ pub struct PivotPlan {
     pub robust: RobustReport,
     /// Its report over the selection draws (what choices among plans read: the route's).
     pub selection: RobustReport,
+    /// Its report over the confirmation draws, for a full plan whose selection share falls short
+    /// of [`super::report::SELECTION_TARGET`]: the choices among plans read it too
+    /// ([`PivotPlan::choice_share`]).
+    pub confirmation: Option<RobustReport>,
     /// The sensitivity table: each error dimension alone, the range over which it lands.
     pub sensitivity: Vec<Sensitivity>,
     /// The rotation check over every angle the nominal simulation turns the block through while
@@ -75,14 +79,30 @@ pub fn usable(p: &PivotPlan) -> bool {
         && p.run.hand_min_height >= p.options.action.hand_clearance - 1e-9
 }
 
-/// Whether a choice among plans may count this one robust: usable, and its selection draws'
-/// share reaches [`super::report::ROBUST_TARGET`] (a choice never reads the held-out draws
-/// the plan reports).
+/// Whether a choice among plans may count this one robust: usable, and its share of the draws
+/// a choice reads ([`PivotPlan::choice_share`]) reaches [`super::report::ROBUST_TARGET`] (a
+/// choice never reads the held-out draws the plan reports).
 pub fn selection_robust(p: &PivotPlan) -> bool {
-    usable(p) && p.selection.selection_robust()
+    usable(p) && p.selection.samples > 0 && p.choice_share() >= ROBUST_TARGET - 1e-12
 }
 
 impl PivotPlan {
+    /// The share of draws a choice among plans reads for this plan: its selection draws', pooled
+    /// with its confirmation draws' where it has them. A plan the compression made faster kept
+    /// only what passed the selection draws, so its share of them is biased up; one that reaches
+    /// [`super::report::SELECTION_TARGET`] there needs no second look, one short of it is judged
+    /// on twice the draws, half of them fresh (a sequential test: a plan at 62 of 64 that lands
+    /// in 58 of 64 fresh ones is at 94%, short of the robust target).
+    pub fn choice_share(&self) -> Real {
+        let s = &self.selection;
+        match &self.confirmation {
+            Some(c) if s.samples + c.samples > 0 => {
+                (s.successes() + c.successes()) as Real / (s.samples + c.samples) as Real
+            }
+            _ => s.success_fraction,
+        }
+    }
+
     /// Why a usable plan is not robust, in words: the held-out bound and what breaks it (the
     /// sensitivity rows whose landing range falls inside the model's), or `None` when robust.
     pub fn fragile_reason(&self) -> Option<String> {

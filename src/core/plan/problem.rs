@@ -63,6 +63,9 @@ pub(super) struct Problem<'a> {
     pub selection: Vec<ErrorSample>,
     /// The held-out draws (`robust_report_samples`) the plan's report is made of.
     pub held_out: Vec<ErrorSample>,
+    /// The confirmation draws ([`SELECTION_SAMPLES`]): a plan short of the selection target is
+    /// judged on them again for the choice among plans.
+    pub confirmation: Vec<ErrorSample>,
     counter: SimulationCounter,
 }
 
@@ -100,6 +103,7 @@ impl<'a> Problem<'a> {
             objective: errors.draws(DrawSet::Objective, options.robust_samples, nominal),
             selection: errors.draws(DrawSet::Selection, SELECTION_SAMPLES, nominal),
             held_out: errors.draws(DrawSet::HeldOut, options.robust_report_samples, nominal),
+            confirmation: errors.draws(DrawSet::Confirmation, SELECTION_SAMPLES, nominal),
             grasp,
             ctx,
             setup,

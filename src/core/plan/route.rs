@@ -3,10 +3,12 @@
 //! it, any number of hops, by the fastest total action time over quick nominal plans
 //! ([`Planner::screen`]) expanded lazily, then each hop planned in full.
 //!
-//! The choice reads the selection draws only: a route's estimate is the product of its hops'
-//! selection shares (each hop's draws start from a clean pose; the chained draw, each hop
-//! starting where the last landed, is not built). The fastest candidate whose estimate reaches
-//! the robust target wins, else the one most likely to land. The plans report their held-out
+//! The choice never reads the held-out draws: a route's estimate is the product of its hops'
+//! choice shares ([`PivotPlan::choice_share`]: the selection draws', pooled with the
+//! confirmation draws' where a hop falls short of the selection target; each hop's draws start
+//! from a clean pose; the chained draw, each hop starting where the last landed, is not built).
+//! The fastest candidate whose estimate reaches the robust target wins, else the one most
+//! likely to land. The plans report their held-out
 //! bounds; a route's is the product of its hops' (a bound under independent hops).
 
 use rayon::prelude::*;
@@ -45,7 +47,7 @@ pub struct Offer {
     pub facets: Vec<FacetId>,
     /// Its total action time (s).
     pub time: Real,
-    /// Its estimate: the product of its hops' selection shares.
+    /// Its estimate: the product of its hops' choice shares.
     pub estimate: Real,
 }
 
@@ -55,8 +57,8 @@ impl Route {
         self.plans.iter().map(|p| p.run.timeline.total()).sum()
     }
 
-    /// The route's selection estimate: the product of its hops' selection shares (0 for an
-    /// unusable hop).
+    /// The route's estimate: the product of its hops' choice shares
+    /// ([`PivotPlan::choice_share`]; 0 for an unusable hop).
     pub fn estimate(&self) -> Real {
         estimate(&self.plans)
     }
@@ -84,17 +86,11 @@ pub fn path_text(facets: &[FacetId]) -> String {
 /// A sequence of hops: the facets visited (start first) and one plan per hop.
 pub type Sequence = (Vec<FacetId>, Vec<PivotPlan>);
 
-/// The product of the hops' selection shares, 0 when one is unusable.
+/// The product of the hops' choice shares, 0 when one is unusable.
 fn estimate(plans: &[PivotPlan]) -> Real {
     plans
         .iter()
-        .map(|p| {
-            if usable(p) {
-                p.selection.success_fraction
-            } else {
-                0.0
-            }
-        })
+        .map(|p| if usable(p) { p.choice_share() } else { 0.0 })
         .product()
 }
 
@@ -158,7 +154,7 @@ impl Planner<'_> {
             return Ok(route);
         }
         // Both land: the fastest that reaches the target, else the most likely to land.
-        let (d_est, r_est) = (direct.selection.success_fraction, route.estimate());
+        let (d_est, r_est) = (direct.choice_share(), route.estimate());
         let (d_time, r_time) = (direct.run.timeline.total(), route.total_time());
         let route_wins = match (reaches(d_est), reaches(r_est)) {
             (true, true) => r_time < d_time,

@@ -20,6 +20,8 @@ pub enum Phase {
     Selection,
     /// The time compression and the anti-sway moves (judged on the selection draws).
     Compression,
+    /// The confirmation draws of a plan short of the selection target.
+    Confirmation,
     /// The held-out report.
     HeldOut,
     /// The sensitivity table.
@@ -29,12 +31,13 @@ pub enum Phase {
 }
 
 /// Every phase, in the order a plan runs them.
-pub const PHASES: [Phase; 8] = [
+pub const PHASES: [Phase; 9] = [
     Phase::Grasp,
     Phase::Optimiser,
     Phase::RobustStage,
     Phase::Selection,
     Phase::Compression,
+    Phase::Confirmation,
     Phase::HeldOut,
     Phase::Sensitivity,
     Phase::Screens,
@@ -49,6 +52,7 @@ impl Phase {
             Phase::RobustStage => "robust stage",
             Phase::Selection => "selection draws",
             Phase::Compression => "time compression",
+            Phase::Confirmation => "confirmation draws",
             Phase::HeldOut => "held-out report",
             Phase::Sensitivity => "sensitivity table",
             Phase::Screens => "grasp-set screens",

@@ -26,6 +26,10 @@ pub enum DrawSet {
     Selection,
     /// The held-out draws the plan's report is made of; no decision reads them.
     HeldOut,
+    /// The confirmation draws: fresh ones a plan that falls short of the selection target is
+    /// judged on again for the choice among candidates (its selection share is biased up: the
+    /// compression kept what passed them).
+    Confirmation,
     /// Fresh draws for a later check (`pivot verify --draws`), by a stream number.
     Fresh(u32),
 }
@@ -36,6 +40,7 @@ impl DrawSet {
             DrawSet::Objective => 1,
             DrawSet::Selection => 2,
             DrawSet::HeldOut => 3,
+            DrawSet::Confirmation => 4,
             DrawSet::Fresh(k) => 16 + k,
         };
         // A fixed odd multiplier spreads the streams over the hash's input.
