@@ -157,9 +157,8 @@ pub fn options_at_grip(
 /// Plans the pivot at the grip force and Coulomb torque `ctx.options` hold, over the grasp
 /// set's ranked grasps ([`GraspPlanner::search_from`]): the best is planned in full; when its
 /// plan is not robust on the draws a choice reads ([`super::pivot_plan::selection_robust`]; or
-/// fails), the others are screened (the nominal
-/// optimum and its selection draws) and the best screened one is planned in full too. The
-/// more likely to land wins, then the faster.
+/// fails), the others are screened (the nominal optimum and its selection draws) and the best
+/// screened one is planned in full too. The more likely to land wins, then the faster.
 fn plan_at_grip(
     ctx: &Planner<'_>,
     start: FacetId,

@@ -8,8 +8,8 @@
 //! confirmation draws' where a hop falls short of the selection target; each hop's draws start
 //! from a clean pose; the chained draw, each hop starting where the last landed, is not built).
 //! The fastest candidate whose estimate reaches the robust target wins, else the one most
-//! likely to land. The plans report their held-out
-//! bounds; a route's is the product of its hops' (a bound under independent hops).
+//! likely to land. The plans report their held-out bounds; a route's is the product of its
+//! hops' (a bound under independent hops).
 
 use rayon::prelude::*;
 
