@@ -7,7 +7,7 @@ use crate::core::action::{ActionContext, PathParams, PivotSetup};
 use crate::core::analysis::stable::Stability;
 use crate::core::block::Block;
 use crate::core::calibrate::cell::CellProfile;
-use crate::core::plan::{options_at_grip, DrawSet, ErrorModel, HeldOut, PlanOptions};
+use crate::core::plan::{in_looks, options_at_grip, DrawSet, ErrorModel, PlanOptions};
 use crate::core::{Real, Vector3};
 use crate::io::plan::PlanFile;
 
@@ -141,12 +141,24 @@ pub fn rejudge(
         dynamics: &o.dynamics,
         options: &action,
     };
-    let n = file.robust.held_out.map_or(256, |h| h.samples).max(1);
+    // The first look's count of draws, and a second look as the planner takes it.
+    let n = file
+        .robust
+        .held_out
+        .map_or(256, |h| h.first_look_samples())
+        .max(1);
     let draws = o.errors.draws(DrawSet::HeldOut, n, &o.dynamics);
-    let (run, mut report) = crate::core::plan::evaluate_path(&context, &path, &draws)
+    let (run, first) = crate::core::plan::evaluate_path(&context, &path, &draws)
         .map_err(|e| format!("its path cannot be simulated: {e}"))?;
-    let successes = report.outcomes.iter().filter(|o| o.success).count();
-    report.held_out = Some(HeldOut::new(successes, report.samples));
+    let report = in_looks(first, |k| {
+        let more = o
+            .errors
+            .draws(DrawSet::HeldOut, n + k, &o.dynamics)
+            .split_off(n);
+        crate::core::plan::evaluate_path(&context, &path, &more)
+            .ok()
+            .map(|(_, r)| r)
+    });
     let before = (
         file.is_robust(),
         file.robust.held_out.map(|h| h.lower_bound),

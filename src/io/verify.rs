@@ -233,8 +233,9 @@ fn replay_draw(
     })
 }
 
-/// Verifies a plan file on its part: the nominal replay, every recorded draw, then `extra`
-/// fresh draws of the plan's error model (after the recorded ones), in parallel.
+/// Verifies a plan file on its part: the nominal replay, every recorded draw of the held-out
+/// report's first look, then `extra` fresh draws of the plan's error model (after the recorded
+/// ones), in parallel.
 pub fn verify_file(
     file: &PlanFile,
     block: &Block,
@@ -246,10 +247,16 @@ pub fn verify_file(
     }
     let plane = Plane::new(file);
     let nominal = replay_draw(file, block, &plane, None, settings)?;
+    // The first look's draws (a plan's second look adds three times as many to its report).
+    let first_look = file
+        .robust
+        .held_out
+        .map_or(usize::MAX, |h| h.first_look_samples());
     let recorded: Vec<ErrorSample> = file
         .robust
         .outcomes
         .iter()
+        .take(first_look)
         .map(|o| o.sample.clone())
         .collect();
     // A stream of their own: none of the planner's draw sets.

@@ -244,6 +244,7 @@ Why the figures differ:
 - 180-degree rows: the paper swung the block over dynamically, as our planner does here: under
   the cell's error model no grasp below the COM starts to fall against three times the nominal
   Coulomb torque; the baseline needs two pick-and-places, as the paper's did.
-- Robust: the held-out lower bound (95% confidence, 256 draws of the cell's error model);
+- Robust: the held-out lower bound (95% confidence, 256 draws of the cell's error model, 1024
+  in two looks where the first 256 land often enough but cannot show it);
   FRAGILE rows say what breaks them in `pivot plan`'s sensitivity table.
 ";

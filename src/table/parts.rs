@@ -251,9 +251,10 @@ pub fn format_parts(parts: &[PartPairs]) -> String {
             match v {
                 PairVerdict::Robust { .. } => {}
                 PairVerdict::Fragile { bound, time, hops } => s.push_str(&format!(
+                    // Floored, as every bound is shown: a FRAGILE bound never reads 95%.
                     "  {} {a} -> {b}: FRAGILE, held-out bound {:.0}%, {time:.2} s, {hops} hop(s)\n",
                     p.name,
-                    bound * 100.0
+                    (bound * 100.0).floor()
                 )),
                 PairVerdict::Refused { reason, .. } => {
                     s.push_str(&format!("  {} {a} -> {b}: refused: {reason}\n", p.name))

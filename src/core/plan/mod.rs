@@ -20,9 +20,10 @@
 //! robust objective's `robust_samples`, the selection draws every choice among candidates reads
 //! (the compression, the anti-sway moves), and the held-out `robust_report_samples` (256) the
 //! plan reports, which no decision reads. Every check is judged on every draw (jam, grip,
-//! clearance, rotation, landing); the report gives the successes and their one-sided 95%
-//! Clopper-Pearson lower bound ([`HeldOut`]), and a plan is robust when that bound reaches
-//! [`ROBUST_TARGET`].
+//! clearance, rotation, landing); the report gives the successes and their one-sided
+//! Clopper-Pearson lower bound at 95% confidence ([`HeldOut`]: one look at the 256, or a second
+//! at 1,024 where the first lands often enough but cannot show it), and a plan is robust when
+//! that bound reaches [`ROBUST_TARGET`].
 //!
 //! Files, in the order a plan is made: `planner` (the planning context, [`Planner`]: part,
 //! poses, hardware, options, hooks), `options`, `samples` (the model-error draws), `problem`
@@ -62,7 +63,7 @@ pub use report::{
     Compression, CostTerms, DrawCheck, HeldOut, OptimReport, RobustReport, SampleOutcome,
     SpeedBound, ROBUST_TARGET,
 };
-pub use robustness::evaluate_path;
+pub use robustness::{evaluate_path, in_looks};
 pub use route::{path_text, plan_pivot, Offer, Route};
 pub use samples::{DrawSet, ErrorDim, ErrorModel, ErrorSample, ErrorValues, ERROR_DIMS};
 pub use sensitivity::Sensitivity;

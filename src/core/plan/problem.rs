@@ -114,6 +114,14 @@ impl<'a> Problem<'a> {
         }
     }
 
+    /// The `k` held-out draws after [`Problem::held_out`]'s, of the same stream: a second
+    /// look's ([`super::report::HeldOut`]).
+    pub fn more_held_out(&self, k: usize) -> Vec<ErrorSample> {
+        let (errors, nominal) = (&self.options().errors, &self.options().dynamics);
+        let n = self.held_out.len();
+        errors.draws(DrawSet::HeldOut, n + k, nominal).split_off(n)
+    }
+
     /// Simulations this problem has run (or skipped once cancelled) so far.
     pub fn simulations(&self) -> usize {
         self.counter.count()

@@ -54,29 +54,70 @@ pub struct RobustReport {
 }
 
 /// A plan's held-out statistics: successes of draws no decision read, and how sure that
-/// makes us.
+/// makes us. The draws are judged in at most two looks: the first `robust_report_samples`
+/// (256) at [`HeldOut::FIRST_LOOK`] confidence, and, when their bound falls short of
+/// [`ROBUST_TARGET`] while their share reaches it, three times as many more, all of them judged
+/// together at [`HeldOut::SECOND_LOOK`]. A bound wrong at either look is at most 4% + 1% likely,
+/// so the one reported holds with [`HeldOut::CONFIDENCE`] whichever look gave it (the exact
+/// binomial sums give 4.5% at worst: `robustness.rs`'s tests).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct HeldOut {
     /// Held-out draws simulated.
     pub samples: usize,
     /// How many landed on the goal (every check passing).
     pub successes: usize,
-    /// The one-sided Clopper-Pearson lower bound on the success probability at
-    /// [`HeldOut::CONFIDENCE`].
+    /// The one-sided Clopper-Pearson lower bound on the success probability at the look's
+    /// confidence.
     pub lower_bound: Real,
+    /// For a second look: how many draws the first look had (`None`: this is the first look,
+    /// or a file from before the looks, whose bound was taken at 95%).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_look: Option<usize>,
 }
 
 impl HeldOut {
-    /// The confidence of the lower bound.
+    /// The confidence of the bound reported, over both looks.
     pub const CONFIDENCE: Real = 0.95;
+    /// The confidence of the first look's bound.
+    pub const FIRST_LOOK: Real = 0.96;
+    /// The confidence of the second look's bound.
+    pub const SECOND_LOOK: Real = 0.99;
+    /// How many times the first look's draws the second look adds.
+    pub const MORE: usize = 3;
 
-    /// The statistics of `successes` of `samples` held-out draws.
-    pub fn new(successes: usize, samples: usize) -> HeldOut {
+    /// The first look's statistics: `successes` of `samples` held-out draws.
+    pub fn first(successes: usize, samples: usize) -> HeldOut {
         HeldOut {
             samples,
             successes,
-            lower_bound: clopper_pearson_lower(successes, samples, Self::CONFIDENCE),
+            lower_bound: clopper_pearson_lower(successes, samples, Self::FIRST_LOOK),
+            first_look: None,
         }
+    }
+
+    /// The second look's statistics: `successes` of all `samples` held-out draws, the first
+    /// look's `first` of them included.
+    pub fn second(successes: usize, samples: usize, first: usize) -> HeldOut {
+        HeldOut {
+            samples,
+            successes,
+            lower_bound: clopper_pearson_lower(successes, samples, Self::SECOND_LOOK),
+            first_look: Some(first),
+        }
+    }
+
+    /// Whether a first look asks for the second: its bound short of [`ROBUST_TARGET`] while
+    /// its share reaches it.
+    pub fn wants_second_look(&self) -> bool {
+        self.first_look.is_none()
+            && self.samples > 0
+            && self.lower_bound < ROBUST_TARGET - 1e-12
+            && self.successes as Real >= ROBUST_TARGET * self.samples as Real - 1e-9
+    }
+
+    /// How many draws the first look had.
+    pub fn first_look_samples(&self) -> usize {
+        self.first_look.unwrap_or(self.samples)
     }
 }
 
@@ -97,15 +138,21 @@ impl RobustReport {
     }
 
     /// What the figure says, as the app, the CLI and the RAPID header show it: "lands in at
-    /// least 97% (95% confidence, 256 draws)", or for a file from before held-out draws
-    /// "statistics from an older version (100% of 32 draws)".
+    /// least 97% (95% confidence, 256 draws)" ("1024 draws in two looks" after a second
+    /// look), or for a file from before held-out draws "statistics from an older version (100%
+    /// of 32 draws)".
     pub fn summary(&self) -> String {
         match &self.held_out {
             Some(h) => format!(
-                "lands in at least {:.0}% ({:.0}% confidence, {} draws)",
+                "lands in at least {:.0}% ({:.0}% confidence, {} draws{})",
                 (100.0 * h.lower_bound).floor(),
                 100.0 * HeldOut::CONFIDENCE,
-                h.samples
+                h.samples,
+                if h.first_look.is_some() {
+                    " in two looks"
+                } else {
+                    ""
+                }
             ),
             None => format!(
                 "statistics from an older version ({:.0}% of {} draws)",

@@ -21,10 +21,38 @@ const DRAW_CLEARANCE: Real = 0.0;
 
 /// The plan's report: the plan re-simulated under the held-out draws, which no decision read,
 /// with their statistics ([`HeldOut`]).
+/// The draws are judged in two looks when the first is short of the target while its share
+/// reaches it ([`in_looks`]).
 pub(super) fn held_out_report(problem: &Problem<'_>, path: &PathParams) -> RobustReport {
-    let mut report = robustness_over(problem, path, &problem.held_out);
-    report.held_out = Some(HeldOut::new(report.successes(), report.samples));
-    report
+    let first = robustness_over(problem, path, &problem.held_out);
+    in_looks(first, |k| {
+        Some(robustness_over(problem, path, &problem.more_held_out(k)))
+    })
+}
+
+/// Held-out draws judged in looks ([`HeldOut`]): `first` is the first look's report; when it
+/// asks for the second, `more(k)` gives the report of the next `k` draws of the same stream
+/// (`None` when there are none to give: the look stays the first), and the report returned
+/// covers both looks' draws.
+pub fn in_looks(
+    first: RobustReport,
+    more: impl FnOnce(usize) -> Option<RobustReport>,
+) -> RobustReport {
+    let n = first.samples;
+    let look = HeldOut::first(first.successes(), n);
+    if look.wants_second_look() {
+        if let Some(extra) = more(HeldOut::MORE * n) {
+            let mut outcomes = first.outcomes;
+            outcomes.extend(extra.outcomes);
+            let mut report = robust_report(outcomes);
+            report.held_out = Some(HeldOut::second(report.successes(), report.samples, n));
+            return report;
+        }
+    }
+    RobustReport {
+        held_out: Some(look),
+        ..first
+    }
 }
 
 /// The plan's report over the draws `samples` when it fails at most `allowed` of them, judged
@@ -169,4 +197,146 @@ pub fn evaluate_path(
         })
         .collect();
     Ok((run, robust_report(outcomes)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::core::dynamics::DynamicsParams;
+    use crate::core::numeric::stats::{binomial_lower_tail, clopper_pearson_lower};
+    use crate::core::plan::report::ROBUST_TARGET;
+    use crate::core::plan::samples::{DrawSet, ErrorModel};
+
+    /// A report of `n` draws, the first `ok` landing.
+    fn report(n: usize, ok: usize, set: DrawSet) -> RobustReport {
+        let draws = ErrorModel::default().draws(set, n, &DynamicsParams::default());
+        let outcomes = draws
+            .into_iter()
+            .enumerate()
+            .map(|(i, sample)| SampleOutcome {
+                sample,
+                success: i < ok,
+                facet: None,
+                angle_margin: if i < ok { 0.1 } else { -0.1 },
+                failed: (i >= ok).then_some(DrawCheck::Landing),
+            })
+            .collect();
+        robust_report(outcomes)
+    }
+
+    #[test]
+    fn a_first_look_that_lands_often_enough_but_cannot_show_it_takes_the_second() {
+        // 248 of 256 (96.9%): the first look's bound (96%) is short of 95%.
+        let first = report(256, 248, DrawSet::HeldOut);
+        let mut asked = None;
+        let judged = in_looks(first, |k| {
+            asked = Some(k);
+            Some(report(k, k - 4, DrawSet::Fresh(1)))
+        });
+        assert_eq!(asked, Some(768));
+        let h = judged.held_out.unwrap();
+        assert_eq!(
+            (h.samples, h.successes, h.first_look),
+            (1024, 1012, Some(256))
+        );
+        assert_eq!(judged.outcomes.len(), 1024);
+        assert!(
+            (h.lower_bound - clopper_pearson_lower(1012, 1024, HeldOut::SECOND_LOOK)).abs() < 1e-15
+        );
+        assert!(h.lower_bound >= ROBUST_TARGET, "{}", h.lower_bound);
+        assert!(judged.summary().contains("1024 draws in two looks"));
+        // The margins cover both looks.
+        assert_eq!(judged.worst_angle_margin, -0.1);
+    }
+
+    #[test]
+    fn a_first_look_that_shows_it_or_falls_short_takes_no_second() {
+        for ok in [256, 230] {
+            let judged = in_looks(report(256, ok, DrawSet::HeldOut), |_| {
+                panic!("no second look for {ok} of 256")
+            });
+            let h = judged.held_out.unwrap();
+            assert_eq!((h.samples, h.first_look), (256, None));
+            let bound = clopper_pearson_lower(ok, 256, HeldOut::FIRST_LOOK);
+            assert!((h.lower_bound - bound).abs() < 1e-15);
+        }
+        // No draws to give: the first look stands.
+        let judged = in_looks(report(256, 248, DrawSet::HeldOut), |_| None);
+        assert_eq!(judged.held_out.unwrap().samples, 256);
+    }
+
+    /// The exact binomial probabilities of the two looks for a plan that lands in a share `p`
+    /// of draws: the probability that the bound reported (the second look's where one is
+    /// taken, else the first's) lies above `p`, with first and second looks at `first` and
+    /// `second` confidence. The sums run over the first look's counts.
+    fn bound_above(p: Real, first: Real, second: Real) -> Real {
+        let n1 = 256;
+        let n2 = HeldOut::MORE * n1;
+        // The fewest successes whose bound lies above p (bounds grow with the count).
+        let least = |n: usize, conf: Real| {
+            let (mut lo, mut hi) = (0, n + 1);
+            while lo < hi {
+                let mid = (lo + hi) / 2;
+                if clopper_pearson_lower(mid, n, conf) > p {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            lo
+        };
+        let (t1, t2) = (least(n1, first), least(n1 + n2, second));
+        let at_most = |k: usize, n: usize| binomial_lower_tail(k, n, p);
+        let at_least = |k: usize, n: usize| if k == 0 { 1.0 } else { 1.0 - at_most(k - 1, n) };
+        let pmf = |k: usize, n: usize| at_most(k, n) - if k > 0 { at_most(k - 1, n) } else { 0.0 };
+        (0..=n1)
+            .map(|k1| {
+                let look = HeldOut {
+                    samples: n1,
+                    successes: k1,
+                    lower_bound: clopper_pearson_lower(k1, n1, first),
+                    first_look: None,
+                };
+                if look.wants_second_look() {
+                    pmf(k1, n1) * at_least(t2.saturating_sub(k1), n2)
+                } else if k1 >= t1 {
+                    pmf(k1, n1)
+                } else {
+                    0.0
+                }
+            })
+            .sum()
+    }
+
+    /// The bound reported after one look or two lies above the true share at most 5% of the
+    /// time (95% confidence), for every share from 90% up: that probability is largest just
+    /// below the shares where it jumps (a look's bound of some count), so it is evaluated there.
+    /// In particular a plan that lands in exactly 95% of draws is called robust at most 5% of
+    /// the time. Measured: 4.5% at worst (at 95.25%); with both looks at 95% it would be 5.8%
+    /// at the target, and with the first at 95% and the second at 98%, 6.3% just above it.
+    #[test]
+    fn the_two_looks_keep_the_bound_at_95_percent_confidence() {
+        let (first, second) = (HeldOut::FIRST_LOOK, HeldOut::SECOND_LOOK);
+        let n1 = 256;
+        let n2 = n1 * (1 + HeldOut::MORE);
+        let jumps = (0..=n1)
+            .map(|k| clopper_pearson_lower(k, n1, first))
+            .chain((0..=n2).map(|k| clopper_pearson_lower(k, n2, second)))
+            .filter(|&b| b > 0.90);
+        let worst = jumps
+            .map(|b| {
+                let p = b - 1e-9;
+                (p, bound_above(p, first, second))
+            })
+            .fold(
+                (0.0, 0.0),
+                |w: (Real, Real), x| if x.1 > w.1 { x } else { w },
+            );
+        assert!(worst.1 <= 1.0 - HeldOut::CONFIDENCE, "{worst:?}");
+        let at_target = bound_above(ROBUST_TARGET, first, second);
+        assert!(at_target <= 1.0 - HeldOut::CONFIDENCE, "{at_target}");
+        let naive = bound_above(ROBUST_TARGET, 0.95, 0.95);
+        assert!(naive > 1.0 - HeldOut::CONFIDENCE, "{naive}");
+        eprintln!("worst {worst:?}; at the target {at_target}; second look at 95%: {naive}");
+    }
 }

@@ -71,24 +71,32 @@ pub fn import(
         dynamics: &original.model,
         options: &action,
     };
-    let draws: Vec<_> = original
+    // The plan's own held-out draws, judged in the looks the plan took: their statistics hold
+    // for the program too.
+    let recorded: Vec<_> = original
         .robust
         .outcomes
         .iter()
         .map(|o| o.sample.clone())
         .collect();
-    let (run, report) = crate::core::plan::evaluate_path(&context, &path, &draws).map_err(|e| {
-        ExportError::Plan {
+    let first = original.robust.held_out.map_or(recorded.len(), |h| {
+        h.first_look_samples().min(recorded.len())
+    });
+    let simulate = |draws: &[crate::core::plan::ErrorSample]| {
+        crate::core::plan::evaluate_path(&context, &path, draws).map_err(|e| ExportError::Plan {
             path: module_path.to_string(),
             message: format!("the routine's path cannot be simulated: {e}"),
-        }
-    })?;
-    // The draws are the plan's own held-out ones: their statistics hold for the program too.
-    let mut report = report;
-    if original.robust.held_out.is_some() {
-        let successes = report.outcomes.iter().filter(|o| o.success).count();
-        report.held_out = Some(crate::core::plan::HeldOut::new(successes, report.samples));
-    }
+        })
+    };
+    let (run, report) = simulate(&recorded[..first])?;
+    let report = if original.robust.held_out.is_some() {
+        crate::core::plan::in_looks(report, |k| {
+            let more = recorded.get(first..first + k)?;
+            simulate(more).ok().map(|(_, r)| r)
+        })
+    } else {
+        report
+    };
     let mut file = original.clone();
     file.apply_run(block, &setup, &path, &run, &action, robot);
     // Waits longer than the gripper needs hold the arm still: the pivot starts later after the
