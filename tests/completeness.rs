@@ -12,7 +12,8 @@ use pivot::core::hardware::material::Material;
 use pivot::core::hardware::robot::Robot;
 use pivot::core::ids::FacetId;
 use pivot::core::plan::{
-    robust, selection_robust, usable, PivotPlan, PlanError, PlanOptions, Planner, ROBUST_TARGET,
+    hop_draws, robust, selection_robust, usable, DrawSet, PivotPlan, PlanError, PlanOptions,
+    Planner, ROBUST_TARGET,
 };
 use pivot::core::replay::verify::ReplaySettings;
 use pivot::core::Vector3;
@@ -238,4 +239,61 @@ fn a_plan_short_of_the_selection_target_is_held_to_its_confirmation_draws() {
     assert_eq!(route.plans.len(), 2, "{:?}", route.facets);
     let bound = route.held_out_bound().unwrap();
     assert!(bound >= ROBUST_TARGET, "{:?}: {bound}", route.facets);
+    chained_draws_hold_together(&planner, &route);
+}
+
+/// A route's chained draws: the first hop's held-out draws, each carried through the second
+/// hop with the part's and the cell's errors kept (the COM as one vector in the part's frame:
+/// the second hop starts a quarter turn on from the first here) and the handling's drawn afresh; the counts add
+/// up, the route's bound is theirs, and a hop replayed under its own held-out draws gives back
+/// its outcomes (the replay judges as the planner did).
+fn chained_draws_hold_together(planner: &Planner<'_>, route: &pivot::core::plan::Route) {
+    let c = route.chain.as_ref().expect("a sequence has chained draws");
+    let (first, second) = (&route.plans[0], &route.plans[1]);
+    assert_eq!(c.samples, 256);
+    assert_eq!(
+        c.successes + c.failed_at.iter().sum::<usize>(),
+        256,
+        "{c:?}"
+    );
+    let failed_first = first.robust.outcomes[..256]
+        .iter()
+        .filter(|o| !o.success)
+        .count();
+    assert_eq!(c.failed_at[0], failed_first);
+    assert_eq!(route.held_out_bound(), Some(c.lower_bound));
+    assert_ne!(first.setup.rest.rotation, second.setup.rest.rotation);
+    let shared = first.options.errors.units(DrawSet::HeldOut, 256);
+    let draws = hop_draws(&route.plans, 1, &shared);
+    let (mut fresh, mut turned) = (0, 0);
+    for (d, o) in draws.iter().zip(&first.robust.outcomes) {
+        let (a, b) = (&d.perturbation, &o.sample.perturbation);
+        assert_eq!((a.mass_scale, a.accel_scale), (b.mass_scale, b.accel_scale));
+        assert_eq!(
+            (d.table_friction, d.restitution, d.law),
+            (o.sample.table_friction, o.sample.restitution, o.sample.law)
+        );
+        let norm = |p: &pivot::core::action::Perturbation| {
+            (p.com_shift[0].powi(2) + p.com_shift[1].powi(2) + p.com_along.powi(2)).sqrt()
+        };
+        assert!((norm(a) - norm(b)).abs() < 1e-12, "{a:?} {b:?}");
+        fresh += usize::from(a.grasp_shift != b.grasp_shift);
+        turned += usize::from((a.com_shift[0] - b.com_shift[0]).abs() > 1e-6);
+    }
+    assert!(fresh > 250, "{fresh} of 256 draws handle the part afresh");
+    assert!(
+        turned > 200,
+        "{turned} of 256 COM errors turned with the part"
+    );
+    let own: Vec<_> = second
+        .robust
+        .outcomes
+        .iter()
+        .map(|o| o.sample.clone())
+        .collect();
+    let replayed = planner.replay_plan(second, &own);
+    let landed = |r: &[pivot::core::plan::SampleOutcome]| {
+        r.iter().map(|o| (o.success, o.facet)).collect::<Vec<_>>()
+    };
+    assert_eq!(landed(&replayed.outcomes), landed(&second.robust.outcomes));
 }

@@ -206,6 +206,7 @@ impl Jobs {
                         plans: vec![p],
                         why_not_direct: None,
                         offered: None,
+                        chain: None,
                     })
                 } else {
                     planner.route(r.start, r.goal)

@@ -26,7 +26,7 @@ use crate::io::document::{load_block, BlockRequest, BlockSource, DocumentError};
 pub enum PairVerdict {
     /// Robust.
     Robust {
-        /// Its held-out bound (a route's: the product of its hops').
+        /// Its held-out bound (a route's: its chained draws').
         bound: Real,
         /// Its action time (s, over the hops).
         time: Real,
@@ -35,7 +35,7 @@ pub enum PairVerdict {
     },
     /// It lands but is not robust.
     Fragile {
-        /// Its held-out bound (a route's: the product of its hops').
+        /// Its held-out bound (a route's: its chained draws').
         bound: Real,
         /// Its action time (s, over the hops).
         time: Real,

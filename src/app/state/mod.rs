@@ -303,6 +303,7 @@ impl AppState {
             }],
             why_not_direct: None,
             offered: None,
+            chain: None,
             seconds: 0.0,
             picked_grasp: false,
             preview: false,

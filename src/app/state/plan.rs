@@ -37,6 +37,8 @@ pub struct ShownPlan {
     /// A faster route offered beside the plan kept (a fragile direct plan, or a route more
     /// likely to land), in words.
     pub offered: Option<String>,
+    /// For a sequence: its chained draws' figure, in words.
+    pub chain: Option<String>,
     /// Seconds the planner took.
     pub seconds: f64,
     /// Whether it was planned with a grasp the user picked.
@@ -81,6 +83,14 @@ impl ShownPlan {
                     crate::core::plan::path_text(&o.facets),
                     o.time,
                     o.estimate * 100.0
+                )
+            }),
+            chain: route.chain.as_ref().map(|c| {
+                format!(
+                    "The route lands in at least {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through it)",
+                    (100.0 * c.lower_bound).floor(),
+                    c.successes,
+                    c.samples
                 )
             }),
             seconds,

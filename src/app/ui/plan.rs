@@ -546,7 +546,8 @@ fn refusal_proofs(ui: &mut egui::Ui, proofs: &[String]) {
 }
 
 /// What the plan panel says about the route before its hops: why the direct pivot was not used
-/// and the sequence, then a faster route offered beside the plan kept.
+/// and the sequence, its chained draws' figure, then a faster route offered beside the plan
+/// kept.
 fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
     if let Some(why) = &plan.why_not_direct {
         ui.label(
@@ -556,6 +557,9 @@ fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
             ))
             .color(colour(palette::WARNING_TEXT)),
         );
+    }
+    if let Some(chain) = &plan.chain {
+        ui.label(chain.as_str());
     }
     // The offer qualifies the plan kept, so it follows what that plan is.
     if let Some(offer) = &plan.offered {

@@ -188,12 +188,25 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
         ));
     }
     if route.plans.len() > 1 {
-        out.push_str(&format!(
-            "  route: held-out bound {} (the product of its hops' bounds)\n",
-            route
-                .held_out_bound()
-                .map_or("-".to_string(), |b| format!("{:.0}%", b * 100.0))
-        ));
+        out.push_str(&match &route.chain {
+            Some(c) => format!(
+                "  route: held-out bound {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through the route; failed at each hop: {})\n",
+                (c.lower_bound * 100.0).floor(),
+                c.successes,
+                c.samples,
+                c.failed_at
+                    .iter()
+                    .map(|f| f.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            None => format!(
+                "  route: held-out bound {} (the product of its hops' bounds)\n",
+                route
+                    .held_out_bound()
+                    .map_or("-".to_string(), |b| format!("{:.0}%", (b * 100.0).floor()))
+            ),
+        });
     }
     out
 }

@@ -249,6 +249,20 @@ mod tests {
         assert_eq!(judged.worst_angle_margin, -0.1);
     }
 
+    /// A second look's `first_look` is written and read back; a first look writes none, so a
+    /// file from before the looks reads and writes as it was (its content hash holds).
+    #[test]
+    fn the_looks_read_and_write_back() {
+        let second = HeldOut::second(1012, 1024, 256);
+        let text = serde_json::to_string(&second).unwrap();
+        assert!(text.contains("\"first_look\":256"), "{text}");
+        assert_eq!(serde_json::from_str::<HeldOut>(&text).unwrap(), second);
+        let old = r#"{"samples":256,"successes":250,"lower_bound":0.9543}"#;
+        let read: HeldOut = serde_json::from_str(old).unwrap();
+        assert_eq!((read.first_look, read.first_look_samples()), (None, 256));
+        assert_eq!(serde_json::to_string(&read).unwrap(), old);
+    }
+
     #[test]
     fn a_first_look_that_shows_it_or_falls_short_takes_no_second() {
         for ok in [256, 230] {

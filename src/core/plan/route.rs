@@ -6,14 +6,15 @@
 //! The choice never reads the held-out draws: a route's estimate is the product of its hops'
 //! choice shares ([`PivotPlan::choice_share`]: the selection draws', pooled with the
 //! confirmation draws' where a hop falls short of the selection target; each hop's draws start
-//! from a clean pose; the chained draw, each hop starting where the last landed, is not built).
-//! The fastest candidate whose estimate reaches the robust target wins, else the one most
-//! likely to land. The plans report their held-out bounds; a route's is the product of its
-//! hops' (a bound under independent hops).
+//! from a clean pose). The fastest candidate whose estimate reaches the robust target wins,
+//! else the one most likely to land. The plans report their held-out bounds; the route chosen
+//! reports its chained draws' ([`Planner::chain`]: one part and cell carried through every hop;
+//! where the last hop's draw came to rest is not carried).
 
 use rayon::prelude::*;
 
 use super::cache::PlanCache;
+use super::chain::ChainReport;
 use super::error::PlanError;
 use super::pivot_plan::{selection_robust, usable, PivotPlan};
 use super::planner::Planner;
@@ -38,6 +39,9 @@ pub struct Route {
     /// A faster route offered beside the chosen one (a fragile direct pivot kept because it is
     /// more likely to land than the route): its facets, action time and estimate.
     pub offered: Option<Offer>,
+    /// For a sequence: its chained draws, one part and cell carried through every hop
+    /// ([`Planner::chain`]; `None` where a hop has no held-out report).
+    pub chain: Option<ChainReport>,
 }
 
 /// A route offered beside the chosen plan.
@@ -63,10 +67,14 @@ impl Route {
         estimate(&self.plans)
     }
 
-    /// The route's held-out bound: the product of its hops' held-out lower bounds (each at 95%
-    /// confidence; a bound on the chain when the hops fail independently). `None` when a hop
-    /// has no held-out report.
+    /// The route's held-out bound: a single pivot's held-out lower bound; a sequence's chained
+    /// draws' ([`Route::chain`], 95% confidence), else the product of its hops' bounds (a bound
+    /// on the chain when the hops fail independently). `None` when a hop has no held-out
+    /// report.
     pub fn held_out_bound(&self) -> Option<Real> {
+        if let Some(c) = &self.chain {
+            return Some(c.lower_bound);
+        }
         self.plans
             .iter()
             .map(|p| p.robust.held_out.map(|h| h.lower_bound))
@@ -112,6 +120,20 @@ impl Planner<'_> {
         goal: FacetId,
         cache: Option<&PlanCache>,
     ) -> Result<Route, PlanError> {
+        let mut route = self.choose_route(start, goal, cache)?;
+        if route.plans.len() > 1 {
+            route.chain = self.chain(&route.plans);
+        }
+        Ok(route)
+    }
+
+    /// [`Planner::route_in`]'s choice, before the chosen sequence's chained draws.
+    fn choose_route(
+        &self,
+        start: FacetId,
+        goal: FacetId,
+        cache: Option<&PlanCache>,
+    ) -> Result<Route, PlanError> {
         // A cache of this call's own when none is given: the likeliest route reuses the
         // fastest one's screens and plans (a cached plan is the plan made alone).
         let local = PlanCache::default();
@@ -122,6 +144,7 @@ impl Planner<'_> {
             plans: vec![plan],
             why_not_direct: None,
             offered: None,
+            chain: None,
         };
         // The choice reads the selection draws; the plans report their held-out bounds.
         let why = match &direct {
@@ -201,6 +224,7 @@ impl Planner<'_> {
             plans,
             why_not_direct: Some(why.to_string()),
             offered: None,
+            chain: None,
         })
     }
 

@@ -32,6 +32,9 @@ pub enum DrawSet {
     Confirmation,
     /// Fresh draws for a later check (`pivot verify --draws`), by a stream number.
     Fresh(u32),
+    /// A route's chained draws: the errors of one handling for its hop `k` (`k` >= 1; the
+    /// first hop's are its held-out draws).
+    Chain(u32),
 }
 
 impl DrawSet {
@@ -42,6 +45,7 @@ impl DrawSet {
             DrawSet::HeldOut => 3,
             DrawSet::Confirmation => 4,
             DrawSet::Fresh(k) => 16 + k,
+            DrawSet::Chain(k) => 0x1000 + k,
         };
         // A fixed odd multiplier spreads the streams over the hash's input.
         seed.wrapping_mul(0x9E37_79B9) ^ stream.wrapping_mul(0x85EB_CA6B)
