@@ -285,6 +285,26 @@ fn chained_draws_hold_together(planner: &Planner<'_>, route: &pivot::core::plan:
         turned > 200,
         "{turned} of 256 COM errors turned with the part"
     );
+    // Where each hop's landings rest: recorded, and a draw without any error rests where the
+    // nominal run does.
+    assert_eq!(c.scatter.len(), 2);
+    assert!(
+        c.scatter.iter().all(|d| d.is_some_and(|d| d >= 0.0)),
+        "{:?}",
+        c.scatter
+    );
+    let d = &second.options.dynamics;
+    let none = pivot::core::plan::ErrorSample {
+        perturbation: Default::default(),
+        damping: d.damping,
+        coulomb: d.coulomb,
+        table_friction: d.table_friction.unwrap(),
+        restitution: d.restitution,
+        law: second.options.action.law,
+    };
+    let nominal = planner.replay_plan(second, &[none]);
+    assert_eq!(nominal.outcomes[0].rest_x, second.run.outcome.rest_x);
+    assert!(second.run.outcome.rest_x.is_some());
     let own: Vec<_> = second
         .robust
         .outcomes

@@ -227,6 +227,18 @@ fn a_planned_quasi_static_pivot_lands_in_3d() {
     );
     assert!(v.nominal.replay.peak_joint_force > b.mass.mass * G);
     assert_eq!(v.samples.len(), file.robust.outcomes.len());
+    // Where the draws come to rest: the planar model's scatter is the 3D replay's within 25%,
+    // and draw by draw the two rests lie within 1 cm (95th percentile; measured 6.8 mm on the
+    // square's route hops, `pivot verify`).
+    let l = v
+        .landing_place
+        .expect("the plan records where its draws rest");
+    assert!(l.draws > 200, "{l:?}");
+    assert!(
+        (l.planar - l.replay).abs() <= 0.25 * l.replay.max(0.004),
+        "{l:?}"
+    );
+    assert!(l.gap < 0.01, "{l:?}");
 }
 
 /// The settings are converged: halving the physics step changes no outcome of the rect's

@@ -61,6 +61,59 @@ pub struct Verification {
     /// Largest difference between the planar and the 3D turn about the grasp axis while held,
     /// nominal replay (rad).
     pub max_turn_difference: Real,
+    /// Where the recorded draws that land in both come to rest, planar against 3D (`None` for
+    /// a plan that does not record where its draws rest).
+    pub landing_place: Option<LandingPlace>,
+}
+
+/// How far from the nominal landing the recorded draws come to rest along the plan's plane,
+/// the planar model's against the 3D replay's: the 95th percentiles (m) over the draws that
+/// land on the goal in both.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LandingPlace {
+    /// Draws compared.
+    pub draws: usize,
+    /// The planar model's distance from its nominal rest.
+    pub planar: Real,
+    /// The 3D replay's distance from its nominal rest.
+    pub replay: Real,
+    /// The difference between the two, draw by draw.
+    pub gap: Real,
+}
+
+/// The 95th percentile of `d` (none when empty).
+fn percentile_95(mut d: Vec<Real>) -> Option<Real> {
+    if d.is_empty() {
+        return None;
+    }
+    d.sort_by(Real::total_cmp);
+    Some(d[((0.95 * d.len() as Real).ceil() as usize).clamp(1, d.len()) - 1])
+}
+
+/// The recorded draws' rests against the nominal's, planar and 3D, along the plane's `e_x`.
+fn landing_place(
+    file: &PlanFile,
+    plane: &Plane,
+    nominal: &SampleReplay,
+    samples: &[SampleReplay],
+) -> Option<LandingPlace> {
+    let planar_nominal = file.predicted.outcome.rest_x?;
+    let along = |r: &SampleReplay| Vector3::from(r.replay.rest_point).dot(&plane.e_x);
+    let replay_nominal = along(nominal);
+    let pairs: Vec<(Real, Real)> = samples
+        .iter()
+        .filter(|s| s.success && s.predicted_success == Some(true))
+        .filter_map(|s| {
+            let o = &file.robust.outcomes[s.recorded?];
+            Some((o.rest_x? - planar_nominal, along(s) - replay_nominal))
+        })
+        .collect();
+    Some(LandingPlace {
+        draws: pairs.len(),
+        planar: percentile_95(pairs.iter().map(|p| p.0.abs()).collect())?,
+        replay: percentile_95(pairs.iter().map(|p| p.1.abs()).collect())?,
+        gap: percentile_95(pairs.iter().map(|p| (p.0 - p.1).abs()).collect())?,
+    })
 }
 
 /// Why a plan cannot be verified.
@@ -312,6 +365,7 @@ pub fn verify_file(
             Some((t3 - (phi - phi0)).abs())
         })
         .fold(0.0, Real::max);
+    let landing_place = landing_place(file, &plane, &nominal, &samples);
     Ok(Verification {
         settings: settings.clone(),
         nominal,
@@ -321,6 +375,7 @@ pub fn verify_file(
         replay_fraction_recorded,
         agreement,
         max_turn_difference,
+        landing_place,
     })
 }
 

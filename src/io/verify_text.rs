@@ -65,6 +65,16 @@ pub fn format_verification(
         v.replay_fraction_recorded * 100.0,
         v.agreement * 100.0
     );
+    if let Some(l) = &v.landing_place {
+        let _ = writeln!(
+            o,
+            "  where the recorded draws that land in both come to rest, from the nominal's (95th percentile, {} draws): planar {:.1} mm, 3D {:.1} mm; draw by draw they differ by {:.1} mm",
+            l.draws,
+            l.planar * 1e3,
+            l.replay * 1e3,
+            l.gap * 1e3
+        );
+    }
     if v.samples.len() > recorded {
         let _ = writeln!(
             o,

@@ -86,8 +86,13 @@ impl ShownPlan {
                 )
             }),
             chain: route.chain.as_ref().map(|c| {
+                let warning = route
+                    .plans
+                    .get(1)
+                    .and_then(|p| c.scatter_warning(p.options.errors.placement_shift))
+                    .map_or(String::new(), |w| format!(". Warning: {w}"));
                 format!(
-                    "The route lands in at least {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through it)",
+                    "The route lands in at least {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through it){warning}",
                     (100.0 * c.lower_bound).floor(),
                     c.successes,
                     c.samples

@@ -559,7 +559,12 @@ fn route_notes(ui: &mut egui::Ui, plan: &crate::app::state::ShownPlan) {
         );
     }
     if let Some(chain) = &plan.chain {
-        ui.label(chain.as_str());
+        // A route whose landings scatter past the next hop's placement error says so.
+        if chain.contains("Warning:") {
+            ui.label(RichText::new(chain).color(colour(palette::WARNING_TEXT)));
+        } else {
+            ui.label(chain.as_str());
+        }
     }
     // The offer qualifies the plan kept, so it follows what that plan is.
     if let Some(offer) = &plan.offered {

@@ -190,7 +190,7 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
     if route.plans.len() > 1 {
         out.push_str(&match &route.chain {
             Some(c) => format!(
-                "  route: held-out bound {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through the route; failed at each hop: {})\n",
+                "  route: held-out bound {:.0}% (95% confidence: {} of {} chained draws land through every hop, each one part and cell carried through the route; failed at each hop: {}; landings within {} mm of each hop's nominal, 95th percentile){}\n",
                 (c.lower_bound * 100.0).floor(),
                 c.successes,
                 c.samples,
@@ -198,7 +198,14 @@ fn route_header(route: &pivot::core::plan::Route, from: FacetId, to: FacetId) ->
                     .iter()
                     .map(|f| f.to_string())
                     .collect::<Vec<_>>()
-                    .join(", ")
+                    .join(", "),
+                c.scatter
+                    .iter()
+                    .map(|d| d.map_or("-".to_string(), |d| format!("{:.1}", d * 1e3)))
+                    .collect::<Vec<_>>()
+                    .join(" / "),
+                c.scatter_warning(route.plans[1].options.errors.placement_shift)
+                    .map_or(String::new(), |w| format!("\n  route: WARNING: {w}"))
             ),
             None => format!(
                 "  route: held-out bound {} (the product of its hops' bounds)\n",

@@ -69,6 +69,7 @@ pub(super) fn fall(
         bounces: settled.bounces,
         impacts: settled.impacts,
         success: facet == setup.goal,
+        rest_x: Some(settled.rest_x),
     }
 }
 

@@ -148,6 +148,11 @@ pub struct Outcome {
     pub impacts: usize,
     /// Whether the block ends on the goal facet.
     pub success: bool,
+    /// Where the block came to rest: the plane x of the planar outline's first vertex (m, in
+    /// the plane's coordinates, which hold the block's start at its nominal place: a draw's
+    /// placement error is not in it). `None` in files from before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_x: Option<Real>,
 }
 
 /// A timed event of the action.

@@ -66,6 +66,9 @@ pub struct Settling {
     pub impacts: usize,
     /// The angle the block rests at (rad): an outline edge flat on the table.
     pub rest_phi: Real,
+    /// Where it rests: the plane x of its outline's first vertex (m), the roll taken to stay
+    /// put on each vertex it turns about.
+    pub rest_x: Real,
     /// The closest pass: the least `barrier - energy` over the vertices it turned back from,
     /// or, when it stopped by an impact, the barrier ahead of it at rest.
     pub closest: Pass,
@@ -254,7 +257,8 @@ pub fn settle(body: &PlanarBody, params: &DynamicsParams, start: &Flight) -> Set
     }
     let (k, _) = lowest(body, &s);
     let omega = rate_about(body, &s, k);
-    let mut roll = roll(body, k, s.phi, omega);
+    let on_table = s.com[0] + rotate2(s.phi, from_com(body, k))[0];
+    let mut roll = roll(body, (k, on_table), s.phi, omega);
     roll.first_touchdown = first;
     roll.at_touchdown = at_touchdown;
     roll.touchdown_energy = touchdown_energy;
@@ -281,9 +285,14 @@ fn next_contact(body: &PlanarBody, k: usize, phi: Real, s: Real) -> (usize, Real
         .expect("an outline has neighbours")
 }
 
-/// Rolls the block from turning about vertex `k` at angle `phi` with rate `omega` until it
-/// rests (see the module docs).
-fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Settling {
+/// Rolls the block from turning about vertex `k` (on the table at plane x `px`) at angle `phi`
+/// with rate `omega` until it rests (see the module docs).
+fn roll(
+    body: &PlanarBody,
+    (mut k, mut px): (usize, Real),
+    mut phi: Real,
+    mut omega: Real,
+) -> Settling {
     let (m, ic) = (body.mass, body.inertia);
     let about = |i: usize, phi: Real| rotate2(phi, from_com(body, i));
     // The COM relative to vertex `i`.
@@ -371,199 +380,46 @@ fn roll(body: &PlanarBody, mut k: usize, mut phi: Real, mut omega: Real) -> Sett
             settled = true;
             break;
         }
+        px += about(j, phi)[0] - about(k, phi)[0];
         k = j;
         omega = w_after;
     }
-    Settling {
-        first_touchdown: 0.0,
-        at_touchdown: Flight {
-            com: [0.0; 2],
-            velocity: [0.0; 2],
-            phi,
-            omega,
-        },
-        touchdown_energy: 0.0,
-        bounces: 0,
-        impacts,
-        rest_phi: phi,
-        closest,
-        settled,
+    let rest = Rest {
+        phi,
+        omega,
+        x: px + about(0, phi)[0] - about(k, phi)[0],
+    };
+    rest.settling(impacts, closest, settled)
+}
+
+/// Where a roll ended: its angle and rate, and the plane x of the outline's first vertex.
+struct Rest {
+    phi: Real,
+    omega: Real,
+    x: Real,
+}
+
+impl Rest {
+    /// The settling of a roll that ended here (its touchdown fields for [`settle`] to fill).
+    fn settling(self, impacts: usize, closest: Pass, settled: bool) -> Settling {
+        Settling {
+            first_touchdown: 0.0,
+            at_touchdown: Flight {
+                com: [0.0; 2],
+                velocity: [0.0; 2],
+                phi: self.phi,
+                omega: self.omega,
+            },
+            touchdown_energy: 0.0,
+            bounces: 0,
+            impacts,
+            rest_phi: self.phi,
+            rest_x: self.x,
+            closest,
+            settled,
+        }
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A uniform rectangle of half-width `b`, half-height `h`, as a planar body hanging from an
-    /// axis at its centre's height plus `arm` (the axis does not matter after the release).
-    fn rectangle(b: Real, h: Real) -> PlanarBody {
-        let m = 0.1;
-        let arm = 0.01;
-        PlanarBody {
-            mass: m,
-            inertia: m * (4.0 * b * b + 4.0 * h * h) / 12.0,
-            arm,
-            outline: vec![[-b, -h - arm], [b, -h - arm], [b, h - arm], [-b, h - arm]],
-        }
-    }
-
-    /// Housner's rocking block: turning about one bottom corner onto the other, the rate after
-    /// the impact is `1 - 3/2 sin^2 alpha` of the rate before (tan alpha = b / h), to 1e-12.
-    #[test]
-    fn a_rocking_rectangle_loses_housners_fraction_per_impact() {
-        for (b, h) in [(0.01, 0.04), (0.015, 0.03), (0.02, 0.025)] {
-            let body = rectangle(b, h);
-            // Flat, turning counter-clockwise about corner 1 (+b): corner 0 (-b) comes down.
-            let w = 2.0;
-            let c_rel = [-b, h]; // the COM relative to corner 1
-            let s = Flight {
-                com: [0.0, h],
-                velocity: [-w * c_rel[1], w * c_rel[0]],
-                phi: 0.0,
-                omega: w,
-            };
-            let after = rate_about(&body, &s, 0);
-            let sin2 = b * b / (b * b + h * h);
-            assert!(
-                (after / w - (1.0 - 1.5 * sin2)).abs() < 1e-12,
-                "{b} {h}: {}",
-                after / w
-            );
-        }
-    }
-
-    /// A tilted block dropped without spin lands on its lowest corner P at speed v: it turns
-    /// about P at `w_P = -m (c - P)_x v / I_P`, falls flat onto its bottom face gaining
-    /// `m g (z_c - h)`, hits the far corner Q (Housner's fraction of its rate remains) and goes
-    /// over Q exactly when what is left exceeds the rise `m g (R - h)` of the COM over Q. Just
-    /// below the closed-form critical drop speed it stays on its bottom face; just above, it
-    /// ends on its side.
-    #[test]
-    fn a_block_landing_on_a_corner_tips_over_at_the_closed_form_speed() {
-        let (b, h) = (0.02, 0.03);
-        let body = rectangle(b, h);
-        let tilt: Real = 0.2;
-        let base = Flight {
-            com: [0.0, 0.5],
-            velocity: [0.0, 0.0],
-            phi: tilt,
-            omega: 0.0,
-        };
-        let (p, _) = lowest(&body, &base);
-        assert_eq!(p, 0, "the -b corner is lowest for a counter-clockwise tilt");
-        let r = rotate2(tilt, from_com(&body, p));
-        let c = [-r[0], -r[1]];
-        let big_r = b.hypot(h);
-        let ip = body.inertia + body.mass * big_r * big_r;
-        // Critical rate after the impact at Q, before it, at the flat pose, and at P.
-        let w_q = (2.0 * body.mass * G * (big_r - h) / ip).sqrt();
-        let w_flat = w_q / (1.0 - 1.5 * b * b / (big_r * big_r));
-        let e_p = 0.5 * ip * w_flat * w_flat - body.mass * G * (c[1] - h);
-        let v_crit = (2.0 * e_p / ip).sqrt() * ip / (body.mass * c[0]);
-        let params = DynamicsParams {
-            restitution: 0.0,
-            ..DynamicsParams::default()
-        };
-        let settle_at = |v: Real| {
-            let at = Flight {
-                com: [0.0, c[1] + 1e-9],
-                velocity: [0.0, -v],
-                ..base
-            };
-            let touch = fly(&at, time_to_table(&body, &at));
-            let w = rate_about(&body, &touch, p);
-            let closed = -body.mass * c[0] * touch.velocity[1].abs() / ip;
-            assert!(
-                (w - closed).abs() < 1e-9 * closed.abs().max(1.0),
-                "{w} {closed}"
-            );
-            let s = settle(&body, &params, &at);
-            assert!(s.settled);
-            (s.rest_phi / std::f64::consts::FRAC_PI_2).round()
-        };
-        assert_eq!(
-            settle_at(0.0),
-            0.0,
-            "dropped gently it falls back on its face"
-        );
-        assert_eq!(
-            settle_at(0.999 * v_crit),
-            0.0,
-            "below the critical speed it stays"
-        );
-        assert_eq!(
-            settle_at(1.001 * v_crit),
-            -1.0,
-            "above, it goes over the far corner"
-        );
-    }
-
-    /// Restitution above the cut-off: a block falling straight onto a corner below its COM
-    /// rebounds at e times its speed; below the cut-off it lands inelastically.
-    #[test]
-    fn a_fast_impact_rebounds_with_the_restitution_and_a_slow_one_does_not() {
-        let (b, h) = (0.02, 0.03);
-        let body = rectangle(b, h);
-        // COM straight above corner 0: tilt so that corner 0 is directly below the COM.
-        let c0 = from_com(&body, 0);
-        let phi = -std::f64::consts::FRAC_PI_2 - c0[1].atan2(c0[0]);
-        let r = rotate2(phi, c0);
-        assert!(r[0].abs() < 1e-12);
-        let s = Flight {
-            com: [0.0, -r[1]],
-            velocity: [0.0, -0.5],
-            phi,
-            omega: 0.0,
-        };
-        let after = impact(&body, &s, 0, 0.3, Some(0.5));
-        assert!((after.velocity[1] - 0.15).abs() < 1e-12, "{after:?}");
-        assert!(after.omega.abs() < 1e-9 && after.velocity[0].abs() < 1e-12);
-        // Settling with restitution 0.3 and a cut-off of 0.05 m/s: bounces at 0.5, 0.15 (0.045
-        // is below the cut-off).
-        let params = DynamicsParams {
-            restitution: 0.3,
-            bounce_cutoff: 0.05,
-            ..DynamicsParams::default()
-        };
-        let start = Flight {
-            com: [0.0, -r[1] + 1e-9],
-            velocity: [0.0, -0.5],
-            ..s
-        };
-        assert_eq!(settle(&body, &params, &start).bounces, 2);
-        let slow = Flight {
-            velocity: [0.0, -0.04],
-            ..start
-        };
-        assert_eq!(settle(&body, &params, &slow).bounces, 0);
-    }
-
-    /// Energy is never gained: every impact loses some, and the roll ends at rest on an edge
-    /// (a quarter turn for a rectangle) from any touchdown.
-    #[test]
-    fn touchdowns_end_at_rest_on_an_edge_without_gaining_energy() {
-        let body = rectangle(0.015, 0.035);
-        let params = DynamicsParams {
-            restitution: 0.2,
-            ..DynamicsParams::default()
-        };
-        for i in 0..200 {
-            let u = i as Real / 200.0;
-            let start = Flight {
-                com: [0.0, 0.06 + 0.02 * u],
-                velocity: [0.3 * (7.0 * u).sin(), -0.5 * u],
-                phi: 6.0 * u,
-                omega: 12.0 * (3.0 * u).cos(),
-            };
-            let s = settle(&body, &params, &start);
-            assert!(s.settled, "{i}");
-            let q = s.rest_phi / std::f64::consts::FRAC_PI_2;
-            assert!((q - q.round()).abs() < 1e-9, "{i}: {q}");
-            assert!(s.closest.energy <= s.closest.barrier + 1e-12);
-            // The energy it had before the first impact bounds every pass it met.
-            let total = s.touchdown_energy + body.mass * G * 0.1;
-            assert!(s.closest.energy <= total);
-        }
-    }
-}
+mod tests;

@@ -54,7 +54,7 @@ mod timings;
 pub mod baseline;
 
 pub use cache::PlanCache;
-pub use chain::{carried_com, hop_draws, ChainReport};
+pub use chain::{carried_com, hop_draws, hop_values, ChainReport};
 pub use error::{PlanError, Refusal};
 pub use matrix::{plan_matrix, plan_matrix_pairs, plan_sequence, MatrixEntry};
 pub use options::{OptionsError, PlanOptions, RobustMode, Weights, MAX_WAYPOINTS, MAX_ZONE};

@@ -186,6 +186,10 @@ pub struct SampleOutcome {
     /// check was judged per draw have none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failed: Option<DrawCheck>,
+    /// Where the block came to rest ([`crate::core::action::Outcome::rest_x`]; none where it
+    /// could not be simulated, and in files from before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_x: Option<Real>,
 }
 
 /// A check a model-error draw is judged on, in the order they are judged.

@@ -147,6 +147,7 @@ fn sample_outcome(
         facet,
         angle_margin,
         failed,
+        rest_x: run.and_then(|r| r.outcome.rest_x),
     }
 }
 
@@ -219,6 +220,7 @@ mod tests {
                 facet: None,
                 angle_margin: if i < ok { 0.1 } else { -0.1 },
                 failed: (i >= ok).then_some(DrawCheck::Landing),
+                rest_x: None,
             })
             .collect();
         robust_report(outcomes)

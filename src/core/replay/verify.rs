@@ -157,6 +157,10 @@ pub struct Replay {
     /// Whether the block hit the hand while held (deeper than the settings' touch depth).
     #[serde(default)]
     pub hand_contact: bool,
+    /// Where the block came to rest: the world position of its object frame's nominal COM
+    /// point (its geometry's, whatever a draw does to the COM; m).
+    #[serde(default)]
+    pub rest_point: [Real; 3],
     /// The block's turn about the grasp axis while held, from the start (rad), every step:
     /// `(t, angle)` (not written to files).
     #[serde(skip)]
@@ -180,6 +184,7 @@ impl Replay {
             peak_joint_force: 0.0,
             hand_depth: 0.0,
             hand_contact: false,
+            rest_point: [0.0; 3],
             turn: Vec::new(),
             height: Vec::new(),
         }
@@ -452,9 +457,16 @@ pub fn replay(
             }
         }
     }
+    finish(out, settings, block, &bodies[body])
+}
+
+/// The replay's end: the verdicts its depths give, the facet down and where the block rests.
+fn finish(mut out: Replay, settings: &ReplaySettings, block: &Block, body: &RigidBody) -> Replay {
     out.driven = out.held_penetration > settings.driven_depth;
     out.hand_contact = out.hand_depth > settings.hand_touch_depth;
-    out.facet = facet_down(block, bodies[body].rotation());
+    out.facet = facet_down(block, body.rotation());
+    let rest = body.position() * block.com();
+    out.rest_point = [rest.x, rest.y, rest.z];
     out
 }
 
