@@ -82,12 +82,8 @@ pub struct LandingPlace {
 }
 
 /// The 95th percentile of `d` (none when empty).
-fn percentile_95(mut d: Vec<Real>) -> Option<Real> {
-    if d.is_empty() {
-        return None;
-    }
-    d.sort_by(Real::total_cmp);
-    Some(d[((0.95 * d.len() as Real).ceil() as usize).clamp(1, d.len()) - 1])
+fn percentile_95(d: Vec<Real>) -> Option<Real> {
+    crate::core::numeric::stats::quantile(d, 0.95)
 }
 
 /// The recorded draws' rests against the nominal's, planar and 3D, along the plane's `e_x`.

@@ -64,9 +64,31 @@ pub fn binomial_lower_tail(k: usize, n: usize, p: Real) -> Real {
     (1.0 - upper_tail(k + 1, n, p, &lf)).clamp(0.0, 1.0)
 }
 
+/// The `q` quantile of `values` (0.95: the 95th percentile), the nearest-rank one: the
+/// smallest value with at least `q` of them at or below it. `None` when there are none.
+pub fn quantile(mut values: Vec<Real>, q: Real) -> Option<Real> {
+    if values.is_empty() {
+        return None;
+    }
+    values.sort_by(Real::total_cmp);
+    let rank = (q * values.len() as Real).ceil() as usize;
+    Some(values[rank.clamp(1, values.len()) - 1])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Nearest rank: of 1..=100, the 95th percentile is 95, the median 50, the top 100.
+    #[test]
+    fn the_quantile_is_the_nearest_rank() {
+        let v: Vec<Real> = (1..=100).rev().map(Real::from).collect();
+        assert_eq!(quantile(v.clone(), 0.95), Some(95.0));
+        assert_eq!(quantile(v.clone(), 0.5), Some(50.0));
+        assert_eq!(quantile(v, 1.0), Some(100.0));
+        assert_eq!(quantile(vec![3.0], 0.95), Some(3.0));
+        assert_eq!(quantile(Vec::new(), 0.95), None);
+    }
 
     /// Closed forms: all failures `(1 - p)^n`; the whole distribution sums to 1.
     #[test]

@@ -22,7 +22,7 @@ use super::problem::Problem;
 use super::report::RobustReport;
 use super::robustness::robustness_over;
 use super::samples::{DrawSet, ErrorDim, ErrorSample, ErrorValues};
-use crate::core::numeric::stats::clopper_pearson_lower;
+use crate::core::numeric::stats::{clopper_pearson_lower, quantile};
 use crate::core::{Real, Vector3};
 
 /// What the chained draws of a route did.
@@ -113,15 +113,11 @@ pub fn hop_draws(plans: &[PivotPlan], k: usize, shared: &[ErrorValues]) -> Vec<E
 /// placement error) come to rest from `nominal`; `None` without any.
 fn scatter(nominal: Option<Real>, rest: &[(Option<Real>, Real)]) -> Option<Real> {
     let nominal = nominal?;
-    let mut d: Vec<Real> = rest
+    let d: Vec<Real> = rest
         .iter()
         .filter_map(|&(x, placement)| x.map(|x| (x + placement - nominal).abs()))
         .collect();
-    if d.is_empty() {
-        return None;
-    }
-    d.sort_by(Real::total_cmp);
-    Some(d[((0.95 * d.len() as Real).ceil() as usize).clamp(1, d.len()) - 1])
+    quantile(d, 0.95)
 }
 
 impl ChainReport {
@@ -182,33 +178,34 @@ impl Planner<'_> {
             return None;
         }
         let shared = first.options.errors.units(DrawSet::HeldOut, n);
-        let placement = |k: usize| -> Vec<Real> {
-            hop_values(plans, k, &shared)
-                .iter()
-                .map(|v| v[ErrorDim::PlacementX.index()])
-                .collect()
-        };
+        let placement = |v: &ErrorValues| v[ErrorDim::PlacementX.index()];
         let first_outcomes = &first.robust.outcomes[..n];
         let mut alive: Vec<bool> = first_outcomes.iter().map(|o| o.success).collect();
         let mut failed_at = vec![n - alive.iter().filter(|&&a| a).count()];
         let landed0: Vec<_> = first_outcomes
             .iter()
-            .zip(placement(0))
+            .zip(hop_values(plans, 0, &shared))
             .filter(|(o, _)| o.success)
-            .map(|(o, p)| (o.rest_x, p))
+            .map(|(o, v)| (o.rest_x, placement(&v)))
             .collect();
         let mut spread = vec![scatter(first.run.outcome.rest_x, &landed0)];
         for (k, hop) in plans.iter().enumerate().skip(1) {
-            let draws = hop_draws(plans, k, &shared);
-            let placed = placement(k);
+            let values = hop_values(plans, k, &shared);
             let carried: Vec<usize> = (0..n).filter(|&i| alive[i]).collect();
-            let samples: Vec<ErrorSample> = carried.iter().map(|&i| draws[i].clone()).collect();
+            let samples: Vec<ErrorSample> = carried
+                .iter()
+                .map(|&i| {
+                    hop.options
+                        .errors
+                        .sample_at(&values[i], &hop.options.dynamics)
+                })
+                .collect();
             let report = self.replay_plan(hop, &samples);
             let mut failed = 0;
             let mut landed = Vec::new();
             for (&i, o) in carried.iter().zip(&report.outcomes) {
                 if o.success {
-                    landed.push((o.rest_x, placed[i]));
+                    landed.push((o.rest_x, placement(&values[i])));
                 } else {
                     alive[i] = false;
                     failed += 1;
